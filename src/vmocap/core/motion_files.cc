@@ -1,0 +1,287 @@
+#include "vmocap/core/motion_files.h"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
+
+namespace vmocap {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// Parses `text` as JSON; throws InputError naming the file and the parser's position.
+json ParseJson(const std::string& text, const fs::path& path) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw InputError(path.string(), "byte " + std::to_string(e.byte), "not valid JSON");
+  }
+}
+
+const json& Field(const json& object, const std::string& key, const fs::path& path,
+                  const std::string& where) {
+  if (!object.is_object() || !object.contains(key)) {
+    throw InputError(path.string(), where.empty() ? key : where + "." + key, "missing, expected a value");
+  }
+  return object.at(key);
+}
+
+double Number(const json& value, const fs::path& path, const std::string& where) {
+  if (!value.is_number()) {
+    throw InputError(path.string(), where, "expected a number, got " + value.dump());
+  }
+  const double v = value.get<double>();
+  if (!std::isfinite(v)) throw InputError(path.string(), where, "expected a finite number");
+  return v;
+}
+
+int FrameIndex(const json& value, const fs::path& path, const std::string& where) {
+  if (!value.is_number_integer() || value.get<long long>() < 0) {
+    throw InputError(path.string(), where, "expected a frame index (integer >= 0), got " + value.dump());
+  }
+  return static_cast<int>(value.get<long long>());
+}
+
+// JSON numbers cannot be NaN; files written by other tools sometimes carry them as strings or null.
+Eigen::Vector2d Point2(const json& value, const fs::path& path, const std::string& where) {
+  if (!value.is_array() || value.size() != 2) {
+    throw InputError(path.string(), where, "expected [x, y] in pixels, got " + value.dump());
+  }
+  return {Number(value[0], path, where + "[0]"), Number(value[1], path, where + "[1]")};
+}
+
+Eigen::Vector3d Point3(const json& value, const fs::path& path, const std::string& where) {
+  if (!value.is_array() || value.size() != 3) {
+    throw InputError(path.string(), where, "expected [x, y, z] in metres, got " + value.dump());
+  }
+  return {Number(value[0], path, where + "[0]"), Number(value[1], path, where + "[1]"),
+          Number(value[2], path, where + "[2]")};
+}
+
+Landmark LandmarkKey(const std::string& name, const fs::path& path, const std::string& where) {
+  const auto landmark = LandmarkFromName(name);
+  if (!landmark) {
+    throw InputError(path.string(), where + "." + name,
+                     "unknown landmark (expected one of head_top, neck, chest, pelvis, l_/r_ shoulder, "
+                     "elbow, wrist, hand_tip, hip, knee, ankle, toe)");
+  }
+  return *landmark;
+}
+
+CameraIntrinsics ReadIntrinsics(const json& j, const fs::path& path) {
+  CameraIntrinsics c;
+  c.fx = Number(Field(j, "fx", path, "camera"), path, "camera.fx");
+  c.fy = Number(Field(j, "fy", path, "camera"), path, "camera.fy");
+  c.cx = Number(Field(j, "cx", path, "camera"), path, "camera.cx");
+  c.cy = Number(Field(j, "cy", path, "camera"), path, "camera.cy");
+  if (c.fx <= 0 || c.fy <= 0) throw InputError(path.string(), "camera", "focal lengths must be > 0");
+  return c;
+}
+
+json IntrinsicsToJson(const CameraIntrinsics& c) {
+  return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}};
+}
+
+}  // namespace
+
+KeysFile ReadKeysFile(const fs::path& path) {
+  const json j = ParseJson(ReadTextFile(path), path);
+  if (!j.is_object()) throw InputError(path.string(), "", "expected a JSON object with \"keyframes\"");
+  KeysFile keys;
+  if (j.contains("version")) {
+    if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) {
+      throw InputError(path.string(), "version", "expected 1, got " + j["version"].dump());
+    }
+  }
+  if (j.contains("video")) {
+    if (!j["video"].is_string()) throw InputError(path.string(), "video", "expected a string");
+    keys.video = j["video"].get<std::string>();
+  }
+  if (j.contains("camera") && !j["camera"].is_null()) keys.camera = ReadIntrinsics(j["camera"], path);
+  const json& frames = Field(j, "keyframes", path, "");
+  if (!frames.is_array() || frames.empty()) {
+    throw InputError(path.string(), "keyframes", "expected a non-empty array of keyframes");
+  }
+  std::set<int> seen;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const std::string where = "keyframes[" + std::to_string(i) + "]";
+    Keyframe key;
+    key.frame = FrameIndex(Field(frames[i], "frame", path, where), path, where + ".frame");
+    if (!seen.insert(key.frame).second) {
+      throw InputError(path.string(), where + ".frame", "frame " + std::to_string(key.frame) + " is keyed twice");
+    }
+    const json& joints = Field(frames[i], "joints", path, where);
+    if (!joints.is_object()) throw InputError(path.string(), where + ".joints", "expected an object");
+    for (const auto& [name, value] : joints.items()) {
+      const Landmark landmark = LandmarkKey(name, path, where + ".joints");
+      key.joints[Index(landmark)] = Point2(value, path, where + ".joints." + name);
+    }
+    keys.keyframes.push_back(key);
+  }
+  std::sort(keys.keyframes.begin(), keys.keyframes.end(),
+            [](const Keyframe& a, const Keyframe& b) { return a.frame < b.frame; });
+  if (j.contains("exclude")) {
+    const json& exclude = j["exclude"];
+    if (!exclude.is_array()) throw InputError(path.string(), "exclude", "expected an array of part names");
+    for (size_t i = 0; i < exclude.size(); ++i) {
+      const auto part = exclude[i].is_string() ? PartFromName(exclude[i].get<std::string>()) : std::nullopt;
+      if (!part) {
+        throw InputError(path.string(), "exclude[" + std::to_string(i) + "]",
+                         "unknown part " + exclude[i].dump() +
+                             " (expected waist, chest, neck, head, or l_/r_ upper_arm, forearm, hand, "
+                             "thigh, shin, foot)");
+      }
+      keys.exclude.push_back(*part);
+    }
+  }
+  return keys;
+}
+
+std::string KeysToJson(const KeysFile& keys) {
+  json j;
+  j["version"] = 1;
+  j["video"] = keys.video;
+  if (keys.camera) j["camera"] = IntrinsicsToJson(*keys.camera);
+  std::vector<Keyframe> sorted = keys.keyframes;
+  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
+  json frames = json::array();
+  for (const Keyframe& key : sorted) {
+    json joints = json::object();
+    for (int i = 0; i < kNumLandmarks; ++i) {
+      if (key.joints[i]) joints[LandmarkName(LandmarkAt(i))] = {key.joints[i]->x(), key.joints[i]->y()};
+    }
+    frames.push_back({{"frame", key.frame}, {"joints", joints}});
+  }
+  j["keyframes"] = frames;
+  if (!keys.exclude.empty()) {
+    json exclude = json::array();
+    for (Part part : keys.exclude) exclude.push_back(PartName(part));
+    j["exclude"] = exclude;
+  }
+  return j.dump(2) + "\n";
+}
+
+void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const fs::path& path) {
+  for (size_t i = 0; i < keys.keyframes.size(); ++i) {
+    if (keys.keyframes[i].frame >= num_frames) {
+      throw InputError(path.string(), "keyframes[" + std::to_string(i) + "].frame",
+                       "frame " + std::to_string(keys.keyframes[i].frame) + " is beyond the video (" +
+                           std::to_string(num_frames) + " frames, expected 0.." +
+                           std::to_string(num_frames - 1) + ")");
+    }
+  }
+}
+
+PinholeCamera CameraFor(const KeysFile& keys, int width, int height) {
+  PinholeCamera camera = PinholeCamera::Default(width, height);
+  if (keys.camera) {
+    camera.fx = keys.camera->fx;
+    camera.fy = keys.camera->fy;
+    camera.cx = keys.camera->cx;
+    camera.cy = keys.camera->cy;
+  }
+  return camera;
+}
+
+MotionFile ReadMotionFile(const fs::path& path) {
+  const json j = ParseJson(ReadTextFile(path), path);
+  if (!j.is_object()) throw InputError(path.string(), "", "expected a JSON object with \"frames\"");
+  MotionFile motion;
+  if (j.contains("video") && j["video"].is_string()) motion.video = j["video"].get<std::string>();
+  if (j.contains("width")) motion.width = static_cast<int>(Number(j["width"], path, "width"));
+  if (j.contains("height")) motion.height = static_cast<int>(Number(j["height"], path, "height"));
+  if (j.contains("fps")) motion.fps = Number(j["fps"], path, "fps");
+  if (j.contains("camera") && !j["camera"].is_null()) motion.camera = ReadIntrinsics(j["camera"], path);
+  const json& frames = Field(j, "frames", path, "");
+  if (!frames.is_array()) throw InputError(path.string(), "frames", "expected an array");
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const std::string where = "frames[" + std::to_string(i) + "]";
+    const json& f = frames[i];
+    MotionFrame frame;
+    frame.frame = FrameIndex(Field(f, "frame", path, where), path, where + ".frame");
+    const char* key2d = f.contains("joints") ? "joints" : "joints2d";
+    const json& joints = Field(f, key2d, path, where);
+    std::array<bool, kNumLandmarks> have{};
+    for (const auto& [name, value] : joints.items()) {
+      const Landmark l = LandmarkKey(name, path, where + "." + key2d);
+      frame.joints[Index(l)] = Point2(value, path, where + "." + key2d + "." + name);
+      have[Index(l)] = true;
+    }
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      if (!have[l]) {
+        throw InputError(path.string(), where + "." + key2d,
+                         "landmark " + LandmarkName(LandmarkAt(l)) + " missing (all 20 expected)");
+      }
+    }
+    if (f.contains("joints3d")) {
+      Landmarks3d p3;
+      std::array<bool, kNumLandmarks> have3{};
+      for (const auto& [name, value] : f["joints3d"].items()) {
+        const Landmark l = LandmarkKey(name, path, where + ".joints3d");
+        p3[Index(l)] = Point3(value, path, where + ".joints3d." + name);
+        have3[Index(l)] = true;
+      }
+      if (std::all_of(have3.begin(), have3.end(), [](bool b) { return b; })) frame.joints3d = p3;
+    }
+    if (f.contains("visible")) {
+      std::array<bool, kNumLandmarks> visible;
+      visible.fill(true);
+      for (const auto& [name, value] : f["visible"].items()) {
+        const Landmark l = LandmarkKey(name, path, where + ".visible");
+        if (!value.is_boolean()) throw InputError(path.string(), where + ".visible." + name, "expected true/false");
+        visible[Index(l)] = value.get<bool>();
+      }
+      frame.visible = visible;
+    }
+    if (f.contains("residual") && !f["residual"].is_null()) frame.residual = Number(f["residual"], path, where + ".residual");
+    if (f.contains("confidence") && !f["confidence"].is_null()) frame.confidence = Number(f["confidence"], path, where + ".confidence");
+    motion.frames.push_back(frame);
+  }
+  return motion;
+}
+
+std::string MotionToJson(const MotionFile& motion, bool as_truth) {
+  json j;
+  j["version"] = 1;
+  j["video"] = motion.video;
+  j["width"] = motion.width;
+  j["height"] = motion.height;
+  j["fps"] = motion.fps;
+  if (motion.camera) j["camera"] = IntrinsicsToJson(*motion.camera);
+  json frames = json::array();
+  for (const MotionFrame& frame : motion.frames) {
+    json f;
+    f["frame"] = frame.frame;
+    json joints = json::object();
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      joints[LandmarkName(LandmarkAt(l))] = {frame.joints[l].x(), frame.joints[l].y()};
+    }
+    f["joints"] = joints;
+    if (as_truth) f["joints2d"] = joints;
+    if (frame.joints3d) {
+      json j3 = json::object();
+      for (int l = 0; l < kNumLandmarks; ++l) {
+        const Eigen::Vector3d& p = (*frame.joints3d)[l];
+        j3[LandmarkName(LandmarkAt(l))] = {p.x(), p.y(), p.z()};
+      }
+      f["joints3d"] = j3;
+    }
+    if (frame.visible) {
+      json v = json::object();
+      for (int l = 0; l < kNumLandmarks; ++l) v[LandmarkName(LandmarkAt(l))] = (*frame.visible)[l];
+      f["visible"] = v;
+    }
+    if (frame.residual) f["residual"] = *frame.residual;
+    if (frame.confidence) f["confidence"] = *frame.confidence;
+    frames.push_back(f);
+  }
+  j["frames"] = frames;
+  return j.dump(1) + "\n";
+}
+
+}  // namespace vmocap

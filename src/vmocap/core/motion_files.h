@@ -1,0 +1,78 @@
+// The contract's JSON files (../shared/docs/CONTRACT.md): keys.json (keyframes the user places),
+// result.json (measured motion) and truth.json (ground truth of a synthetic clip). Readers validate
+// everything and throw InputError naming the file, the field and what was expected.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "vmocap/core/camera.h"
+#include "vmocap/core/landmarks.h"
+
+namespace vmocap {
+
+// Per-landmark 2D positions in pixels; nullopt where the landmark is not given.
+using Landmarks2d = std::array<std::optional<Eigen::Vector2d>, kNumLandmarks>;
+// Per-landmark 3D positions in the camera frame, metres.
+using Landmarks3d = std::array<Eigen::Vector3d, kNumLandmarks>;
+
+// One keyframe: the landmarks the user placed at a video frame.
+struct Keyframe {
+  int frame = 0;          // 0-based video frame index
+  Landmarks2d joints;     // pixels; nullopt where not visible / not placed
+};
+
+// Intrinsics as keys.json and truth.json give them (image size comes from the video).
+struct CameraIntrinsics {
+  double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels
+};
+
+// keys.json.
+struct KeysFile {
+  int version = 1;
+  std::string video;                        // as written in the file (may be empty)
+  std::optional<CameraIntrinsics> camera;   // nullopt: 60 degree default
+  std::vector<Keyframe> keyframes;          // sorted by frame, frames unique, at least one
+  std::vector<Part> exclude;                // parts not measured
+};
+
+// Returns the keys in `path`. Throws InputError: not JSON, unknown landmark or part, non-numeric or
+// non-finite coordinate, negative or duplicate frame, no keyframes.
+KeysFile ReadKeysFile(const std::filesystem::path& path);
+// Returns keys.json text for `keys` (keyframes sorted).
+std::string KeysToJson(const KeysFile& keys);
+// Throws InputError (naming `path` and the keyframe) when a keyframe lies at or beyond `num_frames`.
+void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const std::filesystem::path& path);
+// Returns the camera for a `width` x `height` video: the keys' intrinsics, or the 60 degree default.
+PinholeCamera CameraFor(const KeysFile& keys, int width, int height);
+
+// One frame of measured (or true) motion.
+struct MotionFrame {
+  int frame = 0;
+  std::array<Eigen::Vector2d, kNumLandmarks> joints;  // pixels, all 20
+  std::optional<Landmarks3d> joints3d;                // camera frame, metres
+  std::optional<std::array<bool, kNumLandmarks>> visible;  // truth only: false where hidden
+  std::optional<double> residual;    // refinement residual (intensity units, 0-255 scale)
+  std::optional<double> confidence;  // 0..1
+};
+
+// result.json or truth.json.
+struct MotionFile {
+  int version = 1;
+  std::string video;
+  int width = 0, height = 0;
+  double fps = 30.0;
+  std::optional<CameraIntrinsics> camera;  // truth.json carries it
+  std::vector<MotionFrame> frames;
+};
+
+// Returns the motion in `path`; reads "joints" or, for truth.json, "joints2d". Throws InputError.
+MotionFile ReadMotionFile(const std::filesystem::path& path);
+// Returns result.json text; with `as_truth`, also writes "joints2d" (truth.json layout).
+std::string MotionToJson(const MotionFile& motion, bool as_truth = false);
+
+}  // namespace vmocap

@@ -1,0 +1,152 @@
+#include "vmocap/core/motion_files.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
+
+namespace vmocap {
+namespace {
+namespace fs = std::filesystem;
+
+class MotionFilesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("vmocap_core_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path Write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  // Returns the InputError message of reading `text` as keys.json ("" when it parses).
+  std::string KeysError(const std::string& text) {
+    try {
+      ReadKeysFile(Write("keys.json", text));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+};
+
+TEST_F(MotionFilesTest, KeysRoundTrip) {
+  KeysFile keys;
+  keys.video = "clip.mp4";
+  keys.camera = CameraIntrinsics{554.3, 554.3, 319.5, 239.5};
+  Keyframe a, b;
+  a.frame = 0;
+  a.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(312.0, 81.5);
+  b.frame = 152;
+  b.joints[Index(Landmark::kLWrist)] = Eigen::Vector2d(280.1, 240.9);
+  keys.keyframes = {b, a};
+  keys.exclude = {Part::kRUpperArm};
+  const KeysFile back = ReadKeysFile(Write("k.json", KeysToJson(keys)));
+  ASSERT_EQ(back.keyframes.size(), 2u);
+  EXPECT_EQ(back.keyframes[0].frame, 0);  // sorted
+  EXPECT_EQ(*back.keyframes[0].joints[Index(Landmark::kHeadTop)], Eigen::Vector2d(312.0, 81.5));
+  EXPECT_FALSE(back.keyframes[0].joints[Index(Landmark::kNeck)].has_value());
+  EXPECT_EQ(*back.keyframes[1].joints[Index(Landmark::kLWrist)], Eigen::Vector2d(280.1, 240.9));
+  EXPECT_EQ(back.exclude, std::vector<Part>{Part::kRUpperArm});
+  ASSERT_TRUE(back.camera.has_value());
+  EXPECT_DOUBLE_EQ(back.camera->fx, 554.3);
+}
+
+TEST_F(MotionFilesTest, ContractExampleParses) {
+  const std::string text = R"({
+    "version": 1, "video": "clip.mp4",
+    "camera": {"fx": 554.3, "fy": 554.3, "cx": 319.5, "cy": 239.5},
+    "keyframes": [
+      {"frame": 0,   "joints": {"head_top": [312.0, 81.5], "neck": [310.2, 130.0], "l_wrist": [280.1, 240.9]}},
+      {"frame": 152, "joints": {"head_top": [102.4, 83.0], "neck": [101.0, 131.7]}}],
+    "exclude": ["r_upper_arm", "r_forearm", "r_hand"]})";
+  EXPECT_EQ(KeysError(text), "");
+}
+
+TEST_F(MotionFilesTest, BadKeysNameFileFieldAndExpectation) {
+  EXPECT_NE(KeysError("{not json").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(KeysError(R"({"keyframes": []})").find("keyframes: expected a non-empty array"),
+            std::string::npos);
+  EXPECT_NE(KeysError(R"({"keyframes": [{"frame": 0, "joints": {"l_hand": [1, 2]}}]})")
+                .find("keyframes[0].joints.l_hand: unknown landmark"),
+            std::string::npos);
+  EXPECT_NE(KeysError(R"({"keyframes": [{"frame": 0, "joints": {"neck": ["a", 2]}}]})")
+                .find("keyframes[0].joints.neck[0]: expected a number"),
+            std::string::npos);
+  EXPECT_NE(KeysError(R"({"keyframes": [{"frame": 0, "joints": {"neck": [null, 2]}}]})")
+                .find("expected a number"),
+            std::string::npos);
+  EXPECT_NE(KeysError(R"({"keyframes": [{"frame": -3, "joints": {}}]})").find("keyframes[0].frame"),
+            std::string::npos);
+  EXPECT_NE(KeysError(R"({"keyframes": [{"frame": 1, "joints": {}}, {"frame": 1, "joints": {}}]})")
+                .find("keyed twice"),
+            std::string::npos);
+  EXPECT_NE(KeysError(R"({"keyframes": [{"frame": 1, "joints": {}}], "exclude": ["tail"]})")
+                .find("exclude[0]: unknown part"),
+            std::string::npos);
+  EXPECT_NE(KeysError("{}").find("keys.json: keyframes: missing"), std::string::npos);
+}
+
+TEST_F(MotionFilesTest, KeyframeBeyondVideoIsRejected) {
+  const fs::path p = Write("k.json", R"({"keyframes": [{"frame": 0, "joints": {}}, {"frame": 40, "joints": {}}]})");
+  const KeysFile keys = ReadKeysFile(p);
+  EXPECT_NO_THROW(CheckKeyframesInVideo(keys, 41, p));
+  try {
+    CheckKeyframesInVideo(keys, 40, p);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("keyframes[1].frame: frame 40 is beyond the video (40 frames"),
+              std::string::npos);
+  }
+}
+
+TEST_F(MotionFilesTest, MotionRoundTripAsTruth) {
+  MotionFile m;
+  m.video = "video.mp4";
+  m.width = 640;
+  m.height = 480;
+  m.fps = 25;
+  m.camera = CameraIntrinsics{500, 500, 319.5, 239.5};
+  MotionFrame f;
+  f.frame = 3;
+  Landmarks3d p3;
+  std::array<bool, kNumLandmarks> vis;
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    f.joints[l] = Eigen::Vector2d(l, 2.5 * l);
+    p3[l] = Eigen::Vector3d(0.1 * l, -0.2, 3);
+    vis[l] = l % 3 != 0;
+  }
+  f.joints3d = p3;
+  f.visible = vis;
+  f.residual = 2.5;
+  m.frames = {f};
+  const MotionFile back = ReadMotionFile(Write("truth.json", MotionToJson(m, true)));
+  ASSERT_EQ(back.frames.size(), 1u);
+  EXPECT_EQ(back.frames[0].frame, 3);
+  EXPECT_EQ(back.frames[0].joints[7], Eigen::Vector2d(7, 17.5));
+  EXPECT_EQ((*back.frames[0].joints3d)[5], Eigen::Vector3d(0.5, -0.2, 3));
+  EXPECT_EQ(*back.frames[0].visible, vis);
+  EXPECT_DOUBLE_EQ(*back.frames[0].residual, 2.5);
+  EXPECT_FALSE(back.frames[0].confidence.has_value());
+  EXPECT_EQ(back.width, 640);
+}
+
+TEST_F(MotionFilesTest, AtomicWriteLeavesNoTemporary) {
+  const fs::path p = dir_ / "out.json";
+  WriteFileAtomically(p, "hello");
+  EXPECT_EQ(ReadTextFile(p), "hello");
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1);
+  EXPECT_THROW(WriteFileAtomically(dir_ / "no_such_folder" / "x.json", "x"), InputError);
+  EXPECT_THROW(CheckNotSameFile(p, p), InputError);
+}
+
+}  // namespace
+}  // namespace vmocap

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# One entry point for a new user on Debian 12:
+#   ./vmocap.sh demo   install what is missing, build, run the main job on the embedded default clip
+#   ./vmocap.sh test   install what is missing, build, run the whole test suite
+#   ./vmocap.sh build  install and build only
+set -euo pipefail
+cd "$(dirname "$0")"
+ROOT=$(pwd)
+BUILD=${VMOCAP_BUILD_DIR:-$ROOT/build}
+
+PACKAGES=(build-essential cmake ninja-build pkg-config
+  libeigen3-dev nlohmann-json3-dev libcli11-dev libcpp-httplib-dev libceres-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
+  libgtest-dev libgmock-dev libbenchmark-dev ffmpeg)
+
+install_dependencies() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  ((${#missing[@]} == 0)) && return 0
+  echo "vmocap.sh: installing ${missing[*]}" >&2
+  local sudo=""
+  [[ $(id -u) -ne 0 ]] && sudo=sudo
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+}
+
+build() {
+  install_dependencies
+  cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$BUILD" -j"$(nproc)"
+}
+
+case "${1:-}" in
+  build) build ;;
+  demo)
+    build
+    OUT=${2:-$ROOT/out/demo}
+    mkdir -p "$OUT"
+    "$BUILD/apps/vmocap/vmocap" demo --out "$OUT"
+    ;;
+  test)
+    build
+    cd "$BUILD" && ctest --output-on-failure -j"$(nproc)"
+    ;;
+  *)
+    echo "usage: ./vmocap.sh demo [OUT_DIR] | test | build" >&2
+    exit 2
+    ;;
+esac
