@@ -212,6 +212,13 @@ void PoseParameterization::PointJacobian(const BodyModel& model,
   }
 }
 
+BodyPose TransformPose(const Eigen::Isometry3d& camera_from_scene, const BodyPose& pose) {
+  BodyPose out = pose;
+  out.root_position = camera_from_scene * pose.root_position;
+  out.rotation[0] = Eigen::Quaterniond(camera_from_scene.rotation()) * pose.rotation[0];
+  return out;
+}
+
 BodyPose InterpolatePoses(const BodyPose& a, const BodyPose& b, double t) {
   BodyPose out;
   out.root_position = (1 - t) * a.root_position + t * b.root_position;

@@ -145,6 +145,10 @@ class PoseParameterization {
   std::array<std::array<int, 3>, kNumParts> rotation_column_;
 };
 
+// Returns `pose` (given in some frame S) expressed in the camera frame, where `camera_from_scene` maps S
+// to the camera frame: the root position and the Waist rotation change, the joint rotations do not.
+BodyPose TransformPose(const Eigen::Isometry3d& camera_from_scene, const BodyPose& pose);
+
 // Returns the pose that rotates each part by the fraction `t` (0..1) of the way from `a` to `b`: each
 // part's relative rotation as a rotation about one axis with its angle scaled by t (slerp), and the root
 // position interpolated linearly (METHOD.md, linear interpolation of poses).
