@@ -1,0 +1,84 @@
+#include "vmocap/eval/evaluation.h"
+
+#include <gtest/gtest.h>
+
+#include "vmocap/core/error.h"
+
+namespace vmocap {
+namespace {
+
+MotionFile Figure(int frames) {
+  MotionFile m;
+  for (int f = 0; f < frames; ++f) {
+    MotionFrame frame;
+    frame.frame = f;
+    // Landmarks spread over 200 px vertically.
+    for (int l = 0; l < kNumLandmarks; ++l) frame.joints[l] = Eigen::Vector2d(100 + l, 100 + 10 * l + f);
+    Landmarks3d p3;
+    for (int l = 0; l < kNumLandmarks; ++l) p3[l] = Eigen::Vector3d(0.01 * l, 0.05 * l, 3);
+    frame.joints3d = p3;
+    m.frames.push_back(frame);
+  }
+  return m;
+}
+
+TEST(Evaluate, IdenticalFilesHaveZeroError) {
+  const MotionFile truth = Figure(5);
+  const Evaluation ev = Evaluate(truth, truth, {}, "truth.json");
+  EXPECT_EQ(ev.frames_compared, 5);
+  EXPECT_EQ(ev.error2d_px.max, 0.0);
+  EXPECT_EQ(ev.pck5, 1.0);
+  ASSERT_TRUE(ev.error3d_m.has_value());
+  EXPECT_EQ(ev.error3d_m->max, 0.0);
+}
+
+TEST(Evaluate, KnownOffsetsGiveKnownStatistics) {
+  const MotionFile truth = Figure(4);
+  MotionFile result = truth;
+  // Offset one landmark by 3 px in every frame, and a second by 30 px (beyond 10% of 190 px) in frame 2.
+  for (MotionFrame& f : result.frames) f.joints[Index(Landmark::kLWrist)] += Eigen::Vector2d(3, 0);
+  result.frames[2].joints[Index(Landmark::kRAnkle)] += Eigen::Vector2d(0, 30);
+  result.frames.pop_back();  // frame 3 missing: not compared
+  const Evaluation ev = Evaluate(result, truth, {}, "r.json");
+  EXPECT_EQ(ev.frames_compared, 3);
+  EXPECT_EQ(ev.error2d_px.count, 60);
+  EXPECT_NEAR(ev.error2d_px.mean, (3 * 3 + 30) / 60.0, 1e-12);
+  EXPECT_EQ(ev.error2d_px.max, 30);
+  EXPECT_EQ(ev.error2d_px.median, 0);
+  EXPECT_EQ(ev.error2d_px.p95, 3);  // nearest rank 57 of 60
+  EXPECT_NEAR(ev.pck10, 59.0 / 60.0, 1e-12);
+  EXPECT_NEAR(ev.landmark_mean_px[Index(Landmark::kLWrist)], 3.0, 1e-12);
+  EXPECT_NEAR(ev.frame_mean_px[2], 33.0 / 20, 1e-12);
+}
+
+TEST(Evaluate, ExcludedLandmarksAndVisibility) {
+  MotionFile truth = Figure(2);
+  std::array<bool, kNumLandmarks> visible;
+  visible.fill(true);
+  visible[Index(Landmark::kRWrist)] = false;
+  for (MotionFrame& f : truth.frames) f.visible = visible;
+  MotionFile result = truth;
+  for (MotionFrame& f : result.frames) f.joints[Index(Landmark::kRWrist)] += Eigen::Vector2d(10, 0);
+  const Evaluation ev = Evaluate(result, truth, {}, "r.json");
+  EXPECT_GT(ev.error2d_px.max, 9.9);
+  EXPECT_EQ(ev.error2d_visible_px.max, 0.0);
+  const Evaluation ex = Evaluate(result, truth, ParseLandmarkList("r_forearm", "--exclude"), "r.json");
+  EXPECT_EQ(ex.error2d_px.max, 0.0);
+  EXPECT_EQ(ex.error2d_px.count, 38);
+}
+
+TEST(Evaluate, NoCommonFrameAndBadNamesAreInputErrors) {
+  MotionFile truth = Figure(2), result = Figure(2);
+  for (MotionFrame& f : result.frames) f.frame += 10;
+  EXPECT_THROW(Evaluate(result, truth, {}, "r.json"), InputError);
+  EXPECT_THROW(ParseLandmarkList("r_wrist,tail", "--exclude"), InputError);
+}
+
+TEST(ComputeStats, OddAndEvenMedians) {
+  EXPECT_EQ(ComputeStats({3, 1, 2}).median, 2);
+  EXPECT_EQ(ComputeStats({4, 1, 2, 3}).median, 2.5);
+  EXPECT_EQ(ComputeStats({}).count, 0);
+}
+
+}  // namespace
+}  // namespace vmocap
