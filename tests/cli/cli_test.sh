@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# End-to-end checks of the vmocap CLI contract: exit codes (0 ok, 2 bad input, 1 internal), messages that
+# name the file and the field, nothing half-written. Usage: cli_test.sh VMOCAP_BINARY
+set -uo pipefail
+VMOCAP=$1
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+failures=0
+passes=0
+
+# expect CODE PATTERN -- command...: runs the command, checks its exit code and that stderr matches PATTERN.
+expect() {
+  local code=$1 pattern=$2
+  shift 3
+  "$@" >"$TMP/stdout" 2>"$TMP/stderr"
+  local got=$?
+  if [[ $got -ne $code ]] || ! grep -qE -- "$pattern" "$TMP/stderr" "$TMP/stdout"; then
+    echo "FAIL: $* -> exit $got (expected $code), output:"
+    sed 's/^/    /' "$TMP/stderr" | head -5
+    failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+
+# A tiny valid result/truth pair.
+python3 - "$TMP" <<'PY'
+import json, sys
+names = ["head_top","neck","chest","pelvis"] + [s + n for s in ("l_","r_") for n in
+         ("shoulder","elbow","wrist","hand_tip","hip","knee","ankle","toe")]
+frames = [{"frame": f, "joints": {n: [100.0 + i, 50.0 + 10 * i] for i, n in enumerate(names)}} for f in range(3)]
+json.dump({"version": 1, "frames": frames}, open(sys.argv[1] + "/truth.json", "w"))
+PY
+
+expect 0 "frames compared: 3" -- "$VMOCAP" eval "$TMP/truth.json" "$TMP/truth.json"
+expect 0 "mean 0.00 px" -- "$VMOCAP" eval "$TMP/truth.json" "$TMP/truth.json"
+expect 2 "missing.json: no such file" -- "$VMOCAP" eval "$TMP/missing.json" "$TMP/truth.json"
+echo '{"frames": [' >"$TMP/truncated.json"
+expect 2 "truncated.json: byte [0-9]+: not valid JSON" -- "$VMOCAP" eval "$TMP/truncated.json" "$TMP/truth.json"
+expect 2 "unknown landmark or part" -- "$VMOCAP" eval "$TMP/truth.json" "$TMP/truth.json" --exclude tail
+expect 2 "refusing to overwrite" -- "$VMOCAP" eval "$TMP/truth.json" "$TMP/truth.json" --json "$TMP/truth.json"
+expect 2 "" -- "$VMOCAP" no-such-command
+expect 0 "Usage" -- "$VMOCAP" --help
+
+# Further command checks live beside their commands (synth, track, points): this script runs any
+# tests/cli/*_cases.sh that define more `expect` lines.
+for cases in "$(dirname "$0")"/*_cases.sh; do
+  [[ -f $cases ]] && source "$cases"
+done
+
+echo "cli: $passes passed, $failures failed"
+[[ $failures -eq 0 ]]
