@@ -1,0 +1,84 @@
+#include "vmocap/ik/dls_ik.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+namespace vmocap {
+namespace {
+
+// Returns the sum of squared weighted pixel residuals of `targets` for `pose`; fills `kinematics`.
+double SquaredError(const BodyModel& model,
+                    const PinholeCamera& camera,
+                    const BodyPose& pose,
+                    const std::vector<PixelTarget>& targets,
+                    BodyKinematics* kinematics) {
+  ForwardKinematics(model, pose, kinematics);
+  double sum = 0;
+  for (const PixelTarget& t : targets) {
+    const Eigen::Vector2d r =
+        t.pixel - camera.Project(kinematics->ToCamera(t.part, t.point_in_part));
+    sum += t.weight * t.weight * r.squaredNorm();
+  }
+  return sum;
+}
+
+}  // namespace
+
+BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
+                                   const PinholeCamera& camera,
+                                   const BodyPose& pose,
+                                   const DofMask& mask,
+                                   const std::vector<PixelTarget>& targets,
+                                   const DlsIkOptions& options,
+                                   DlsIkSummary* summary) {
+  const PoseParameterization parameterization(mask);
+  const int n = parameterization.num_parameters();
+  const int num_targets = static_cast<int>(targets.size());
+  BodyPose current = pose;
+  BodyKinematics k;
+  double error = SquaredError(model, camera, current, targets, &k);
+  const double initial_error = error;
+  double lambda2 = options.damping;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_point_x(3, n);
+  Eigen::MatrixXd J(2 * num_targets, n);
+  Eigen::VectorXd residual(2 * num_targets);
+  int iteration = 0;
+  for (; iteration < options.max_iterations && n > 0 && num_targets > 0; ++iteration) {
+    for (int i = 0; i < num_targets; ++i) {
+      const PixelTarget& t = targets[i];
+      const Eigen::Vector3d p = k.ToCamera(t.part, t.point_in_part);
+      parameterization.PointJacobian(model, k, t.part, p, J_point_x);
+      J.middleRows<2>(2 * i) = t.weight * camera.ProjectJacobian(p) * J_point_x;
+      residual.segment<2>(2 * i) = t.weight * (t.pixel - camera.Project(p));
+    }
+    const Eigen::MatrixXd JtJ = J.transpose() * J;
+    const Eigen::VectorXd Jtr = J.transpose() * residual;
+    bool improved = false;
+    for (int attempt = 0; attempt < 30 && !improved; ++attempt) {
+      Eigen::MatrixXd A = JtJ;
+      A.diagonal().array() += lambda2;
+      const Eigen::VectorXd dx = A.ldlt().solve(Jtr);
+      const BodyPose trial = parameterization.Apply(current, dx);
+      BodyKinematics trial_k;
+      const double trial_error = SquaredError(model, camera, trial, targets, &trial_k);
+      if (std::isfinite(trial_error) && trial_error < error) {
+        current = trial;
+        k = trial_k;
+        error = trial_error;
+        lambda2 = std::max(lambda2 * 0.3, 1e-6);
+        improved = true;
+      } else {
+        lambda2 *= 10;
+      }
+    }
+    if (!improved || std::sqrt(error / num_targets) < options.tolerance_px) break;
+  }
+  if (summary) {
+    summary->iterations = iteration;
+    summary->initial_rms_px = num_targets ? std::sqrt(initial_error / num_targets) : 0;
+    summary->final_rms_px = num_targets ? std::sqrt(error / num_targets) : 0;
+  }
+  return current;
+}
+
+}  // namespace vmocap

@@ -1,0 +1,51 @@
+// General inverse kinematics of the body model by damped least squares (Levenberg-Marquardt on the
+// pose parameters of a DofMask): moves chosen points of the body so that they project onto target
+// pixels. This is the 3D-mode counterpart of the analytic image-plane IK in two_link_ik.h.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "vmocap/body/body_model.h"
+#include "vmocap/core/camera.h"
+
+namespace vmocap {
+
+// A point rigidly attached to a part and the pixel it should project onto.
+struct PixelTarget {
+  Part part = Part::kWaist;
+  Eigen::Vector3d point_in_part = Eigen::Vector3d::Zero();  // metres, in the part's frame
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  double weight = 1;  // multiplies the pixel residual
+};
+
+// Options of SolveDampedLeastSquaresIk.
+struct DlsIkOptions {
+  int max_iterations = 100;
+  // Initial damping lambda^2 of (J^T J + lambda^2 I) dx = J^T r, in px^2 per squared parameter unit
+  // (radians, metres); raised when a step fails, lowered when it succeeds.
+  double damping = 1.0;
+  double tolerance_px =
+      1e-9;  // stop when the RMS pixel error is below this (or no step improves it)
+};
+
+// Outcome of SolveDampedLeastSquaresIk (an algorithm outcome, not an error).
+struct DlsIkSummary {
+  int iterations = 0;
+  double initial_rms_px = 0, final_rms_px = 0;
+};
+
+// Returns `pose` with the DOFs active in `mask` changed to minimise the weighted pixel error of
+// `targets` seen by `camera`. Parameters the targets do not constrain stay near `pose` (the damping
+// penalises every step). Converges locally: from 2D targets a link lying in the image plane is a
+// stationary point (the fold of its projection), so start from a nearby pose that is not folded
+// (e.g. interpolated between keyframes). Fills `summary` when not null.
+BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
+                                   const PinholeCamera& camera,
+                                   const BodyPose& pose,
+                                   const DofMask& mask,
+                                   const std::vector<PixelTarget>& targets,
+                                   const DlsIkOptions& options = {},
+                                   DlsIkSummary* summary = nullptr);
+
+}  // namespace vmocap

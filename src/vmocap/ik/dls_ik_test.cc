@@ -1,0 +1,66 @@
+#include "vmocap/ik/dls_ik.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace vmocap {
+namespace {
+
+// From 2D targets the 3D problem has stationary points where a link lies in the image plane (the
+// fold of its projection: a first-order step cannot tell towards or away from the camera), so the
+// poses here reach towards the camera, and the goal lies within ~0.4 rad of the start, as for a
+// pose interpolated between keyframes.
+TEST(SolveDampedLeastSquaresIk, ReachesPixelTargetsOfANearbyPoseIn3d) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    BodyPose start;
+    start.root_position = Eigen::Vector3d(0, 0, 3);
+    start.rotation[Index(Part::kRUpperArm)] = Eigen::AngleAxisd(-0.9, Eigen::Vector3d::UnitX());
+    start.rotation[Index(Part::kRForearm)] = Eigen::AngleAxisd(-0.6, Eigen::Vector3d::UnitX());
+    BodyPose goal = start;
+    for (Part p : {Part::kRUpperArm, Part::kRForearm}) {
+      goal.rotation[Index(p)] =
+          goal.rotation[Index(p)] *
+          Eigen::Quaterniond(Eigen::AngleAxisd(
+              0.4 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()));
+    }
+    BodyKinematics k;
+    ForwardKinematics(model, goal, &k);
+    std::vector<PixelTarget> targets;
+    for (Landmark l : {Landmark::kRElbow, Landmark::kRWrist}) {
+      const LandmarkAnchor& a = model.anchor(l);
+      targets.push_back(
+          {a.part, a.point_in_part, camera.Project(k.ToCamera(a.part, a.point_in_part))});
+    }
+    DofMask mask = DofMask::Full3d();
+    mask.root_translation = {false, false, false};
+    for (int i = 0; i < kNumParts; ++i) {
+      if (PartAt(i) != Part::kRUpperArm && PartAt(i) != Part::kRForearm) mask.Freeze(PartAt(i));
+    }
+    DlsIkSummary summary;
+    const BodyPose solved =
+        SolveDampedLeastSquaresIk(model, camera, start, mask, targets, {}, &summary);
+    EXPECT_GT(summary.initial_rms_px, 1.0);
+    EXPECT_LT(summary.final_rms_px, 1e-6)
+        << "trial " << trial << " iterations " << summary.iterations;
+    // Frozen parts did not move.
+    EXPECT_TRUE(
+        solved.rotation[Index(Part::kLUpperArm)].isApprox(start.rotation[Index(Part::kLUpperArm)]));
+    EXPECT_TRUE(solved.root_position.isApprox(start.root_position));
+  }
+}
+
+TEST(SolveDampedLeastSquaresIk, WithoutTargetsReturnsThePose) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  BodyPose pose;
+  const BodyPose solved = SolveDampedLeastSquaresIk(
+      model, PinholeCamera::Default(640, 480), pose, DofMask::Full3d(), {});
+  EXPECT_TRUE(solved.root_position.isApprox(pose.root_position));
+}
+
+}  // namespace
+}  // namespace vmocap
