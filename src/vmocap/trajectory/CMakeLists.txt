@@ -1,0 +1,7 @@
+find_package(Ceres REQUIRED)
+vmocap_module(trajectory
+  SOURCES keyframe_fit.cc
+  DEPS vmocap_ik Ceres::ceres)
+vmocap_test(trajectory_test
+  SOURCES keyframe_fit_test.cc
+  DEPS vmocap_trajectory)

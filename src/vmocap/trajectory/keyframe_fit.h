@@ -1,0 +1,76 @@
+// Keyframe fitting (issue 4, METHOD.md "drift correction with keyframes"): fits the body model to
+// the 2D landmarks the user placed in keyframes (keys.json). The segment lengths are shared by all
+// keyframes (least squares where keyframes disagree); each keyframe gets its own pose.
+//
+// Configuration (the paper's): the figure moves in a plane parallel to the image. Every part
+// rotates about the optical axis; the body as a whole faces one of four directions (towards the
+// camera, away from it, image left or image right), chosen per keyframe from the landmarks
+// (left/right order, which way the toes, knees and elbows point). Scale and depth are ambiguous in
+// a single view: the fit solves lengths and per-keyframe depth together, then scales the person and
+// the depths so that the standing height is `nominal_height_m` (the image is unchanged by that
+// scaling).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "vmocap/body/body_model.h"
+#include "vmocap/core/camera.h"
+#include "vmocap/core/motion_files.h"
+
+namespace vmocap {
+
+// Which way the body faces in a keyframe: the rotation of the body frame about the camera's
+// vertical axis before the in-plane rotations.
+enum class Facing : int {
+  kCamera = 0,  // the subject faces the camera (its left on the image right)
+  kAway,        // the subject's back is to the camera
+  kImageLeft,   // side view, the subject faces -x (walks right to left; its left side is nearer)
+  kImageRight,  // side view, the subject faces +x
+};
+
+// Returns "camera", "away", "image_left" or "image_right".
+const char* FacingName(Facing facing);
+// Returns camera_from_body of a body facing `facing` (a rotation about the camera's y axis).
+Eigen::Matrix3d FacingRotation(Facing facing);
+
+// Options of FitKeyframes.
+struct KeyframeFitOptions {
+  double nominal_height_m =
+      1.7;  // the fitted person's standing height (fixes the scale/depth ambiguity)
+  int max_iterations = 200;  // Levenberg-Marquardt iterations per solve
+};
+
+// One fitted keyframe.
+struct FittedKeyframe {
+  int frame = 0;
+  BodyPose pose;  // camera frame
+  Facing facing = Facing::kCamera;
+  std::array<bool, kNumLandmarks> measured{};        // given in keys.json and its part not excluded
+  std::array<Eigen::Vector2d, kNumLandmarks> pixel;  // all 20 landmarks of the fitted model, pixels
+  double rms_px = 0;  // RMS reprojection error over measured landmarks
+};
+
+// The fit of all keyframes of one person.
+struct KeyframeFit {
+  BodyDimensions dimensions;              // shared by every keyframe, height = nominal_height_m
+  std::vector<FittedKeyframe> keyframes;  // in keys.keyframes' order (sorted by frame)
+  double rms_px = 0;                      // over all measured landmarks of all keyframes
+};
+
+// Returns which landmarks of `keyframe` are measured: placed by the user and not on a part in
+// `exclude` (a landmark belongs to the part its model anchor is on, e.g. r_shoulder to
+// r_upper_arm).
+std::array<bool, kNumLandmarks> MeasuredLandmarks(const Keyframe& keyframe,
+                                                  const std::vector<Part>& exclude);
+
+// Fits the body model to every keyframe of `keys` seen by `camera`. Throws InputError naming
+// `keys_path` and the keyframe when a keyframe has too few measured landmarks to fit (at least 3,
+// two of them on the trunk - head_top, neck, chest, pelvis, shoulders, hips - and apart).
+KeyframeFit FitKeyframes(const KeysFile& keys,
+                         const PinholeCamera& camera,
+                         const std::string& keys_path,
+                         const KeyframeFitOptions& options = {});
+
+}  // namespace vmocap

@@ -1,0 +1,191 @@
+#include "vmocap/trajectory/keyframe_fit.h"
+
+#include <gtest/gtest.h>
+
+#include "vmocap/core/error.h"
+
+namespace vmocap {
+namespace {
+
+// A non-nominal person: the fit must recover proportions, not assume them.
+BodyDimensions TestPerson() {
+  BodyDimensions d = BodyDimensions::ForHeight(1.62);
+  d.upper_arm *= 1.06;
+  d.thigh *= 0.95;
+  d.chest *= 1.04;
+  return d;
+}
+
+// A side-view pose (walking mid-stride), rotations about the body's x axis (flexion), facing
+// `facing`.
+BodyPose SideViewPose(Facing facing, double phase, double depth_m) {
+  BodyPose pose;
+  pose.root_position = Eigen::Vector3d(0.3 * phase, 0.1, depth_m);
+  pose.rotation[0] = Eigen::Quaterniond(FacingRotation(facing));
+  auto flex = [&](Part p, double angle) {
+    pose.rotation[Index(p)] = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX());
+  };
+  flex(Part::kChest, -0.1);
+  flex(Part::kLThigh, -0.4 * phase);
+  flex(Part::kLShin, 0.3 + 0.2 * phase);
+  flex(Part::kLFoot, -0.1);
+  flex(Part::kRThigh, 0.4 * phase);
+  flex(Part::kRShin, 0.5);
+  flex(Part::kLUpperArm, 0.3 * phase);
+  flex(Part::kLForearm, -0.5);
+  flex(Part::kRUpperArm, -0.3 * phase);
+  flex(Part::kRForearm, -0.3);
+  flex(Part::kRHand, 0.2);
+  return pose;
+}
+
+// A front-view pose (jumping jack), rotations about the body's z axis (abduction).
+BodyPose FrontViewPose(Facing facing, double spread) {
+  BodyPose pose;
+  pose.root_position = Eigen::Vector3d(-0.1, 0.05, 3.2);
+  pose.rotation[0] = Eigen::Quaterniond(FacingRotation(facing)) *
+                     Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ());
+  auto abduct = [&](Part p, double angle) {
+    pose.rotation[Index(p)] = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ());
+  };
+  abduct(Part::kLUpperArm, -2.0 * spread);
+  abduct(Part::kRUpperArm, 2.0 * spread);
+  abduct(Part::kLForearm, -0.3 * spread);
+  abduct(Part::kLThigh, -0.3 * spread);
+  abduct(Part::kRThigh, 0.3 * spread);
+  abduct(Part::kHead, 0.1);
+  return pose;
+}
+
+// keys.json content: every landmark of `poses` projected by `camera`.
+KeysFile KeysOf(const BodyModel& model,
+                const PinholeCamera& camera,
+                const std::vector<BodyPose>& poses) {
+  KeysFile keys;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    BodyKinematics k;
+    ForwardKinematics(model, poses[i], &k);
+    const Landmarks3d p = LandmarkPositions(model, k);
+    Keyframe kf;
+    kf.frame = static_cast<int>(10 * i);
+    for (int l = 0; l < kNumLandmarks; ++l) kf.joints[l] = camera.Project(p[l]);
+    keys.keyframes.push_back(kf);
+  }
+  return keys;
+}
+
+void ExpectReproduces(const KeysFile& keys, const KeyframeFit& fit, double tolerance_px) {
+  ASSERT_EQ(fit.keyframes.size(), keys.keyframes.size());
+  for (size_t i = 0; i < keys.keyframes.size(); ++i) {
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      if (!fit.keyframes[i].measured[l]) continue;
+      EXPECT_LT((fit.keyframes[i].pixel[l] - *keys.keyframes[i].joints[l]).norm(), tolerance_px)
+          << "keyframe " << i << " " << LandmarkName(LandmarkAt(l));
+    }
+  }
+}
+
+class FitFacing : public testing::TestWithParam<Facing> {};
+
+TEST_P(FitFacing, SideViewReproducesLandmarksAndFindsTheFacing) {
+  const Facing facing = GetParam();
+  if (facing == Facing::kCamera || facing == Facing::kAway) GTEST_SKIP() << "front views below";
+  const BodyModel model(TestPerson());
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  const KeysFile keys =
+      KeysOf(model, camera, {SideViewPose(facing, 1, 4.0), SideViewPose(facing, -1, 3.8)});
+  const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json");
+  ExpectReproduces(keys, fit, 0.5);
+  EXPECT_LT(fit.rms_px, 0.05);
+  for (const FittedKeyframe& kf : fit.keyframes)
+    EXPECT_EQ(kf.facing, facing) << FacingName(kf.facing);
+  EXPECT_NEAR(fit.dimensions.Height(), 1.7, 1e-9);
+  // Proportions recovered (the scale is fixed to 1.7 m, so compare ratios).
+  const BodyDimensions truth = TestPerson();
+  EXPECT_NEAR(fit.dimensions.thigh / fit.dimensions.shin, truth.thigh / truth.shin, 0.01);
+  EXPECT_NEAR(
+      fit.dimensions.upper_arm / fit.dimensions.forearm, truth.upper_arm / truth.forearm, 0.01);
+}
+
+TEST_P(FitFacing, FrontViewReproducesLandmarksAndFindsTheFacing) {
+  const Facing facing = GetParam();
+  if (facing == Facing::kImageLeft || facing == Facing::kImageRight)
+    GTEST_SKIP() << "side views above";
+  const BodyModel model(TestPerson());
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  const KeysFile keys =
+      KeysOf(model, camera, {FrontViewPose(facing, 0.1), FrontViewPose(facing, 0.9)});
+  const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json");
+  ExpectReproduces(keys, fit, 0.5);
+  EXPECT_LT(fit.rms_px, 0.05);
+  for (const FittedKeyframe& kf : fit.keyframes)
+    EXPECT_EQ(kf.facing, facing) << FacingName(kf.facing);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllFacings,
+    FitFacing,
+    testing::Values(Facing::kCamera, Facing::kAway, Facing::kImageLeft, Facing::kImageRight));
+
+TEST(FitKeyframes, MissingAndExcludedLandmarksAreFilledFromTheModel) {
+  const BodyModel model(TestPerson());
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  KeysFile keys = KeysOf(model, camera, {SideViewPose(Facing::kImageLeft, 1, 4.0)});
+  keys.exclude = {Part::kRUpperArm, Part::kRForearm, Part::kRHand};
+  keys.keyframes[0].joints[Index(Landmark::kLToe)].reset();
+  keys.keyframes[0].joints[Index(Landmark::kRElbow)] =
+      Eigen::Vector2d(0, 0);  // excluded: must be ignored
+  const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json");
+  const FittedKeyframe& kf = fit.keyframes[0];
+  EXPECT_FALSE(kf.measured[Index(Landmark::kLToe)]);
+  EXPECT_FALSE(kf.measured[Index(Landmark::kRElbow)]);
+  EXPECT_FALSE(kf.measured[Index(Landmark::kRShoulder)]);  // anchored on the excluded upper arm
+  EXPECT_TRUE(kf.measured[Index(Landmark::kLElbow)]);
+  ExpectReproduces(keys, fit, 0.5);
+  for (const Eigen::Vector2d& p : kf.pixel) EXPECT_TRUE(p.allFinite());
+  // The unmarked toe is filled from the model near its true place (the foot keeps its rest angle).
+  BodyKinematics k;
+  ForwardKinematics(model, SideViewPose(Facing::kImageLeft, 1, 4.0), &k);
+  const Eigen::Vector2d true_toe =
+      camera.Project(LandmarkPositions(model, k)[Index(Landmark::kLToe)]);
+  EXPECT_LT((kf.pixel[Index(Landmark::kLToe)] - true_toe).norm(), 10.0);
+}
+
+TEST(FitKeyframes, SharedLengthsAreALeastSquaresCompromise) {
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  BodyDimensions short_shins = TestPerson(), long_shins = TestPerson();
+  short_shins.shin *= 0.9;
+  long_shins.shin *= 1.1;
+  KeysFile keys =
+      KeysOf(BodyModel(short_shins), camera, {SideViewPose(Facing::kImageLeft, 1, 4.0)});
+  const KeysFile other =
+      KeysOf(BodyModel(long_shins), camera, {SideViewPose(Facing::kImageLeft, -1, 4.0)});
+  keys.keyframes.push_back(other.keyframes[0]);
+  keys.keyframes.back().frame = 20;
+  const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json");
+  const double ratio = fit.dimensions.shin / fit.dimensions.thigh;
+  EXPECT_GT(ratio, short_shins.shin / short_shins.thigh);
+  EXPECT_LT(ratio, long_shins.shin / long_shins.thigh);
+  EXPECT_GT(fit.rms_px, 0.5);  // the disagreement cannot be fitted away
+}
+
+TEST(FitKeyframes, TooFewLandmarksIsAnInputErrorNamingTheKeyframe) {
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  KeysFile keys;
+  Keyframe kf;
+  kf.frame = 12;
+  kf.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(300, 100);
+  kf.joints[Index(Landmark::kLWrist)] = Eigen::Vector2d(330, 250);
+  kf.joints[Index(Landmark::kRWrist)] = Eigen::Vector2d(280, 250);
+  keys.keyframes.push_back(kf);
+  try {
+    FitKeyframes(keys, camera, "my_keys.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "my_keys.json");
+    EXPECT_NE(std::string(e.what()).find("frame 12"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace vmocap
