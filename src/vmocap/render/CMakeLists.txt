@@ -1,0 +1,6 @@
+vmocap_module(render
+  SOURCES rasterizer.cc
+  DEPS vmocap_body opencv::core)
+vmocap_test(render_test
+  SOURCES rasterizer_test.cc
+  DEPS vmocap_render)
