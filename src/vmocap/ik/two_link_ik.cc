@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "vmocap/core/error.h"
@@ -15,16 +16,17 @@ double WrapAngle(double angle) {
   return angle <= -std::numbers::pi ? angle + 2 * std::numbers::pi : angle;
 }
 
-// The limb's joint-to-joint vectors in the camera frame: shoulder->elbow (u) and elbow->point (v).
+// The limb's vectors in the camera frame: shoulder->elbow (u), elbow->point (v), elbow->wrist (w).
 struct LimbVectors {
-  Eigen::Vector3d shoulder, u, v;
+  Eigen::Vector3d shoulder, u, v, w;
 };
 
 LimbVectors LimbVectorsIn(const BodyKinematics& k, const LimbChain& limb) {
   const Eigen::Vector3d shoulder = k.joint_position[Index(limb.upper)];
   const Eigen::Vector3d elbow = k.joint_position[Index(limb.middle)];
   const Eigen::Vector3d point = k.ToCamera(limb.distal, limb.point_in_distal);
-  return {shoulder, elbow - shoulder, point - elbow};
+  const Eigen::Vector3d wrist = k.joint_position[Index(limb.distal)];
+  return {shoulder, elbow - shoulder, point - elbow, wrist - elbow};
 }
 
 }  // namespace
@@ -67,7 +69,7 @@ double LimbBend(const BodyModel& model, const BodyPose& pose, const LimbChain& l
   BodyKinematics k;
   ForwardKinematics(model, pose, &k);
   const LimbVectors lv = LimbVectorsIn(k, limb);
-  return WrapAngle(std::atan2(lv.v.y(), lv.v.x()) - std::atan2(lv.u.y(), lv.u.x()));
+  return WrapAngle(std::atan2(lv.w.y(), lv.w.x()) - std::atan2(lv.u.y(), lv.u.x()));
 }
 
 LimbIkResult SolveLimbInImagePlane(const BodyModel& model,
@@ -88,9 +90,27 @@ LimbIkResult SolveLimbInImagePlane(const BodyModel& model,
   const double point_depth = lv.shoulder.z() + lv.u.z() + lv.v.z();
   const Eigen::Vector2d target =
       (camera.Unproject(target_pixel, point_depth) - lv.shoulder).head<2>();
-  const TwoLinkSolution solution = SolveTwoLink(l1, l2, target, bend_sign);
   const double theta1_now = std::atan2(lv.u.y(), lv.u.x());
   const double theta2_now = std::atan2(lv.v.y(), lv.v.x()) - theta1_now;
+  // The tracked point is off the middle segment's line by `offset` (e.g. the toe side of the
+  // ankle), so the branch is chosen on the segment's own bend: the solution bending as `bend_sign`
+  // says, and of two such (or none), the one nearer the current bend.
+  const double offset = lv.w.head<2>().norm() < kMinLinkM
+                            ? 0.0
+                            : std::atan2(lv.v.y(), lv.v.x()) - std::atan2(lv.w.y(), lv.w.x());
+  const double bend_now = WrapAngle(theta2_now - offset);
+  TwoLinkSolution solution;
+  double best_score = std::numeric_limits<double>::infinity();
+  for (double branch : {1.0, -1.0}) {
+    const TwoLinkSolution s = SolveTwoLink(l1, l2, target, branch);
+    const double bend = WrapAngle(s.theta2 - offset);
+    const double score =
+        ((bend >= 0) == (bend_sign >= 0) ? 0.0 : 10.0) + std::abs(WrapAngle(bend - bend_now));
+    if (score < best_score) {
+      best_score = score;
+      solution = s;
+    }
+  }
 
   DofMask mask;
   mask.root_translation = {false, false, false};

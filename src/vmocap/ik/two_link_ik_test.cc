@@ -113,7 +113,7 @@ TEST(SolveLimbInImagePlane, OtherBranchBendsTheOtherWayToTheSamePixel) {
   const PinholeCamera camera = PinholeCamera::Default(640, 480);
   std::mt19937 rng(11);
   const BodyPose pose = RandomPlanarPose(rng, kPi / 2);
-  const LimbChain leg = LimbEndingIn(Part::kLFoot, model.end_in_part(Part::kLFoot));
+  const LimbChain leg = LimbEndingIn(Part::kLFoot, Eigen::Vector3d::Zero());  // the ankle
   const double bend = LimbBend(model, pose, leg);
   ASSERT_GT(std::abs(bend), 0.05);
   BodyKinematics k;

@@ -1,0 +1,216 @@
+#include "vmocap/trajectory/template_ik.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "vmocap/core/error.h"
+#include "vmocap/ik/dls_ik.h"
+#include "vmocap/ik/two_link_ik.h"
+#include "vmocap/trajectory/interpolation.h"
+
+namespace vmocap {
+namespace {
+
+bool IsExcluded(const std::vector<Part>& exclude, Part part) {
+  return std::find(exclude.begin(), exclude.end(), part) != exclude.end();
+}
+
+// The camera-frame position of a tracked target's model point.
+Eigen::Vector3d TargetPoint(const Landmarks3d& landmarks, const TrackedTarget& t) {
+  return (1 - t.fraction) * landmarks[Index(t.from)] + t.fraction * landmarks[Index(t.to)];
+}
+
+std::optional<Eigen::Vector2d> PixelAt(const TrackedTarget& t, int frame) {
+  const int i = frame - t.first_frame;
+  if (i < 0 || i >= static_cast<int>(t.pixel.size())) return std::nullopt;
+  return t.pixel[i];
+}
+
+// A mask with only the listed (part, camera axis) rotations active.
+DofMask OnlyRotations(std::initializer_list<std::pair<Part, int>> active) {
+  DofMask mask;
+  mask.root_translation = {false, false, false};
+  for (auto& r : mask.rotation) r = {false, false, false};
+  for (const auto& [part, axis] : active) mask.rotation[Index(part)][axis] = true;
+  return mask;
+}
+
+// Share of the head's deviation taken up by translating the root in keyframe interval a -> b: the
+// root's travel against the head's travel relative to the pelvis (leaning) between the two
+// keyframes.
+double TranslationShare(const BodyModel& model,
+                        const FittedKeyframe& a,
+                        const FittedKeyframe& b,
+                        const TrackedTarget& head) {
+  BodyKinematics ka, kb;
+  ForwardKinematics(model, a.pose, &ka);
+  ForwardKinematics(model, b.pose, &kb);
+  const Eigen::Vector3d head_a = TargetPoint(LandmarkPositions(model, ka), head);
+  const Eigen::Vector3d head_b = TargetPoint(LandmarkPositions(model, kb), head);
+  const Eigen::Vector3d root_travel = kb.joint_position[0] - ka.joint_position[0];
+  const Eigen::Vector3d lean_travel =
+      (head_b - kb.joint_position[0]) - (head_a - ka.joint_position[0]);
+  const double root = root_travel.head<2>().norm(), lean = lean_travel.head<2>().norm();
+  return root + lean < 1e-6 ? 1.0 : root / (root + lean);
+}
+
+// Moves `pose` so that the head target's model point projects onto `pixel`: the root translates by
+// `translation_share` of the deviation; the waist turns about the pelvis to take up the rest (its
+// component across the pelvis-head line), the thighs turning back so the legs keep their direction.
+BodyPose FollowHead(const BodyModel& model,
+                    const PinholeCamera& camera,
+                    const BodyPose& pose,
+                    const TrackedTarget& head,
+                    const Eigen::Vector2d& pixel,
+                    double translation_share) {
+  BodyKinematics k;
+  ForwardKinematics(model, pose, &k);
+  const Eigen::Vector3d p = TargetPoint(LandmarkPositions(model, k), head);
+  const Eigen::Vector3d deviation = camera.Unproject(pixel, p.z()) - p;
+  BodyPose out = pose;
+  out.root_position.head<2>() += translation_share * deviation.head<2>();
+  if (translation_share >= 1) return out;
+  const Eigen::Vector2d from_pelvis =
+      (p - k.joint_position[0]).head<2>() + translation_share * deviation.head<2>();
+  const Eigen::Vector2d to = from_pelvis + (1 - translation_share) * deviation.head<2>();
+  if (from_pelvis.norm() < 1e-6 || to.norm() < 1e-6) return out;
+  const double lean =
+      std::atan2(from_pelvis.x() * to.y() - from_pelvis.y() * to.x(), from_pelvis.dot(to));
+  const PoseParameterization lean_waist(
+      OnlyRotations({{Part::kWaist, 2}, {Part::kLThigh, 2}, {Part::kRThigh, 2}}));
+  Eigen::VectorXd x(3);
+  x << lean, -lean, -lean;  // columns in Part order
+  return lean_waist.Apply(out, x);
+}
+
+// Solves one limb for a tracked pixel, in the image plane or by 3D damped least squares.
+BodyPose SolveLimb(const BodyModel& model,
+                   const PinholeCamera& camera,
+                   const BodyPose& pose,
+                   const LimbChain& limb,
+                   const Eigen::Vector2d& pixel,
+                   double bend_sign,
+                   MotionMode mode) {
+  if (mode == MotionMode::kPlanar)
+    return SolveLimbInImagePlane(model, camera, pose, limb, pixel, bend_sign).pose;
+  const DofMask mask = OnlyRotations({{limb.upper, 0},
+                                      {limb.upper, 1},
+                                      {limb.upper, 2},
+                                      {limb.middle, 0},
+                                      {limb.middle, 1},
+                                      {limb.middle, 2}});
+  return SolveDampedLeastSquaresIk(
+      model, camera, pose, mask, {{limb.distal, limb.point_in_distal, pixel}});
+}
+
+}  // namespace
+
+std::vector<std::optional<Eigen::Vector2d>> FillTrackGaps(
+    const std::vector<std::optional<Eigen::Vector2d>>& pixel) {
+  std::vector<std::optional<Eigen::Vector2d>> out = pixel;
+  const int n = static_cast<int>(pixel.size());
+  int previous = -1;
+  for (int i = 0; i < n; ++i) {
+    if (!pixel[i]) continue;
+    if (previous < 0) {
+      for (int j = 0; j < i; ++j) out[j] = pixel[i];
+    } else {
+      for (int j = previous + 1; j < i; ++j) {
+        const double t = static_cast<double>(j - previous) / (i - previous);
+        out[j] = (1 - t) * *pixel[previous] + t * *pixel[i];
+      }
+    }
+    previous = i;
+  }
+  if (previous >= 0) {
+    for (int j = previous + 1; j < n; ++j) out[j] = pixel[previous];
+  }
+  return out;
+}
+
+double LimbBendSign(const BodyModel& model,
+                    const std::vector<FittedKeyframe>& keyframes,
+                    Part distal) {
+  const LimbChain limb = LimbEndingIn(distal, Eigen::Vector3d::Zero());
+  // Flexion: the shin turns about the body's +x (the foot goes back), the forearm about -x (the
+  // hand comes forward). Its effect on the image-plane bend says which branch is anatomical in this
+  // view.
+  const bool leg = distal == Part::kLFoot || distal == Part::kRFoot;
+  const Eigen::Quaterniond flex(Eigen::AngleAxisd(leg ? 0.2 : -0.2, Eigen::Vector3d::UnitX()));
+  double flexion_effect = 0, largest_bend = 0;
+  for (const FittedKeyframe& kf : keyframes) {
+    const double bend = LimbBend(model, kf.pose, limb);
+    BodyPose flexed = kf.pose;
+    flexed.rotation[Index(limb.middle)] = flexed.rotation[Index(limb.middle)] * flex;
+    flexion_effect += std::remainder(LimbBend(model, flexed, limb) - bend, 2 * std::numbers::pi);
+    if (std::abs(bend) > std::abs(largest_bend)) largest_bend = bend;
+  }
+  constexpr double kClearRad = 0.05;
+  if (std::abs(flexion_effect) > kClearRad * keyframes.size()) return flexion_effect > 0 ? 1 : -1;
+  if (std::abs(largest_bend) > kClearRad) return largest_bend > 0 ? 1 : -1;
+  return 1;  // the paper's default, theta2 > 0
+}
+
+Trajectory TemplateIkTrajectory(const BodyModel& model,
+                                const PinholeCamera& camera,
+                                const std::vector<FittedKeyframe>& keyframes,
+                                int last_frame,
+                                const std::optional<TrackedTarget>& head,
+                                const std::vector<TrackedTarget>& limb_ends,
+                                const std::vector<Part>& exclude,
+                                const TemplateIkOptions& options) {
+  Trajectory trajectory = InterpolateKeyframes(keyframes, last_frame);
+
+  std::optional<TrackedTarget> head_filled = head;
+  if (head_filled) head_filled->pixel = FillTrackGaps(head->pixel);
+  std::vector<double> translation_share(keyframes.size(), 1.0);
+  if (head_filled) {
+    for (size_t i = 0; i + 1 < keyframes.size(); ++i) {
+      translation_share[i] = TranslationShare(model, keyframes[i], keyframes[i + 1], *head_filled);
+    }
+  }
+  struct Limb {
+    LimbChain chain;
+    TrackedTarget target;
+    double bend_sign;
+  };
+  std::vector<Limb> limbs;
+  for (const TrackedTarget& t : limb_ends) {
+    const LandmarkAnchor &from = model.anchor(t.from), &to = model.anchor(t.to);
+    VMOCAP_CHECK(from.part == to.part)
+        << LandmarkName(t.from) << " and " << LandmarkName(t.to) << " are not on one part";
+    const LimbChain chain = LimbEndingIn(
+        to.part, (1 - t.fraction) * from.point_in_part + t.fraction * to.point_in_part);
+    if (IsExcluded(exclude, chain.upper) || IsExcluded(exclude, chain.middle) ||
+        IsExcluded(exclude, chain.distal)) {
+      continue;
+    }
+    TrackedTarget filled = t;
+    filled.pixel = FillTrackGaps(t.pixel);
+    limbs.push_back({chain, std::move(filled), LimbBendSign(model, keyframes, chain.distal)});
+  }
+
+  size_t next_keyframe = 0;
+  for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
+    while (next_keyframe < keyframes.size() && keyframes[next_keyframe].frame < frame)
+      ++next_keyframe;
+    if (next_keyframe < keyframes.size() && keyframes[next_keyframe].frame == frame)
+      continue;  // fitted
+    BodyPose& pose = trajectory.at(frame);
+    if (head_filled) {
+      if (const auto pixel = PixelAt(*head_filled, frame)) {
+        const int interval = KeyframeIntervalOf(keyframes, frame);
+        pose = FollowHead(model, camera, pose, *head_filled, *pixel, translation_share[interval]);
+      }
+    }
+    for (const Limb& limb : limbs) {
+      if (const auto pixel = PixelAt(limb.target, frame)) {
+        pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
+      }
+    }
+  }
+  return trajectory;
+}
+
+}  // namespace vmocap

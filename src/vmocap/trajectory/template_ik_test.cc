@@ -1,0 +1,227 @@
+#include "vmocap/trajectory/template_ik.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "vmocap/ik/two_link_ik.h"
+#include "vmocap/trajectory/interpolation.h"
+
+namespace vmocap {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// A planar side-view walk: the body faces image left and swings its legs and arms about the body's
+// x axis (flexion), knees and elbows bending anatomically, moving right to left with a small bob.
+// Knees stay bent by at least ~0.15 rad: with the tracked foot point ahead of the shin's line, a
+// nearly straight knee has two anatomical IK solutions (SolveLimbInImagePlane picks the one nearer
+// the interpolated bend).
+BodyPose WalkPose(int frame, int num_frames) {
+  const double phase = 2 * kPi * 1.5 * frame / (num_frames - 1);
+  BodyPose pose;
+  pose.root_position =
+      Eigen::Vector3d(0.6 - 1.2 * frame / (num_frames - 1), 0.1 + 0.02 * std::cos(2 * phase), 4.0);
+  pose.rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kImageLeft));
+  auto flex = [&](Part p, double angle) {
+    pose.rotation[Index(p)] = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX());
+  };
+  flex(Part::kChest, -0.05);
+  flex(Part::kLThigh, -0.45 * std::sin(phase));
+  flex(Part::kRThigh, 0.45 * std::sin(phase));
+  flex(Part::kLShin, 0.45 + 0.3 * std::sin(phase + 1));
+  flex(Part::kRShin, 0.45 - 0.3 * std::sin(phase + 1));
+  flex(Part::kLUpperArm, 0.4 * std::sin(phase));
+  flex(Part::kRUpperArm, -0.4 * std::sin(phase));
+  flex(Part::kLForearm, -0.8 - 0.2 * std::sin(phase));
+  flex(Part::kRForearm, -0.8 + 0.2 * std::sin(phase));
+  return pose;
+}
+
+struct Scene {
+  BodyModel model{BodyDimensions::ForHeight(1.7)};
+  PinholeCamera camera = PinholeCamera::Default(320, 240);
+  int num_frames = 31;
+  std::vector<BodyPose> truth;
+  std::vector<FittedKeyframe> keyframes;
+  std::optional<TrackedTarget> head;
+  std::vector<TrackedTarget> limbs;
+
+  Scene() {
+    for (int f = 0; f < num_frames; ++f) truth.push_back(WalkPose(f, num_frames));
+    for (int f : {0, num_frames - 1}) {
+      FittedKeyframe kf;
+      kf.frame = f;
+      kf.pose = truth[f];
+      keyframes.push_back(kf);
+    }
+    head = Track(Landmark::kHeadTop, Landmark::kNeck, 0.4);
+    limbs = {Track(Landmark::kLWrist, Landmark::kLHandTip, 0.5),
+             Track(Landmark::kRWrist, Landmark::kRHandTip, 0.5),
+             Track(Landmark::kLAnkle, Landmark::kLToe, 0.3),
+             Track(Landmark::kRAnkle, Landmark::kRToe, 0.3)};
+  }
+  // The exact track of a point between two landmarks.
+  TrackedTarget Track(Landmark from, Landmark to, double fraction) const {
+    TrackedTarget t{from, to, fraction, 0, {}};
+    for (const BodyPose& pose : truth) {
+      BodyKinematics k;
+      ForwardKinematics(model, pose, &k);
+      const Landmarks3d l = LandmarkPositions(model, k);
+      t.pixel.push_back(camera.Project((1 - fraction) * l[Index(from)] + fraction * l[Index(to)]));
+    }
+    return t;
+  }
+  // Mean 2D landmark error of `trajectory` against the truth, pixels.
+  double MeanError(const Trajectory& trajectory) const {
+    double sum = 0;
+    int n = 0;
+    for (int f = 0; f < num_frames; ++f) {
+      BodyKinematics kt, kr;
+      ForwardKinematics(model, truth[f], &kt);
+      ForwardKinematics(model, trajectory.at(f), &kr);
+      const Landmarks3d lt = LandmarkPositions(model, kt), lr = LandmarkPositions(model, kr);
+      for (int l = 0; l < kNumLandmarks; ++l) {
+        sum += (camera.Project(lt[l]) - camera.Project(lr[l])).norm();
+        ++n;
+      }
+    }
+    return sum / n;
+  }
+};
+
+TEST(InterpolateKeyframes, SplitsTheRotationEvenlyAndHoldsAfterTheLastKeyframe) {
+  FittedKeyframe a, b;
+  a.frame = 10;
+  b.frame = 14;
+  b.pose.root_position = Eigen::Vector3d(1, 0, 3);
+  b.pose.rotation[Index(Part::kLShin)] = Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitX());
+  const Trajectory t = InterpolateKeyframes({a, b}, 16);
+  ASSERT_EQ(t.first_frame, 10);
+  ASSERT_EQ(t.last_frame(), 16);
+  EXPECT_NEAR(t.at(11).root_position.x(), 0.25, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(t.at(13).rotation[Index(Part::kLShin)]).angle(), 0.6, 1e-12);
+  EXPECT_TRUE(t.at(16).root_position.isApprox(b.pose.root_position));
+  const Trajectory held = InterpolateKeyframes({a}, 12);
+  EXPECT_EQ(held.poses.size(), 3u);
+}
+
+TEST(FillTrackGaps, InterpolatesInsideAndHoldsAtTheEnds) {
+  using P = std::optional<Eigen::Vector2d>;
+  const std::vector<P> in = {std::nullopt,
+                             Eigen::Vector2d(0, 0),
+                             std::nullopt,
+                             std::nullopt,
+                             Eigen::Vector2d(3, 6),
+                             std::nullopt};
+  const std::vector<P> out = FillTrackGaps(in);
+  EXPECT_TRUE(out[0]->isApprox(Eigen::Vector2d(0, 0)));
+  EXPECT_TRUE(out[2]->isApprox(Eigen::Vector2d(1, 2)));
+  EXPECT_TRUE(out[3]->isApprox(Eigen::Vector2d(2, 4)));
+  EXPECT_TRUE(out[5]->isApprox(Eigen::Vector2d(3, 6)));
+  EXPECT_FALSE(FillTrackGaps({std::nullopt})[0].has_value());
+}
+
+TEST(LimbBendSign, FollowsAnatomyInASideView) {
+  const Scene scene;
+  for (Part distal : {Part::kLFoot, Part::kRFoot, Part::kLHand, Part::kRHand}) {
+    const double sign = LimbBendSign(scene.model, scene.keyframes, distal);
+    // Every truth frame bends the same way as the chosen branch.
+    for (const BodyPose& pose : scene.truth) {
+      EXPECT_GT(sign * LimbBend(scene.model, pose, LimbEndingIn(distal, Eigen::Vector3d::Zero())),
+                0)
+          << PartName(distal);
+    }
+  }
+}
+
+TEST(TemplateIkTrajectory, ExactTracksRecoverThePlanarWalk) {
+  const Scene scene;
+  const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
+  const Trajectory tracked = TemplateIkTrajectory(scene.model,
+                                                  scene.camera,
+                                                  scene.keyframes,
+                                                  scene.num_frames - 1,
+                                                  scene.head,
+                                                  scene.limbs,
+                                                  {});
+  const double linear_error = scene.MeanError(linear), tracked_error = scene.MeanError(tracked);
+  EXPECT_GT(linear_error, 5.0);
+  EXPECT_LT(tracked_error, 1e-6) << "linear " << linear_error;
+  for (const BodyPose& p : tracked.poses) EXPECT_TRUE(p.root_position.allFinite());
+}
+
+TEST(TemplateIkTrajectory, LostTrackInTheMiddleIsInterpolated) {
+  Scene scene;
+  TrackedTarget& hand = scene.limbs[0];
+  const std::vector<std::optional<Eigen::Vector2d>> exact = hand.pixel;
+  for (int f = 12; f <= 18; ++f) hand.pixel[f].reset();
+  const Trajectory tracked = TemplateIkTrajectory(scene.model,
+                                                  scene.camera,
+                                                  scene.keyframes,
+                                                  scene.num_frames - 1,
+                                                  scene.head,
+                                                  scene.limbs,
+                                                  {});
+  const LimbChain chain = LimbEndingIn(Part::kLHand, 0.5 * scene.model.end_in_part(Part::kLHand));
+  for (int f = 11; f <= 19; ++f) {
+    BodyKinematics k;
+    ForwardKinematics(scene.model, tracked.at(f), &k);
+    const Eigen::Vector2d hand_px =
+        scene.camera.Project(k.ToCamera(Part::kLHand, chain.point_in_distal));
+    const double t = (f - 11) / 8.0;
+    const Eigen::Vector2d expected = (1 - t) * *exact[11] + t * *exact[19];
+    EXPECT_LT((hand_px - expected).norm(), 1e-6) << "frame " << f;
+  }
+}
+
+TEST(TemplateIkTrajectory, ExcludedLimbKeepsTheInterpolatedPose) {
+  const Scene scene;
+  const std::vector<Part> exclude = {Part::kRUpperArm, Part::kRForearm, Part::kRHand};
+  const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
+  const Trajectory tracked = TemplateIkTrajectory(scene.model,
+                                                  scene.camera,
+                                                  scene.keyframes,
+                                                  scene.num_frames - 1,
+                                                  scene.head,
+                                                  scene.limbs,
+                                                  exclude);
+  for (int f = 0; f < scene.num_frames; ++f) {
+    EXPECT_TRUE(tracked.at(f).rotation[Index(Part::kRForearm)].isApprox(
+        linear.at(f).rotation[Index(Part::kRForearm)]));
+  }
+}
+
+TEST(TemplateIkTrajectory, OneKeyframeTracksForward) {
+  Scene scene;
+  scene.keyframes.pop_back();
+  const Trajectory tracked = TemplateIkTrajectory(scene.model,
+                                                  scene.camera,
+                                                  scene.keyframes,
+                                                  scene.num_frames - 1,
+                                                  scene.head,
+                                                  scene.limbs,
+                                                  {});
+  ASSERT_EQ(tracked.poses.size(), static_cast<size_t>(scene.num_frames));
+  EXPECT_LT(scene.MeanError(tracked), 1e-6);
+}
+
+TEST(TemplateIkTrajectory, ThreeDModeReachesTheTracksToo) {
+  const Scene scene;
+  TemplateIkOptions options;
+  options.mode = MotionMode::k3d;
+  const Trajectory tracked = TemplateIkTrajectory(scene.model,
+                                                  scene.camera,
+                                                  scene.keyframes,
+                                                  scene.num_frames - 1,
+                                                  scene.head,
+                                                  scene.limbs,
+                                                  {},
+                                                  options);
+  const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
+  EXPECT_LT(scene.MeanError(tracked), 0.5 * scene.MeanError(linear));
+}
+
+}  // namespace
+}  // namespace vmocap
