@@ -1,4 +1,7 @@
-find_package(Ceres REQUIRED) vmocap_module(
-    trajectory SOURCES keyframe_fit.cc interpolation.cc template_ik.cc DEPS vmocap_ik Ceres::ceres)
-    vmocap_test(
-        trajectory_test SOURCES keyframe_fit_test.cc template_ik_test.cc DEPS vmocap_trajectory)
+find_package(Ceres REQUIRED)
+vmocap_module(trajectory
+  SOURCES keyframe_fit.cc interpolation.cc template_ik.cc
+  DEPS vmocap_ik Ceres::ceres)
+vmocap_test(trajectory_test
+  SOURCES keyframe_fit_test.cc template_ik_test.cc
+  DEPS vmocap_trajectory)
