@@ -1,0 +1,107 @@
+// vmocap points VIDEO --keys keys.json --out tracks.json [--points head,l_hand,...] [--overlay
+// tracks.mp4]
+//   [--truth truth.json]: template tracking of the head, hands and feet (issue 3, METHOD.md 3.1).
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "command.h"
+#include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
+#include "vmocap/core/motion_files.h"
+#include "vmocap/core/progress.h"
+#include "vmocap/track/template_tracker.h"
+#include "vmocap/track/track_accuracy.h"
+#include "vmocap/track/track_overlay.h"
+#include "vmocap/track/tracks_file.h"
+#include "vmocap/video/video_io.h"
+
+namespace vmocap::cli {
+namespace {
+namespace fs = std::filesystem;
+
+struct PointsArguments {
+  std::string video, keys, out, points, overlay, truth;
+};
+
+std::vector<TrackedPoint> ParsePoints(const std::string& list) {
+  std::vector<TrackedPoint> points;
+  std::stringstream stream(list);
+  std::string name;
+  while (std::getline(stream, name, ',')) {
+    const auto point = TrackedPointFromName(name);
+    if (!point) {
+      throw InputError(
+          "--points", name, "unknown point (expected head, l_hand, r_hand, l_foot, r_foot)");
+    }
+    if (std::find(points.begin(), points.end(), *point) == points.end()) points.push_back(*point);
+  }
+  if (points.empty()) throw InputError("--points", "", "expected at least one point name");
+  return points;
+}
+
+void RunPoints(const PointsArguments& args) {
+  for (const std::string* input : {&args.video, &args.keys}) {
+    CheckNotSameFile(*input, args.out);
+    if (!args.overlay.empty()) CheckNotSameFile(*input, args.overlay);
+  }
+  const KeysFile keys = ReadKeysFile(args.keys);
+  const std::vector<TrackedPoint> points =
+      args.points.empty() ? DefaultPoints(keys) : ParsePoints(args.points);
+  if (points.empty()) {
+    throw InputError(args.keys, "exclude", "excludes every tracked point's part; nothing to track");
+  }
+  std::optional<MotionFile> truth;
+  if (!args.truth.empty()) truth = ReadMotionFile(args.truth);  // read before the long work
+
+  VideoReader video(args.video);
+  TracksFile file;
+  file.video = args.video;
+  file.width = video.width();
+  file.height = video.height();
+  file.fps = video.fps();
+  file.tracks = TrackPoints(video, keys, points, TemplateTrackerOptions{}, args.keys);
+  WriteFileAtomically(args.out, TracksToJson(file));
+
+  if (!args.overlay.empty()) {
+    const PointTracks& tracks = file.tracks;
+    VideoWriter writer(args.overlay, video.width(), video.height(), video.fps());
+    ProgressReporter progress("points: overlay", tracks.num_frames());
+    cv::Mat frame;
+    for (int f = tracks.first_frame; f <= tracks.last_frame; ++f) {
+      video.Read(f, &frame);
+      DrawPointTracks(tracks, f, &frame);
+      writer.Write(frame);
+      progress.Update(f - tracks.first_frame + 1);
+    }
+    writer.Close();
+  }
+  if (truth) {
+    const TrackAccuracy accuracy =
+        EvaluateTracks(file.tracks, *truth, video.width(), video.height(), args.truth);
+    std::fputs(FormatTrackAccuracy(accuracy).c_str(), stdout);
+  }
+}
+
+void SetupPoints(CLI::App& app) {
+  auto args = std::make_shared<PointsArguments>();
+  CLI::App* command = app.add_subcommand(
+      "points", "Track the head, hands and feet by template matching (writes tracks.json)");
+  command->add_option("video", args->video, "Input video")->required();
+  command->add_option("--keys", args->keys, "Keyframes (keys.json)")->required();
+  command->add_option("--out", args->out, "Output tracks.json")->required();
+  command->add_option("--points",
+                      args->points,
+                      "Comma-separated points (head,l_hand,r_hand,l_foot,r_foot); default: all the "
+                      "keys do not exclude");
+  command->add_option("--overlay", args->overlay, "Also write the tracks drawn on the video (mp4)");
+  command->add_option(
+      "--truth", args->truth, "truth.json of a synthetic clip: print tracking accuracy against it");
+  command->callback([args] { RunPoints(*args); });
+}
+
+}  // namespace
+
+VMOCAP_REGISTER_COMMAND(points, SetupPoints);
+
+}  // namespace vmocap::cli

@@ -1,0 +1,259 @@
+#include "vmocap/track/template_tracker.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+
+#include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
+#include "vmocap/track/tracks_file.h"
+
+namespace vmocap {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("vmocap_track_test_" + name + "_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+// Blurred uniform noise scaled to [low, high]: texture as a camera sees it.
+cv::Mat Texture(int rows, int cols, double blur, int low, int high, int seed) {
+  cv::Mat noise(rows, cols, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 1);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), blur);
+  cv::normalize(noise, noise, low, high, cv::NORM_MINMAX);
+  return noise;
+}
+
+// A clip of a textured 16 x 16 "hand" sliding over a textured background at a constant velocity,
+// with an optional "body" (a differently textured rectangle) in front of it. Truth and keys in
+// pixels.
+struct SlideClip {
+  fs::path video;
+  KeysFile keys;
+  std::vector<Eigen::Vector2d> truth;  // the hand's centre per frame
+  std::vector<bool> hidden;            // the hand entirely behind the body
+  std::vector<bool> clear;             // no part of the hand behind the body
+};
+
+constexpr int kWidth = 200, kHeight = 140, kHand = 16;
+
+SlideClip MakeSlideClip(const fs::path& dir,
+                        int frames,
+                        Eigen::Vector2d start,
+                        Eigen::Vector2d velocity,
+                        std::optional<cv::Rect> body) {
+  const cv::Mat background = Texture(kHeight, kWidth, 2.0, 40, 200, 1);
+  const cv::Mat hand = Texture(kHand, kHand, 1.2, 0, 255, 2);
+  const cv::Mat shirt = Texture(kHeight, kWidth, 4.0, 90, 150, 3);
+  SlideClip clip;
+  clip.video = dir / "slide.mp4";
+  VideoWriter writer(clip.video, kWidth, kHeight, 30);
+  for (int f = 0; f < frames; ++f) {
+    const Eigen::Vector2d centre = start + f * velocity;
+    // Place the hand with sub-pixel precision: its pixel (i, j) lands at centre - 7.5 + (i, j).
+    const cv::Mat to_image = (cv::Mat_<double>(2, 3) << 1,
+                              0,
+                              centre.x() - 0.5 * (kHand - 1),
+                              0,
+                              1,
+                              centre.y() - 0.5 * (kHand - 1));
+    cv::Mat placed, mask;
+    cv::warpAffine(hand, placed, to_image, background.size(), cv::INTER_LINEAR);
+    cv::warpAffine(
+        cv::Mat::ones(kHand, kHand, CV_32F), mask, to_image, background.size(), cv::INTER_LINEAR);
+    cv::Mat image = background.mul(1 - mask) + placed.mul(mask);
+    if (body) shirt(*body).copyTo(image(*body));
+    cv::Mat gray8, bgr;
+    image.convertTo(gray8, CV_8U);
+    cv::cvtColor(gray8, bgr, cv::COLOR_GRAY2BGR);
+    writer.Write(bgr);
+    const double l = centre.x() - kHand / 2.0, r = centre.x() + kHand / 2.0;
+    const double t = centre.y() - kHand / 2.0, b = centre.y() + kHand / 2.0;
+    clip.truth.push_back(centre);
+    clip.hidden.push_back(body && l >= body->x && r <= body->x + body->width && t >= body->y &&
+                          b <= body->y + body->height);
+    clip.clear.push_back(!body || r < body->x || l > body->x + body->width || b < body->y ||
+                         t > body->y + body->height);
+  }
+  writer.Close();
+  // Keyframes at the ends: the hand's wrist and tip around its centre, and a head and an ankle that
+  // make the "body" 200 px tall (so N = 0.07 * 200 -> 16).
+  for (int f : {0, frames - 1}) {
+    Keyframe k;
+    k.frame = f;
+    k.joints[Index(Landmark::kLWrist)] = clip.truth[f] - Eigen::Vector2d(0, 4);
+    k.joints[Index(Landmark::kLHandTip)] = clip.truth[f] + Eigen::Vector2d(0, 4);
+    k.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(100, -30);
+    k.joints[Index(Landmark::kLAnkle)] = Eigen::Vector2d(100, 170);
+    clip.keys.keyframes.push_back(k);
+  }
+  return clip;
+}
+
+TEST(TemplateTracker, FollowsASlidingTextureToSubpixelAccuracy) {
+  const fs::path dir = TempDir("slide");
+  const SlideClip clip = MakeSlideClip(dir, 30, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
+  VideoReader video(clip.video);
+  const PointTracks tracks =
+      TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
+  ASSERT_EQ(tracks.first_frame, 0);
+  ASSERT_EQ(tracks.last_frame, 29);
+  ASSERT_EQ(tracks.tracks.size(), 1u);
+  const PointTrack& track = tracks.tracks[0];
+  EXPECT_EQ(track.template_size, 16);
+  double error_sum = 0;
+  for (int f = 0; f < 30; ++f) {
+    const double error = (track.position[f] - clip.truth[f]).norm();
+    EXPECT_LT(error, 0.5) << "frame " << f;
+    error_sum += error;
+    if (f == 0 || f == 29) {
+      EXPECT_EQ(track.state[f], TrackState::kKeyframe);
+      EXPECT_EQ(track.position[f], clip.truth[f]);  // exactly through the keyframes
+      EXPECT_EQ(track.confidence[f], 1.0);
+    } else {
+      EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
+      EXPECT_GT(track.confidence[f], 0.3) << "frame " << f;
+    }
+  }
+  EXPECT_LT(error_sum / 30, 0.2);
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, HandBehindTheBodyIsLostNotTrackedOnTheShirt) {
+  const fs::path dir = TempDir("occlusion");
+  const SlideClip clip =
+      MakeSlideClip(dir, 40, {20.2, 70.4}, {4.1, 0.3}, cv::Rect(70, 20, 70, 100));
+  VideoReader video(clip.video);
+  const PointTracks tracks =
+      TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
+  const PointTrack& track = tracks.tracks[0];
+  int hidden = 0, hidden_lost = 0, clear = 0, clear_lost = 0;
+  for (int f = 1; f < 39; ++f) {
+    const bool lost = track.state[f] == TrackState::kLost;
+    if (clip.hidden[f]) {
+      ++hidden;
+      hidden_lost += lost;
+      EXPECT_EQ(track.confidence[f], 0.0) << "frame " << f;
+    } else if (clip.clear[f]) {
+      ++clear;
+      clear_lost += lost;
+      EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+    }
+  }
+  ASSERT_GE(hidden, 10);
+  ASSERT_GE(clear, 15);
+  EXPECT_EQ(hidden_lost, hidden);
+  EXPECT_EQ(clear_lost, 0);
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, PointLeavingTheImageIsLost) {
+  const fs::path dir = TempDir("leave");
+  // One keyframe: tracking runs forward to the video's end; the hand exits on the right at frame
+  // ~13.
+  SlideClip clip = MakeSlideClip(dir, 24, {130.5, 60.5}, {5.0, 0.0}, std::nullopt);
+  clip.keys.keyframes.pop_back();
+  VideoReader video(clip.video);
+  const PointTracks tracks =
+      TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
+  ASSERT_EQ(tracks.last_frame, 23);
+  const PointTrack& track = tracks.tracks[0];
+  for (int f = 1; f < 24; ++f) {
+    const double right_edge = clip.truth[f].x() + kHand / 2.0;
+    if (right_edge < kWidth - 1) {
+      EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
+      EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+    } else if (clip.truth[f].x() > kWidth) {
+      EXPECT_EQ(track.state[f], TrackState::kLost) << "frame " << f;
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, BadKeysAreInputErrorsNamingTheField) {
+  const fs::path dir = TempDir("bad");
+  const SlideClip clip = MakeSlideClip(dir, 10, {60, 60}, {1, 0}, std::nullopt);
+  VideoReader video(clip.video);
+  const auto message = [&](const KeysFile& keys, TrackedPoint point) -> std::string {
+    try {
+      TrackPoints(video, keys, {point}, TemplateTrackerOptions{}, "k.json");
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), "k.json");
+      return e.what();
+    }
+    return "no error";
+  };
+  // No keyframe gives r_ankle / r_toe.
+  EXPECT_NE(message(clip.keys, TrackedPoint::kRFoot).find("r_ankle"), std::string::npos);
+  // A hand 3 px from the border: even the smallest template does not fit.
+  KeysFile outside = clip.keys;
+  outside.keyframes[1].joints[Index(Landmark::kLWrist)] = Eigen::Vector2d(2, 60);
+  outside.keyframes[1].joints[Index(Landmark::kLHandTip)] = Eigen::Vector2d(2, 62);
+  const std::string outside_message = message(outside, TrackedPoint::kLHand);
+  EXPECT_NE(outside_message.find("keyframes[1].joints.l_wrist"), std::string::npos)
+      << outside_message;
+  EXPECT_NE(outside_message.find("outside"), std::string::npos) << outside_message;
+  // A keyframe beyond the video's 10 frames.
+  KeysFile beyond = clip.keys;
+  beyond.keyframes[1].frame = 10;
+  const std::string beyond_message = message(beyond, TrackedPoint::kLHand);
+  EXPECT_NE(beyond_message.find("keyframes[1].frame"), std::string::npos) << beyond_message;
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, TemplateShrinksNearTheBorder) {
+  const fs::path dir = TempDir("border");
+  SlideClip clip = MakeSlideClip(dir, 6, {5.5, 60.5}, {1.0, 0.0}, std::nullopt);
+  VideoReader video(clip.video);
+  const PointTracks tracks =
+      TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
+  EXPECT_EQ(tracks.tracks[0].template_size, 8);  // 16 does not fit 5.5 px from the left edge
+  fs::remove_all(dir);
+}
+
+TEST(TracksFile, RoundTripsAndRejectsBadFields) {
+  const fs::path dir = TempDir("file");
+  TracksFile file;
+  file.video = "clip.mp4";
+  file.width = 320;
+  file.height = 240;
+  file.fps = 25;
+  file.tracks.first_frame = 3;
+  file.tracks.last_frame = 5;
+  PointTrack track;
+  track.point = TrackedPoint::kRFoot;
+  track.template_size = 24;
+  track.position = {{1.5, 2.25}, {3, 4}, {5.125, 6}};
+  track.confidence = {1, 0.5, 0};
+  track.state = {TrackState::kKeyframe, TrackState::kTracked, TrackState::kLost};
+  file.tracks.tracks.push_back(track);
+  const std::string text = TracksToJson(file);
+  WriteFileAtomically(dir / "tracks.json", text);
+  const TracksFile back = ReadTracksFile(dir / "tracks.json");
+  EXPECT_EQ(TracksToJson(back), text);
+  ASSERT_EQ(back.tracks.tracks.size(), 1u);
+  EXPECT_EQ(back.tracks.tracks[0].position[2], Eigen::Vector2d(5.125, 6));
+  EXPECT_EQ(back.tracks.tracks[0].state[2], TrackState::kLost);
+
+  std::string bad = text;
+  bad.replace(bad.find("\"lost\""), 6, "\"gone\"");
+  WriteFileAtomically(dir / "bad.json", bad);
+  try {
+    ReadTracksFile(dir / "bad.json");
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frames[2].points.r_foot.state"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vmocap
