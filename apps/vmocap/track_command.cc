@@ -1,0 +1,94 @@
+// vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik] [--no-refine]
+//   [--mode planar|3d] [--bvh out.bvh] [--overlay out.mp4]: the whole measurement (CONTRACT.md).
+#include <iostream>
+#include <memory>
+
+#include "command.h"
+#include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
+#include "vmocap/core/motion_files.h"
+#include "vmocap/core/progress.h"
+#include "vmocap/pipeline/overlay.h"
+#include "vmocap/pipeline/track_pipeline.h"
+#if __has_include("vmocap/bvh/bvh_io.h")
+#include "vmocap/bvh/bvh_io.h"
+#define VMOCAP_TRACK_HAS_BVH 1
+#endif
+
+namespace vmocap::cli {
+namespace {
+
+void SetupTrack(CLI::App& app) {
+  struct Args {
+    std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
+    bool no_refine = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd =
+      app.add_subcommand("track", "Measure the motion in VIDEO from the keyframes in keys.json");
+  cmd->add_option("video", args->video, "input video")->required();
+  cmd->add_option("--keys", args->keys, "keyframes (keys.json)")->required();
+  cmd->add_option("--out", args->out, "result.json to write")->required();
+  cmd->add_option("--init", args->init, "initial trajectory: linear or template-ik (default)");
+  cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
+  cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
+  cmd->add_option("--bvh", args->bvh, "also write the motion as BVH");
+  cmd->add_option(
+      "--overlay", args->overlay, "also write the video with the model drawn over it (mp4)");
+  cmd->callback([args] {
+    TrackOptions options;
+    options.init = ParseInitialTrajectory(args->init, "--init");
+    options.refine = !args->no_refine;
+    if (args->mode == "planar") {
+      options.mode = MotionMode::kPlanar;
+    } else if (args->mode == "3d") {
+      options.mode = MotionMode::k3d;
+    } else {
+      throw InputError(
+          "command line", "--mode", "expected planar or 3d, got \"" + args->mode + "\"");
+    }
+    for (const std::string* output : {&args->out, &args->bvh, &args->overlay}) {
+      if (output->empty()) continue;
+      CheckNotSameFile(args->video, *output);
+      CheckNotSameFile(args->keys, *output);
+    }
+#ifndef VMOCAP_TRACK_HAS_BVH
+    if (!args->bvh.empty())
+      throw InputError("command line", "--bvh", "this build has no BVH export");
+#endif
+    const KeysFile keys = ReadKeysFile(args->keys);
+    std::unique_ptr<ProgressReporter> reporter;
+    std::string current_stage;
+    const TrackResult result = RunTrack(
+        args->video, keys, args->keys, options, [&](const std::string& stage, int done, int total) {
+          if (stage != current_stage) {
+            current_stage = stage;
+            reporter = std::make_unique<ProgressReporter>(stage, total);
+          }
+          reporter->Update(done);
+        });
+    reporter.reset();
+    WriteFileAtomically(args->out, MotionToJson(result.motion));
+#ifdef VMOCAP_TRACK_HAS_BVH
+    if (!args->bvh.empty()) {
+      WriteBvhFile(args->bvh, result.model, result.trajectory.poses, result.motion.fps);
+    }
+#endif
+    if (!args->overlay.empty()) {
+      ProgressReporter overlay_progress("overlay",
+                                        static_cast<int>(result.trajectory.poses.size()));
+      WriteOverlayVideo(args->video,
+                        args->overlay,
+                        result.model,
+                        result.camera,
+                        result.trajectory,
+                        keys,
+                        [&](int done, int) { overlay_progress.Update(done); });
+    }
+    std::cerr << "vmocap track: " << result.summary << "\n";
+  });
+}
+
+}  // namespace
+VMOCAP_REGISTER_COMMAND(track, SetupTrack);
+}  // namespace vmocap::cli

@@ -1,0 +1,38 @@
+// The body model drawn over video frames, like the paper's figures: each part's outline (its
+// tapered solid's silhouette edges), the skeleton lines between landmarks, and at keyframes the
+// user's landmarks and a "KEY" mark.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "vmocap/body/motion.h"
+#include "vmocap/core/camera.h"
+#include "vmocap/core/motion_files.h"
+
+namespace vmocap {
+
+// Draws `model` posed as `pose`, seen by `camera`, onto `image` (BGR, the camera's size). Parts in
+// `exclude` are drawn grey. When `keyframe` is given, its landmarks are marked (crosses) and the
+// frame is labelled as a keyframe.
+void DrawModelOverlay(const BodyModel& model,
+                      const BodyPose& pose,
+                      const PinholeCamera& camera,
+                      const std::vector<Part>& exclude,
+                      const Keyframe* keyframe,
+                      cv::Mat* image);
+
+// Writes `out` (mp4, atomically): the frames `trajectory` covers, read from `video` one at a time,
+// with the model drawn over them and the keyframes of `keys` marked. `progress(done, total)` after
+// each frame.
+void WriteOverlayVideo(const std::filesystem::path& video,
+                       const std::filesystem::path& out,
+                       const BodyModel& model,
+                       const PinholeCamera& camera,
+                       const Trajectory& trajectory,
+                       const KeysFile& keys,
+                       const std::function<void(int done, int total)>& progress = {});
+
+}  // namespace vmocap

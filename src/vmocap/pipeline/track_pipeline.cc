@@ -1,0 +1,173 @@
+#include "vmocap/pipeline/track_pipeline.h"
+
+#include <cstdio>
+
+#include "vmocap/core/error.h"
+#include "vmocap/trajectory/interpolation.h"
+#include "vmocap/video/video_io.h"
+#ifdef VMOCAP_HAVE_TRACK
+#include "vmocap/track/template_tracker.h"
+#endif
+#ifdef VMOCAP_HAVE_REFINE
+#include "vmocap/refine/gradient_tracker.h"
+#endif
+
+namespace vmocap {
+namespace {
+
+#ifdef VMOCAP_HAVE_TRACK
+// The template tracks as IK targets: lost samples become gaps.
+TrackedTarget TargetFromTrack(const PointTracks& tracks, const PointTrack& track) {
+  const PointAnchor anchor = AnchorOf(track.point);
+  TrackedTarget target{anchor.from, anchor.to, anchor.fraction, tracks.first_frame, {}};
+  for (size_t i = 0; i < track.position.size(); ++i) {
+    if (track.state[i] == TrackState::kLost) {
+      target.pixel.push_back(std::nullopt);
+    } else {
+      target.pixel.push_back(track.position[i]);
+    }
+  }
+  return target;
+}
+#endif
+
+}  // namespace
+
+InitialTrajectoryKind ParseInitialTrajectory(const std::string& name, const std::string& place) {
+  if (name == "linear") return InitialTrajectoryKind::kLinear;
+  if (name == "template-ik") return InitialTrajectoryKind::kTemplateIk;
+  throw InputError("command line", place, "expected linear or template-ik, got \"" + name + "\"");
+}
+
+MotionFile MotionFromTrajectory(const BodyModel& model,
+                                const PinholeCamera& camera,
+                                const Trajectory& trajectory,
+                                const std::string& video_name,
+                                double fps,
+                                const std::vector<double>& residual,
+                                const std::vector<double>& confidence) {
+  const size_t n = trajectory.poses.size();
+  VMOCAP_CHECK(residual.empty() || residual.size() == n) << residual.size() << " vs " << n;
+  VMOCAP_CHECK(confidence.empty() || confidence.size() == n) << confidence.size() << " vs " << n;
+  MotionFile motion;
+  motion.video = video_name;
+  motion.width = camera.width;
+  motion.height = camera.height;
+  motion.fps = fps;
+  BodyKinematics k;
+  for (size_t i = 0; i < n; ++i) {
+    ForwardKinematics(model, trajectory.poses[i], &k);
+    MotionFrame frame;
+    frame.frame = trajectory.first_frame + static_cast<int>(i);
+    const Landmarks3d p = LandmarkPositions(model, k);
+    for (int l = 0; l < kNumLandmarks; ++l) frame.joints[l] = camera.Project(p[l]);
+    frame.joints3d = p;
+    if (!residual.empty()) frame.residual = residual[i];
+    if (!confidence.empty()) frame.confidence = confidence[i];
+    motion.frames.push_back(frame);
+  }
+  return motion;
+}
+
+TrackResult RunTrack(const std::filesystem::path& video_path,
+                     const KeysFile& keys,
+                     const std::string& keys_path,
+                     const TrackOptions& options,
+                     const TrackProgress& progress) {
+  auto report = [&](const std::string& stage, int done, int total) {
+    if (progress) progress(stage, done, total);
+  };
+  VideoReader video(video_path);
+  CheckKeyframesInVideo(keys, video.num_frames(), keys_path);
+  const PinholeCamera camera = CameraFor(keys, video.width(), video.height());
+
+  report("fit", 0, 1);
+  KeyframeFit fit = FitKeyframes(keys, camera, keys_path, options.fit);
+  report("fit", 1, 1);
+  const BodyModel model(fit.dimensions);
+  // One keyframe: track forward from it to the end of the video.
+  const int last_frame =
+      keys.keyframes.size() == 1 ? video.num_frames() - 1 : keys.keyframes.back().frame;
+
+  Trajectory initial;
+  if (options.init == InitialTrajectoryKind::kLinear) {
+    initial = InterpolateKeyframes(fit.keyframes, last_frame);
+  } else {
+#ifdef VMOCAP_HAVE_TRACK
+    report("track", 0, 1);
+    // Points hidden in every keyframe (e.g. the far hand in a side view) have no template: their
+    // limbs keep the interpolated pose.
+    std::vector<TrackedPoint> points;
+    for (TrackedPoint point : DefaultPoints(keys)) {
+      for (const Keyframe& kf : keys.keyframes) {
+        if (AnchorPosition(point, kf.joints)) {
+          points.push_back(point);
+          break;
+        }
+      }
+    }
+    const PointTracks tracks =
+        TrackPoints(video, keys, points, TemplateTrackerOptions{}, keys_path);
+    report("track", 1, 1);
+    std::optional<TrackedTarget> head;
+    std::vector<TrackedTarget> limb_ends;
+    for (const PointTrack& track : tracks.tracks) {
+      if (track.point == TrackedPoint::kHead) {
+        head = TargetFromTrack(tracks, track);
+      } else {
+        limb_ends.push_back(TargetFromTrack(tracks, track));
+      }
+    }
+    TemplateIkOptions ik_options;
+    ik_options.mode = options.mode;
+    initial = TemplateIkTrajectory(
+        model, camera, fit.keyframes, last_frame, head, limb_ends, keys.exclude, ik_options);
+#else
+    throw InputError("command line",
+                     "--init",
+                     "template-ik needs the track module, which this build lacks; use linear");
+#endif
+  }
+  report("initial", 1, 1);
+
+  std::vector<double> residual, confidence;
+  bool refined = false;
+#ifdef VMOCAP_HAVE_REFINE
+  if (options.refine) {
+    DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
+    for (Part part : keys.exclude) mask.Freeze(part);
+    std::vector<int> keyframe_frames;
+    for (const FittedKeyframe& kf : fit.keyframes) keyframe_frames.push_back(kf.frame);
+    const RefinedTrajectory result =
+        RefineTrajectory(video,
+                         model,
+                         camera,
+                         mask,
+                         initial,
+                         keyframe_frames,
+                         GradientTrackerOptions{},
+                         [&](int done, int total) { report("refine", done, total); });
+    initial = result.trajectory;
+    residual = result.residual;
+    confidence = result.confidence;
+    refined = true;
+  }
+#endif
+
+  MotionFile motion = MotionFromTrajectory(
+      model, camera, initial, video_path.filename().string(), video.fps(), residual, confidence);
+  char summary[256];
+  std::snprintf(summary,
+                sizeof summary,
+                "frames %d..%d, %zu keyframes fitted to %.2f px RMS, initial %s, %s",
+                initial.first_frame,
+                initial.last_frame(),
+                fit.keyframes.size(),
+                fit.rms_px,
+                options.init == InitialTrajectoryKind::kLinear ? "linear" : "template-ik",
+                refined ? "refined" : "not refined");
+  return TrackResult{
+      std::move(motion), std::move(initial), model, camera, std::move(fit), refined, summary};
+}
+
+}  // namespace vmocap

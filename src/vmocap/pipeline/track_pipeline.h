@@ -1,0 +1,74 @@
+// The whole track job as a library function (the `vmocap track` command and the web editor use it):
+// fit the body model to the keyframes, build the initial trajectory (linear interpolation, or
+// template matching + IK), refine it with the spatio-temporal gradient method, and express the
+// result as the contract's result.json (../shared/docs/CONTRACT.md). The video is streamed, never
+// held whole.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vmocap/body/motion.h"
+#include "vmocap/core/camera.h"
+#include "vmocap/core/motion_files.h"
+#include "vmocap/trajectory/keyframe_fit.h"
+#include "vmocap/trajectory/template_ik.h"
+
+namespace vmocap {
+
+// The initial trajectory the refinement starts from.
+enum class InitialTrajectoryKind {
+  kLinear,      // keyframe poses interpolated (paper 2.2); one keyframe: its pose held
+  kTemplateIk,  // template tracks of head, hands and feet + inverse kinematics (paper 3)
+};
+
+// Returns the kind named "linear" or "template-ik"; throws InputError (place `place`) otherwise.
+InitialTrajectoryKind ParseInitialTrajectory(const std::string& name,
+                                             const std::string& place = "--init");
+
+// Options of RunTrack.
+struct TrackOptions {
+  InitialTrajectoryKind init = InitialTrajectoryKind::kTemplateIk;
+  bool refine = true;                     // run the gradient refinement (when the module is built)
+  MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D
+  KeyframeFitOptions fit;
+};
+
+// Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output") and its steps done
+// of total (frames for the per-frame stages). A callback may throw to cancel the job.
+using TrackProgress = std::function<void(const std::string& stage, int done, int total)>;
+
+// What RunTrack produces.
+struct TrackResult {
+  MotionFile motion;      // result.json: frames first..last keyframe (to the video's end with one)
+  Trajectory trajectory;  // camera-frame poses of those frames
+  BodyModel model{BodyDimensions::ForHeight(1.7)};  // the person, fitted to the keyframes
+  PinholeCamera camera;                             // CameraFor(keys, video size)
+  KeyframeFit fit;       // per-keyframe fit (facing, measured landmarks, reprojection error)
+  bool refined = false;  // the gradient refinement ran
+  std::string summary;   // one line for the user
+};
+
+// Runs the track job on `video` with keyframes `keys` (read from `keys_path`, named in errors).
+// Throws InputError: unreadable video, a keyframe at or beyond the video's end, a keyframe with too
+// few landmarks to fit, a tracked point whose landmarks no keyframe gives.
+TrackResult RunTrack(const std::filesystem::path& video,
+                     const KeysFile& keys,
+                     const std::string& keys_path,
+                     const TrackOptions& options = {},
+                     const TrackProgress& progress = {});
+
+// Returns the result.json content for `trajectory` of `model` seen by `camera`: all 20 landmarks in
+// pixels and in the camera frame per frame, with `residual` and `confidence` per frame where given
+// (same length as the trajectory, or empty).
+MotionFile MotionFromTrajectory(const BodyModel& model,
+                                const PinholeCamera& camera,
+                                const Trajectory& trajectory,
+                                const std::string& video_name,
+                                double fps,
+                                const std::vector<double>& residual = {},
+                                const std::vector<double>& confidence = {});
+
+}  // namespace vmocap
