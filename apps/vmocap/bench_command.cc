@@ -1,0 +1,81 @@
+// vmocap bench paper [--out DIR]: the paper's two experiments reproduced on synthetic clips with exact
+// ground truth. The shelf reach (39 frames) and the side-view walk (153 frames, the far arm excluded as the
+// paper did), each tracked from its start and end keyframes only with the four variants: linear,
+// linear + refine, template-ik, template-ik + refine. Prints a table of mean and p95 2D error and writes
+// overlay strips like the paper's figures 3 and 4.
+#include <iomanip>
+#include <iostream>
+
+#include "command.h"
+#include "experiment.h"
+
+namespace vmocap::cli {
+namespace {
+
+struct Experiment {
+  std::string name, motion;
+  std::pair<int, int> frames;
+  std::vector<Part> exclude;
+};
+
+void RunPaperExperiments(const std::filesystem::path& out, int width, int height) {
+  const std::vector<Experiment> experiments = {
+      {"shelf", "builtin:shelf", {0, -1}, {}},
+      // Walking right to left in a side view shows the subject's left side; its right arm is behind the
+      // body, and the paper left it out of the measurement.
+      {"walk", "builtin:walk", {0, -1}, {Part::kRUpperArm, Part::kRForearm, Part::kRHand}},
+  };
+  struct Variant {
+    std::string name;
+    InitialTrajectoryKind init;
+    bool refine;
+  };
+  const std::vector<Variant> variants = {{"linear", InitialTrajectoryKind::kLinear, false},
+                                         {"linear + refine", InitialTrajectoryKind::kLinear, true},
+                                         {"template-ik", InitialTrajectoryKind::kTemplateIk, false},
+                                         {"template-ik + refine", InitialTrajectoryKind::kTemplateIk, true}};
+  std::cout << "| clip | frames | variant | mean 2D error (px) | p95 (px) | max (px) | PCK@5% | time (s) |\n"
+            << "|---|---|---|---|---|---|---|---|\n";
+  for (const Experiment& e : experiments) {
+    const SyntheticClip clip =
+        MakeClip(e.motion, out / e.name, CameraView::kSide, width, height, e.frames, e.exclude);
+    const int n = static_cast<int>(clip.synth.truth.frames.size());
+    for (const Variant& v : variants) {
+      TrackOptions options;
+      options.init = v.init;
+      options.refine = v.refine;
+      const VariantOutcome outcome = RunVariant(clip, v.name, options);
+      const ErrorStats& s = outcome.evaluation.error2d_px;
+      std::cout << std::fixed << std::setprecision(2) << "| " << e.name << " | " << n << " | " << v.name
+                << " | " << s.mean << " | " << s.p95 << " | " << s.max << " | " << std::setprecision(1)
+                << 100 * outcome.evaluation.pck5 << "% | " << outcome.seconds << " |\n"
+                << std::flush;
+      std::string file = v.name;
+      for (char& c : file) c = (c == ' ' || c == '+') ? '_' : c;
+      WriteOverlayStrip(clip, outcome, {0, n / 4, n / 2, 3 * n / 4, n - 1}, 240,
+                        out / (e.name + "_" + file + ".png"));
+    }
+  }
+}
+
+void SetupBench(CLI::App& app) {
+  struct Args {
+    std::string out = "out/paper";
+    int width = 640, height = 480;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* bench = app.add_subcommand("bench", "Reproducible experiments");
+  bench->require_subcommand(1);
+  CLI::App* paper = bench->add_subcommand("paper", "The paper's experiments: 4 variants on shelf and walk");
+  paper->add_option("--out", args->out, "folder for the clips and overlay strips (default out/paper)");
+  paper->add_option("--width", args->width, "image width (default 640)");
+  paper->add_option("--height", args->height, "image height (default 480)");
+  paper->callback([args] {
+    std::filesystem::create_directories(args->out);
+    RunPaperExperiments(args->out, args->width, args->height);
+  });
+}
+
+}  // namespace
+VMOCAP_REGISTER_COMMAND(bench, SetupBench);
+}  // namespace vmocap::cli

@@ -1,0 +1,52 @@
+// Synthesise a clip, track it, and measure the result against its exact ground truth: the work shared by
+// `vmocap demo` and `vmocap bench paper` (the paper's experiments).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "vmocap/core/landmarks.h"
+#include "vmocap/eval/evaluation.h"
+#include "vmocap/pipeline/track_pipeline.h"
+#include "vmocap/synth/synthesize.h"
+
+namespace vmocap::cli {
+
+// A synthetic clip on disk: DIR/video.mp4, DIR/truth.json, DIR/keys.json.
+struct SyntheticClip {
+  std::filesystem::path dir;
+  SynthResult synth;
+  std::array<bool, kNumLandmarks> excluded_landmarks{};  // left out of the evaluation
+};
+
+// Synthesises `motion` ("builtin:NAME" or a BVH path) into `dir` at `width` x `height`, with `frames`
+// (clip frame range, or all when first > last) and `exclude` parts written into keys.json.
+SyntheticClip MakeClip(const std::string& motion,
+                       const std::filesystem::path& dir,
+                       CameraView view,
+                       int width,
+                       int height,
+                       std::pair<int, int> frames,
+                       const std::vector<Part>& exclude);
+
+// One tracked variant of a clip and its accuracy.
+struct VariantOutcome {
+  std::string name;  // e.g. "template-ik + refine"
+  TrackResult track;
+  Evaluation evaluation;
+  double seconds = 0;  // wall time of RunTrack
+};
+
+// Tracks `clip` with `options` from its keys.json and evaluates against truth.json.
+VariantOutcome RunVariant(const SyntheticClip& clip, const std::string& name, const TrackOptions& options);
+
+// Writes a PNG strip of `frames` of the clip's video with `outcome`'s model drawn over each (like the
+// paper's figures 3 and 4), each tile scaled to `tile_height` pixels.
+void WriteOverlayStrip(const SyntheticClip& clip,
+                       const VariantOutcome& outcome,
+                       const std::vector<int>& frames,
+                       int tile_height,
+                       const std::filesystem::path& png);
+
+}  // namespace vmocap::cli
