@@ -5,9 +5,6 @@
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/interpolation.h"
 #include "vmocap/video/video_io.h"
-#ifdef VMOCAP_HAVE_TRACK
-#include "vmocap/track/template_tracker.h"
-#endif
 #ifdef VMOCAP_HAVE_REFINE
 #include "vmocap/refine/gradient_tracker.h"
 #endif
@@ -15,7 +12,6 @@
 namespace vmocap {
 namespace {
 
-#ifdef VMOCAP_HAVE_TRACK
 // The template tracks as IK targets: lost samples become gaps.
 TrackedTarget TargetFromTrack(const PointTracks& tracks, const PointTrack& track) {
   const PointAnchor anchor = AnchorOf(track.point);
@@ -29,7 +25,6 @@ TrackedTarget TargetFromTrack(const PointTracks& tracks, const PointTrack& track
   }
   return target;
 }
-#endif
 
 }  // namespace
 
@@ -93,7 +88,6 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   if (options.init == InitialTrajectoryKind::kLinear) {
     initial = InterpolateKeyframes(fit.keyframes, last_frame);
   } else {
-#ifdef VMOCAP_HAVE_TRACK
     report("track", 0, 1);
     // Points hidden in every keyframe (e.g. the far hand in a side view) have no template: their
     // limbs keep the interpolated pose.
@@ -106,8 +100,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
         }
       }
     }
-    const PointTracks tracks =
-        TrackPoints(video, keys, points, TemplateTrackerOptions{}, keys_path);
+    const PointTracks tracks = TrackPoints(video, keys, points, options.tracker, keys_path);
     report("track", 1, 1);
     std::optional<TrackedTarget> head;
     std::vector<TrackedTarget> limb_ends;
@@ -122,11 +115,6 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     ik_options.mode = options.mode;
     initial = TemplateIkTrajectory(
         model, camera, fit.keyframes, last_frame, head, limb_ends, keys.exclude, ik_options);
-#else
-    throw InputError("command line",
-                     "--init",
-                     "template-ik needs the track module, which this build lacks; use linear");
-#endif
   }
   report("initial", 1, 1);
 

@@ -13,6 +13,7 @@
 #include "vmocap/body/motion.h"
 #include "vmocap/core/camera.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/track/template_tracker.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
 
@@ -34,6 +35,7 @@ struct TrackOptions {
   bool refine = true;                     // run the gradient refinement (when the module is built)
   MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D
   KeyframeFitOptions fit;
+  TemplateTrackerOptions tracker;  // template matching of head, hands and feet (template-ik)
 };
 
 // Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output") and its steps done
