@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "vmocap/core/error.h"
+#include "vmocap/video/video_io.h"
 
 namespace vmocap {
 namespace {
@@ -28,6 +31,57 @@ TEST(ParseInitialTrajectory, NamesAndErrors) {
   EXPECT_EQ(ParseInitialTrajectory("linear"), InitialTrajectoryKind::kLinear);
   EXPECT_EQ(ParseInitialTrajectory("template-ik"), InitialTrajectoryKind::kTemplateIk);
   EXPECT_THROW(ParseInitialTrajectory("spline"), InputError);
+}
+
+// A grey 160x120 clip of `frames` frames and keys with the landmarks of a standing body at
+// `keyframes`.
+struct TinyClip {
+  std::filesystem::path video;
+  KeysFile keys;
+  TinyClip(const std::string& name, int frames, const std::vector<int>& keyframes) {
+    video = std::filesystem::path(testing::TempDir()) / (name + ".mp4");
+    VideoWriter writer(video, 160, 120, 25);
+    for (int i = 0; i < frames; ++i)
+      writer.Write(cv::Mat(120, 160, CV_8UC3, cv::Scalar(90, 100, 110)));
+    writer.Close();
+    const BodyModel model(BodyDimensions::ForHeight(1.7));
+    const PinholeCamera camera = PinholeCamera::Default(160, 120);
+    BodyPose pose;
+    pose.root_position = Eigen::Vector3d(0, 0.1, 3.5);
+    BodyKinematics k;
+    ForwardKinematics(model, pose, &k);
+    const Landmarks3d p = LandmarkPositions(model, k);
+    for (int frame : keyframes) {
+      Keyframe kf;
+      kf.frame = frame;
+      for (int l = 0; l < kNumLandmarks; ++l) kf.joints[l] = camera.Project(p[l]);
+      keys.keyframes.push_back(kf);
+    }
+  }
+  ~TinyClip() { std::filesystem::remove(video); }
+};
+
+TEST(RunTrack, OneKeyframeCoversTheRestOfTheVideo) {
+  const TinyClip clip("vmocap_pipeline_one_key", 8, {3});
+  TrackOptions options;
+  options.init = InitialTrajectoryKind::kLinear;
+  options.refine = false;
+  const TrackResult result = RunTrack(clip.video, clip.keys, "keys.json", options);
+  ASSERT_EQ(result.motion.frames.size(), 5u);  // frames 3..7
+  EXPECT_EQ(result.motion.frames.front().frame, 3);
+  EXPECT_EQ(result.motion.frames.back().frame, 7);
+  EXPECT_LT(result.fit.rms_px, 0.5);
+  EXPECT_EQ(result.motion.width, 160);
+}
+
+TEST(RunTrack, KeyframeBeyondTheVideoIsAnInputErrorNamingTheKeys) {
+  const TinyClip clip("vmocap_pipeline_beyond", 4, {0, 9});
+  try {
+    RunTrack(clip.video, clip.keys, "my_keys.json");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "my_keys.json");
+  }
 }
 
 }  // namespace
