@@ -33,7 +33,8 @@ InitialTrajectoryKind ParseInitialTrajectory(const std::string& name,
 struct TrackOptions {
   InitialTrajectoryKind init = InitialTrajectoryKind::kTemplateIk;
   bool refine = true;                     // run the gradient refinement (when the module is built)
-  MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D
+  MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D (IK and
+                                          // refinement; keyframes are fitted planar either way)
   KeyframeFitOptions fit;
   TemplateTrackerOptions tracker;  // template matching of head, hands and feet (template-ik)
 };

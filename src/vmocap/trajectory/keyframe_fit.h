@@ -8,7 +8,10 @@
 // (left/right order, which way the toes, knees and elbows point). Scale and depth are ambiguous in
 // a single view: the fit solves lengths and per-keyframe depth together, then scales the person and
 // the depths so that the standing height is `nominal_height_m` (the image is unchanged by that
-// scaling).
+// scaling). Keyframes are fitted in this planar configuration in 3D mode too: 2D landmarks alone do
+// not determine out-of-plane rotations (3D mode changes the IK between keyframes and the
+// refinement). A three-quarter view is fitted as the nearest of the four facings, not as a
+// continuous turn.
 #pragma once
 
 #include <array>
