@@ -1,0 +1,105 @@
+// Speed of the spatio-temporal gradient refinement (one thread, 640x480, planar mode): per frame,
+// build the target's pyramid and run one GradientTracker step from the previous frame (appearance
+// refreshed every frame, as RefineTrajectory does). The clip is a synthetic textured body swinging
+// its limbs while it moves ~2 px per frame; items_per_second is frames per second, and the counters
+// split the time per frame.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "vmocap/image/pyramid.h"
+#include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/refine/testing/textured_body.h"
+
+namespace vmocap {
+namespace {
+
+constexpr int kFrames = 24;
+
+BodyPose SwingPose(double t) {
+  auto rot_z = [](double a) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
+  };
+  BodyPose pose;
+  pose.root_position = Eigen::Vector3d(-0.3 + 0.011 * t, 0.01 * std::sin(0.4 * t), 3.0);
+  pose.rotation[Index(Part::kLUpperArm)] = rot_z(-0.4 + 0.25 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kRUpperArm)] = rot_z(0.4 - 0.25 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kLForearm)] = rot_z(-0.3 - 0.2 * std::sin(0.25 * t));
+  pose.rotation[Index(Part::kRForearm)] = rot_z(0.3 + 0.2 * std::sin(0.25 * t));
+  pose.rotation[Index(Part::kLThigh)] = rot_z(-0.1 + 0.15 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kRThigh)] = rot_z(0.1 - 0.15 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kLShin)] = rot_z(0.1 + 0.1 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kRShin)] = rot_z(-0.1 - 0.1 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kHead)] = rot_z(0.05 * std::sin(0.2 * t));
+  return pose;
+}
+
+struct Clip {
+  BodyModel model{BodyDimensions::ForHeight(1.7)};
+  PinholeCamera camera = PinholeCamera::Default(640, 480);
+  std::vector<BodyPose> poses;
+  std::vector<cv::Mat> frames;  // CV_8U gray
+};
+
+const Clip& TheClip() {
+  static const Clip clip = [] {
+    Clip c;
+    for (int i = 0; i < kFrames; ++i) {
+      c.poses.push_back(SwingPose(i));
+      c.frames.push_back(testing::RenderTexturedBody(c.model, c.poses.back(), c.camera, 2));
+    }
+    return c;
+  }();
+  return clip;
+}
+
+void BM_RefineFrame640x480Planar(benchmark::State& state) {
+  const Clip& clip = TheClip();
+  GradientTrackerOptions options;
+  GradientTracker tracker(clip.model, clip.camera, DofMask::Planar(), options);
+  ImagePyramid reference, target;
+  reference.Build(clip.frames[0], options.pyramid_levels);
+  tracker.SetReference(reference, clip.poses[0]);
+  int i = 0, frames = 0;
+  BodyPose pose = clip.poses[0];
+  double error_px = 0;
+  *tracker.mutable_times() = TrackerTimes();
+  for (auto _ : state) {
+    const int next = i + 1;
+    const double start = ThreadCpuSeconds();
+    target.Build(clip.frames[next], options.pyramid_levels);
+    tracker.mutable_times()->pyramid_s += ThreadCpuSeconds() - start;
+    // Predicted by the true motion's first half only: the solver has to find the rest.
+    BodyPose prior = InterpolatePoses(clip.poses[i], clip.poses[next], 0.5);
+    tracker.Track(target, prior, &pose);
+    BodyKinematics a, b;
+    ForwardKinematics(clip.model, pose, &a);
+    ForwardKinematics(clip.model, clip.poses[next], &b);
+    const Landmarks3d la = LandmarkPositions(clip.model, a), lb = LandmarkPositions(clip.model, b);
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      error_px += (clip.camera.Project(la[l]) - clip.camera.Project(lb[l])).norm() / kNumLandmarks;
+    }
+    std::swap(reference, target);
+    tracker.SetReference(reference, pose);
+    ++frames;
+    i = next;
+    if (i == kFrames - 1) {  // restart the clip from the truth
+      i = 0;
+      pose = clip.poses[0];
+      reference.Build(clip.frames[0], options.pyramid_levels);
+      tracker.SetReference(reference, pose);
+    }
+  }
+  const TrackerTimes& t = tracker.times();
+  state.SetItemsProcessed(frames);
+  state.counters["pyramid_ms"] = 1e3 * t.pyramid_s / frames;
+  state.counters["rasterise_ms"] = 1e3 * t.rasterise_s / frames;
+  state.counters["accumulate_ms"] = 1e3 * t.accumulate_s / frames;
+  state.counters["solve_ms"] = 1e3 * t.solve_s / frames;
+  state.counters["err_px"] = error_px / frames;
+}
+BENCHMARK(BM_RefineFrame640x480Planar)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+}  // namespace vmocap

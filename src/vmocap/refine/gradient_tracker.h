@@ -1,0 +1,226 @@
+// The spatio-temporal gradient method (METHOD.md equations 1-3, section "Drift correction"):
+// refines an initial trajectory against the video so the posed body model agrees with the images.
+//
+// One frame step (GradientTracker::Track). The model carries an appearance: for each surface point,
+// the intensity it had in a reference image where its pose is known (a keyframe, or the previous
+// tracked frame). For the pose P of the target image, every pixel the model covers (rasteriser at
+// the current estimate) gives one residual r = E_target(pixel) - appearance(surface point),
+// linearised in the increment x as
+//   r + grad(E) * d(projection)/dP * J(P) * x = 0                       (METHOD.md eq. 3)
+// Solved by robustly weighted least squares (Huber or Tukey, scale from the residuals' MAD) with a
+// weak prior toward a given pose (so unobservable DOFs stay put), iterated Gauss-Newton style
+// (re-rasterise and re-sample at every iteration) and coarse-to-fine over an image pyramid.
+//
+// Structure. A part's rigid motion is a twist (v, w) and every pose parameter acting on the part is
+// a fixed twist (translation: (e_a, 0); rotation about axis a at joint o: (o x e_a, e_a)). A
+// pixel's equation is therefore s . twist with the 6-vector s = (g, P x g), g = J_projection^T
+// grad(E). Pixels accumulate only the 6x6 sum of s s^T of their part; each part is scattered into
+// the normal equations once per iteration.
+//
+// Drift correction (RefineTrajectory): between consecutive keyframes the interval is tracked
+// forward from the start keyframe and backward from the end keyframe and the two are blended, so
+// the result passes exactly through every keyframe pose.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "vmocap/body/body_model.h"
+#include "vmocap/body/motion.h"
+#include "vmocap/core/camera.h"
+#include "vmocap/image/pyramid.h"
+#include "vmocap/render/rasterizer.h"
+
+namespace vmocap {
+
+class VideoReader;
+
+// Robust loss of the intensity residuals.
+enum class RobustLoss {
+  kHuber,  // quadratic within 1.345 sigma, linear beyond
+  kTukey,  // biweight, zero weight beyond 4.685 sigma (rejects background and occluders completely)
+};
+
+// Where a frame step takes the model's appearance from.
+enum class AppearanceSource {
+  kPreviousFrame,  // the frame just tracked (refreshed every step; follows shading and deformation)
+  kKeyframe,  // the keyframe the pass started from (never drifts, but ages with the pose change)
+};
+
+// Settings of the gradient tracker.
+struct GradientTrackerOptions {
+  // Coarse-to-fine levels; level 0 is full resolution.
+  int pyramid_levels = 4;
+  // Finest level solved (1 = stop at half resolution).
+  int finest_level = 0;
+  // Gauss-Newton iterations per level, at most.
+  int max_iterations = 10;
+  // A level stops when no DOF moves the image by more than this, pixels of that level.
+  double convergence_px = 0.02;
+  RobustLoss loss = RobustLoss::kHuber;
+  // Lower bound of the residual scale sigma, gray levels.
+  double min_robust_scale = 2.0;
+  // Prior toward the given pose per squared full-resolution pixel of departure, gray levels squared
+  // (one model pixel with a 10 gray/px gradient weighs 100 per squared pixel of motion).
+  double prior_weight = 1000.0;
+  // A part's rotation is solved on the levels where its subtree covers at least this many pixels.
+  int min_part_pixels = 40;
+  // Rasterise on every iteration (true) or once per level, moving that level's surface points with
+  // the pose on later iterations (false: far cheaper; occlusion changes are picked up on the next
+  // level).
+  bool rasterise_every_iteration = false;
+  // Gaussian blur of level 0 before building the pyramid, pixels (0: none).
+  double smoothing_sigma_px = 0.0;
+  // A point is visible in the reference when nothing is nearer there by more than this, metres.
+  double visibility_tolerance_m = 0.03;
+  AppearanceSource appearance = AppearanceSource::kPreviousFrame;
+  // Forward/backward disagreement that halves a frame's confidence, pixels.
+  double agreement_scale_px = 3.0;
+
+  // Returns true when the options are usable; otherwise writes the reason to `why` (may be null).
+  bool Check(std::string* why) const;
+};
+
+// Outcome of one frame step (an algorithm outcome, not an error).
+struct StepSummary {
+  int iterations = 0;          // Gauss-Newton iterations over all levels
+  bool converged = false;      // the finest level met convergence_px
+  int num_pixels = 0;          // model pixels with an equation at the finest level
+  double residual = 0;         // mean absolute intensity residual at the finest level, gray levels
+  double inlier_fraction = 0;  // fraction of those pixels with robust weight >= 0.5
+};
+
+// CPU time of the calling thread spent in each stage, seconds (accumulated over calls). Thread CPU
+// time, not wall time, so the split stays meaningful on a loaded machine.
+struct TrackerTimes {
+  double pyramid_s = 0, rasterise_s = 0, accumulate_s = 0, solve_s = 0;
+};
+
+// Returns the calling thread's CPU time, seconds (the clock of TrackerTimes).
+double ThreadCpuSeconds();
+
+// The linearised per-pixel equations at one pyramid level, for inspection and tests: residual[i] +
+// jacobian.row(i) * x ~ 0 for pixel i (camera-frame surface point `points[i]` on part `parts[i]`).
+struct PixelEquations {
+  std::vector<Eigen::Vector3d> points;  // camera frame at the linearisation pose, metres
+  std::vector<Part> parts;
+  std::vector<Eigen::Vector2d>
+      reference_pixels;      // where each point is seen in the reference, level pixels
+  Eigen::VectorXd residual;  // gray levels
+  Eigen::MatrixXd jacobian;  // gray levels per parameter unit (rad or m)
+};
+
+// One frame step of the gradient method between a reference image with a known pose and a target
+// image. Holds per-level rasters and buffers (allocates nothing per iteration once sized). Not
+// thread-safe.
+class GradientTracker {
+ public:
+  // `model`, `camera` (full-resolution intrinsics) are copied; parts whose rotation is fully frozen
+  // in `mask` (excluded, not measured) are neither rasterised nor used.
+  GradientTracker(const BodyModel& model,
+                  const PinholeCamera& camera,
+                  const DofMask& mask,
+                  const GradientTrackerOptions& options);
+
+  // Sets the appearance: the model posed as `pose` (camera frame) in the image of `pyramid` (built
+  // with at least options.pyramid_levels levels; shared, not copied: keep it unchanged while it is
+  // the reference).
+  void SetReference(const ImagePyramid& pyramid, const BodyPose& pose);
+
+  // Estimates the pose in `target` starting from `*pose` (the prediction), pulled weakly toward
+  // `prior`. Writes the estimate to `*pose`.
+  StepSummary Track(const ImagePyramid& target, const BodyPose& prior, BodyPose* pose);
+
+  // Returns the equations of every usable model pixel at `level` for the target at `pose` (no
+  // weights).
+  PixelEquations Linearize(const ImagePyramid& target, int level, const BodyPose& pose);
+
+  const PoseParameterization& parameterization() const { return param_; }
+  const TrackerTimes& times() const { return times_; }
+  TrackerTimes* mutable_times() { return &times_; }
+  // Bit i set: part i is rasterised and used.
+  std::uint32_t part_mask() const { return part_mask_; }
+
+ private:
+  // One usable model pixel: its part, residual (gray levels) and s-vector (g, P x g) of the file
+  // comment.
+  struct Pixel {
+    std::int16_t x, y;  // level pixel where the point was rasterised
+    int part;
+    float local[3];    // the surface point in the part's frame, metres
+    float appearance;  // its intensity in the reference, gray levels
+    float residual;    // target intensity at the point's current projection minus appearance
+    float s[6];
+  };
+  // Rasterises the model at `kinematics` on `level` and collects each usable pixel's residual and
+  // s-vector.
+  void CollectPixels(const ImagePyramid& target, int level, const BodyKinematics& kinematics);
+  // Moves the collected surface points to `kinematics` and re-samples the target there (bilinear)
+  // without rasterising; drops points that leave the image.
+  void UpdatePixels(const ImagePyramid& target, int level, const BodyKinematics& kinematics);
+  int EffectiveLevels(const ImagePyramid& target) const;
+
+  BodyModel model_;
+  PinholeCamera camera_;
+  PoseParameterization param_;
+  GradientTrackerOptions options_;
+  std::uint32_t part_mask_ = 0;
+  Rasterizer rasterizer_;
+  std::vector<PartRaster> rasters_, reference_rasters_;
+  ImagePyramid reference_;
+  BodyPose reference_pose_;
+  BodyKinematics reference_kinematics_;
+  std::vector<Pixel> pixels_;
+  std::vector<float> scratch_;
+  TrackerTimes times_;
+};
+
+// Returns the parameter increment x (for `param`) with param.Apply(from, x) ~ to: exact for the
+// root translation and for rotations whose axes are all active, the active components otherwise.
+Eigen::VectorXd PoseOffset(const PoseParameterization& param,
+                           const BodyModel& model,
+                           const BodyPose& from,
+                           const BodyPose& to);
+
+// A refined trajectory with per-frame quality.
+struct RefinedTrajectory {
+  Trajectory trajectory;         // camera-frame poses, same frames as the initial trajectory
+  std::vector<double> residual;  // per frame: mean absolute intensity residual, gray levels
+  std::vector<double>
+      confidence;  // per frame, 0..1 (1 at keyframes); low where a keyframe would help
+  std::vector<double>
+      disagreement_px;  // per frame: forward vs backward pass, mean landmark distance, px
+  int steps = 0, steps_not_converged = 0;
+  double mean_residual = 0, mean_confidence = 0;
+  TrackerTimes times;
+};
+
+// Called after each tracked frame step with (steps done, steps total).
+using RefineProgress = std::function<void(int done, int total)>;
+
+// Refines `initial` (camera-frame poses for frames first..last, keyframes included, keyframe poses
+// exact) against `video`: each interval between consecutive `keyframes` is tracked forward and
+// backward (each step predicted by the initial trajectory's motion) and blended; frames before the
+// first or after the last keyframe are tracked from the nearest keyframe only. Frames are read
+// once, in order; only the current interval's gray frames are held. With fewer than one keyframe in
+// range the initial trajectory is returned.
+RefinedTrajectory RefineTrajectory(VideoReader& video,
+                                   const BodyModel& model,
+                                   const PinholeCamera& camera,
+                                   const DofMask& mask,
+                                   const Trajectory& initial,
+                                   const std::vector<int>& keyframes,
+                                   const GradientTrackerOptions& options,
+                                   const RefineProgress& progress = {});
+
+// Returns up to `count` frames (ascending) that would most help as new keyframes: the lowest
+// confidence, at least `min_spacing` frames from each other and from the existing `keyframes`.
+std::vector<int> SuggestKeyframes(const RefinedTrajectory& refined,
+                                  const std::vector<int>& keyframes,
+                                  int count,
+                                  int min_spacing);
+
+}  // namespace vmocap

@@ -1,0 +1,320 @@
+#include "vmocap/refine/gradient_tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+
+#include "vmocap/refine/testing/textured_body.h"
+#include "vmocap/video/video_io.h"
+
+namespace vmocap {
+namespace {
+
+constexpr int kWidth = 320, kHeight = 240;
+
+cv::Mat RenderTextured(const BodyModel& model,
+                       const BodyPose& pose,
+                       const PinholeCamera& camera,
+                       int supersample = 4) {
+  return testing::RenderTexturedBody(model, pose, camera, supersample);
+}
+
+BodyPose StandingPose() {
+  BodyPose pose;
+  pose.root_position = Eigen::Vector3d(0.05, -0.02, 3.0);
+  auto rot_z = [](double a) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
+  };
+  pose.rotation[Index(Part::kLUpperArm)] = rot_z(-0.45);
+  pose.rotation[Index(Part::kRUpperArm)] = rot_z(0.5);
+  pose.rotation[Index(Part::kLForearm)] = rot_z(-0.3);
+  pose.rotation[Index(Part::kRForearm)] = rot_z(0.35);
+  pose.rotation[Index(Part::kLThigh)] = rot_z(-0.12);
+  pose.rotation[Index(Part::kRThigh)] = rot_z(0.1);
+  pose.rotation[Index(Part::kLShin)] = rot_z(0.08);
+  return pose;
+}
+
+// A known motion: a few pixels of translation and small rotations at several joints.
+BodyPose MovedPose(const PoseParameterization& param, const BodyPose& pose) {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(param.num_parameters());
+  x[param.translation_column(0)] = 0.035;   // ~3.2 px right at 320 px width, 3 m
+  x[param.translation_column(1)] = -0.022;  // ~2 px up
+  x[param.rotation_column(Part::kWaist, 2)] = 0.02;
+  x[param.rotation_column(Part::kLUpperArm, 2)] = 0.06;
+  x[param.rotation_column(Part::kRForearm, 2)] = -0.08;
+  x[param.rotation_column(Part::kLThigh, 2)] = 0.04;
+  x[param.rotation_column(Part::kRShin, 2)] = -0.05;
+  x[param.rotation_column(Part::kHead, 2)] = 0.05;
+  return param.Apply(pose, x);
+}
+
+std::array<Eigen::Vector2d, kNumLandmarks> LandmarkPixels(const BodyModel& model,
+                                                          const PinholeCamera& camera,
+                                                          const BodyPose& pose) {
+  BodyKinematics k;
+  ForwardKinematics(model, pose, &k);
+  const Landmarks3d l = LandmarkPositions(model, k);
+  std::array<Eigen::Vector2d, kNumLandmarks> out;
+  for (int i = 0; i < kNumLandmarks; ++i) out[i] = camera.Project(l[i]);
+  return out;
+}
+
+// Mean and max landmark distance, pixels.
+std::pair<double, double> LandmarkError(const BodyModel& model,
+                                        const PinholeCamera& camera,
+                                        const BodyPose& a,
+                                        const BodyPose& b) {
+  const auto pa = LandmarkPixels(model, camera, a), pb = LandmarkPixels(model, camera, b);
+  double sum = 0, max = 0;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    const double d = (pa[i] - pb[i]).norm();
+    sum += d;
+    max = std::max(max, d);
+  }
+  return {sum / kNumLandmarks, max};
+}
+
+class GradientTrackerTest : public ::testing::Test {
+ protected:
+  GradientTrackerTest()
+      : model_(BodyDimensions::ForHeight(1.7)), camera_(PinholeCamera::Default(kWidth, kHeight)) {}
+  BodyModel model_;
+  PinholeCamera camera_;
+};
+
+TEST_F(GradientTrackerTest, RecoversAKnownPlanarMotionToATenthOfAPixel) {
+  const DofMask mask = DofMask::Planar();
+  GradientTrackerOptions options;
+  GradientTracker tracker(model_, camera_, mask, options);
+  const BodyPose start = StandingPose();
+  const BodyPose truth = MovedPose(tracker.parameterization(), start);
+  const auto [initial_mean, initial_max] = LandmarkError(model_, camera_, start, truth);
+  ASSERT_GT(initial_mean, 2.0);  // the motion is several pixels
+
+  ImagePyramid reference, target;
+  reference.Build(RenderTextured(model_, start, camera_), options.pyramid_levels);
+  target.Build(RenderTextured(model_, truth, camera_), options.pyramid_levels);
+  tracker.SetReference(reference, start);
+  BodyPose estimate = start;  // no prediction: the whole motion is left to the solver
+  const StepSummary summary = tracker.Track(target, start, &estimate);
+  const auto [mean, max] = LandmarkError(model_, camera_, estimate, truth);
+  EXPECT_LT(mean, 0.1) << "initial " << initial_mean << " px";
+  EXPECT_LT(max, 0.3);
+  EXPECT_GT(summary.inlier_fraction, 0.8);
+  EXPECT_GT(summary.num_pixels, 3000);
+  // What is left is mostly bilinear interpolation of the ~8 px texture wavelength and 8-bit
+  // rounding.
+  EXPECT_LT(summary.residual, 3.5);
+  EXPECT_TRUE(summary.converged);
+}
+
+TEST_F(GradientTrackerTest, OutputIsDeterministic) {
+  const DofMask mask = DofMask::Planar();
+  const GradientTrackerOptions options;
+  const BodyPose start = StandingPose();
+  ImagePyramid reference, target;
+  const PoseParameterization param(mask);
+  reference.Build(RenderTextured(model_, start, camera_), options.pyramid_levels);
+  target.Build(RenderTextured(model_, MovedPose(param, start), camera_), options.pyramid_levels);
+  BodyPose a = start, b = start;
+  GradientTracker first(model_, camera_, mask, options), second(model_, camera_, mask, options);
+  first.SetReference(reference, start);
+  second.SetReference(reference, start);
+  first.Track(target, start, &a);
+  second.Track(target, start, &b);
+  EXPECT_EQ(a.root_position, b.root_position);
+  for (int i = 0; i < kNumParts; ++i) EXPECT_EQ(a.rotation[i].coeffs(), b.rotation[i].coeffs());
+}
+
+// The residual of each pixel, moved with the pose and sampled bilinearly, differentiated
+// numerically, against the analytic rows (twist structure) - in 3D, with every DOF active.
+void CheckJacobian(const BodyModel& model,
+                   const PinholeCamera& camera,
+                   const DofMask& mask,
+                   int level) {
+  GradientTrackerOptions options;
+  GradientTracker tracker(model, camera, mask, options);
+  const BodyPose start = StandingPose();
+  BodyPose pose = start;
+  pose.rotation[Index(Part::kWaist)] =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.2, 1, 0.1).normalized()));
+  pose.rotation[Index(Part::kLForearm)] =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 0.3, -0.4).normalized()));
+  ImagePyramid reference, target;
+  reference.Build(RenderTextured(model, start, camera), options.pyramid_levels);
+  target.Build(RenderTextured(model, pose, camera), options.pyramid_levels);
+  tracker.SetReference(reference, start);
+  const PixelEquations eq = tracker.Linearize(target, level, pose);
+  const int n = static_cast<int>(eq.points.size());
+  ASSERT_GT(n, 100);
+  const PoseParameterization& param = tracker.parameterization();
+  const PinholeCamera cam = LevelCamera(camera, level);
+  const cv::Mat& image = target.image(level);
+  BodyKinematics k0;
+  ForwardKinematics(model, pose, &k0);
+  // Residual of pixel i with the pose moved by x: appearance fixed, target sampled at the moved
+  // point.
+  auto residual = [&](int i, const BodyKinematics& k) {
+    const Eigen::Vector3d local = Rasterizer::PointInPart(k0, eq.parts[i], eq.points[i]);
+    const Eigen::Vector2d uv = cam.Project(k.ToCamera(eq.parts[i], local));
+    const double appearance =
+        image.at<float>(static_cast<int>(std::lround(cam.Project(eq.points[i]).y())),
+                        static_cast<int>(std::lround(cam.Project(eq.points[i]).x()))) -
+        eq.residual[i];
+    return SampleBilinear(image, uv.x(), uv.y()) - appearance;
+  };
+  // Step per column: ~0.005 px of the largest image motion the column causes. Bilinear
+  // interpolation has a kink at pixel centres; a central difference across it equals the
+  // central-difference gradient up to the cells' cross terms, which shrink with the step (and the
+  // step stays far above float rounding of the surface points, ~1e-6 px).
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_point(3, param.num_parameters());
+  Eigen::VectorXd max_px_per_unit = Eigen::VectorXd::Zero(param.num_parameters());
+  for (int i = 0; i < n; ++i) {
+    param.PointJacobian(model, k0, eq.parts[i], eq.points[i], J_point);
+    const Eigen::MatrixXd J_pixel = cam.ProjectJacobian(eq.points[i]) * J_point;
+    max_px_per_unit = max_px_per_unit.cwiseMax(J_pixel.colwise().norm().transpose());
+  }
+  int checked = 0;
+  for (int c = 0; c < param.num_parameters(); ++c) {
+    if (max_px_per_unit[c] == 0) continue;  // a part not in view
+    const double h = 0.005 / max_px_per_unit[c];
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(param.num_parameters());
+    x[c] = h;
+    BodyKinematics kp, km;
+    ForwardKinematics(model, param.Apply(pose, x), &kp);
+    ForwardKinematics(model, param.Apply(pose, -x), &km);
+    for (int i = 0; i < n; i += 7) {
+      const double numeric = (residual(i, kp) - residual(i, km)) / (2 * h);
+      const double analytic = eq.jacobian(i, c);
+      EXPECT_NEAR(analytic, numeric, 0.02 * eq.jacobian.row(i).norm() + 1e-3)
+          << "pixel " << i << " column " << c << " level " << level;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 1000);
+  // Residual at x = 0 agrees with the sampled definition.
+  for (int i = 0; i < n; i += 11) EXPECT_NEAR(residual(i, k0), eq.residual[i], 1e-3);
+}
+
+TEST_F(GradientTrackerTest, ResidualJacobianMatchesFiniteDifferences) {
+  CheckJacobian(model_, camera_, DofMask::Full3d(), 0);
+  CheckJacobian(model_, camera_, DofMask::Full3d(), 1);
+}
+
+BodyPose SwingPose(double t) {
+  BodyPose pose = StandingPose();
+  auto rot_z = [](double a) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
+  };
+  pose.root_position += Eigen::Vector3d(0.012 * t, 0.01 * std::sin(0.4 * t), 0);
+  pose.rotation[Index(Part::kLUpperArm)] = rot_z(-0.45 + 0.3 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kRUpperArm)] = rot_z(0.5 - 0.3 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kLForearm)] = rot_z(-0.3 - 0.25 * std::sin(0.25 * t));
+  pose.rotation[Index(Part::kLThigh)] = rot_z(-0.12 + 0.2 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kRThigh)] = rot_z(0.1 - 0.2 * std::sin(0.3 * t));
+  pose.rotation[Index(Part::kRShin)] = rot_z(-0.15 * std::sin(0.3 * t));
+  return pose;
+}
+
+// A 21-frame clip with keyframes at both ends and a linear initial trajectory (wrong in between, as
+// in the paper's figure 3a): the refinement must bring every frame close to the truth and pass
+// exactly through the keyframes; run twice, it must give the same numbers.
+TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
+  constexpr int kFrames = 21;
+  const std::filesystem::path path =
+      std::filesystem::path(::testing::TempDir()) / "refine_trajectory_test.mp4";
+  std::vector<BodyPose> truth;
+  {
+    VideoWriter writer(path, kWidth, kHeight, 30.0);
+    for (int i = 0; i < kFrames; ++i) {
+      truth.push_back(SwingPose(i));
+      cv::Mat bgr;
+      cv::cvtColor(RenderTextured(model_, truth.back(), camera_, 2), bgr, cv::COLOR_GRAY2BGR);
+      writer.Write(bgr);
+    }
+    writer.Close();
+  }
+  Trajectory initial;
+  initial.first_frame = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    initial.poses.push_back(InterpolatePoses(truth.front(), truth.back(), i / (kFrames - 1.0)));
+  }
+  const DofMask mask = DofMask::Planar();
+  const std::vector<int> keyframes = {0, kFrames - 1};
+  VideoReader video(path);
+  int progress_calls = 0;
+  const RefinedTrajectory refined = RefineTrajectory(
+      video, model_, camera_, mask, initial, keyframes, GradientTrackerOptions(), [&](int, int) {
+        ++progress_calls;
+      });
+  EXPECT_EQ(progress_calls, 2 * (kFrames - 1));
+  ASSERT_EQ(refined.trajectory.poses.size(), truth.size());
+  double initial_sum = 0, refined_sum = 0, refined_max = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    initial_sum += LandmarkError(model_, camera_, initial.poses[i], truth[i]).first;
+    const double e = LandmarkError(model_, camera_, refined.trajectory.poses[i], truth[i]).first;
+    refined_sum += e;
+    refined_max = std::max(refined_max, e);
+  }
+  EXPECT_GT(initial_sum / kFrames, 4.0);
+  EXPECT_LT(refined_sum / kFrames, 0.5) << "initial " << initial_sum / kFrames;
+  EXPECT_LT(refined_max, 1.0);
+  // Exactly the keyframe poses at the keyframes.
+  for (int k : keyframes) {
+    EXPECT_EQ(refined.trajectory.at(k).root_position, initial.at(k).root_position);
+    EXPECT_EQ(refined.confidence[k], 1.0);
+  }
+  EXPECT_GT(refined.mean_confidence, 0.5);
+  EXPECT_EQ(refined.steps, 2 * (kFrames - 2));
+
+  VideoReader again(path);
+  const RefinedTrajectory repeated =
+      RefineTrajectory(again, model_, camera_, mask, initial, keyframes, GradientTrackerOptions());
+  for (int i = 0; i < kFrames; ++i) {
+    EXPECT_EQ(repeated.trajectory.poses[i].root_position,
+              refined.trajectory.poses[i].root_position);
+    EXPECT_EQ(repeated.residual[i], refined.residual[i]);
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(PoseOffset, RecoversTheIncrementBetweenTwoPoses) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  const PoseParameterization param(DofMask::Full3d());
+  Eigen::VectorXd x(param.num_parameters());
+  for (int i = 0; i < x.size(); ++i) x[i] = 0.05 * std::sin(1.3 * i + 0.4);
+  const BodyPose from = StandingPose();
+  const Eigen::VectorXd recovered = PoseOffset(param, model, from, param.Apply(from, x));
+  EXPECT_LT((recovered - x).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(GradientTrackerOptions, CheckRejectsBadValues) {
+  GradientTrackerOptions options;
+  std::string why;
+  EXPECT_TRUE(options.Check(&why));
+  options.finest_level = options.pyramid_levels;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("finest_level"), std::string::npos);
+  options = GradientTrackerOptions();
+  options.max_iterations = 0;
+  EXPECT_FALSE(options.Check(nullptr));
+}
+
+TEST(SuggestKeyframes, PicksTheLeastConfidentFramesSpacedApart) {
+  RefinedTrajectory refined;
+  refined.trajectory.first_frame = 10;
+  refined.trajectory.poses.resize(30);
+  refined.confidence.assign(30, 0.9);
+  refined.confidence[5] = 0.2;   // frame 15
+  refined.confidence[6] = 0.25;  // frame 16: too close to 15
+  refined.confidence[20] = 0.5;  // frame 30
+  refined.confidence[28] = 0.1;  // frame 38: too close to the keyframe 39
+  const std::vector<int> suggested = SuggestKeyframes(refined, {10, 39}, 2, 5);
+  EXPECT_EQ(suggested, (std::vector<int>{15, 30}));
+}
+
+}  // namespace
+}  // namespace vmocap

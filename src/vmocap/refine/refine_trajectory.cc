@@ -1,0 +1,245 @@
+// RefineTrajectory and SuggestKeyframes: drift correction over keyframe intervals (METHOD.md "Drift
+// correction with keyframes") on top of GradientTracker's frame steps.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <utility>
+
+#include "vmocap/core/error.h"
+#include "vmocap/image/gray.h"
+#include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/video/video_io.h"
+
+namespace vmocap {
+namespace {
+
+// The result of tracking one pass from a keyframe: poses and step outcomes for each frame after it.
+struct Pass {
+  std::vector<BodyPose> poses;  // poses[i]: frame at offset i from the start, in the pass's order
+  std::vector<StepSummary> steps;  // steps[i] for poses[i]; steps[0] is the keyframe (default)
+};
+
+// Mean image distance (pixels) between the landmarks of two poses.
+double LandmarkDistancePx(const BodyModel& model,
+                          const PinholeCamera& camera,
+                          const BodyPose& a,
+                          const BodyPose& b) {
+  BodyKinematics ka, kb;
+  ForwardKinematics(model, a, &ka);
+  ForwardKinematics(model, b, &kb);
+  const Landmarks3d la = LandmarkPositions(model, ka), lb = LandmarkPositions(model, kb);
+  double sum = 0;
+  for (int l = 0; l < kNumLandmarks; ++l)
+    sum += (camera.Project(la[l]) - camera.Project(lb[l])).norm();
+  return sum / kNumLandmarks;
+}
+
+class IntervalRefiner {
+ public:
+  IntervalRefiner(const BodyModel& model,
+                  const PinholeCamera& camera,
+                  const DofMask& mask,
+                  const Trajectory& initial,
+                  const GradientTrackerOptions& options,
+                  const RefineProgress& progress,
+                  int total_steps)
+      : model_(model),
+        camera_(camera),
+        initial_(initial),
+        options_(options),
+        tracker_(model, camera, mask, options),
+        progress_(progress),
+        total_steps_(total_steps) {}
+
+  // Tracks from `frames[0]` (frame `first`) over frames[order...]: `forward` runs first -> last,
+  // otherwise last -> first. `frames` holds the gray images of frames first .. first +
+  // frames.size() - 1.
+  Pass Track(const std::vector<cv::Mat>& frames, int first, bool forward) {
+    const int n = static_cast<int>(frames.size());
+    auto frame_at = [&](int i) { return forward ? first + i : first + n - 1 - i; };
+    auto image_at = [&](int i) -> const cv::Mat& { return frames[forward ? i : n - 1 - i]; };
+    Pass pass;
+    pass.poses.push_back(initial_.at(frame_at(0)));
+    pass.steps.emplace_back();
+    BuildPyramid(image_at(0), &reference_);
+    tracker_.SetReference(reference_, pass.poses[0]);
+    for (int i = 1; i < n; ++i) {
+      BuildPyramid(image_at(i), &target_);
+      const BodyPose& initial_previous = initial_.at(frame_at(i - 1));
+      const BodyPose& initial_here = initial_.at(frame_at(i));
+      // Predict by the initial trajectory's motion, applied to the tracked pose.
+      BodyPose pose = tracker_.parameterization().Apply(
+          pass.poses.back(),
+          PoseOffset(tracker_.parameterization(), model_, initial_previous, initial_here));
+      pass.steps.push_back(tracker_.Track(target_, initial_here, &pose));
+      pass.poses.push_back(pose);
+      if (options_.appearance == AppearanceSource::kPreviousFrame) {
+        std::swap(reference_, target_);
+        tracker_.SetReference(reference_, pose);
+      }
+      ++steps_done_;
+      if (progress_) progress_(steps_done_, total_steps_);
+    }
+    return pass;
+  }
+
+  const TrackerTimes& times() const { return tracker_.times(); }
+
+ private:
+  void BuildPyramid(const cv::Mat& gray, ImagePyramid* pyramid) {
+    const double start = ThreadCpuSeconds();
+    pyramid->Build(gray, options_.pyramid_levels, options_.smoothing_sigma_px);
+    tracker_.mutable_times()->pyramid_s += ThreadCpuSeconds() - start;
+  }
+
+  const BodyModel& model_;
+  const PinholeCamera& camera_;
+  const Trajectory& initial_;
+  GradientTrackerOptions options_;
+  GradientTracker tracker_;
+  ImagePyramid reference_, target_;
+  RefineProgress progress_;
+  int total_steps_, steps_done_ = 0;
+};
+
+}  // namespace
+
+RefinedTrajectory RefineTrajectory(VideoReader& video,
+                                   const BodyModel& model,
+                                   const PinholeCamera& camera,
+                                   const DofMask& mask,
+                                   const Trajectory& initial,
+                                   const std::vector<int>& keyframes,
+                                   const GradientTrackerOptions& options,
+                                   const RefineProgress& progress) {
+  std::string why;
+  VMOCAP_CHECK(options.Check(&why)) << why;
+  VMOCAP_CHECK(!initial.poses.empty());
+  VMOCAP_CHECK(initial.first_frame >= 0 && initial.last_frame() < video.num_frames())
+      << "frames " << initial.first_frame << ".." << initial.last_frame() << " of "
+      << video.num_frames();
+  const int first = initial.first_frame, last = initial.last_frame();
+  const int num_frames = last - first + 1;
+
+  RefinedTrajectory out;
+  out.trajectory = initial;
+  out.residual.assign(num_frames, 0.0);
+  out.confidence.assign(num_frames, 1.0);
+  out.disagreement_px.assign(num_frames, 0.0);
+
+  std::vector<int> keys;
+  for (int k : keyframes) {
+    if (k >= first && k <= last) keys.push_back(k);
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  if (keys.empty()) {
+    out.confidence.assign(num_frames, 0.0);
+    out.mean_confidence = 0;
+    return out;
+  }
+
+  // Segments: [first, k0] backward only, [k_i, k_i+1] both ways, [k_last, last] forward only.
+  struct Segment {
+    int begin, end;
+    bool forward, backward;
+  };
+  std::vector<Segment> segments;
+  if (keys.front() > first) segments.push_back({first, keys.front(), false, true});
+  for (size_t i = 0; i + 1 < keys.size(); ++i) {
+    if (keys[i + 1] > keys[i] + 1) segments.push_back({keys[i], keys[i + 1], true, true});
+  }
+  if (keys.back() < last) segments.push_back({keys.back(), last, true, false});
+  int total_steps = 0;
+  for (const Segment& s : segments) total_steps += (s.end - s.begin) * (s.forward + s.backward);
+
+  IntervalRefiner refiner(model, camera, mask, initial, options, progress, total_steps);
+  std::vector<cv::Mat> frames;  // gray frames of the current segment only
+  cv::Mat bgr;
+  int next_to_read = first;
+  for (const Segment& s : segments) {
+    // Keep the shared end frame of the previous segment, read the rest in order.
+    std::vector<cv::Mat> kept;
+    if (!frames.empty() && next_to_read - 1 == s.begin) kept.push_back(frames.back());
+    frames = std::move(kept);
+    for (int f = s.begin + static_cast<int>(frames.size()); f <= s.end; ++f) {
+      VMOCAP_CHECK(f == next_to_read) << "frame " << f << " expected " << next_to_read;
+      video.Read(f, &bgr);
+      cv::Mat gray;
+      ToGray8(bgr, &gray);
+      frames.push_back(std::move(gray));
+      ++next_to_read;
+    }
+    const int n = s.end - s.begin + 1;
+    Pass forward, backward;
+    if (s.forward) forward = refiner.Track(frames, s.begin, true);
+    if (s.backward) backward = refiner.Track(frames, s.begin, false);
+    for (int i = 0; i < n; ++i) {
+      const int frame = s.begin + i;
+      const bool is_key = std::binary_search(keys.begin(), keys.end(), frame);
+      if (is_key) continue;  // keyframe poses are exact
+      const int index = frame - first;
+      if (s.forward && s.backward) {
+        const BodyPose& f = forward.poses[i];
+        const BodyPose& b = backward.poses[n - 1 - i];
+        const StepSummary& fs = forward.steps[i];
+        const StepSummary& bs = backward.steps[n - 1 - i];
+        // Blend weight: linear in the distance to the two keyframes. Each pass drifts roughly in
+        // proportion to the steps taken since its keyframe, so weighting by the distance to the
+        // other keyframe gives the pass that has drifted less the larger share and reaches each
+        // keyframe pose exactly.
+        const double t = static_cast<double>(i) / (n - 1);
+        out.trajectory.at(frame) = InterpolatePoses(f, b, t);
+        out.residual[index] = (1 - t) * fs.residual + t * bs.residual;
+        const double inliers = (1 - t) * fs.inlier_fraction + t * bs.inlier_fraction;
+        out.disagreement_px[index] = LandmarkDistancePx(model, camera, f, b);
+        out.confidence[index] =
+            inliers / (1.0 + out.disagreement_px[index] / options.agreement_scale_px);
+        out.steps += 2;
+        out.steps_not_converged += !fs.converged + !bs.converged;
+      } else {
+        const int k = s.forward ? i : n - 1 - i;
+        const Pass& pass = s.forward ? forward : backward;
+        out.trajectory.at(frame) = pass.poses[k];
+        out.residual[index] = pass.steps[k].residual;
+        out.confidence[index] = pass.steps[k].inlier_fraction;
+        out.steps += 1;
+        out.steps_not_converged += !pass.steps[k].converged;
+      }
+    }
+  }
+  out.times = refiner.times();
+  out.mean_residual = std::accumulate(out.residual.begin(), out.residual.end(), 0.0) / num_frames;
+  out.mean_confidence =
+      std::accumulate(out.confidence.begin(), out.confidence.end(), 0.0) / num_frames;
+  return out;
+}
+
+std::vector<int> SuggestKeyframes(const RefinedTrajectory& refined,
+                                  const std::vector<int>& keyframes,
+                                  int count,
+                                  int min_spacing) {
+  const int first = refined.trajectory.first_frame;
+  const int n = static_cast<int>(refined.confidence.size());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  // Lowest confidence first; ties by frame for a deterministic answer.
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return refined.confidence[a] < refined.confidence[b];
+  });
+  std::vector<int> taken = keyframes, out;
+  for (int i : order) {
+    if (static_cast<int>(out.size()) >= count) break;
+    const int frame = first + i;
+    if (refined.confidence[i] >= 1.0) break;
+    const bool far = std::all_of(
+        taken.begin(), taken.end(), [&](int k) { return std::abs(k - frame) >= min_spacing; });
+    if (!far) continue;
+    taken.push_back(frame);
+    out.push_back(frame);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace vmocap
