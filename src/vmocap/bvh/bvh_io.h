@@ -26,8 +26,8 @@ struct BvhImportInfo {
   char up_axis = 'Y';
   // scene position (metres, MotionClip frame) = scene_from_file * (metres_per_unit * file position)
   Eigen::Isometry3d scene_from_file = Eigen::Isometry3d::Identity();
-  // The BVH joint used for each landmark; the pelvis is the midpoint of the two hip joints (named
-  // "<left>+<right>") and may be blank for no joint.
+  // The BVH joint used for each landmark; the pelvis is the midpoint of the two hip joints, named
+  // "<left hip>+<right hip>".
   std::array<std::string, kNumLandmarks> landmark_joint;
 };
 

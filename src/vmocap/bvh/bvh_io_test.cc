@@ -168,6 +168,7 @@ TEST(BvhIoTest, RoundTripOfRandomCameraPosesReproducesLandmarks) {
   const double residual =
       RigidResidual(ClipLandmarks(imported, clip.poses), ClipLandmarks(model, poses), &rotation);
   RecordProperty("max_error_over_height", std::to_string(residual / height));
+  std::printf("random camera poses: round trip max %.3g of height\n", residual / height);
   EXPECT_LT(residual, 1e-6 * height);
   // Camera (y down) to scene (y down): a turn about the vertical only.
   EXPECT_NEAR(rotation(1, 1), 1.0, 1e-9);
