@@ -4,16 +4,13 @@
 #include <memory>
 
 #include "command.h"
+#include "vmocap/bvh/bvh_io.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/pipeline/overlay.h"
 #include "vmocap/pipeline/track_pipeline.h"
-#if __has_include("vmocap/bvh/bvh_io.h")
-#include "vmocap/bvh/bvh_io.h"
-#define VMOCAP_TRACK_HAS_BVH 1
-#endif
 
 namespace vmocap::cli {
 namespace {
@@ -52,10 +49,6 @@ void SetupTrack(CLI::App& app) {
       CheckNotSameFile(args->video, *output);
       CheckNotSameFile(args->keys, *output);
     }
-#ifndef VMOCAP_TRACK_HAS_BVH
-    if (!args->bvh.empty())
-      throw InputError("command line", "--bvh", "this build has no BVH export");
-#endif
     const KeysFile keys = ReadKeysFile(args->keys);
     std::unique_ptr<ProgressReporter> reporter;
     std::string current_stage;
@@ -69,11 +62,9 @@ void SetupTrack(CLI::App& app) {
         });
     reporter.reset();
     WriteFileAtomically(args->out, MotionToJson(result.motion));
-#ifdef VMOCAP_TRACK_HAS_BVH
     if (!args->bvh.empty()) {
       WriteBvhFile(args->bvh, result.model, result.trajectory.poses, result.motion.fps);
     }
-#endif
     if (!args->overlay.empty()) {
       ProgressReporter overlay_progress("overlay",
                                         static_cast<int>(result.trajectory.poses.size()));

@@ -3,11 +3,9 @@
 #include <cstdio>
 
 #include "vmocap/core/error.h"
+#include "vmocap/refine/gradient_tracker.h"
 #include "vmocap/trajectory/interpolation.h"
 #include "vmocap/video/video_io.h"
-#ifdef VMOCAP_HAVE_REFINE
-#include "vmocap/refine/gradient_tracker.h"
-#endif
 
 namespace vmocap {
 namespace {
@@ -120,7 +118,6 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
 
   std::vector<double> residual, confidence;
   bool refined = false;
-#ifdef VMOCAP_HAVE_REFINE
   if (options.refine) {
     DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
     for (Part part : keys.exclude) mask.Freeze(part);
@@ -140,7 +137,6 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     confidence = result.confidence;
     refined = true;
   }
-#endif
 
   MotionFile motion = MotionFromTrajectory(
       model, camera, initial, video_path.filename().string(), video.fps(), residual, confidence);

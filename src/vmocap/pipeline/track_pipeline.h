@@ -32,7 +32,7 @@ InitialTrajectoryKind ParseInitialTrajectory(const std::string& name,
 // Options of RunTrack.
 struct TrackOptions {
   InitialTrajectoryKind init = InitialTrajectoryKind::kTemplateIk;
-  bool refine = true;                     // run the gradient refinement (when the module is built)
+  bool refine = true;                     // run the gradient refinement
   MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D (IK and
                                           // refinement; keyframes are fitted planar either way)
   KeyframeFitOptions fit;
