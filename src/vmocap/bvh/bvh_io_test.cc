@@ -172,6 +172,20 @@ TEST(BvhIoTest, RoundTripOfRandomCameraPosesReproducesLandmarks) {
   EXPECT_LT(residual, 1e-6 * height);
   // Camera (y down) to scene (y down): a turn about the vertical only.
   EXPECT_NEAR(rotation(1, 1), 1.0, 1e-9);
+  // Twists too: every part's orientation (which the landmarks alone do not fix for the hands, feet
+  // and head) comes back.
+  BodyKinematics original, again;
+  double worst_rotation = 0;
+  for (size_t f = 0; f < poses.size(); ++f) {
+    ForwardKinematics(model, poses[f], &original);
+    ForwardKinematics(imported, clip.poses[f], &again);
+    for (int p = 0; p < kNumParts; ++p) {
+      worst_rotation =
+          std::max(worst_rotation,
+                   (again.camera_from_part[p] - rotation * original.camera_from_part[p]).norm());
+    }
+  }
+  EXPECT_LT(worst_rotation, 1e-6);
 }
 
 TEST(BvhIoTest, ExportedSkeletonHasConventionalNamesAndTPoseRest) {
@@ -479,6 +493,18 @@ TEST(BvhIoTest, SharedFilesRoundTripThroughExport) {
     std::printf(
         "%-36s round trip max %.3g of height\n", path.filename().c_str(), worst / model.height());
     EXPECT_LT(worst, 1e-6 * model.height());
+    BodyKinematics first, second;
+    const BodyModel model_again(again.dimensions);
+    double worst_rotation = 0;
+    for (size_t f = 0; f < clip.poses.size(); ++f) {
+      ForwardKinematics(model, clip.poses[f], &first);
+      ForwardKinematics(model_again, again.poses[f], &second);
+      for (int p = 0; p < kNumParts; ++p) {
+        worst_rotation = std::max(worst_rotation,
+                                  (first.camera_from_part[p] - second.camera_from_part[p]).norm());
+      }
+    }
+    EXPECT_LT(worst_rotation, 1e-6);  // twists included
   }
 }
 
