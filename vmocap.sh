@@ -11,7 +11,7 @@ BUILD=${VMOCAP_BUILD_DIR:-$ROOT/build}
 PACKAGES=(build-essential cmake ninja-build pkg-config
   libeigen3-dev nlohmann-json3-dev libcli11-dev libcpp-httplib-dev libceres-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
-  libgtest-dev libgmock-dev libbenchmark-dev ffmpeg)
+  libgtest-dev libgmock-dev libbenchmark-dev ffmpeg chromium)
 
 install_dependencies() {
   local missing=()

@@ -89,8 +89,10 @@ json IntrinsicsToJson(const CameraIntrinsics& c) {
 
 }  // namespace
 
-KeysFile ReadKeysFile(const fs::path& path) {
-  const json j = ParseJson(ReadTextFile(path), path);
+KeysFile ReadKeysFile(const fs::path& path) { return KeysFromJson(ReadTextFile(path), path); }
+
+KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_no_keyframes) {
+  const json j = ParseJson(text, path);
   if (!j.is_object()) throw InputError(path.string(), "", "expected a JSON object with \"keyframes\"");
   KeysFile keys;
   if (j.contains("version")) {
@@ -104,7 +106,7 @@ KeysFile ReadKeysFile(const fs::path& path) {
   }
   if (j.contains("camera") && !j["camera"].is_null()) keys.camera = ReadIntrinsics(j["camera"], path);
   const json& frames = Field(j, "keyframes", path, "");
-  if (!frames.is_array() || frames.empty()) {
+  if (!frames.is_array() || (frames.empty() && !allow_no_keyframes)) {
     throw InputError(path.string(), "keyframes", "expected a non-empty array of keyframes");
   }
   std::set<int> seen;

@@ -43,6 +43,11 @@ struct KeysFile {
 // Returns the keys in `path`. Throws InputError: not JSON, unknown landmark or part, non-numeric or
 // non-finite coordinate, negative or duplicate frame, no keyframes.
 KeysFile ReadKeysFile(const std::filesystem::path& path);
+// Returns the keys in JSON `text` read from `source` (named in errors), validated as ReadKeysFile does;
+// with `allow_no_keyframes` an empty "keyframes" array is accepted (an editor's work in progress).
+KeysFile KeysFromJson(const std::string& text,
+                      const std::filesystem::path& source,
+                      bool allow_no_keyframes = false);
 // Returns keys.json text for `keys` (keyframes sorted).
 std::string KeysToJson(const KeysFile& keys);
 // Throws InputError (naming `path` and the keyframe) when a keyframe lies at or beyond `num_frames`.

@@ -1,0 +1,105 @@
+// vmocap edit VIDEO [--keys keys.json] [--port N] [--host H]: the keyframe editor in the browser.
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "command.h"
+#include "vmocap/bvh/bvh_io.h"
+#include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
+#include "vmocap/core/motion_files.h"
+#include "vmocap/editor/editor_server.h"
+#include "vmocap/pipeline/track_pipeline.h"
+
+namespace vmocap::cli {
+namespace {
+namespace fs = std::filesystem;
+
+// Returns the share of the whole job done when `stage` has done `done` of `total` steps. The
+// weights are the stages' typical shares of the run time (refinement dominates).
+double OverallProgress(const std::string& stage, int done, int total) {
+  static const std::vector<std::pair<std::string, double>> kStages = {
+      {"fit", 0.05}, {"track", 0.25}, {"initial", 0.05}, {"refine", 0.60}, {"output", 0.05}};
+  double before = 0;
+  for (const auto& [name, weight] : kStages) {
+    if (name == stage)
+      return before + weight * (total > 0 ? static_cast<double>(done) / total : 0.0);
+    before += weight;
+  }
+  return -1;  // a stage this table does not know: keep the last figure
+}
+
+// Tracks with the library behind `vmocap track` (default options: template matching + IK initial
+// trajectory, gradient refinement, planar motion) and exports the BVH from the same result.
+editor::TrackOutput TrackWithPipeline(const fs::path& video,
+                                      const KeysFile& keys,
+                                      const editor::TrackProgress& progress) {
+  double last = 0;
+  const TrackResult result = RunTrack(video,
+                                      keys,
+                                      "keys (editor)",
+                                      TrackOptions{},
+                                      [&](const std::string& stage, int done, int total) {
+                                        const double overall = OverallProgress(stage, done, total);
+                                        if (overall >= 0) last = overall;
+                                        progress(last, stage);
+                                      });
+  editor::TrackOutput output;
+  output.result = result.motion;
+  output.bvh = ExportBvh(result.model, result.trajectory.poses, result.motion.fps);
+  output.summary = result.summary;
+  return output;
+}
+
+void SetupEdit(CLI::App& app) {
+  struct Args {
+    std::string video, keys, host = "127.0.0.1";
+    int port = 0;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("edit", "Keyframe editor in the browser (a local web server)");
+  cmd->add_option("video", args->video, "the video to place keyframes on")->required();
+  cmd->add_option("--keys", args->keys, "keys.json to edit (default: VIDEO's name + .keys.json)");
+  cmd->add_option("--port", args->port, "port to listen on (default: any free port)")
+      ->check(CLI::Range(0, 65535));
+  cmd->add_option(
+      "--host",
+      args->host,
+      "address to bind (default 127.0.0.1; anything else exposes the editor to the network)");
+  cmd->callback([args] {
+    fs::path keys = args->keys;
+    if (keys.empty()) keys = fs::path(args->video).replace_extension(".keys.json");
+    // Stop on Ctrl-C or SIGTERM: a thread waits for the signal and stops the server cleanly.
+    sigset_t stop_signals;
+    sigemptyset(&stop_signals);
+    sigaddset(&stop_signals, SIGINT);
+    sigaddset(&stop_signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
+    editor::EditorOptions options;
+    options.video = args->video;
+    options.keys = keys;
+    options.host = args->host;
+    options.port = args->port;
+    editor::EditorServer server(options, TrackWithPipeline);
+    std::printf("vmocap edit: serving %s\n", server.url().c_str());
+    std::printf("vmocap edit: keys file %s (Ctrl-C to stop)\n", fs::absolute(keys).c_str());
+    std::fflush(stdout);
+    std::thread waiter([&server, stop_signals] {
+      int signal = 0;
+      sigwait(&stop_signals, &signal);
+      server.Stop();
+    });
+    server.Run();
+    // Run() also returns when listening fails; wake the waiter so it can be joined.
+    ::kill(::getpid(), SIGTERM);
+    waiter.join();
+  });
+}
+
+}  // namespace
+VMOCAP_REGISTER_COMMAND(edit, SetupEdit);
+}  // namespace vmocap::cli

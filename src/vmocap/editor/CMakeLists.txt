@@ -1,0 +1,34 @@
+# The keyframe editor (issue #6): an HTTP server over one video and its keys.json, serving the page in
+# web/ embedded into the binary at build time (no source tree needed at run time).
+find_package(PkgConfig REQUIRED)
+# Debian's cpp-httplib is a compiled library; its pkg-config flags carry the feature macros
+# (CPPHTTPLIB_OPENSSL_SUPPORT, ...) that the header's class layout must agree on.
+pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+file(GLOB VMOCAP_WEB_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/*)
+set(VMOCAP_WEB_ASSETS_CC ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
+add_custom_command(
+  OUTPUT ${VMOCAP_WEB_ASSETS_CC}
+  COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${PROJECT_SOURCE_DIR}/web -DOUTPUT=${VMOCAP_WEB_ASSETS_CC}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_web.cmake
+  DEPENDS ${VMOCAP_WEB_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_web.cmake
+  COMMENT "Embedding web/ into the editor"
+  VERBATIM)
+
+vmocap_module(editor
+  SOURCES editor_server.cc frame_cache.cc keys_store.cc model_overlay.cc suggest.cc track_job.cc
+          ${VMOCAP_WEB_ASSETS_CC}
+  DEPS vmocap_core vmocap_video vmocap_body opencv::core opencv::imgcodecs nlohmann_json::nlohmann_json
+       PkgConfig::CPPHTTPLIB Threads::Threads)
+
+vmocap_test(editor_test
+  SOURCES editor_server_test.cc model_overlay_test.cc suggest_test.cc
+  DEPS vmocap_editor opencv::imgcodecs)
+
+# End-to-end test in a real headless browser (tests/e2e): Debian's chromium driven by playwright-core.
+# The script exits 77 (skipped) when node or /usr/bin/chromium is absent.
+if(VMOCAP_BUILD_TESTS)
+  add_test(NAME editor_e2e
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/e2e/run_e2e.sh $<TARGET_FILE:vmocap> ${CMAKE_CURRENT_BINARY_DIR}/e2e)
+  set_tests_properties(editor_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS e2e)
+endif()

@@ -1,0 +1,470 @@
+// The editor's server on 127.0.0.1 driven by httplib's client: the page and frames, the keys API,
+// the tracking job (with a runner injected so no pipeline is needed), and the robustness promises
+// of issue #6: path traversal, malformed and oversized bodies, foreign hosts and origins,
+// concurrent saves.
+#include "vmocap/editor/editor_server.h"
+
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+#include <thread>
+
+#include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
+#include "vmocap/core/motion_files.h"
+#include "vmocap/video/video_io.h"
+
+namespace vmocap::editor {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr int kWidth = 64, kHeight = 48, kFrames = 10;
+
+// Frame i is uniformly grey at level 20 + 20 i, so a served JPEG can be matched to its frame.
+int GreyOf(int frame) { return 20 + 20 * frame; }
+
+fs::path MakeFolder(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("vmocap_editor_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+fs::path MakeVideo(const fs::path& folder) {
+  const fs::path path = folder / "clip.mp4";
+  VideoWriter writer(path, kWidth, kHeight, 25.0);
+  for (int i = 0; i < kFrames; ++i)
+    writer.Write(cv::Mat(kHeight, kWidth, CV_8UC3, cv::Scalar::all(GreyOf(i))));
+  writer.Close();
+  return path;
+}
+
+// A keys.json document with keyframes at `frames`, the neck at (x, 10) in each.
+std::string KeysBody(const std::vector<int>& frames, double x) {
+  json keyframes = json::array();
+  for (int f : frames)
+    keyframes.push_back({{"frame", f}, {"joints", {{"neck", {x, 10.0}}, {"head_top", {x, 2.0}}}}});
+  return json({{"version", 1}, {"keyframes", keyframes}}).dump();
+}
+
+// A runner that produces one result frame per video frame between the first and last keyframe, with
+// confidence falling towards frame 6; `gate` (when set) holds it until released.
+struct FakeRunner {
+  std::shared_ptr<std::mutex> mutex = std::make_shared<std::mutex>();
+  std::shared_ptr<std::condition_variable> released = std::make_shared<std::condition_variable>();
+  std::shared_ptr<bool> open = std::make_shared<bool>(true);
+  std::shared_ptr<bool> fail = std::make_shared<bool>(false);
+
+  TrackOutput operator()(const fs::path& video,
+                         const KeysFile& keys,
+                         const TrackProgress& progress) const {
+    {
+      std::unique_lock lock(*mutex);
+      while (!*open) {
+        released->wait_for(lock, std::chrono::milliseconds(20));
+        lock.unlock();
+        progress(0.5, "refine");  // lets the job cancel a held run
+        lock.lock();
+      }
+    }
+    if (*fail) throw InputError("keys (editor)", "keyframes", "too few landmarks to fit");
+    TrackOutput out;
+    out.result.video = video.filename().string();
+    out.result.width = kWidth;
+    out.result.height = kHeight;
+    for (int f = keys.keyframes.front().frame; f <= keys.keyframes.back().frame; ++f) {
+      MotionFrame frame;
+      frame.frame = f;
+      for (auto& p : frame.joints) p = Eigen::Vector2d(f, 2 * f);
+      frame.confidence = 1.0 - 0.1 * (5 - std::abs(f - 6));
+      frame.residual = 2.0;
+      out.result.frames.push_back(frame);
+      progress(static_cast<double>(f) / kFrames, "refine");
+    }
+    out.bvh = "HIERARCHY\nROOT Hips\n";
+    out.summary = "fake run";
+    return out;
+  }
+  void Hold() { *open = false; }
+  void Release() {
+    std::lock_guard lock(*mutex);
+    *open = true;
+    released->notify_all();
+  }
+};
+
+class EditorServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    folder_ = MakeFolder(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    video_ = MakeVideo(folder_);
+    keys_ = folder_ / "keys.json";
+  }
+  void TearDown() override {
+    Stop();
+    fs::remove_all(folder_);
+  }
+  void Start(size_t max_body_bytes = 1 << 20) {
+    EditorOptions options;
+    options.video = video_;
+    options.keys = keys_;
+    options.max_body_bytes = max_body_bytes;
+    server_ = std::make_unique<EditorServer>(options, runner_);
+    thread_ = std::thread([this] { server_->Run(); });
+  }
+  void Stop() {
+    if (!server_) return;
+    runner_.Release();
+    server_->Stop();
+    thread_.join();
+    server_.reset();
+  }
+  httplib::Client Client() const {
+    httplib::Client client("127.0.0.1", server_->port());
+    client.set_connection_timeout(5);
+    client.set_read_timeout(10);
+    return client;
+  }
+  httplib::Result PutJson(const std::string& path, const std::string& body) const {
+    return Client().Put(path.c_str(), body, "application/json");
+  }
+  json WaitForTrack() const {
+    for (int i = 0; i < 500; ++i) {
+      auto r = Client().Get("/api/track");
+      const json status = json::parse(r->body);
+      if (status["state"] != "running") return status;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    ADD_FAILURE() << "tracking did not end";
+    return {};
+  }
+  bool Alive() const {
+    auto r = Client().Get("/api/info");
+    return r && r->status == 200;
+  }
+
+  fs::path folder_, video_, keys_;
+  FakeRunner runner_;
+  std::unique_ptr<EditorServer> server_;
+  std::thread thread_;
+};
+
+TEST_F(EditorServerTest, BindsToLoopbackAndPrintsItsUrl) {
+  Start();
+  EXPECT_GT(server_->port(), 0);
+  EXPECT_EQ(server_->url(), "http://127.0.0.1:" + std::to_string(server_->port()) + "/");
+}
+
+TEST_F(EditorServerTest, ServesThePageAndVideoInfo) {
+  Start();
+  auto page = Client().Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+  EXPECT_EQ(page->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  for (const char* hook :
+       {"frame-view", "scrubber", "make-keyframe", "track", "progress", "save", "residual-strip"}) {
+    EXPECT_NE(page->body.find(std::string("data-testid=\"") + hook + "\""), std::string::npos)
+        << hook;
+  }
+  auto script = Client().Get("/app.js");
+  ASSERT_TRUE(script);
+  EXPECT_EQ(script->status, 200);
+  EXPECT_NE(script->body.find("landmark-${name}"), std::string::npos);
+
+  auto info_response = Client().Get("/api/info");
+  ASSERT_TRUE(info_response);
+  const json info = json::parse(info_response->body);
+  EXPECT_EQ(info["width"], kWidth);
+  EXPECT_EQ(info["height"], kHeight);
+  EXPECT_EQ(info["num_frames"], kFrames);
+  EXPECT_EQ(info["landmarks"].size(), 20u);
+  EXPECT_EQ(info["parts"].size(), 16u);
+  EXPECT_EQ(info["skeleton"].size(), 19u);
+  EXPECT_EQ(info["outlines"].size(), 16u);
+  EXPECT_EQ(info["default_joints"].size(), 20u);
+}
+
+TEST_F(EditorServerTest, ServesFramesAsJpegAtVideoResolution) {
+  Start();
+  for (int frame : {0, 7, 3, 3}) {
+    auto r = Client().Get("/api/frame/" + std::to_string(frame) + ".jpg");
+    ASSERT_TRUE(r);
+    ASSERT_EQ(r->status, 200);
+    EXPECT_EQ(r->get_header_value("Content-Type"), "image/jpeg");
+    const std::vector<unsigned char> bytes(r->body.begin(), r->body.end());
+    const cv::Mat image = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
+    ASSERT_EQ(image.cols, kWidth);
+    ASSERT_EQ(image.rows, kHeight);
+    EXPECT_NEAR(cv::mean(image)[0], GreyOf(frame), 6) << "frame " << frame;
+  }
+  for (const char* path :
+       {"/api/frame/10.jpg", "/api/frame/999999999.jpg", "/api/frame/-1.jpg", "/api/frame/x.jpg"}) {
+    auto r = Client().Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_EQ(r->status, 404) << path;
+  }
+}
+
+TEST_F(EditorServerTest, RefusesPathTraversal) {
+  Start();
+  WriteFileAtomically(folder_ / "secret.txt", "root:x:0:0");
+  const std::string escape = "/../" + folder_.filename().string() + "/secret.txt";
+  for (const std::string& path : {std::string("/../../etc/passwd"),
+                                  std::string("/%2e%2e/%2e%2e/etc/passwd"),
+                                  std::string("/..%2f..%2fetc%2fpasswd"),
+                                  std::string("/%2e%2e%2f%2e%2e%2fetc%2fpasswd"),
+                                  std::string("/index.html/../../etc/passwd"),
+                                  std::string("/api/frame/../../../etc/passwd"),
+                                  std::string("/clip.mp4"),
+                                  std::string("/keys.json"),
+                                  escape,
+                                  std::string("/.."),
+                                  std::string("/%2e%2e"),
+                                  std::string("//etc/passwd"),
+                                  std::string("/etc/passwd")}) {
+    auto r = Client().Get(path.c_str());
+    ASSERT_TRUE(r) << path;
+    EXPECT_TRUE(r->status == 404 || r->status == 400) << path << " -> " << r->status;
+    EXPECT_EQ(r->body.find("root:"), std::string::npos) << path;
+  }
+  EXPECT_TRUE(Alive());
+}
+
+TEST_F(EditorServerTest, MalformedJsonGets400AndTheServerLives) {
+  Start();
+  for (const std::string& body :
+       {std::string("{bad"),
+        std::string(""),
+        std::string("null"),
+        std::string("[]"),
+        std::string("{}"),
+        std::string(R"({"keyframes": {}})"),
+        std::string(R"({"keyframes": [{"frame": "one", "joints": {}}]})"),
+        std::string(R"({"keyframes": [{"frame": 1, "joints": {"neck": [1]}}]})"),
+        std::string(R"({"keyframes": [{"frame": 1, "joints": {"neck": ["a", 2]}}]})"),
+        std::string(
+            R"({"keyframes": [{"frame": 1, "joints": {"neck": [1, 2]}}], "exclude": ["tail"]})"),
+        std::string(R"({"keyframes": [{"frame": 1, "joints": {}}, {"frame": 1, "joints": {}}]})"),
+        std::string(R"({"version": 7, "keyframes": [{"frame": 1, "joints": {}}]})"),
+        std::string("\xff\xfe{"),
+        std::string(200000, '['),
+        std::string(100000, '[') + std::string(100000, ']')}) {
+    for (const std::string path : {"/api/keys", "/api/autosave", "/api/track"}) {
+      auto r = path == "/api/track" ? Client().Post(path.c_str(), body, "application/json")
+                                    : PutJson(path, body);
+      ASSERT_TRUE(r) << path << " " << body.substr(0, 60);
+      EXPECT_EQ(r->status, 400) << path << " " << body.substr(0, 60);
+      EXPECT_TRUE(json::parse(r->body).contains("error"));
+    }
+  }
+  EXPECT_FALSE(fs::exists(keys_));
+  EXPECT_TRUE(Alive());
+}
+
+TEST_F(EditorServerTest, UnknownLandmarkAndFrameOutOfRangeGet400NamingThem) {
+  Start();
+  auto unknown =
+      PutJson("/api/keys", R"({"keyframes": [{"frame": 1, "joints": {"nose": [1, 2]}}]})");
+  ASSERT_TRUE(unknown);
+  EXPECT_EQ(unknown->status, 400);
+  EXPECT_NE(unknown->body.find("nose"), std::string::npos);
+  auto beyond = PutJson("/api/keys", KeysBody({0, kFrames}, 5));
+  ASSERT_TRUE(beyond);
+  EXPECT_EQ(beyond->status, 400);
+  EXPECT_NE(beyond->body.find("beyond the video"), std::string::npos);
+  auto negative = PutJson("/api/keys", R"({"keyframes": [{"frame": -1, "joints": {}}]})");
+  ASSERT_TRUE(negative);
+  EXPECT_EQ(negative->status, 400);
+  EXPECT_FALSE(fs::exists(keys_));
+}
+
+TEST_F(EditorServerTest, OversizedBodyGets400AndTheServerLives) {
+  Start(/*max_body_bytes=*/64 << 10);
+  const std::string huge = "{\"keyframes\": [" + std::string(1 << 20, ' ') + "]}";
+  for (const char* path : {"/api/keys", "/api/autosave"}) {
+    auto r = PutJson(path, huge);
+    // The server answers 400 (or, having refused to read the rest, closes the connection).
+    if (r) EXPECT_EQ(r->status, 400) << path;
+  }
+  EXPECT_TRUE(Alive());
+  auto ok = PutJson("/api/keys", KeysBody({0, 5}, 3));
+  ASSERT_TRUE(ok);
+  EXPECT_EQ(ok->status, 200);
+}
+
+TEST_F(EditorServerTest, RefusesForeignHostsOriginsAndNonJsonBodies) {
+  Start();
+  httplib::Headers foreign_host = {{"Host", "evil.example:80"}};
+  auto rebinding = Client().Get("/api/info", foreign_host);
+  ASSERT_TRUE(rebinding);
+  EXPECT_EQ(rebinding->status, 403);
+  httplib::Headers foreign_origin = {{"Origin", "http://evil.example"}};
+  auto csrf = Client().Put("/api/keys", foreign_origin, KeysBody({0}, 1), "application/json");
+  ASSERT_TRUE(csrf);
+  EXPECT_EQ(csrf->status, 403);
+  auto form = Client().Put("/api/keys", KeysBody({0}, 1), "text/plain");
+  ASSERT_TRUE(form);
+  EXPECT_EQ(form->status, 400);
+  EXPECT_FALSE(fs::exists(keys_));
+  httplib::Headers same_origin = {
+      {"Origin", "http://127.0.0.1:" + std::to_string(server_->port())}};
+  auto page = Client().Put("/api/keys", same_origin, KeysBody({0}, 1), "application/json");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+}
+
+TEST_F(EditorServerTest, SaveWritesKeysAtomicallyKeepingABackup) {
+  Start();
+  auto first = PutJson("/api/keys", KeysBody({0, 9}, 11));
+  ASSERT_TRUE(first);
+  ASSERT_EQ(first->status, 200);
+  EXPECT_FALSE(fs::exists(folder_ / "keys.json.bak"));  // nothing to back up yet
+  const KeysFile saved = ReadKeysFile(keys_);
+  ASSERT_EQ(saved.keyframes.size(), 2u);
+  EXPECT_EQ(saved.video, "clip.mp4");  // relative to keys.json's folder
+  EXPECT_DOUBLE_EQ(saved.keyframes[1].joints[Index(Landmark::kNeck)]->x(), 11);
+
+  ASSERT_EQ(PutJson("/api/autosave", KeysBody({}, 12))->status, 200);
+  ASSERT_TRUE(fs::exists(folder_ / "keys.json.autosave"));
+  auto second = PutJson("/api/keys", KeysBody({0, 4, 9}, 22));
+  ASSERT_TRUE(second);
+  ASSERT_EQ(second->status, 200);
+  EXPECT_EQ(ReadKeysFile(keys_).keyframes.size(), 3u);
+  EXPECT_EQ(ReadKeysFile(folder_ / "keys.json.bak").keyframes.size(), 2u);
+  EXPECT_FALSE(fs::exists(folder_ / "keys.json.autosave"));  // saved: nothing unsaved left
+  const json got = json::parse(Client().Get("/api/keys")->body);
+  EXPECT_EQ(got["keys"]["keyframes"].size(), 3u);
+  EXPECT_TRUE(got["autosave"].is_null());
+}
+
+TEST_F(EditorServerTest, ConcurrentSavesLeaveAValidKeysFile) {
+  Start();
+  constexpr int kThreads = 8, kSavesEach = 12;
+  std::atomic<int> failures{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < kThreads; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < kSavesEach; ++i) {
+        // Each thread saves a different number of keyframes, so the file tells whose save won.
+        std::vector<int> frames;
+        for (int f = 0; f <= t; ++f) frames.push_back(f);
+        auto r = (i % 3 == 2) ? PutJson("/api/autosave", KeysBody(frames, 100 * t + i))
+                              : PutJson("/api/keys", KeysBody(frames, 100 * t + i));
+        if (!r || r->status != 200) ++failures;
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failures, 0);
+  const KeysFile keys = ReadKeysFile(keys_);  // throws when the file is damaged
+  ASSERT_GE(keys.keyframes.size(), 1u);
+  // Whole: the keyframe count and the neck's x come from the same save.
+  const int thread = static_cast<int>(keys.keyframes.size()) - 1;
+  const double x = keys.keyframes[0].joints[Index(Landmark::kNeck)]->x();
+  EXPECT_EQ(static_cast<int>(x) / 100, thread);
+  for (const Keyframe& k : keys.keyframes)
+    EXPECT_DOUBLE_EQ(k.joints[Index(Landmark::kNeck)]->x(), x);
+  ReadKeysFile(folder_ / "keys.json.bak");
+  for (const auto& entry : fs::directory_iterator(folder_)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+}
+
+TEST_F(EditorServerTest, AutosaveIsOfferedUntilDiscarded) {
+  Start();
+  ASSERT_EQ(PutJson("/api/autosave", KeysBody({}, 1))->status,
+            200);  // work in progress may be empty
+  json got = json::parse(Client().Get("/api/keys")->body);
+  EXPECT_TRUE(got["keys"].is_null());
+  ASSERT_FALSE(got["autosave"].is_null());
+  EXPECT_EQ(got["autosave"]["keyframes"].size(), 0u);
+  ASSERT_EQ(Client().Delete("/api/autosave")->status, 200);
+  got = json::parse(Client().Get("/api/keys")->body);
+  EXPECT_TRUE(got["autosave"].is_null());
+}
+
+TEST_F(EditorServerTest, ReadsAnExistingKeysFileAndRefusesABadOne) {
+  WriteFileAtomically(keys_, KeysBody({2, 8}, 7));
+  Start();
+  const json got = json::parse(Client().Get("/api/keys")->body);
+  ASSERT_EQ(got["keys"]["keyframes"].size(), 2u);
+  EXPECT_EQ(got["keys"]["keyframes"][1]["frame"], 8);
+  Stop();
+  WriteFileAtomically(keys_, KeysBody({2, 80}, 7));  // beyond the 10-frame video
+  EditorOptions options;
+  options.video = video_;
+  options.keys = keys_;
+  EXPECT_THROW((EditorServer{options, runner_}), InputError);
+  options.keys = video_;  // never overwrite an input
+  EXPECT_THROW((EditorServer{options, runner_}), InputError);
+}
+
+TEST_F(EditorServerTest, TracksInTheBackgroundAndExportsTheResult) {
+  Start();
+  EXPECT_EQ(Client().Get("/api/result")->status, 404);
+  EXPECT_EQ(Client().Get("/api/export/result.json")->status, 404);
+  runner_.Hold();
+  auto started = Client().Post("/api/track", KeysBody({0, 9}, 5), "application/json");
+  ASSERT_TRUE(started);
+  EXPECT_EQ(started->status, 202);
+  EXPECT_EQ(json::parse(Client().Get("/api/track")->body)["state"], "running");
+  auto again = Client().Post("/api/track", KeysBody({0, 9}, 5), "application/json");
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->status, 409);  // one job at a time
+  runner_.Release();
+  const json status = WaitForTrack();
+  EXPECT_EQ(status["state"], "done");
+  EXPECT_DOUBLE_EQ(status["progress"].get<double>(), 1.0);
+  EXPECT_EQ(status["message"], "fake run");
+
+  const json result = json::parse(Client().Get("/api/result")->body);
+  EXPECT_EQ(result["result"]["frames"].size(), 10u);
+  // Confidence is lowest at frame 6, then 5 and 7, ...; spacing 3 keeps 6 and then 2 or 3 away.
+  ASSERT_FALSE(result["suggested"].empty());
+  EXPECT_EQ(result["suggested"][0], 6);
+  auto exported = Client().Get("/api/export/result.json");
+  ASSERT_EQ(exported->status, 200);
+  EXPECT_EQ(exported->get_header_value("Content-Disposition"),
+            "attachment; filename=\"clip.result.json\"");
+  const fs::path copy = folder_ / "exported.json";
+  WriteFileAtomically(copy, exported->body);
+  EXPECT_EQ(ReadMotionFile(copy).frames.size(), 10u);
+  auto bvh = Client().Get("/api/export/motion.bvh");
+  ASSERT_EQ(bvh->status, 200);
+  EXPECT_EQ(bvh->body.rfind("HIERARCHY", 0), 0u);
+}
+
+TEST_F(EditorServerTest, AFailedRunReportsItsError) {
+  *runner_.fail = true;
+  Start();
+  ASSERT_EQ(Client().Post("/api/track", KeysBody({0, 9}, 5), "application/json")->status, 202);
+  const json status = WaitForTrack();
+  EXPECT_EQ(status["state"], "failed");
+  EXPECT_NE(status["message"].get<std::string>().find("too few landmarks"), std::string::npos);
+  EXPECT_EQ(Client().Get("/api/result")->status, 404);
+  EXPECT_TRUE(Alive());
+}
+
+TEST_F(EditorServerTest, StoppingCancelsARunningJob) {
+  runner_.Hold();
+  Start();
+  ASSERT_EQ(Client().Post("/api/track", KeysBody({0, 9}, 5), "application/json")->status, 202);
+  server_->Stop();
+  thread_.join();
+  server_.reset();  // joins the job: the held runner sees the cancel at its next progress report
+  SUCCEED();
+}
+
+}  // namespace
+}  // namespace vmocap::editor

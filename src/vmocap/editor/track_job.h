@@ -1,0 +1,74 @@
+// The editor's tracking job: runs the whole track (initial trajectory + refinement) in a background
+// thread on a snapshot of the keys, reports progress, and keeps the last result for the page and
+// exports.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "vmocap/core/motion_files.h"
+
+namespace vmocap::editor {
+
+// Progress callback of a track run: `fraction` in 0..1 of the whole job, `stage` says what runs.
+using TrackProgress = std::function<void(double fraction, const std::string& stage)>;
+
+// What a track run produces for the editor.
+struct TrackOutput {
+  MotionFile result;    // result.json content: one frame per video frame tracked
+  std::string bvh;      // BVH text of the motion (empty when the run could not make one)
+  std::string summary;  // one line for the user ("refined 120 frames, mean residual 3.1")
+};
+
+// Runs tracking of `video` from `keys`; calls `progress` now and then; throws on failure
+// (InputError for bad input). Injected so tests can run the server without the pipeline.
+using TrackRunner = std::function<TrackOutput(
+    const std::filesystem::path& video, const KeysFile& keys, const TrackProgress& progress)>;
+
+// One background tracking job at a time.
+class TrackJob {
+ public:
+  enum class State { kIdle, kRunning, kDone, kFailed };
+
+  // Snapshot of the job for the page.
+  struct Status {
+    State state = State::kIdle;
+    int run = 0;          // increments with every Start()
+    double progress = 0;  // 0..1
+    std::string stage;    // what is running
+    std::string message;  // summary when done, the error when failed
+  };
+
+  explicit TrackJob(TrackRunner runner);
+  // Asks a running job to stop (at its next progress report) and waits for it.
+  ~TrackJob();
+  TrackJob(const TrackJob&) = delete;
+  TrackJob& operator=(const TrackJob&) = delete;
+
+  // Starts tracking `video` from `keys` in the background; returns false when a job is still
+  // running.
+  bool Start(const std::filesystem::path& video, const KeysFile& keys);
+  Status status() const;
+  // Returns the output of the last successful run, or nullptr.
+  std::shared_ptr<const TrackOutput> output() const;
+
+ private:
+  void Run(std::filesystem::path video, KeysFile keys);
+
+  TrackRunner runner_;
+  mutable std::mutex mutex_;
+  Status status_;
+  std::shared_ptr<const TrackOutput> output_;
+  std::atomic<bool> cancel_{false};
+  std::thread thread_;
+};
+
+// Returns the name of `state` as the API gives it ("idle", "running", "done", "failed").
+const char* StateName(TrackJob::State state);
+
+}  // namespace vmocap::editor

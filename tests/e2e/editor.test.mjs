@@ -1,0 +1,158 @@
+// End-to-end test of `vmocap edit` in Debian's headless chromium (playwright-core, no bundled browser).
+// Run by run_e2e.sh, which starts the server on a synthetic clip and passes:
+//   VMOCAP_EDIT_URL     the page, http://127.0.0.1:PORT/
+//   VMOCAP_KEYS         the keys.json the server edits (checked on disk after Save)
+//   VMOCAP_SHOTS        folder for screenshots
+//   VMOCAP_E2E_TRACK    "1" to also run Track (needs a working `vmocap track` / pipeline)
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+const url = process.env.VMOCAP_EDIT_URL;
+const keysPath = process.env.VMOCAP_KEYS;
+const shots = process.env.VMOCAP_SHOTS || os.tmpdir();
+const withTrack = process.env.VMOCAP_E2E_TRACK === '1';
+assert.ok(url && keysPath, 'VMOCAP_EDIT_URL and VMOCAP_KEYS must be set');
+
+const byTestId = (id) => `[data-testid="${id}"]`;
+const log = (...a) => console.log('[e2e]', ...a);
+
+const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'vmocap-e2e-chromium-'));
+const context = await chromium.launchPersistentContext(userDataDir, {
+  executablePath: '/usr/bin/chromium',
+  headless: true,
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+         '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+  viewport: { width: 1440, height: 900 },
+  acceptDownloads: true,
+});
+const pageErrors = [];
+try {
+  const page = context.pages()[0] || (await context.newPage());
+  page.on('pageerror', (e) => pageErrors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') pageErrors.push(m.text()); });
+  // The page must not reach anything but its own server.
+  const origin = new URL(url).origin;
+  const foreign = [];
+  page.on('request', (r) => { if (!r.url().startsWith(origin) && !r.url().startsWith('data:')) foreign.push(r.url()); });
+
+  await page.goto(url);
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 20000 });
+  const info = await page.evaluate(() => fetch('/api/info').then((r) => r.json()));
+  log(`video ${info.width}x${info.height}, ${info.num_frames} frames`);
+
+  // The frame is shown at the video's resolution.
+  const frameView = page.locator(byTestId('frame-view'));
+  await page.waitForFunction((sel) => document.querySelector(sel).naturalWidth > 0, byTestId('frame-view'));
+  const natural = await frameView.evaluate((img) => [img.naturalWidth, img.naturalHeight]);
+  assert.deepEqual(natural, [info.width, info.height], 'frame served at the video resolution');
+
+  // Step: three arrows, one shift+arrow (10), then back one with the left arrow: frame 12.
+  await page.locator('body').click({ position: { x: 5, y: 60 } });
+  for (let i = 0; i < 3; ++i) await page.keyboard.press('ArrowRight');
+  await page.keyboard.press('Shift+ArrowRight');
+  await page.keyboard.press('ArrowLeft');
+  const target = Math.min(12, info.num_frames - 2);
+  assert.equal(await page.locator(byTestId('scrubber')).inputValue(), String(target), 'keyboard stepping');
+  // The frame-number box jumps too.
+  await page.locator(byTestId('frame-number')).fill('3');
+  await page.locator(byTestId('frame-number')).press('Enter');
+  assert.equal(await page.locator(byTestId('scrubber')).inputValue(), '3');
+  await page.locator(byTestId('frame-number')).fill(String(target));
+  await page.locator(byTestId('frame-number')).press('Enter');
+  await page.waitForFunction((f) => document.querySelector('#frame').src.endsWith(`/api/frame/${f}.jpg`), target);
+
+  // Make the frame a keyframe: it starts from the current trajectory, here interpolated linearly between
+  // the neighbouring keyframes of the keys file the server started with.
+  const initial = fs.existsSync(keysPath) ? JSON.parse(fs.readFileSync(keysPath, 'utf8')).keyframes : [];
+  const below = initial.filter((k) => k.frame < target).pop();
+  const above = initial.find((k) => k.frame > target);
+  let expectedStart = null;
+  if (below && above && below.joints.l_wrist && above.joints.l_wrist) {
+    const t = (target - below.frame) / (above.frame - below.frame);
+    expectedStart = below.joints.l_wrist.map((v, i) => v + t * (above.joints.l_wrist[i] - v));
+  }
+  await page.locator(byTestId('make-keyframe')).click();
+  await page.waitForSelector(byTestId(`keyframe-${target}`));
+  const handle = page.locator(byTestId('landmark-l_wrist'));
+  await handle.waitFor({ state: 'visible' });
+  const readCircle = () => handle.evaluate((c) => [Number(c.getAttribute('cx')), Number(c.getAttribute('cy'))]);
+  const before = await readCircle();
+  if (expectedStart) {
+    assert.ok(Math.hypot(expectedStart[0] - before[0], expectedStart[1] - before[1]) < 0.05,
+              `keyframe starts from the interpolated trajectory: ${before} vs ${expectedStart}`);
+  }
+
+  // Drag the left wrist by (+40, -24) screen pixels.
+  const box = await handle.boundingBox();
+  const frameBox = await frameView.boundingBox();
+  const cx = box.x + box.width / 2, cy = box.y + box.height / 2;
+  await page.mouse.move(cx, cy);
+  await page.mouse.down();
+  for (let i = 1; i <= 8; ++i) await page.mouse.move(cx + (40 * i) / 8, cy - (24 * i) / 8);
+  await page.mouse.up();
+  const after = await readCircle();
+  const scale = info.width / frameBox.width;  // image pixels per screen pixel
+  assert.ok(Math.abs(after[0] - before[0] - 40 * scale) < 1.0, `dragged x: ${before} -> ${after}`);
+  assert.ok(Math.abs(after[1] - before[1] + 24 * scale) < 1.0, `dragged y: ${before} -> ${after}`);
+  assert.equal(await page.locator(byTestId('save-state')).getAttribute('data-state'), 'dirty');
+
+  // Autosave keeps the unsaved work in a side file.
+  const autosave = `${keysPath}.autosave`;
+  for (let i = 0; i < 40 && !fs.existsSync(autosave); ++i) await page.waitForTimeout(100);
+  assert.ok(fs.existsSync(autosave), 'autosave written');
+  const autosaved = JSON.parse(fs.readFileSync(autosave, 'utf8'));
+  assert.ok(autosaved.keyframes.some((k) => k.frame === target), 'autosave holds the new keyframe');
+
+  await page.screenshot({ path: path.join(shots, 'editor.png') });
+
+  // Save: keys.json on disk has the keyframe with the dragged wrist; the previous file is kept as .bak.
+  const hadFile = fs.existsSync(keysPath);
+  await page.locator(byTestId('save')).click();
+  await page.waitForSelector(`${byTestId('save-state')}[data-state="saved"]`);
+  const keys = JSON.parse(fs.readFileSync(keysPath, 'utf8'));
+  const key = keys.keyframes.find((k) => k.frame === target);
+  assert.ok(key, 'keyframe saved');
+  assert.ok(Math.abs(key.joints.l_wrist[0] - after[0]) < 0.01 && Math.abs(key.joints.l_wrist[1] - after[1]) < 0.01,
+            `saved wrist ${key.joints.l_wrist} vs ${after}`);
+  if (hadFile) assert.ok(fs.existsSync(`${keysPath}.bak`), '.bak kept');
+  assert.ok(!fs.existsSync(autosave), 'autosave removed after saving');
+  log(`saved ${keys.keyframes.length} keyframes; wrist at ${key.joints.l_wrist.map((v) => v.toFixed(1))}`);
+
+  if (withTrack) {
+    await page.locator(byTestId('track')).click();
+    const progress = page.locator(byTestId('progress'));
+    await page.waitForSelector(`${byTestId('progress')}[data-state="running"], ${byTestId('progress')}[data-state="done"]`);
+    await page.waitForSelector(`${byTestId('progress')}:is([data-state="done"], [data-state="failed"])`, { timeout: 240000 });
+    const stateNow = await progress.getAttribute('data-state');
+    const stage = await page.locator('#track-stage').textContent();
+    assert.equal(stateNow, 'done', `tracking ended: ${stage}`);
+    assert.equal(await progress.getAttribute('aria-valuenow'), '100');
+    await page.waitForSelector(`${byTestId('residual-strip')}[data-state="ready"]`);
+    // Between the keyframes the tracked result is drawn over the video.
+    const middle = Math.round((target + info.num_frames - 1) / 2);
+    await page.locator(byTestId('frame-number')).fill(String(middle));
+    await page.locator(byTestId('frame-number')).press('Enter');
+    const overlay = page.locator(byTestId('result-overlay'));
+    assert.equal(await overlay.getAttribute('display'), null, 'result overlay shown');
+    assert.ok((await overlay.locator('line').count()) >= 15, 'result skeleton drawn');
+    const strip = await page.locator(byTestId('residual-strip')).getAttribute('data-frames');
+    assert.ok(Number(strip) > 0, 'residual strip has frames');
+    log(`tracked: ${stage}; strip ${strip} frames; suggested ${await page.locator(byTestId('residual-strip')).getAttribute('data-suggested')}`);
+    await page.waitForTimeout(300);
+    await page.screenshot({ path: path.join(shots, 'editor_tracked.png') });
+    // The exports download.
+    const [download] = await Promise.all([page.waitForEvent('download'), page.locator(byTestId('export-result')).click()]);
+    const exported = JSON.parse(fs.readFileSync(await download.path(), 'utf8'));
+    assert.ok(exported.frames.length > 0, 'result.json exported');
+  }
+
+  assert.deepEqual(foreign, [], 'no requests outside the editor server');
+  assert.deepEqual(pageErrors, [], 'no errors in the page');
+  log('passed');
+} finally {
+  await context.close();
+  fs.rmSync(userDataDir, { recursive: true, force: true });
+}

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# End-to-end test of `vmocap edit` in a real headless browser (registered with CTest as editor_e2e).
+#   run_e2e.sh VMOCAP_BINARY WORK_DIR
+# Makes a synthetic clip, starts the editor on it, runs editor.test.mjs (playwright-core driving Debian's
+# /usr/bin/chromium), then stops the server. Exits 77 (CTest: skipped) when node, chromium or the npm
+# package cannot be had. VMOCAP_E2E_SHOTS=DIR keeps the screenshots there (default WORK_DIR/shots).
+set -euo pipefail
+SKIP=77
+VMOCAP=$(realpath "$1")
+WORK=$2
+HERE=$(cd "$(dirname "$0")" && pwd)
+
+command -v node >/dev/null || { echo "SKIP: node is not installed"; exit $SKIP; }
+NODE_MAJOR=$(node -p 'process.versions.node.split(".")[0]')
+((NODE_MAJOR >= 20)) || { echo "SKIP: node $(node --version) is too old for playwright-core (needs 20+)"; exit $SKIP; }
+[[ -x /usr/bin/chromium ]] || { echo "SKIP: /usr/bin/chromium is not installed (apt-get install chromium)"; exit $SKIP; }
+if [[ ! -f $HERE/node_modules/playwright-core/package.json ]]; then
+  echo "installing playwright-core into $HERE/node_modules"
+  if ! (cd "$HERE" && { npm ci --no-audit --no-fund --loglevel=error || npm install --no-audit --no-fund --loglevel=error; }); then
+    echo "SKIP: npm could not install playwright-core (offline?)"
+    exit $SKIP
+  fi
+fi
+
+rm -rf "$WORK"
+mkdir -p "$WORK"
+SHOTS=${VMOCAP_E2E_SHOTS:-$WORK/shots}
+mkdir -p "$SHOTS"
+# The clip: synthetic, with keyframes at its first and last frames holding all 20 true landmarks (what a
+# user places, hidden ones estimated).
+"$VMOCAP" synth --motion builtin:shelf --out "$WORK/clip" --size 320x240 >/dev/null
+node -e '
+  const fs = require("fs");
+  const truth = JSON.parse(fs.readFileSync(process.argv[1], "utf8"));
+  const key = (f) => ({frame: f.frame, joints: f.joints2d || f.joints});
+  const frames = truth.frames;
+  const keys = {version: 1, video: "clip/video.mp4", camera: truth.camera,
+                keyframes: [key(frames[0]), key(frames[frames.length - 1])]};
+  fs.writeFileSync(process.argv[2], JSON.stringify(keys, null, 1));
+' "$WORK/clip/truth.json" "$WORK/keys.json"
+
+"$VMOCAP" edit "$WORK/clip/video.mp4" --keys "$WORK/keys.json" >"$WORK/server.log" 2>&1 &
+SERVER=$!
+stop_server() {
+  if kill -0 "$SERVER" 2>/dev/null; then
+    kill -TERM "$SERVER"
+    wait "$SERVER" || true
+  fi
+}
+trap stop_server EXIT
+
+URL=""
+for _ in $(seq 1 100); do
+  URL=$(sed -n 's/^vmocap edit: serving \(http[^ ]*\)$/\1/p' "$WORK/server.log")
+  [[ -n $URL ]] && break
+  kill -0 "$SERVER" 2>/dev/null || { cat "$WORK/server.log"; echo "FAIL: the editor did not start"; exit 1; }
+  sleep 0.2
+done
+[[ -n $URL ]] || { cat "$WORK/server.log"; echo "FAIL: no URL printed"; exit 1; }
+echo "editor at $URL"
+
+VMOCAP_EDIT_URL=$URL VMOCAP_KEYS=$WORK/keys.json VMOCAP_SHOTS=$SHOTS VMOCAP_E2E_TRACK=1 \
+  node "$HERE/editor.test.mjs"
+
+# The server stops cleanly on SIGTERM.
+trap - EXIT
+kill -TERM "$SERVER"
+if ! wait "$SERVER"; then
+  cat "$WORK/server.log"
+  echo "FAIL: the editor did not exit cleanly"
+  exit 1
+fi
+echo "screenshots in $SHOTS"
