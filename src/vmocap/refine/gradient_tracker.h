@@ -38,13 +38,20 @@ namespace vmocap {
 
 class VideoReader;
 
-// Robust loss of the intensity residuals.
+// Robust loss of the intensity residuals. Huber is the default: on the same measurements as
+// AppearanceSource, Tukey gave 1.01 / 0.63 px against Huber's 0.79 / 0.45 px (it drops pixels that
+// are merely far off on the coarse levels, before the motion is caught).
 enum class RobustLoss {
   kHuber,  // quadratic within 1.345 sigma, linear beyond
   kTukey,  // biweight, zero weight beyond 4.685 sigma (rejects background and occluders completely)
 };
 
-// Where a frame step takes the model's appearance from.
+// Where a frame step takes the model's appearance from. Measured on the synthetic 640x480 side
+// views (perturbed-truth initial trajectory, 1.95 px walk / 3.84 px shelf mean landmark error):
+// previous frame 0.79 / 0.45 px mean, 1.82 / 1.43 px p95; keyframe 0.71 / 0.51 px mean but 2.17
+// / 2.82 px p95 (shading and self-occlusion of a swinging limb change too much over a pass), so
+// kPreviousFrame is the default. Intensities are gray: colour would triple the per-pixel work; it
+// was not measured.
 enum class AppearanceSource {
   kPreviousFrame,  // the frame just tracked (refreshed every step; follows shading and deformation)
   kKeyframe,  // the keyframe the pass started from (never drifts, but ages with the pose change)

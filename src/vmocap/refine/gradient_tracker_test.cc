@@ -278,6 +278,30 @@ TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
               refined.trajectory.poses[i].root_position);
     EXPECT_EQ(repeated.residual[i], refined.residual[i]);
   }
+
+  // More keyframes, two of them adjacent (no frame between them to track): the initial trajectory
+  // is linear between the true poses at the keyframes; every keyframe is met exactly.
+  const std::vector<int> more_keyframes = {0, 3, 4, 12, kFrames - 1};
+  Trajectory piecewise = initial;
+  for (size_t k = 0; k + 1 < more_keyframes.size(); ++k) {
+    const int a = more_keyframes[k], b = more_keyframes[k + 1];
+    for (int i = a; i <= b; ++i) {
+      piecewise.poses[i] =
+          InterpolatePoses(truth[a], truth[b], (i - a) / static_cast<double>(b - a));
+    }
+  }
+  VideoReader third(path);
+  const RefinedTrajectory keyed = RefineTrajectory(
+      third, model_, camera_, mask, piecewise, more_keyframes, GradientTrackerOptions());
+  double keyed_sum = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    keyed_sum += LandmarkError(model_, camera_, keyed.trajectory.poses[i], truth[i]).first;
+  }
+  EXPECT_LT(keyed_sum / kFrames, 0.4);
+  for (int k : more_keyframes) {
+    EXPECT_EQ(keyed.trajectory.at(k).root_position, truth[k].root_position);
+    EXPECT_EQ(keyed.confidence[k], 1.0);
+  }
   std::filesystem::remove(path);
 }
 
