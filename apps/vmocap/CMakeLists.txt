@@ -7,4 +7,5 @@ foreach(module core video image body render bvh synth track ik trajectory refine
     target_link_libraries(vmocap PRIVATE vmocap_${module})
   endif()
 endforeach()
-target_link_libraries(vmocap PRIVATE CLI11::CLI11)
+# experiment.cc writes overlay strips as PNG.
+target_link_libraries(vmocap PRIVATE CLI11::CLI11 opencv::imgcodecs opencv::imgproc)
