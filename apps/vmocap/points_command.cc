@@ -21,7 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PointsArguments {
-  std::string video, keys, out, points, overlay, truth;
+  std::string video, keys, out, points, overlay, truth, refresh = "keyframe";
 };
 
 std::vector<TrackedPoint> ParsePoints(const std::string& list) {
@@ -60,7 +60,17 @@ void RunPoints(const PointsArguments& args) {
   file.width = video.width();
   file.height = video.height();
   file.fps = video.fps();
-  file.tracks = TrackPoints(video, keys, points, TemplateTrackerOptions{}, args.keys);
+  TemplateTrackerOptions options;
+  if (args.refresh == "keyframe") {
+    options.refresh = TemplateRefresh::kKeyframeOnly;
+  } else if (args.refresh == "drift-check") {
+    options.refresh = TemplateRefresh::kUpdateWithDriftCheck;
+  } else if (args.refresh == "every-frame") {
+    options.refresh = TemplateRefresh::kUpdateEveryFrame;
+  } else {
+    throw InputError("--refresh", args.refresh, "expected keyframe, drift-check or every-frame");
+  }
+  file.tracks = TrackPoints(video, keys, points, options, args.keys);
   WriteFileAtomically(args.out, TracksToJson(file));
 
   if (!args.overlay.empty()) {
@@ -97,6 +107,10 @@ void SetupPoints(CLI::App& app) {
   command->add_option("--overlay", args->overlay, "Also write the tracks drawn on the video (mp4)");
   command->add_option(
       "--truth", args->truth, "truth.json of a synthetic clip: print tracking accuracy against it");
+  command->add_option(
+      "--refresh",
+      args->refresh,
+      "Template refresh policy: keyframe, drift-check or every-frame (default keyframe)");
   command->callback([args] { RunPoints(*args); });
 }
 

@@ -165,6 +165,11 @@ void RunPass(const std::vector<cv::Mat>& gray,
         }
       }
     }
+    if (ok && options.refresh == TemplateRefresh::kUpdateEveryFrame &&
+        found.residual_ratio <= options.update_residual_ratio) {
+      if (Fits(TopLeftFor(found.point, n), n, image))
+        current = CutTemplate(image, found.point, n, options);
+    }
     if (ok) {
       velocity = lost ? Eigen::Vector2d::Zero() : Eigen::Vector2d(found.point - point);
       point = found.point;
@@ -285,22 +290,28 @@ Eigen::Vector2d AnchorPosition(TrackedPoint point,
 void TemplateTrackerOptions::Check() const {
   VMOCAP_CHECK(head_template_fraction > 0 && limb_template_fraction > 0)
       << head_template_fraction << ", " << limb_template_fraction;
-  VMOCAP_CHECK(min_template_size >= 3 && max_template_size >= min_template_size)
-      << min_template_size << ".." << max_template_size;
+  VMOCAP_CHECK(border_template_size >= 3 && min_template_size >= border_template_size &&
+               max_template_size >= min_template_size)
+      << border_template_size << ", " << min_template_size << ".." << max_template_size;
   VMOCAP_CHECK(search_radius_fraction > 0) << search_radius_fraction;
   VMOCAP_CHECK(texture_shift_fraction > 0) << texture_shift_fraction;
   VMOCAP_CHECK(recover_residual_ratio > 0 && recover_residual_ratio <= lost_residual_ratio)
       << recover_residual_ratio << " vs " << lost_residual_ratio;
   VMOCAP_CHECK(agreement_fraction > 0) << agreement_fraction;
+  VMOCAP_CHECK(update_residual_ratio > 0) << update_residual_ratio;
 }
 
 std::vector<TrackedPoint> DefaultPoints(const KeysFile& keys) {
   std::vector<TrackedPoint> points;
   for (int i = 0; i < kNumTrackedPoints; ++i) {
     const TrackedPoint point = static_cast<TrackedPoint>(i);
-    if (std::find(keys.exclude.begin(), keys.exclude.end(), PartOf(point)) == keys.exclude.end()) {
-      points.push_back(point);
-    }
+    const bool excluded =
+        std::find(keys.exclude.begin(), keys.exclude.end(), PartOf(point)) != keys.exclude.end();
+    const bool given =
+        std::any_of(keys.keyframes.begin(), keys.keyframes.end(), [&](const Keyframe& k) {
+          return AnchorPosition(point, k.joints).has_value();
+        });
+    if (!excluded && given) points.push_back(point);
   }
   return points;
 }
@@ -353,7 +364,7 @@ PointTracks TrackPoints(VideoReader& video,
                              ") falls outside the " + std::to_string(video.width()) + "x" +
                              std::to_string(video.height()) +
                              " image (expected the point at least " +
-                             std::to_string(options.min_template_size / 2) + " px inside)");
+                             std::to_string(options.border_template_size / 2) + " px inside)");
       }
       seeds[p].push_back({static_cast<int>(k), *position, n});
     }

@@ -78,9 +78,11 @@ struct PointTracks {
 
 // How templates evolve along a pass.
 enum class TemplateRefresh {
-  kKeyframeOnly,         // every frame is matched against the keyframe's template
-  kUpdateWithDriftCheck  // the template is re-cut at each confident match, accepted only when the
-                         // keyframe template, matched near the new position, agrees within a pixel
+  kKeyframeOnly,          // every frame is matched against the keyframe's template
+  kUpdateWithDriftCheck,  // the template is re-cut at each confident match, accepted only when the
+                          // keyframe template, matched near the new position, agrees within a pixel
+  kUpdateEveryFrame  // the template is re-cut at every match below update_residual_ratio; drift
+                     // is bounded by the keyframes (forward/backward blend), not by the template
 };
 
 // Options of TrackPoints.
@@ -89,8 +91,13 @@ struct TemplateTrackerOptions {
   // box), rounded to a multiple of 8 (whole vector rows) and clamped to [min, max] pixels.
   double head_template_fraction = 0.08;
   double limb_template_fraction = 0.07;  // hands and feet
-  int min_template_size = 8;
+  // 16 rather than 8: on the 145 px tall walker (N would be 8) it halves the mean error (0.81 ->
+  // 0.48 px).
+  int min_template_size = 16;
   int max_template_size = 64;
+  // A keyframe point nearer the image border than N / 2 gets a template shrunk in steps of 8 down
+  // to this.
+  int border_template_size = 8;
   // Search window M = N + 2 * round(search_radius_fraction * N); a lost point searches twice as
   // far.
   double search_radius_fraction = 1.0;
@@ -103,6 +110,16 @@ struct TemplateTrackerOptions {
   // Forward and backward passes that disagree by more than agreement_fraction * N cannot both be
   // right.
   double agreement_fraction = 0.25;
+  // kUpdateEveryFrame re-cuts the template only after a match this good (a partly hidden point's
+  // match is worse and must not teach the template the occluder).
+  double update_residual_ratio = 0.35;
+  // Keyframe-only by measurement (vmocap synth walk / shelf / jumping jacks at 640x480, mean error
+  // of tracked visible points): keyframe-only 0.48 / 0.96 / 1.80 px, drift-check 172.6 / 2.16
+  // / 2.39 px (on the walk a foot template, re-cut while the foot crossed the floor's edges, ran
+  // off along the floor), every-frame 1.53 / 1.90 / 2.87 px. Updating keeps a turning hand or foot
+  // matched a little longer (wrongly lost 39-42% instead of 52% on jumping jacks) but the tracks
+  // drift, and drift is what the initial trajectory cannot afford; the forward/backward blend
+  // already re-anchors on every keyframe.
   TemplateRefresh refresh = TemplateRefresh::kKeyframeOnly;
   SubpixelFit fit = SubpixelFit::kParabola;
 
@@ -120,7 +137,8 @@ PointTracks TrackPoints(VideoReader& video,
                         const TemplateTrackerOptions& options,
                         const std::string& keys_path = "keys.json");
 
-// Returns the points `keys` does not exclude (a point is excluded with its part), in enum order.
+// Returns the points `keys` does not exclude (a point is excluded with its part) and at least one
+// keyframe gives the anchor landmarks of, in enum order.
 std::vector<TrackedPoint> DefaultPoints(const KeysFile& keys);
 
 }  // namespace vmocap

@@ -210,11 +210,15 @@ TEST(TemplateTracker, BadKeysAreInputErrorsNamingTheField) {
 
 TEST(TemplateTracker, TemplateShrinksNearTheBorder) {
   const fs::path dir = TempDir("border");
-  SlideClip clip = MakeSlideClip(dir, 6, {5.5, 60.5}, {1.0, 0.0}, std::nullopt);
+  SlideClip clip = MakeSlideClip(dir, 6, {9.5, 60.5}, {1.0, 0.0}, std::nullopt);
+  for (Keyframe& k : clip.keys.keyframes) {  // a 300 px body: N = 0.07 * 300 -> 24
+    k.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(100, -80);
+    k.joints[Index(Landmark::kLAnkle)] = Eigen::Vector2d(100, 220);
+  }
   VideoReader video(clip.video);
   const PointTracks tracks =
       TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
-  EXPECT_EQ(tracks.tracks[0].template_size, 8);  // 16 does not fit 5.5 px from the left edge
+  EXPECT_EQ(tracks.tracks[0].template_size, 16);  // 24 does not fit 9.5 px from the left edge
   fs::remove_all(dir);
 }
 
