@@ -6,14 +6,12 @@
 #include <limits>
 #include <system_error>
 
+#include "vmocap/bvh/bvh_io.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/synth/builtin_motions.h"
 #include "vmocap/video/video_io.h"
-#ifdef VMOCAP_HAVE_BVH
-#include "vmocap/bvh/bvh_io.h"
-#endif
 
 namespace vmocap {
 namespace {
@@ -88,11 +86,7 @@ MotionClip LoadMotion(const std::string& spec) {
   const std::string prefix = "builtin:";
   if (spec.rfind(prefix, 0) == 0)
     return BuiltinMotion(std::string_view(spec).substr(prefix.size()));
-#ifdef VMOCAP_HAVE_BVH
   return ImportBvh(spec);
-#else
-  throw InputError(spec, "--motion", "BVH import is not part of this build; expected builtin:NAME");
-#endif
 }
 
 MotionClip ResampleClip(
@@ -128,7 +122,7 @@ PlacedCamera PlaceCamera(const MotionClip& clip, CameraView view, int width, int
   const Eigen::Vector3d down = Eigen::Vector3d::UnitY();
   const Eigen::Vector3d facing = MeanHorizontal(clip, -Eigen::Vector3d::UnitZ());
   const Eigen::Vector3d left = down.cross(-facing);  // body frame: x = y cross z, z = -facing
-  Eigen::Vector3d toward_camera;
+  Eigen::Vector3d toward_camera = left;
   switch (view) {
     case CameraView::kSide:
       toward_camera = left;

@@ -38,6 +38,16 @@ TEST(SynthesizeTest, ParsesOptionsAndRejectsBadOnes) {
   EXPECT_THROW(LoadMotion("builtin:nothing"), InputError);
 }
 
+TEST(SynthesizeTest, LoadsBvhMotions) {
+  EXPECT_THROW(LoadMotion("/nonexistent/motion.bvh"), InputError);
+  const fs::path bvh = fs::path(VMOCAP_SHARED_DIR) / "data/bvh/cmu_131_01_walk.bvh";
+  if (!fs::exists(bvh)) GTEST_SKIP() << "shared data absent: " << bvh;
+  const MotionClip clip = LoadMotion(bvh.string());
+  EXPECT_GT(clip.poses.size(), 100u);
+  const PlacedCamera placed = PlaceCamera(clip, CameraView::kSide, 320, 240);
+  EXPECT_TRUE(placed.camera.IsValid());
+}
+
 TEST(SynthesizeTest, ResamplingInterpolatesBetweenFrames) {
   const MotionClip clip = BuiltinMotion("shelf");
   const MotionClip same = ResampleClip(clip, 5, 15, 30.0, "shelf");
