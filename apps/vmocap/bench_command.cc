@@ -1,8 +1,8 @@
-// vmocap bench paper [--out DIR]: the paper's two experiments reproduced on synthetic clips with exact
-// ground truth. The shelf reach (39 frames) and the side-view walk (153 frames, the far arm excluded as the
-// paper did), each tracked from its start and end keyframes only with the four variants: linear,
-// linear + refine, template-ik, template-ik + refine. Prints a table of mean and p95 2D error and writes
-// overlay strips like the paper's figures 3 and 4.
+// vmocap bench paper [--out DIR]: the paper's two experiments reproduced on synthetic clips with
+// exact ground truth. The shelf reach (39 frames) and the side-view walk (153 frames, the far arm
+// excluded as the paper did), each tracked from its start and end keyframes only with the four
+// variants: linear, linear + refine, template-ik, template-ik + refine. Prints a table of mean and
+// p95 2D error and writes overlay strips like the paper's figures 3 and 4.
 #include <iomanip>
 #include <iostream>
 
@@ -21,8 +21,8 @@ struct Experiment {
 void RunPaperExperiments(const std::filesystem::path& out, int width, int height) {
   const std::vector<Experiment> experiments = {
       {"shelf", "builtin:shelf", {0, -1}, {}},
-      // Walking right to left in a side view shows the subject's left side; its right arm is behind the
-      // body, and the paper left it out of the measurement.
+      // Walking right to left in a side view shows the subject's left side; its right arm is behind
+      // the body, and the paper left it out of the measurement.
       {"walk", "builtin:walk", {0, -1}, {Part::kRUpperArm, Part::kRForearm, Part::kRHand}},
   };
   struct Variant {
@@ -30,11 +30,13 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
     InitialTrajectoryKind init;
     bool refine;
   };
-  const std::vector<Variant> variants = {{"linear", InitialTrajectoryKind::kLinear, false},
-                                         {"linear + refine", InitialTrajectoryKind::kLinear, true},
-                                         {"template-ik", InitialTrajectoryKind::kTemplateIk, false},
-                                         {"template-ik + refine", InitialTrajectoryKind::kTemplateIk, true}};
-  std::cout << "| clip | frames | variant | mean 2D error (px) | p95 (px) | max (px) | PCK@5% | time (s) |\n"
+  const std::vector<Variant> variants = {
+      {"linear", InitialTrajectoryKind::kLinear, false},
+      {"linear + refine", InitialTrajectoryKind::kLinear, true},
+      {"template-ik", InitialTrajectoryKind::kTemplateIk, false},
+      {"template-ik + refine", InitialTrajectoryKind::kTemplateIk, true}};
+  std::cout << "| clip | frames | variant | mean 2D error (px) | p95 (px) | max (px) | PCK@5% | "
+               "time (s) |\n"
             << "|---|---|---|---|---|---|---|---|\n";
   for (const Experiment& e : experiments) {
     const SyntheticClip clip =
@@ -46,13 +48,17 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
       options.refine = v.refine;
       const VariantOutcome outcome = RunVariant(clip, v.name, options);
       const ErrorStats& s = outcome.evaluation.error2d_px;
-      std::cout << std::fixed << std::setprecision(2) << "| " << e.name << " | " << n << " | " << v.name
-                << " | " << s.mean << " | " << s.p95 << " | " << s.max << " | " << std::setprecision(1)
-                << 100 * outcome.evaluation.pck5 << "% | " << outcome.seconds << " |\n"
+      std::cout << std::fixed << std::setprecision(2) << "| " << e.name << " | " << n << " | "
+                << v.name << " | " << s.mean << " | " << s.p95 << " | " << s.max << " | "
+                << std::setprecision(1) << 100 * outcome.evaluation.pck5 << "% | "
+                << outcome.seconds << " |\n"
                 << std::flush;
       std::string file = v.name;
       for (char& c : file) c = (c == ' ' || c == '+') ? '_' : c;
-      WriteOverlayStrip(clip, outcome, {0, n / 4, n / 2, 3 * n / 4, n - 1}, 240,
+      WriteOverlayStrip(clip,
+                        outcome,
+                        {0, n / 4, n / 2, 3 * n / 4, n - 1},
+                        240,
                         out / (e.name + "_" + file + ".png"));
     }
   }
@@ -66,8 +72,10 @@ void SetupBench(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* bench = app.add_subcommand("bench", "Reproducible experiments");
   bench->require_subcommand(1);
-  CLI::App* paper = bench->add_subcommand("paper", "The paper's experiments: 4 variants on shelf and walk");
-  paper->add_option("--out", args->out, "folder for the clips and overlay strips (default out/paper)");
+  CLI::App* paper =
+      bench->add_subcommand("paper", "The paper's experiments: 4 variants on shelf and walk");
+  paper->add_option(
+      "--out", args->out, "folder for the clips and overlay strips (default out/paper)");
   paper->add_option("--width", args->width, "image width (default 640)");
   paper->add_option("--height", args->height, "image height (default 480)");
   paper->callback([args] {

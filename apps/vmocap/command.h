@@ -1,5 +1,5 @@
-// Subcommands of the vmocap CLI. Each *_command.cc registers itself with VMOCAP_REGISTER_COMMAND, so adding
-// a command touches no shared file.
+// Subcommands of the vmocap CLI. Each *_command.cc registers itself with VMOCAP_REGISTER_COMMAND,
+// so adding a command touches no shared file.
 #pragma once
 
 #include <CLI/CLI.hpp>

@@ -1,6 +1,7 @@
-// vmocap demo [--out DIR]: the main job on the embedded default. Synthesises the built-in side-view walk,
-// tracks it from its first and last keyframes (template matching + IK, then the gradient method), writes
-// result.json, motion.bvh and overlay.mp4, and prints the accuracy against the exact ground truth.
+// vmocap demo [--out DIR]: the main job on the embedded default. Synthesises the built-in side-view
+// walk, tracks it from its first and last keyframes (template matching + IK, then the gradient
+// method), writes result.json, motion.bvh and overlay.mp4, and prints the accuracy against the
+// exact ground truth.
 #include <iostream>
 
 #include "command.h"
@@ -17,28 +18,41 @@ void SetupDemo(CLI::App& app) {
     std::string out = "out/demo", motion = "builtin:walk";
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("demo", "Synthesise the built-in walk, track it, report accuracy");
+  CLI::App* cmd =
+      app.add_subcommand("demo", "Synthesise the built-in walk, track it, report accuracy");
   cmd->add_option("--out", args->out, "output folder (default out/demo)");
   cmd->add_option("--motion", args->motion, "motion to synthesise (default builtin:walk)");
   cmd->callback([args] {
     const std::filesystem::path out = args->out;
     std::filesystem::create_directories(out);
-    std::cout << "vmocap demo: synthesising " << args->motion << " into " << (out / "clip").string() << "\n";
-    // In the side view the subject's right arm is behind the body at the keyframes; like the paper, it is
-    // left out of the measurement.
-    const SyntheticClip clip = MakeClip(args->motion, out / "clip", CameraView::kSide, 640, 480, {0, -1},
+    std::cout << "vmocap demo: synthesising " << args->motion << " into " << (out / "clip").string()
+              << "\n";
+    // In the side view the subject's right arm is behind the body at the keyframes; like the paper,
+    // it is left out of the measurement.
+    const SyntheticClip clip = MakeClip(args->motion,
+                                        out / "clip",
+                                        CameraView::kSide,
+                                        640,
+                                        480,
+                                        {0, -1},
                                         {Part::kRUpperArm, Part::kRForearm, Part::kRHand});
     std::cout << "vmocap demo: tracking " << clip.synth.truth.frames.size()
               << " frames from 2 keyframes (template-ik + refine)\n";
     const VariantOutcome outcome = RunVariant(clip, "template-ik + refine", TrackOptions{});
     WriteFileAtomically(out / "result.json", MotionToJson(outcome.track.motion));
-    WriteBvhFile(out / "motion.bvh", outcome.track.model, outcome.track.trajectory.poses,
+    WriteBvhFile(out / "motion.bvh",
+                 outcome.track.model,
+                 outcome.track.trajectory.poses,
                  outcome.track.motion.fps);
-    WriteOverlayVideo(clip.dir / "video.mp4", out / "overlay.mp4", outcome.track.model, outcome.track.camera,
-                      outcome.track.trajectory, clip.synth.keys);
+    WriteOverlayVideo(clip.dir / "video.mp4",
+                      out / "overlay.mp4",
+                      outcome.track.model,
+                      outcome.track.camera,
+                      outcome.track.trajectory,
+                      clip.synth.keys);
     std::cout << "vmocap demo: " << outcome.track.summary << " (" << outcome.seconds << " s)\n";
-    std::cout << "wrote " << (out / "result.json").string() << ", " << (out / "motion.bvh").string() << ", "
-              << (out / "overlay.mp4").string() << "\n\naccuracy against ground truth:\n"
+    std::cout << "wrote " << (out / "result.json").string() << ", " << (out / "motion.bvh").string()
+              << ", " << (out / "overlay.mp4").string() << "\n\naccuracy against ground truth:\n"
               << FormatEvaluation(outcome.evaluation);
   });
 }

@@ -14,10 +14,12 @@ void SetupEval(CLI::App& app) {
     std::string result, truth, exclude, json_out;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* cmd = app.add_subcommand("eval", "Compare a result.json with a truth.json: 2D/3D errors, PCK");
+  CLI::App* cmd =
+      app.add_subcommand("eval", "Compare a result.json with a truth.json: 2D/3D errors, PCK");
   cmd->add_option("result", args->result, "result.json written by vmocap track")->required();
   cmd->add_option("truth", args->truth, "truth.json written by vmocap synth")->required();
-  cmd->add_option("--exclude", args->exclude,
+  cmd->add_option("--exclude",
+                  args->exclude,
                   "comma-separated landmarks or parts left out (e.g. r_elbow,r_wrist,r_hand_tip)");
   cmd->add_option("--json", args->json_out, "also write the figures as JSON to this file");
   cmd->callback([args] {

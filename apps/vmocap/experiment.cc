@@ -29,8 +29,8 @@ SyntheticClip MakeClip(const std::string& motion,
   clip.dir = dir;
   clip.synth = SynthesizeClip(LoadMotion(motion), options, dir);
   if (!exclude.empty()) {
-    // The excluded parts are not measured (the paper left out the arm hidden behind the body): say so in
-    // keys.json and leave their end landmarks out of the evaluation.
+    // The excluded parts are not measured (the paper left out the arm hidden behind the body): say
+    // so in keys.json and leave their end landmarks out of the evaluation.
     clip.synth.keys.exclude = exclude;
     WriteFileAtomically(dir / "keys.json", KeysToJson(clip.synth.keys));
     for (Part part : exclude) {
@@ -40,12 +40,15 @@ SyntheticClip MakeClip(const std::string& motion,
   return clip;
 }
 
-VariantOutcome RunVariant(const SyntheticClip& clip, const std::string& name, const TrackOptions& options) {
+VariantOutcome RunVariant(const SyntheticClip& clip,
+                          const std::string& name,
+                          const TrackOptions& options) {
   VariantOutcome outcome;
   outcome.name = name;
   const auto start = std::chrono::steady_clock::now();
   const fs::path keys_path = clip.dir / "keys.json";
-  outcome.track = RunTrack(clip.dir / "video.mp4", ReadKeysFile(keys_path), keys_path.string(), options);
+  outcome.track =
+      RunTrack(clip.dir / "video.mp4", ReadKeysFile(keys_path), keys_path.string(), options);
   outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   outcome.evaluation =
       Evaluate(outcome.track.motion, clip.synth.truth, clip.excluded_landmarks, name);
@@ -61,25 +64,37 @@ void WriteOverlayStrip(const SyntheticClip& clip,
   std::vector<cv::Mat> tiles;
   cv::Mat frame;
   for (int f : frames) {
-    if (f < outcome.track.trajectory.first_frame || f > outcome.track.trajectory.last_frame()) continue;
+    if (f < outcome.track.trajectory.first_frame || f > outcome.track.trajectory.last_frame())
+      continue;
     video.Read(f, &frame);
     const Keyframe* key = nullptr;
     for (const Keyframe& k : clip.synth.keys.keyframes) {
       if (k.frame == f) key = &k;
     }
-    DrawModelOverlay(outcome.track.model, outcome.track.trajectory.at(f), outcome.track.camera,
-                     clip.synth.keys.exclude, key, &frame);
-    cv::putText(frame, "frame " + std::to_string(f), {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6,
-                {255, 255, 255}, 2);
+    DrawModelOverlay(outcome.track.model,
+                     outcome.track.trajectory.at(f),
+                     outcome.track.camera,
+                     clip.synth.keys.exclude,
+                     key,
+                     &frame);
+    cv::putText(frame,
+                "frame " + std::to_string(f),
+                {8, 22},
+                cv::FONT_HERSHEY_SIMPLEX,
+                0.6,
+                {255, 255, 255},
+                2);
     cv::Mat tile;
-    cv::resize(frame, tile, {frame.cols * tile_height / frame.rows, tile_height}, 0, 0, cv::INTER_AREA);
+    cv::resize(
+        frame, tile, {frame.cols * tile_height / frame.rows, tile_height}, 0, 0, cv::INTER_AREA);
     tiles.push_back(tile);
   }
   VMOCAP_CHECK(!tiles.empty()) << "no frame of " << png << " inside the trajectory";
   cv::Mat strip;
   cv::hconcat(tiles, strip);
   WriteWithAtomicRename(png, [&](const fs::path& tmp) {
-    if (!cv::imwrite(tmp.string(), strip)) throw InputError(png.string(), "", "cannot be written as PNG");
+    if (!cv::imwrite(tmp.string(), strip))
+      throw InputError(png.string(), "", "cannot be written as PNG");
   });
 }
 

@@ -1,5 +1,5 @@
-// Synthesise a clip, track it, and measure the result against its exact ground truth: the work shared by
-// `vmocap demo` and `vmocap bench paper` (the paper's experiments).
+// Synthesise a clip, track it, and measure the result against its exact ground truth: the work
+// shared by `vmocap demo` and `vmocap bench paper` (the paper's experiments).
 #pragma once
 
 #include <filesystem>
@@ -20,8 +20,8 @@ struct SyntheticClip {
   std::array<bool, kNumLandmarks> excluded_landmarks{};  // left out of the evaluation
 };
 
-// Synthesises `motion` ("builtin:NAME" or a BVH path) into `dir` at `width` x `height`, with `frames`
-// (clip frame range, or all when first > last) and `exclude` parts written into keys.json.
+// Synthesises `motion` ("builtin:NAME" or a BVH path) into `dir` at `width` x `height`, with
+// `frames` (clip frame range, or all when first > last) and `exclude` parts written into keys.json.
 SyntheticClip MakeClip(const std::string& motion,
                        const std::filesystem::path& dir,
                        CameraView view,
@@ -39,10 +39,12 @@ struct VariantOutcome {
 };
 
 // Tracks `clip` with `options` from its keys.json and evaluates against truth.json.
-VariantOutcome RunVariant(const SyntheticClip& clip, const std::string& name, const TrackOptions& options);
+VariantOutcome RunVariant(const SyntheticClip& clip,
+                          const std::string& name,
+                          const TrackOptions& options);
 
-// Writes a PNG strip of `frames` of the clip's video with `outcome`'s model drawn over each (like the
-// paper's figures 3 and 4), each tile scaled to `tile_height` pixels.
+// Writes a PNG strip of `frames` of the clip's video with `outcome`'s model drawn over each (like
+// the paper's figures 3 and 4), each tile scaled to `tile_height` pixels.
 void WriteOverlayStrip(const SyntheticClip& clip,
                        const VariantOutcome& outcome,
                        const std::vector<int>& frames,

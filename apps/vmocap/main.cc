@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
   CLI::App app{"vmocap: markerless motion capture from one video of one person"};
   app.require_subcommand(1);
   auto commands = vmocap::cli::Commands();
-  std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) {
+    return a.first < b.first;
+  });
   for (const auto& [name, setup] : commands) setup(app);
   try {
     app.parse(argc, argv);

@@ -70,11 +70,21 @@ BodyDimensions BodyDimensions::ForHeight(double height_m) {
   return d;
 }
 
-double BodyDimensions::Height() const { return waist + chest + neck + head + thigh + shin + foot_drop; }
+double BodyDimensions::Height() const {
+  return waist + chest + neck + head + thigh + shin + foot_drop;
+}
 
 BodyModel::BodyModel(const BodyDimensions& d) : dimensions_(d) {
-  for (double length : {d.waist, d.chest, d.neck, d.head, d.upper_arm, d.forearm, d.hand, d.thigh,
-                        d.shin, d.foot_length}) {
+  for (double length : {d.waist,
+                        d.chest,
+                        d.neck,
+                        d.head,
+                        d.upper_arm,
+                        d.forearm,
+                        d.hand,
+                        d.thigh,
+                        d.shin,
+                        d.foot_length}) {
     VMOCAP_CHECK(std::isfinite(length) && length > 0) << "segment length " << length;
   }
   auto set = [&](Part part, Eigen::Vector3d joint, Eigen::Vector3d end) {
@@ -125,7 +135,8 @@ void ForwardKinematics(const BodyModel& model, const BodyPose& pose, BodyKinemat
   k.joint_position[0] = pose.root_position;
   for (int i = 1; i < kNumParts; ++i) {  // parents precede children in Part order
     const int p = Index(*ParentOf(PartAt(i)));
-    k.joint_position[i] = k.joint_position[p] + k.camera_from_part[p] * model.joint_in_parent(PartAt(i));
+    k.joint_position[i] =
+        k.joint_position[p] + k.camera_from_part[p] * model.joint_in_parent(PartAt(i));
     k.camera_from_part[i] = k.camera_from_part[p] * pose.rotation[i].toRotationMatrix();
   }
 }
@@ -163,19 +174,21 @@ PoseParameterization::PoseParameterization(const DofMask& mask) : mask_(mask) {
     translation_column_[a] = mask.root_translation[a] ? num_parameters_++ : -1;
   }
   for (int i = 0; i < kNumParts; ++i) {
-    for (int a = 0; a < 3; ++a) rotation_column_[i][a] = mask.rotation[i][a] ? num_parameters_++ : -1;
+    for (int a = 0; a < 3; ++a)
+      rotation_column_[i][a] = mask.rotation[i][a] ? num_parameters_++ : -1;
   }
 }
 
 BodyPose PoseParameterization::Apply(const BodyPose& pose, const Eigen::VectorXd& x) const {
-  VMOCAP_CHECK(x.size() == num_parameters_) << "expected " << num_parameters_ << " got " << x.size();
+  VMOCAP_CHECK(x.size() == num_parameters_)
+      << "expected " << num_parameters_ << " got " << x.size();
   BodyPose out = pose;
   for (int a = 0; a < 3; ++a) {
     if (translation_column_[a] >= 0) out.root_position[a] += x[translation_column_[a]];
   }
   // Rotating part i's subtree by R about its joint (camera axes) changes only its parent_from_part:
-  // camera_from_part' = R camera_from_part, so parent_from_part' = camera_from_parent^T R camera_from_part.
-  // Ancestors are updated first; camera_from_parent is the updated one.
+  // camera_from_part' = R camera_from_part, so parent_from_part' = camera_from_parent^T R
+  // camera_from_part. Ancestors are updated first; camera_from_parent is the updated one.
   std::array<Eigen::Matrix3d, kNumParts> camera_from_part;
   for (int i = 0; i < kNumParts; ++i) {
     const std::optional<Part> parent = ParentOf(PartAt(i));
@@ -188,17 +201,19 @@ BodyPose PoseParameterization::Apply(const BodyPose& pose, const Eigen::VectorXd
     camera_from_part[i] = parent_rotation * out.rotation[i].toRotationMatrix();
     if (!omega.isZero(0)) {
       camera_from_part[i] = ExpRotation(omega) * camera_from_part[i];
-      out.rotation[i] = Eigen::Quaterniond(parent_rotation.transpose() * camera_from_part[i]).normalized();
+      out.rotation[i] =
+          Eigen::Quaterniond(parent_rotation.transpose() * camera_from_part[i]).normalized();
     }
   }
   return out;
 }
 
-void PoseParameterization::PointJacobian(const BodyModel& model,
-                                         const BodyKinematics& kinematics,
-                                         Part part,
-                                         const Eigen::Vector3d& point,
-                                         Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian) const {
+void PoseParameterization::PointJacobian(
+    const BodyModel& model,
+    const BodyKinematics& kinematics,
+    Part part,
+    const Eigen::Vector3d& point,
+    Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> jacobian) const {
   jacobian.setZero();
   for (int a = 0; a < 3; ++a) {
     if (translation_column_[a] >= 0) jacobian(a, translation_column_[a]) = 1.0;

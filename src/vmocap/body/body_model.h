@@ -1,12 +1,13 @@
-// The 16-part articulated body model (METHOD.md "Body model"): a constant description (BodyModel) built from
-// per-person dimensions, poses (BodyPose), forward kinematics into a per-call workspace (BodyKinematics),
-// and the pose parameterisation with analytic Jacobians used by IK, keyframe fitting and the gradient method.
+// The 16-part articulated body model (METHOD.md "Body model"): a constant description (BodyModel)
+// built from per-person dimensions, poses (BodyPose), forward kinematics into a per-call workspace
+// (BodyKinematics), and the pose parameterisation with analytic Jacobians used by IK, keyframe
+// fitting and the gradient method.
 //
-// Frames. Every part has a frame whose origin is its joint with its parent (the Waist's origin is the
-// pelvis). At rest every part frame is parallel to the body frame: x = the subject's left, y = down (feet),
-// z = the subject's back (so the subject faces -z). A rest pose with the identity Waist rotation therefore
-// faces the camera. Positions are in metres; "camera" quantities are in the camera frame (x right, y down,
-// z forward).
+// Frames. Every part has a frame whose origin is its joint with its parent (the Waist's origin is
+// the pelvis). At rest every part frame is parallel to the body frame: x = the subject's left, y =
+// down (feet), z = the subject's back (so the subject faces -z). A rest pose with the identity
+// Waist rotation therefore faces the camera. Positions are in metres; "camera" quantities are in
+// the camera frame (x right, y down, z forward).
 #pragma once
 
 #include <Eigen/Core>
@@ -21,15 +22,17 @@ namespace vmocap {
 
 // Per-person dimensions, metres. Lengths run joint to joint along the rest pose.
 struct BodyDimensions {
-  double waist = 0, chest = 0, neck = 0, head = 0;  // pelvis->chest, chest->neck base, neck, neck->crown
+  double waist = 0, chest = 0, neck = 0,
+         head = 0;                 // pelvis->chest, chest->neck base, neck, neck->crown
   double shoulder_half_width = 0;  // spine axis to the shoulder joint (x)
   double shoulder_drop = 0;        // shoulder joint below the neck base (y)
   double hip_half_width = 0;       // pelvis to a hip joint (x)
   double upper_arm = 0, forearm = 0, hand = 0;  // shoulder->elbow, elbow->wrist, wrist->hand tip
   double thigh = 0, shin = 0;                   // hip->knee, knee->ankle
-  double foot_length = 0;  // ankle to toe, forward (-z)
-  double foot_drop = 0;    // toe below the ankle (y)
-  // Half-widths of each part's shape at its joint and at its end: x (left-right) and z (front-back).
+  double foot_length = 0;                       // ankle to toe, forward (-z)
+  double foot_drop = 0;                         // toe below the ankle (y)
+  // Half-widths of each part's shape at its joint and at its end: x (left-right) and z
+  // (front-back).
   std::array<Eigen::Vector2d, kNumParts> radius_start, radius_end;
 
   // Returns average adult proportions (Drillis and Contini) scaled to a standing height in metres.
@@ -81,7 +84,7 @@ struct BodyPose {
 // Per-evaluation workspace (Pinocchio's "Data"): world placement of every part for one pose.
 struct BodyKinematics {
   std::array<Eigen::Matrix3d, kNumParts> camera_from_part;  // rotation of each part frame
-  std::array<Eigen::Vector3d, kNumParts> joint_position;    // part-frame origin, camera frame, metres
+  std::array<Eigen::Vector3d, kNumParts> joint_position;  // part-frame origin, camera frame, metres
 
   // Returns the camera-frame position of `point_in_part` (metres, in `part`'s frame).
   Eigen::Vector3d ToCamera(Part part, const Eigen::Vector3d& point_in_part) const {
@@ -94,15 +97,16 @@ void ForwardKinematics(const BodyModel& model, const BodyPose& pose, BodyKinemat
 // Returns the camera-frame positions of the 20 landmarks for computed kinematics.
 Landmarks3d LandmarkPositions(const BodyModel& model, const BodyKinematics& kinematics);
 
-// Which pose parameters move. Rotation increments are about the camera frame's axes (x, y, z) at each
-// part's joint; translation increments move the root along the camera axes.
+// Which pose parameters move. Rotation increments are about the camera frame's axes (x, y, z) at
+// each part's joint; translation increments move the root along the camera axes.
 struct DofMask {
   std::array<bool, 3> root_translation = {true, true, true};
   std::array<std::array<bool, 3>, kNumParts> rotation;
 
   // All 3 rotation axes for every part and 3D root translation.
   static DofMask Full3d();
-  // The paper's configuration: rotations about the optical axis (z) only, root translation in x and y.
+  // The paper's configuration: rotations about the optical axis (z) only, root translation in x and
+  // y.
   static DofMask Planar();
   // Returns this mask with `part`'s rotation fixed (a part that is not measured).
   DofMask& Freeze(Part part);
@@ -110,9 +114,9 @@ struct DofMask {
 
 // Maps the active DOFs of a DofMask to parameter columns and applies increments to poses.
 //
-// Parameter vector x: for each active translation axis a, x moves the root by x metres along camera axis
-// a; for each active rotation (part j, axis a), x rotates j's subtree about j's joint by x radians about
-// camera axis a. The first-order displacement of a camera-frame point P on part k is
+// Parameter vector x: for each active translation axis a, x moves the root by x metres along camera
+// axis a; for each active rotation (part j, axis a), x rotates j's subtree about j's joint by x
+// radians about camera axis a. The first-order displacement of a camera-frame point P on part k is
 //   dP = sum_translation x_t e_t + sum_{j in chain(k)} x_ja e_a x (P - o_j),      (METHOD.md eq. 1)
 // which PointJacobian returns.
 class PoseParameterization {
@@ -126,12 +130,14 @@ class PoseParameterization {
   int rotation_column(Part part, int axis) const { return rotation_column_[Index(part)][axis]; }
   const DofMask& mask() const { return mask_; }
 
-  // Returns `pose` moved by increment `x` (size num_parameters()). Rotations are applied root first, each
-  // about its joint's current position, so the result agrees with PointJacobian to first order.
+  // Returns `pose` moved by increment `x` (size num_parameters()). Rotations are applied root
+  // first, each about its joint's current position, so the result agrees with PointJacobian to
+  // first order.
   BodyPose Apply(const BodyPose& pose, const Eigen::VectorXd& x) const;
 
-  // Writes J_point_x (3 x num_parameters()), the Jacobian of camera-frame point `point` rigidly attached
-  // to `part`, into `jacobian`; inactive and unrelated columns are zero. Allocates nothing.
+  // Writes J_point_x (3 x num_parameters()), the Jacobian of camera-frame point `point` rigidly
+  // attached to `part`, into `jacobian`; inactive and unrelated columns are zero. Allocates
+  // nothing.
   void PointJacobian(const BodyModel& model,
                      const BodyKinematics& kinematics,
                      Part part,
@@ -145,13 +151,14 @@ class PoseParameterization {
   std::array<std::array<int, 3>, kNumParts> rotation_column_;
 };
 
-// Returns `pose` (given in some frame S) expressed in the camera frame, where `camera_from_scene` maps S
-// to the camera frame: the root position and the Waist rotation change, the joint rotations do not.
+// Returns `pose` (given in some frame S) expressed in the camera frame, where `camera_from_scene`
+// maps S to the camera frame: the root position and the Waist rotation change, the joint rotations
+// do not.
 BodyPose TransformPose(const Eigen::Isometry3d& camera_from_scene, const BodyPose& pose);
 
-// Returns the pose that rotates each part by the fraction `t` (0..1) of the way from `a` to `b`: each
-// part's relative rotation as a rotation about one axis with its angle scaled by t (slerp), and the root
-// position interpolated linearly (METHOD.md, linear interpolation of poses).
+// Returns the pose that rotates each part by the fraction `t` (0..1) of the way from `a` to `b`:
+// each part's relative rotation as a rotation about one axis with its angle scaled by t (slerp),
+// and the root position interpolated linearly (METHOD.md, linear interpolation of poses).
 BodyPose InterpolatePoses(const BodyPose& a, const BodyPose& b, double t);
 
 }  // namespace vmocap

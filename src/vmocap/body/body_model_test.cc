@@ -32,13 +32,14 @@ TEST(BodyModel, RestPoseLandmarksMatchProportions) {
   EXPECT_GT(l[Index(Landmark::kLShoulder)].x(), 0);
   EXPECT_LT(l[Index(Landmark::kRHip)].x(), 0);
   EXPECT_LT(l[Index(Landmark::kLToe)].z(), 3.0);  // toes point toward the camera when facing it
-  EXPECT_NEAR((l[Index(Landmark::kLElbow)] - l[Index(Landmark::kLShoulder)]).norm(), 0.186 * 1.7, 1e-9);
+  EXPECT_NEAR(
+      (l[Index(Landmark::kLElbow)] - l[Index(Landmark::kLShoulder)]).norm(), 0.186 * 1.7, 1e-9);
 }
 
 TEST(BodyModel, ChainsRunFromTheRoot) {
   const BodyModel model(BodyDimensions::ForHeight(1.7));
-  const std::vector<Part> expected = {Part::kWaist, Part::kChest, Part::kLUpperArm, Part::kLForearm,
-                                      Part::kLHand};
+  const std::vector<Part> expected = {
+      Part::kWaist, Part::kChest, Part::kLUpperArm, Part::kLForearm, Part::kLHand};
   EXPECT_EQ(model.chain(Part::kLHand), expected);
   EXPECT_EQ(model.chain(Part::kWaist), std::vector<Part>{Part::kWaist});
 }
@@ -64,9 +65,9 @@ void CheckJacobianAgainstFiniteDifferences(const DofMask& mask, std::uint32_t se
       BodyKinematics kp, km;
       ForwardKinematics(model, param.Apply(pose, dx), &kp);
       ForwardKinematics(model, param.Apply(pose, -dx), &km);
-      const Eigen::Vector3d numeric =
-          (kp.ToCamera(anchor.part, anchor.point_in_part) - km.ToCamera(anchor.part, anchor.point_in_part)) /
-          (2 * h);
+      const Eigen::Vector3d numeric = (kp.ToCamera(anchor.part, anchor.point_in_part) -
+                                       km.ToCamera(anchor.part, anchor.point_in_part)) /
+                                      (2 * h);
       EXPECT_LT((numeric - J.col(c)).norm(), 1e-7)
           << LandmarkName(LandmarkAt(l)) << " column " << c << " analytic " << J.col(c).transpose()
           << " numeric " << numeric.transpose();
@@ -116,9 +117,11 @@ TEST(InterpolatePoses, EndsAndMidpoint) {
     // Rotation about one axis, angle split evenly: the midpoint is equally far from both ends.
     const BodyPose mid = InterpolatePoses(a, b, 0.5);
     EXPECT_NEAR(mid.rotation[i].angularDistance(a.rotation[i]),
-                mid.rotation[i].angularDistance(b.rotation[i]), 1e-9);
+                mid.rotation[i].angularDistance(b.rotation[i]),
+                1e-9);
   }
-  EXPECT_LT((InterpolatePoses(a, b, 0.25).root_position - (0.75 * a.root_position + 0.25 * b.root_position))
+  EXPECT_LT((InterpolatePoses(a, b, 0.25).root_position -
+             (0.75 * a.root_position + 0.25 * b.root_position))
                 .norm(),
             1e-12);
 }

@@ -1,5 +1,5 @@
-// Sequences of poses: a motion clip of one person (from BVH or authored in the repo) and a trajectory of
-// poses over a range of video frames.
+// Sequences of poses: a motion clip of one person (from BVH or authored in the repo) and a
+// trajectory of poses over a range of video frames.
 #pragma once
 
 #include <vector>
@@ -11,12 +11,13 @@ namespace vmocap {
 // A person's motion in a "scene" frame: y down (gravity), the floor at y = 0, x and z horizontal,
 // right-handed like the camera frame; metres. Synthesis places a camera in this frame.
 struct MotionClip {
-  BodyDimensions dimensions;     // the person, metres
-  double fps = 30.0;             // frames per second
-  std::vector<BodyPose> poses;   // one per frame, in the scene frame
+  BodyDimensions dimensions;    // the person, metres
+  double fps = 30.0;            // frames per second
+  std::vector<BodyPose> poses;  // one per frame, in the scene frame
 };
 
-// Poses in the camera frame over consecutive video frames: poses[i] is the pose at frame first_frame + i.
+// Poses in the camera frame over consecutive video frames: poses[i] is the pose at frame
+// first_frame + i.
 struct Trajectory {
   int first_frame = 0;
   std::vector<BodyPose> poses;

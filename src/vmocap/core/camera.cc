@@ -8,7 +8,8 @@ PinholeCamera PinholeCamera::Default(int width, int height) {
   PinholeCamera camera;
   camera.width = width;
   camera.height = height;
-  camera.fx = camera.fy = 0.5 * width / std::tan(M_PI / 6.0);  // 60 degrees horizontal field of view
+  camera.fx = camera.fy =
+      0.5 * width / std::tan(M_PI / 6.0);  // 60 degrees horizontal field of view
   camera.cx = 0.5 * (width - 1);
   camera.cy = 0.5 * (height - 1);
   return camera;
@@ -23,8 +24,8 @@ Eigen::Matrix<double, 2, 3> PinholeCamera::ProjectJacobian(const Eigen::Vector3d
 }
 
 bool PinholeCamera::IsValid() const {
-  return std::isfinite(fx) && std::isfinite(fy) && std::isfinite(cx) && std::isfinite(cy) && fx > 0 &&
-         fy > 0 && width > 0 && height > 0;
+  return std::isfinite(fx) && std::isfinite(fy) && std::isfinite(cx) && std::isfinite(cy) &&
+         fx > 0 && fy > 0 && width > 0 && height > 0;
 }
 
 }  // namespace vmocap

@@ -1,19 +1,20 @@
-// Pinhole camera. Camera frame (CONTRACT.md): x right, y down, z forward along the optical axis, metres.
-// Pixels: x right, y down, origin at the centre of the top-left pixel.
+// Pinhole camera. Camera frame (CONTRACT.md): x right, y down, z forward along the optical axis,
+// metres. Pixels: x right, y down, origin at the centre of the top-left pixel.
 #pragma once
 
 #include <Eigen/Core>
 
 namespace vmocap {
 
-// Intrinsics of an ideal pinhole camera (no distortion), focal lengths and principal point in pixels.
+// Intrinsics of an ideal pinhole camera (no distortion), focal lengths and principal point in
+// pixels.
 struct PinholeCamera {
-  double fx = 0, fy = 0;  // focal lengths, pixels
-  double cx = 0, cy = 0;  // principal point, pixels
+  double fx = 0, fy = 0;      // focal lengths, pixels
+  double cx = 0, cy = 0;      // principal point, pixels
   int width = 0, height = 0;  // image size, pixels
 
-  // Returns the camera for a `width` x `height` image with the default 60 degree horizontal field of view
-  // and the principal point at the image centre ((width-1)/2, (height-1)/2).
+  // Returns the camera for a `width` x `height` image with the default 60 degree horizontal field
+  // of view and the principal point at the image centre ((width-1)/2, (height-1)/2).
   static PinholeCamera Default(int width, int height);
 
   // Returns the pixel of camera-frame point `p_camera` (z > 0 expected).

@@ -1,6 +1,8 @@
 // Error kinds of vmocap, kept apart as in STYLE.md:
-//  - InputError: bad input from outside (a file, a field, a value). The CLI catches it once and exits 2.
-//  - VMOCAP_CHECK: a programming error (a broken invariant). Throws std::logic_error with file:line and the
+//  - InputError: bad input from outside (a file, a field, a value). The CLI catches it once and
+//  exits 2.
+//  - VMOCAP_CHECK: a programming error (a broken invariant). Throws std::logic_error with file:line
+//  and the
 //    values; the CLI exits 1.
 //  - Algorithm outcomes (lost track, diverged) are not errors: they are reported in result structs.
 #pragma once
@@ -14,7 +16,8 @@ namespace vmocap {
 // Bad input from outside: names the file, the place in it and what was expected.
 class InputError : public std::runtime_error {
  public:
-  // `file`: the path as the user gave it; `place`: field, line or frame; `expected`: what would be valid.
+  // `file`: the path as the user gave it; `place`: field, line or frame; `expected`: what would be
+  // valid.
   InputError(std::string file, std::string place, std::string problem);
   const std::string& file() const { return file_; }
   const std::string& place() const { return place_; }
@@ -43,7 +46,8 @@ class CheckFailure {
 
 }  // namespace vmocap
 
-// Checks an invariant; on failure throws std::logic_error("file:line: check failed: cond: <streamed values>").
+// Checks an invariant; on failure throws std::logic_error("file:line: check failed: cond: <streamed
+// values>").
 #define VMOCAP_CHECK(cond) \
   if (cond) {              \
   } else                   \

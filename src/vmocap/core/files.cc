@@ -13,7 +13,8 @@ namespace fs = std::filesystem;
 std::string ReadTextFile(const fs::path& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path.string(), "", "no such file");
-  if (fs::is_directory(path, ec)) throw InputError(path.string(), "", "is a folder, expected a file");
+  if (fs::is_directory(path, ec))
+    throw InputError(path.string(), "", "is a folder, expected a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "", "cannot be opened for reading");
   std::ostringstream buffer;
@@ -30,7 +31,8 @@ fs::path TemporaryNameFor(const fs::path& path) {
 }
 }  // namespace
 
-void WriteWithAtomicRename(const fs::path& path, const std::function<void(const fs::path&)>& write) {
+void WriteWithAtomicRename(const fs::path& path,
+                           const std::function<void(const fs::path&)>& write) {
   const fs::path tmp = TemporaryNameFor(path);
   try {
     write(tmp);
@@ -47,7 +49,8 @@ void WriteWithAtomicRename(const fs::path& path, const std::function<void(const 
 void WriteFileAtomically(const fs::path& path, const std::string& content) {
   WriteWithAtomicRename(path, [&](const fs::path& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string(), "", "cannot be written (is the folder there and writable?)");
+    if (!out)
+      throw InputError(path.string(), "", "cannot be written (is the folder there and writable?)");
     out << content;
     out.close();
     if (!out) throw InputError(path.string(), "", "writing failed (disk full?)");

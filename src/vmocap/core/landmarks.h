@@ -1,5 +1,5 @@
-// The 16 body parts and the 20 landmarks of the contract (../shared/docs/CONTRACT.md), by the subject's own
-// left and right. Indices are stable: files and arrays use them.
+// The 16 body parts and the 20 landmarks of the contract (../shared/docs/CONTRACT.md), by the
+// subject's own left and right. Indices are stable: files and arrays use them.
 #pragma once
 
 #include <array>
@@ -65,11 +65,14 @@ std::optional<Part> PartFromName(std::string_view name);
 const std::string& LandmarkName(Landmark landmark);
 // Returns the landmark with contract name `name`, or std::nullopt.
 std::optional<Landmark> LandmarkFromName(std::string_view name);
-// Returns the same landmark on the other side (l_wrist <-> r_wrist); centre landmarks map to themselves.
+// Returns the same landmark on the other side (l_wrist <-> r_wrist); centre landmarks map to
+// themselves.
 Landmark MirrorLandmark(Landmark landmark);
-// Returns the landmark at the end of a part's segment (head -> head_top, l_forearm -> l_wrist, ...).
+// Returns the landmark at the end of a part's segment (head -> head_top, l_forearm -> l_wrist,
+// ...).
 std::optional<Landmark> LandmarkAtPartEnd(Part part);  // nullopt for the neck (its end is unmarked)
-// Returns the landmark at a part's joint with its parent (waist -> pelvis, l_forearm -> l_elbow, ...).
+// Returns the landmark at a part's joint with its parent (waist -> pelvis, l_forearm -> l_elbow,
+// ...).
 std::optional<Landmark> LandmarkAtPartJoint(Part part);  // nullopt for the head
 
 constexpr int Index(Part part) { return static_cast<int>(part); }

@@ -23,10 +23,13 @@ json ParseJson(const std::string& text, const fs::path& path) {
   }
 }
 
-const json& Field(const json& object, const std::string& key, const fs::path& path,
+const json& Field(const json& object,
+                  const std::string& key,
+                  const fs::path& path,
                   const std::string& where) {
   if (!object.is_object() || !object.contains(key)) {
-    throw InputError(path.string(), where.empty() ? key : where + "." + key, "missing, expected a value");
+    throw InputError(
+        path.string(), where.empty() ? key : where + "." + key, "missing, expected a value");
   }
   return object.at(key);
 }
@@ -42,7 +45,8 @@ double Number(const json& value, const fs::path& path, const std::string& where)
 
 int FrameIndex(const json& value, const fs::path& path, const std::string& where) {
   if (!value.is_number_integer() || value.get<long long>() < 0) {
-    throw InputError(path.string(), where, "expected a frame index (integer >= 0), got " + value.dump());
+    throw InputError(
+        path.string(), where, "expected a frame index (integer >= 0), got " + value.dump());
   }
   return static_cast<int>(value.get<long long>());
 }
@@ -59,16 +63,19 @@ Eigen::Vector3d Point3(const json& value, const fs::path& path, const std::strin
   if (!value.is_array() || value.size() != 3) {
     throw InputError(path.string(), where, "expected [x, y, z] in metres, got " + value.dump());
   }
-  return {Number(value[0], path, where + "[0]"), Number(value[1], path, where + "[1]"),
+  return {Number(value[0], path, where + "[0]"),
+          Number(value[1], path, where + "[1]"),
           Number(value[2], path, where + "[2]")};
 }
 
 Landmark LandmarkKey(const std::string& name, const fs::path& path, const std::string& where) {
   const auto landmark = LandmarkFromName(name);
   if (!landmark) {
-    throw InputError(path.string(), where + "." + name,
-                     "unknown landmark (expected one of head_top, neck, chest, pelvis, l_/r_ shoulder, "
-                     "elbow, wrist, hand_tip, hip, knee, ankle, toe)");
+    throw InputError(
+        path.string(),
+        where + "." + name,
+        "unknown landmark (expected one of head_top, neck, chest, pelvis, l_/r_ shoulder, "
+        "elbow, wrist, hand_tip, hip, knee, ankle, toe)");
   }
   return *landmark;
 }
@@ -79,7 +86,8 @@ CameraIntrinsics ReadIntrinsics(const json& j, const fs::path& path) {
   c.fy = Number(Field(j, "fy", path, "camera"), path, "camera.fy");
   c.cx = Number(Field(j, "cx", path, "camera"), path, "camera.cx");
   c.cy = Number(Field(j, "cy", path, "camera"), path, "camera.cy");
-  if (c.fx <= 0 || c.fy <= 0) throw InputError(path.string(), "camera", "focal lengths must be > 0");
+  if (c.fx <= 0 || c.fy <= 0)
+    throw InputError(path.string(), "camera", "focal lengths must be > 0");
   return c;
 }
 
@@ -93,7 +101,8 @@ KeysFile ReadKeysFile(const fs::path& path) { return KeysFromJson(ReadTextFile(p
 
 KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_no_keyframes) {
   const json j = ParseJson(text, path);
-  if (!j.is_object()) throw InputError(path.string(), "", "expected a JSON object with \"keyframes\"");
+  if (!j.is_object())
+    throw InputError(path.string(), "", "expected a JSON object with \"keyframes\"");
   KeysFile keys;
   if (j.contains("version")) {
     if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) {
@@ -104,7 +113,8 @@ KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_
     if (!j["video"].is_string()) throw InputError(path.string(), "video", "expected a string");
     keys.video = j["video"].get<std::string>();
   }
-  if (j.contains("camera") && !j["camera"].is_null()) keys.camera = ReadIntrinsics(j["camera"], path);
+  if (j.contains("camera") && !j["camera"].is_null())
+    keys.camera = ReadIntrinsics(j["camera"], path);
   const json& frames = Field(j, "keyframes", path, "");
   if (!frames.is_array() || (frames.empty() && !allow_no_keyframes)) {
     throw InputError(path.string(), "keyframes", "expected a non-empty array of keyframes");
@@ -115,28 +125,36 @@ KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_
     Keyframe key;
     key.frame = FrameIndex(Field(frames[i], "frame", path, where), path, where + ".frame");
     if (!seen.insert(key.frame).second) {
-      throw InputError(path.string(), where + ".frame", "frame " + std::to_string(key.frame) + " is keyed twice");
+      throw InputError(path.string(),
+                       where + ".frame",
+                       "frame " + std::to_string(key.frame) + " is keyed twice");
     }
     const json& joints = Field(frames[i], "joints", path, where);
-    if (!joints.is_object()) throw InputError(path.string(), where + ".joints", "expected an object");
+    if (!joints.is_object())
+      throw InputError(path.string(), where + ".joints", "expected an object");
     for (const auto& [name, value] : joints.items()) {
       const Landmark landmark = LandmarkKey(name, path, where + ".joints");
       key.joints[Index(landmark)] = Point2(value, path, where + ".joints." + name);
     }
     keys.keyframes.push_back(key);
   }
-  std::sort(keys.keyframes.begin(), keys.keyframes.end(),
-            [](const Keyframe& a, const Keyframe& b) { return a.frame < b.frame; });
+  std::sort(keys.keyframes.begin(), keys.keyframes.end(), [](const Keyframe& a, const Keyframe& b) {
+    return a.frame < b.frame;
+  });
   if (j.contains("exclude")) {
     const json& exclude = j["exclude"];
-    if (!exclude.is_array()) throw InputError(path.string(), "exclude", "expected an array of part names");
+    if (!exclude.is_array())
+      throw InputError(path.string(), "exclude", "expected an array of part names");
     for (size_t i = 0; i < exclude.size(); ++i) {
-      const auto part = exclude[i].is_string() ? PartFromName(exclude[i].get<std::string>()) : std::nullopt;
+      const auto part =
+          exclude[i].is_string() ? PartFromName(exclude[i].get<std::string>()) : std::nullopt;
       if (!part) {
-        throw InputError(path.string(), "exclude[" + std::to_string(i) + "]",
-                         "unknown part " + exclude[i].dump() +
-                             " (expected waist, chest, neck, head, or l_/r_ upper_arm, forearm, hand, "
-                             "thigh, shin, foot)");
+        throw InputError(
+            path.string(),
+            "exclude[" + std::to_string(i) + "]",
+            "unknown part " + exclude[i].dump() +
+                " (expected waist, chest, neck, head, or l_/r_ upper_arm, forearm, hand, "
+                "thigh, shin, foot)");
       }
       keys.exclude.push_back(*part);
     }
@@ -150,12 +168,14 @@ std::string KeysToJson(const KeysFile& keys) {
   j["video"] = keys.video;
   if (keys.camera) j["camera"] = IntrinsicsToJson(*keys.camera);
   std::vector<Keyframe> sorted = keys.keyframes;
-  std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
+  std::sort(
+      sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
   json frames = json::array();
   for (const Keyframe& key : sorted) {
     json joints = json::object();
     for (int i = 0; i < kNumLandmarks; ++i) {
-      if (key.joints[i]) joints[LandmarkName(LandmarkAt(i))] = {key.joints[i]->x(), key.joints[i]->y()};
+      if (key.joints[i])
+        joints[LandmarkName(LandmarkAt(i))] = {key.joints[i]->x(), key.joints[i]->y()};
     }
     frames.push_back({{"frame", key.frame}, {"joints", joints}});
   }
@@ -171,10 +191,11 @@ std::string KeysToJson(const KeysFile& keys) {
 void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const fs::path& path) {
   for (size_t i = 0; i < keys.keyframes.size(); ++i) {
     if (keys.keyframes[i].frame >= num_frames) {
-      throw InputError(path.string(), "keyframes[" + std::to_string(i) + "].frame",
-                       "frame " + std::to_string(keys.keyframes[i].frame) + " is beyond the video (" +
-                           std::to_string(num_frames) + " frames, expected 0.." +
-                           std::to_string(num_frames - 1) + ")");
+      throw InputError(path.string(),
+                       "keyframes[" + std::to_string(i) + "].frame",
+                       "frame " + std::to_string(keys.keyframes[i].frame) +
+                           " is beyond the video (" + std::to_string(num_frames) +
+                           " frames, expected 0.." + std::to_string(num_frames - 1) + ")");
     }
   }
 }
@@ -198,7 +219,8 @@ MotionFile ReadMotionFile(const fs::path& path) {
   if (j.contains("width")) motion.width = static_cast<int>(Number(j["width"], path, "width"));
   if (j.contains("height")) motion.height = static_cast<int>(Number(j["height"], path, "height"));
   if (j.contains("fps")) motion.fps = Number(j["fps"], path, "fps");
-  if (j.contains("camera") && !j["camera"].is_null()) motion.camera = ReadIntrinsics(j["camera"], path);
+  if (j.contains("camera") && !j["camera"].is_null())
+    motion.camera = ReadIntrinsics(j["camera"], path);
   const json& frames = Field(j, "frames", path, "");
   if (!frames.is_array()) throw InputError(path.string(), "frames", "expected an array");
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -216,7 +238,8 @@ MotionFile ReadMotionFile(const fs::path& path) {
     }
     for (int l = 0; l < kNumLandmarks; ++l) {
       if (!have[l]) {
-        throw InputError(path.string(), where + "." + key2d,
+        throw InputError(path.string(),
+                         where + "." + key2d,
                          "landmark " + LandmarkName(LandmarkAt(l)) + " missing (all 20 expected)");
       }
     }
@@ -235,13 +258,16 @@ MotionFile ReadMotionFile(const fs::path& path) {
       visible.fill(true);
       for (const auto& [name, value] : f["visible"].items()) {
         const Landmark l = LandmarkKey(name, path, where + ".visible");
-        if (!value.is_boolean()) throw InputError(path.string(), where + ".visible." + name, "expected true/false");
+        if (!value.is_boolean())
+          throw InputError(path.string(), where + ".visible." + name, "expected true/false");
         visible[Index(l)] = value.get<bool>();
       }
       frame.visible = visible;
     }
-    if (f.contains("residual") && !f["residual"].is_null()) frame.residual = Number(f["residual"], path, where + ".residual");
-    if (f.contains("confidence") && !f["confidence"].is_null()) frame.confidence = Number(f["confidence"], path, where + ".confidence");
+    if (f.contains("residual") && !f["residual"].is_null())
+      frame.residual = Number(f["residual"], path, where + ".residual");
+    if (f.contains("confidence") && !f["confidence"].is_null())
+      frame.confidence = Number(f["confidence"], path, where + ".confidence");
     motion.frames.push_back(frame);
   }
   return motion;

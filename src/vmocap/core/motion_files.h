@@ -22,8 +22,8 @@ using Landmarks3d = std::array<Eigen::Vector3d, kNumLandmarks>;
 
 // One keyframe: the landmarks the user placed at a video frame.
 struct Keyframe {
-  int frame = 0;          // 0-based video frame index
-  Landmarks2d joints;     // pixels; nullopt where not visible / not placed
+  int frame = 0;       // 0-based video frame index
+  Landmarks2d joints;  // pixels; nullopt where not visible / not placed
 };
 
 // Intrinsics as keys.json and truth.json give them (image size comes from the video).
@@ -34,32 +34,35 @@ struct CameraIntrinsics {
 // keys.json.
 struct KeysFile {
   int version = 1;
-  std::string video;                        // as written in the file (may be empty)
-  std::optional<CameraIntrinsics> camera;   // nullopt: 60 degree default
-  std::vector<Keyframe> keyframes;          // sorted by frame, frames unique, at least one
-  std::vector<Part> exclude;                // parts not measured
+  std::string video;                       // as written in the file (may be empty)
+  std::optional<CameraIntrinsics> camera;  // nullopt: 60 degree default
+  std::vector<Keyframe> keyframes;         // sorted by frame, frames unique, at least one
+  std::vector<Part> exclude;               // parts not measured
 };
 
 // Returns the keys in `path`. Throws InputError: not JSON, unknown landmark or part, non-numeric or
 // non-finite coordinate, negative or duplicate frame, no keyframes.
 KeysFile ReadKeysFile(const std::filesystem::path& path);
-// Returns the keys in JSON `text` read from `source` (named in errors), validated as ReadKeysFile does;
-// with `allow_no_keyframes` an empty "keyframes" array is accepted (an editor's work in progress).
+// Returns the keys in JSON `text` read from `source` (named in errors), validated as ReadKeysFile
+// does; with `allow_no_keyframes` an empty "keyframes" array is accepted (an editor's work in
+// progress).
 KeysFile KeysFromJson(const std::string& text,
                       const std::filesystem::path& source,
                       bool allow_no_keyframes = false);
 // Returns keys.json text for `keys` (keyframes sorted).
 std::string KeysToJson(const KeysFile& keys);
-// Throws InputError (naming `path` and the keyframe) when a keyframe lies at or beyond `num_frames`.
+// Throws InputError (naming `path` and the keyframe) when a keyframe lies at or beyond
+// `num_frames`.
 void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const std::filesystem::path& path);
-// Returns the camera for a `width` x `height` video: the keys' intrinsics, or the 60 degree default.
+// Returns the camera for a `width` x `height` video: the keys' intrinsics, or the 60 degree
+// default.
 PinholeCamera CameraFor(const KeysFile& keys, int width, int height);
 
 // One frame of measured (or true) motion.
 struct MotionFrame {
   int frame = 0;
-  std::array<Eigen::Vector2d, kNumLandmarks> joints;  // pixels, all 20
-  std::optional<Landmarks3d> joints3d;                // camera frame, metres
+  std::array<Eigen::Vector2d, kNumLandmarks> joints;       // pixels, all 20
+  std::optional<Landmarks3d> joints3d;                     // camera frame, metres
   std::optional<std::array<bool, kNumLandmarks>> visible;  // truth only: false where hidden
   std::optional<double> residual;    // refinement residual (intensity units, 0-255 scale)
   std::optional<double> confidence;  // 0..1

@@ -94,15 +94,17 @@ TEST_F(MotionFilesTest, BadKeysNameFileFieldAndExpectation) {
 }
 
 TEST_F(MotionFilesTest, KeyframeBeyondVideoIsRejected) {
-  const fs::path p = Write("k.json", R"({"keyframes": [{"frame": 0, "joints": {}}, {"frame": 40, "joints": {}}]})");
+  const fs::path p = Write(
+      "k.json", R"({"keyframes": [{"frame": 0, "joints": {}}, {"frame": 40, "joints": {}}]})");
   const KeysFile keys = ReadKeysFile(p);
   EXPECT_NO_THROW(CheckKeyframesInVideo(keys, 41, p));
   try {
     CheckKeyframesInVideo(keys, 40, p);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("keyframes[1].frame: frame 40 is beyond the video (40 frames"),
-              std::string::npos);
+    EXPECT_NE(
+        std::string(e.what()).find("keyframes[1].frame: frame 40 is beyond the video (40 frames"),
+        std::string::npos);
   }
 }
 

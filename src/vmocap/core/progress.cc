@@ -26,7 +26,12 @@ void ProgressReporter::Update(int done) {
   const double elapsed_s = std::chrono::duration<double>(now - start_).count();
   const double fps = elapsed_s > 0 ? done / elapsed_s : 0.0;
   const double eta_s = fps > 0 ? (total_ - done) / fps : 0.0;
-  std::fprintf(stderr, "\r%s: %d/%d frames, %.1f fps, ETA %.0f s   ", label_.c_str(), done, total_, fps,
+  std::fprintf(stderr,
+               "\r%s: %d/%d frames, %.1f fps, ETA %.0f s   ",
+               label_.c_str(),
+               done,
+               total_,
+               fps,
                eta_s);
   std::fflush(stderr);
 }

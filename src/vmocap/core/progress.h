@@ -1,4 +1,5 @@
-// Progress of long work on stderr (frames done, fps, ETA), only when stderr is a terminal and CI is unset.
+// Progress of long work on stderr (frames done, fps, ETA), only when stderr is a terminal and CI is
+// unset.
 #pragma once
 
 #include <chrono>

@@ -68,7 +68,9 @@ Evaluation Evaluate(const MotionFile& result,
     ++ev.frames_compared;
   }
   if (ev.frames_compared == 0) {
-    throw InputError(result_name, "frames", "no frame in common with the truth file (compare the frame indices)");
+    throw InputError(result_name,
+                     "frames",
+                     "no frame in common with the truth file (compare the frame indices)");
   }
   ev.error2d_px = ComputeStats(all);
   ev.error2d_visible_px = ComputeStats(visible);
@@ -77,13 +79,15 @@ Evaluation Evaluate(const MotionFile& result,
     ev.pck10 = static_cast<double>(within10) / all.size();
   }
   for (int l = 0; l < kNumLandmarks; ++l) {
-    ev.landmark_mean_px[l] = count[l] ? sum[l] / count[l] : std::numeric_limits<double>::quiet_NaN();
+    ev.landmark_mean_px[l] =
+        count[l] ? sum[l] / count[l] : std::numeric_limits<double>::quiet_NaN();
   }
   if (!all3d.empty()) ev.error3d_m = ComputeStats(all3d);
   return ev;
 }
 
-std::array<bool, kNumLandmarks> ParseLandmarkList(const std::string& list, const std::string& option) {
+std::array<bool, kNumLandmarks> ParseLandmarkList(const std::string& list,
+                                                  const std::string& option) {
   std::array<bool, kNumLandmarks> out{};
   std::stringstream in(list);
   std::string name;
@@ -94,7 +98,8 @@ std::array<bool, kNumLandmarks> ParseLandmarkList(const std::string& list, const
     } else if (const auto part = PartFromName(name); part && LandmarkAtPartEnd(*part)) {
       out[Index(*LandmarkAtPartEnd(*part))] = true;
     } else {
-      throw InputError(option, name, "unknown landmark or part (expected e.g. r_wrist or r_forearm)");
+      throw InputError(
+          option, name, "unknown landmark or part (expected e.g. r_wrist or r_forearm)");
     }
   }
   return out;
@@ -103,13 +108,14 @@ std::array<bool, kNumLandmarks> ParseLandmarkList(const std::string& list, const
 namespace {
 std::string StatsLine(const ErrorStats& s, const char* unit, double scale) {
   std::ostringstream out;
-  out << std::fixed << std::setprecision(2) << "mean " << s.mean * scale << " " << unit << ", median "
-      << s.median * scale << ", p95 " << s.p95 * scale << ", max " << s.max * scale << " (" << s.count
-      << " landmark positions)";
+  out << std::fixed << std::setprecision(2) << "mean " << s.mean * scale << " " << unit
+      << ", median " << s.median * scale << ", p95 " << s.p95 * scale << ", max " << s.max * scale
+      << " (" << s.count << " landmark positions)";
   return out.str();
 }
 nlohmann::json StatsJson(const ErrorStats& s) {
-  return {{"count", s.count}, {"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
+  return {
+      {"count", s.count}, {"mean", s.mean}, {"median", s.median}, {"p95", s.p95}, {"max", s.max}};
 }
 }  // namespace
 
@@ -124,8 +130,8 @@ std::string FormatEvaluation(const Evaluation& ev) {
   out << "per-landmark mean 2D error (px):\n";
   for (int l = 0; l < kNumLandmarks; ++l) {
     if (std::isnan(ev.landmark_mean_px[l])) continue;
-    out << "  " << std::left << std::setw(11) << LandmarkName(LandmarkAt(l)) << std::right << std::setw(8)
-        << std::setprecision(2) << ev.landmark_mean_px[l] << "\n";
+    out << "  " << std::left << std::setw(11) << LandmarkName(LandmarkAt(l)) << std::right
+        << std::setw(8) << std::setprecision(2) << ev.landmark_mean_px[l] << "\n";
   }
   return out.str();
 }
@@ -140,11 +146,13 @@ std::string EvaluationToJson(const Evaluation& ev) {
   if (ev.error3d_m) j["error3d_m"] = StatsJson(*ev.error3d_m);
   nlohmann::json per = nlohmann::json::object();
   for (int l = 0; l < kNumLandmarks; ++l) {
-    if (!std::isnan(ev.landmark_mean_px[l])) per[LandmarkName(LandmarkAt(l))] = ev.landmark_mean_px[l];
+    if (!std::isnan(ev.landmark_mean_px[l]))
+      per[LandmarkName(LandmarkAt(l))] = ev.landmark_mean_px[l];
   }
   j["landmark_mean_px"] = per;
   nlohmann::json frames = nlohmann::json::array();
-  for (size_t i = 0; i < ev.frames.size(); ++i) frames.push_back({ev.frames[i], ev.frame_mean_px[i]});
+  for (size_t i = 0; i < ev.frames.size(); ++i)
+    frames.push_back({ev.frames[i], ev.frame_mean_px[i]});
   j["frame_mean_px"] = frames;
   return j.dump(2) + "\n";
 }

@@ -1,5 +1,6 @@
-// Accuracy of measured motion against ground truth (vmocap eval): 2D errors in pixels, PCK relative to the
-// figure's height in the image, per-landmark means, and 3D errors where both sides have joints3d.
+// Accuracy of measured motion against ground truth (vmocap eval): 2D errors in pixels, PCK relative
+// to the figure's height in the image, per-landmark means, and 3D errors where both sides have
+// joints3d.
 #pragma once
 
 #include <array>
@@ -19,11 +20,12 @@ struct ErrorStats {
 
 // The result of comparing a result file with a truth file.
 struct Evaluation {
-  int frames_compared = 0;           // frames present in both files
-  ErrorStats error2d_px;             // every compared landmark
-  ErrorStats error2d_visible_px;     // landmarks that truth marks visible (all, when truth has no map)
-  double pck5 = 0, pck10 = 0;        // fraction within 5% / 10% of the figure's height in the image
-  std::array<double, kNumLandmarks> landmark_mean_px{};  // per-landmark mean 2D error (NaN if excluded)
+  int frames_compared = 0;        // frames present in both files
+  ErrorStats error2d_px;          // every compared landmark
+  ErrorStats error2d_visible_px;  // landmarks that truth marks visible (all, when truth has no map)
+  double pck5 = 0, pck10 = 0;     // fraction within 5% / 10% of the figure's height in the image
+  std::array<double, kNumLandmarks>
+      landmark_mean_px{};               // per-landmark mean 2D error (NaN if excluded)
   std::optional<ErrorStats> error3d_m;  // when both files carry joints3d
   std::vector<double> frame_mean_px;    // mean 2D error per compared frame, in frame order
   std::vector<int> frames;              // the compared frame indices
@@ -37,10 +39,11 @@ Evaluation Evaluate(const MotionFile& result,
                     const std::array<bool, kNumLandmarks>& excluded,
                     const std::string& result_name);
 
-// Returns the landmarks named in a comma-separated list of landmark or part names (a part stands for
-// the landmark at its end, e.g. r_forearm -> r_wrist, and for the head: head_top). Throws InputError
-// naming `option` for an unknown name.
-std::array<bool, kNumLandmarks> ParseLandmarkList(const std::string& list, const std::string& option);
+// Returns the landmarks named in a comma-separated list of landmark or part names (a part stands
+// for the landmark at its end, e.g. r_forearm -> r_wrist, and for the head: head_top). Throws
+// InputError naming `option` for an unknown name.
+std::array<bool, kNumLandmarks> ParseLandmarkList(const std::string& list,
+                                                  const std::string& option);
 
 // Returns a human-readable report (the text `vmocap eval` prints).
 std::string FormatEvaluation(const Evaluation& evaluation);

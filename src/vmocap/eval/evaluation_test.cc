@@ -13,7 +13,8 @@ MotionFile Figure(int frames) {
     MotionFrame frame;
     frame.frame = f;
     // Landmarks spread over 200 px vertically.
-    for (int l = 0; l < kNumLandmarks; ++l) frame.joints[l] = Eigen::Vector2d(100 + l, 100 + 10 * l + f);
+    for (int l = 0; l < kNumLandmarks; ++l)
+      frame.joints[l] = Eigen::Vector2d(100 + l, 100 + 10 * l + f);
     Landmarks3d p3;
     for (int l = 0; l < kNumLandmarks; ++l) p3[l] = Eigen::Vector3d(0.01 * l, 0.05 * l, 3);
     frame.joints3d = p3;
@@ -35,7 +36,8 @@ TEST(Evaluate, IdenticalFilesHaveZeroError) {
 TEST(Evaluate, KnownOffsetsGiveKnownStatistics) {
   const MotionFile truth = Figure(4);
   MotionFile result = truth;
-  // Offset one landmark by 3 px in every frame, and a second by 30 px (beyond 10% of 190 px) in frame 2.
+  // Offset one landmark by 3 px in every frame, and a second by 30 px (beyond 10% of 190 px) in
+  // frame 2.
   for (MotionFrame& f : result.frames) f.joints[Index(Landmark::kLWrist)] += Eigen::Vector2d(3, 0);
   result.frames[2].joints[Index(Landmark::kRAnkle)] += Eigen::Vector2d(0, 30);
   result.frames.pop_back();  // frame 3 missing: not compared
@@ -62,7 +64,8 @@ TEST(Evaluate, ExcludedLandmarksAndVisibility) {
   const Evaluation ev = Evaluate(result, truth, {}, "r.json");
   EXPECT_GT(ev.error2d_px.max, 9.9);
   EXPECT_EQ(ev.error2d_visible_px.max, 0.0);
-  const Evaluation ex = Evaluate(result, truth, ParseLandmarkList("r_forearm", "--exclude"), "r.json");
+  const Evaluation ex =
+      Evaluate(result, truth, ParseLandmarkList("r_forearm", "--exclude"), "r.json");
   EXPECT_EQ(ex.error2d_px.max, 0.0);
   EXPECT_EQ(ex.error2d_px.count, 38);
 }

@@ -203,6 +203,13 @@ std::array<bool, kNumLandmarks> LandmarkVisibility(const BodyModel& model,
   return visible;
 }
 
+bool KeyedBySynth(Landmark landmark, bool visible) {
+  // A user keying a frame places the trunk line (crown, neck, chest, pelvis) even where an arm
+  // covers it; limb landmarks hidden behind the body are left out, as the paper left out the hidden
+  // arm.
+  return visible || Index(landmark) <= Index(Landmark::kPelvis);
+}
+
 SynthResult SynthesizeClip(const MotionClip& clip,
                            const SynthOptions& options,
                            const std::filesystem::path& out_dir) {
@@ -275,7 +282,7 @@ SynthResult SynthesizeClip(const MotionClip& clip,
     Keyframe key;
     key.frame = f.frame;
     for (int l = 0; l < kNumLandmarks; ++l) {
-      if ((*f.visible)[l]) key.joints[l] = f.joints[l];
+      if (KeyedBySynth(LandmarkAt(l), (*f.visible)[l])) key.joints[l] = f.joints[l];
     }
     keys.keyframes.push_back(key);
   }

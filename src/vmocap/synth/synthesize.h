@@ -67,6 +67,10 @@ std::array<bool, kNumLandmarks> LandmarkVisibility(const BodyModel& model,
                                                    const PartRaster& raster,
                                                    double tolerance_m = 0.03);
 
+// Returns whether the synthetic keys.json gives `landmark` at a keyframe where its visibility is
+// `visible`: visible landmarks, and the trunk landmarks (head_top, neck, chest, pelvis) always.
+bool KeyedBySynth(Landmark landmark, bool visible);
+
 // Options of SynthesizeClip.
 struct SynthOptions {
   CameraView view = CameraView::kSide;

@@ -163,7 +163,8 @@ TEST(SynthesizeTest, WritesConsistentTruthKeysAndVideoDeterministically) {
     const MotionFrame& f = truth.frames.at(key.frame);
     EXPECT_TRUE(key.frame == 0 || key.frame == 15);
     for (int l = 0; l < kNumLandmarks; ++l) {
-      EXPECT_EQ(key.joints[l].has_value(), (*f.visible)[l]) << LandmarkName(LandmarkAt(l));
+      EXPECT_EQ(key.joints[l].has_value(), KeyedBySynth(LandmarkAt(l), (*f.visible)[l]))
+          << LandmarkName(LandmarkAt(l));
       if (key.joints[l]) {
         EXPECT_LT((*key.joints[l] - f.joints[l]).norm(), 1e-9);
       }

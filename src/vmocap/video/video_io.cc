@@ -18,7 +18,8 @@ VideoReader::VideoReader(const fs::path& path) : path_(path), impl_(std::make_un
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path.string(), "", "no such video file");
   if (!impl_->capture.open(path.string(), cv::CAP_FFMPEG) || !impl_->capture.isOpened()) {
-    throw InputError(path.string(), "", "cannot be read as a video (expected a format FFmpeg decodes)");
+    throw InputError(
+        path.string(), "", "cannot be read as a video (expected a format FFmpeg decodes)");
   }
   width_ = static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_WIDTH));
   height_ = static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_HEIGHT));
@@ -42,12 +43,13 @@ VideoReader::~VideoReader() = default;
 
 void VideoReader::Read(int index, cv::Mat* frame) {
   if (index < 0 || index >= num_frames_) {
-    throw InputError(path_.string(), "frame " + std::to_string(index),
+    throw InputError(path_.string(),
+                     "frame " + std::to_string(index),
                      "beyond the video (expected 0.." + std::to_string(num_frames_ - 1) + ")");
   }
   if (index != impl_->next_index) {
-    // Seeking by frame index is not exact in every container: reopen and decode forward from the start
-    // when going backward, and skip forward otherwise.
+    // Seeking by frame index is not exact in every container: reopen and decode forward from the
+    // start when going backward, and skip forward otherwise.
     if (index < impl_->next_index) {
       impl_->capture.open(path_.string(), cv::CAP_FFMPEG);
       impl_->next_index = 0;
@@ -70,18 +72,23 @@ struct VideoWriter::Impl {
 VideoWriter::VideoWriter(const fs::path& path, int width, int height, double fps)
     : path_(path), impl_(std::make_unique<Impl>()), width_(width), height_(height) {
   temporary_ = path;
-  temporary_.replace_filename("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) + ".mp4");
-  // H.264 (libx264 in Debian's FFmpeg) keeps fine texture at its default quality far better than MPEG-4
-  // part 2, whose default bit rate smears it; MPEG-4 part 2 is the fallback for FFmpeg builds without x264.
+  temporary_.replace_filename("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) +
+                              ".mp4");
+  // H.264 (libx264 in Debian's FFmpeg) keeps fine texture at its default quality far better than
+  // MPEG-4 part 2, whose default bit rate smears it; MPEG-4 part 2 is the fallback for FFmpeg
+  // builds without x264.
   bool opened = false;
-  for (const int fourcc : {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
-    if (impl_->writer.open(temporary_.string(), cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height))) {
+  for (const int fourcc :
+       {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
+    if (impl_->writer.open(
+            temporary_.string(), cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height))) {
       opened = true;
       break;
     }
   }
   if (!opened) {
-    throw InputError(path.string(), "", "cannot be written as an MP4 video (is the folder writable?)");
+    throw InputError(
+        path.string(), "", "cannot be written as an MP4 video (is the folder writable?)");
   }
 }
 

@@ -1,4 +1,5 @@
-// Streaming video input and output over OpenCV's videoio (FFmpeg backend). Frames are BGR 8-bit cv::Mat.
+// Streaming video input and output over OpenCV's videoio (FFmpeg backend). Frames are BGR 8-bit
+// cv::Mat.
 #pragma once
 
 #include <filesystem>
@@ -24,8 +25,8 @@ class VideoReader {
   int num_frames() const { return num_frames_; }
   const std::filesystem::path& path() const { return path_; }
 
-  // Decodes frame `index` (0-based) into `frame` (BGR). Sequential indices do not seek. Throws InputError
-  // when the frame cannot be decoded.
+  // Decodes frame `index` (0-based) into `frame` (BGR). Sequential indices do not seek. Throws
+  // InputError when the frame cannot be decoded.
   void Read(int index, cv::Mat* frame);
 
  private:
@@ -39,7 +40,8 @@ class VideoReader {
 // Writes an MP4 video atomically: frames go to a temporary file that Close() renames to `path`.
 class VideoWriter {
  public:
-  // Opens `path` for `width` x `height` BGR frames at `fps`. Throws InputError when it cannot be written.
+  // Opens `path` for `width` x `height` BGR frames at `fps`. Throws InputError when it cannot be
+  // written.
   VideoWriter(const std::filesystem::path& path, int width, int height, double fps);
   ~VideoWriter();  // without Close(): removes the temporary (nothing half-written is left)
   VideoWriter(const VideoWriter&) = delete;

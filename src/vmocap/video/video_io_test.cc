@@ -12,12 +12,14 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path TempDir() {
-  const fs::path d = fs::temp_directory_path() / ("vmocap_video_test_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("vmocap_video_test_" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
 }
 
-// Frame i is a gradient with a bright square at x = 10 + 8 i, so frames can be told apart after coding.
+// Frame i is a gradient with a bright square at x = 10 + 8 i, so frames can be told apart after
+// coding.
 cv::Mat TestFrame(int i) {
   cv::Mat frame(120, 160, CV_8UC3, cv::Scalar(40, 40, 40));
   frame(cv::Rect(10 + 8 * i, 40, 24, 24)).setTo(cv::Scalar(230, 230, 230));
