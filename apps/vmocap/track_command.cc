@@ -11,6 +11,7 @@
 #include "vmocap/core/progress.h"
 #include "vmocap/pipeline/overlay.h"
 #include "vmocap/pipeline/track_pipeline.h"
+#include "vmocap/refine/gradient_tracker.h"
 
 namespace vmocap::cli {
 namespace {
@@ -18,7 +19,7 @@ namespace {
 void SetupTrack(CLI::App& app) {
   struct Args {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
-    bool no_refine = false;
+    bool no_refine = false, suggest_keyframes = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -30,6 +31,9 @@ void SetupTrack(CLI::App& app) {
   cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
   cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH");
+  cmd->add_flag("--suggest-keyframes",
+                args->suggest_keyframes,
+                "print the frames where another keyframe would help most (lowest confidence)");
   cmd->add_option(
       "--overlay", args->overlay, "also write the video with the model drawn over it (mp4)");
   cmd->callback([args] {
@@ -77,6 +81,18 @@ void SetupTrack(CLI::App& app) {
                         [&](int done, int) { overlay_progress.Update(done); });
     }
     std::cerr << "vmocap track: " << result.summary << "\n";
+    if (args->suggest_keyframes) {
+      // The refinement's per-frame confidence, as written into result.json, ranks the frames.
+      RefinedTrajectory confidence;
+      confidence.trajectory.first_frame = result.trajectory.first_frame;
+      for (const MotionFrame& f : result.motion.frames)
+        confidence.confidence.push_back(f.confidence.value_or(0.0));
+      std::vector<int> keyframes;
+      for (const Keyframe& k : keys.keyframes) keyframes.push_back(k.frame);
+      std::cout << "suggested keyframes:";
+      for (int frame : SuggestKeyframes(confidence, keyframes, 3, 10)) std::cout << " " << frame;
+      std::cout << "\n";
+    }
   });
 }
 
