@@ -1,5 +1,5 @@
 vmocap_module(core
-  SOURCES camera.cc error.cc files.cc landmarks.cc motion_files.cc progress.cc
+  SOURCES camera.cc error.cc files.cc json_fields.cc landmarks.cc motion_files.cc progress.cc
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json)
 vmocap_test(core_test
   SOURCES camera_test.cc landmarks_test.cc motion_files_test.cc

@@ -5,30 +5,13 @@
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
+#include "vmocap/core/json_fields.h"
 
 namespace vmocap {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-const json& Field(const json& object,
-                  const std::string& key,
-                  const fs::path& path,
-                  const std::string& where) {
-  if (!object.is_object() || !object.contains(key)) {
-    throw InputError(
-        path.string(), where.empty() ? key : where + "." + key, "missing, expected a value");
-  }
-  return object.at(key);
-}
-
-double Number(const json& value, const fs::path& path, const std::string& where) {
-  if (!value.is_number() || !std::isfinite(value.get<double>())) {
-    throw InputError(path.string(), where, "expected a finite number, got " + value.dump());
-  }
-  return value.get<double>();
-}
 
 int Integer(const json& value, const fs::path& path, const std::string& where) {
   if (!value.is_number_integer()) {
