@@ -9,9 +9,9 @@
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
+#include "vmocap/editor/suggest.h"
 #include "vmocap/pipeline/overlay.h"
 #include "vmocap/pipeline/track_pipeline.h"
-#include "vmocap/refine/gradient_tracker.h"
 
 namespace vmocap::cli {
 namespace {
@@ -82,15 +82,13 @@ void SetupTrack(CLI::App& app) {
     }
     std::cerr << "vmocap track: " << result.summary << "\n";
     if (args->suggest_keyframes) {
-      // The refinement's per-frame confidence, as written into result.json, ranks the frames.
-      RefinedTrajectory confidence;
-      confidence.trajectory.first_frame = result.trajectory.first_frame;
-      for (const MotionFrame& f : result.motion.frames)
-        confidence.confidence.push_back(f.confidence.value_or(0.0));
+      // Ranked from result.json's per-frame confidence (residual where a frame has none), the same
+      // ranking the editor's strip shows.
       std::vector<int> keyframes;
       for (const Keyframe& k : keys.keyframes) keyframes.push_back(k.frame);
       std::cout << "suggested keyframes:";
-      for (int frame : SuggestKeyframes(confidence, keyframes, 3, 10)) std::cout << " " << frame;
+      for (int frame : editor::SuggestKeyframes(result.motion, keyframes, 3, 10))
+        std::cout << " " << frame;
       std::cout << "\n";
     }
   });
