@@ -2,7 +2,10 @@
 // exact ground truth. The shelf reach (39 frames) and the side-view walk (153 frames, the far arm
 // excluded as the paper did), each tracked from its start and end keyframes only with the four
 // variants: linear, linear + refine, template-ik, template-ik + refine. Prints a table of mean and
-// p95 2D error and writes overlay strips like the paper's figures 3 and 4.
+// p95 2D error and writes overlay strips like the paper's figures 3 and 4. Two oracle rows per clip
+// follow: template + IK from the ground truth's point positions (a perfect tracker), without and
+// with the refinement; they are the reference for the refinement, not results of the tool.
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 
@@ -29,12 +32,18 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
     std::string name;
     InitialTrajectoryKind init;
     bool refine;
+    bool true_tracks = false;  // oracle: the tracked points from the ground truth
   };
   const std::vector<Variant> variants = {
       {"linear", InitialTrajectoryKind::kLinear, false},
       {"linear + refine", InitialTrajectoryKind::kLinear, true},
       {"template-ik", InitialTrajectoryKind::kTemplateIk, false},
-      {"template-ik + refine", InitialTrajectoryKind::kTemplateIk, true}};
+      {"template-ik + refine", InitialTrajectoryKind::kTemplateIk, true},
+      {"oracle: template-ik (true tracks)", InitialTrajectoryKind::kTemplateIk, false, true},
+      {"oracle: template-ik (true tracks) + refine",
+       InitialTrajectoryKind::kTemplateIk,
+       true,
+       true}};
   std::cout << "| clip | frames | variant | mean 2D error (px) | p95 (px) | max (px) | PCK@5% | "
                "time (s) |\n"
             << "|---|---|---|---|---|---|---|---|\n";
@@ -46,6 +55,7 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
       TrackOptions options;
       options.init = v.init;
       options.refine = v.refine;
+      if (v.true_tracks) options.given_tracks = TrueTracks(clip);
       const VariantOutcome outcome = RunVariant(clip, v.name, options);
       const ErrorStats& s = outcome.evaluation.error2d_px;
       std::cout << std::fixed << std::setprecision(2) << "| " << e.name << " | " << n << " | "
@@ -54,6 +64,10 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
                 << outcome.seconds << " |\n"
                 << std::flush;
       std::string file = v.name;
+      file.erase(
+          std::remove_if(
+              file.begin(), file.end(), [](char c) { return c == ':' || c == '(' || c == ')'; }),
+          file.end());
       for (char& c : file) c = (c == ' ' || c == '+') ? '_' : c;
       WriteOverlayStrip(clip,
                         outcome,
@@ -62,6 +76,8 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
                         out / (e.name + "_" + file + ".png"));
     }
   }
+  std::cout << "\noracle rows: the tracked points (head, hands, feet) taken from the ground truth, "
+               "a perfect tracker; the reference for the refinement, not results of the tool.\n";
 }
 
 void SetupBench(CLI::App& app) {
@@ -72,8 +88,8 @@ void SetupBench(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* bench = app.add_subcommand("bench", "Reproducible experiments");
   bench->require_subcommand(1);
-  CLI::App* paper =
-      bench->add_subcommand("paper", "The paper's experiments: 4 variants on shelf and walk");
+  CLI::App* paper = bench->add_subcommand(
+      "paper", "The paper's experiments: 4 variants and 2 oracle rows on shelf and walk");
   paper->add_option(
       "--out", args->out, "folder for the clips and overlay strips (default out/paper)");
   paper->add_option("--width", args->width, "image width (default 640)");

@@ -1,6 +1,8 @@
 #include "experiment.h"
 
 #include <chrono>
+#include <map>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -38,6 +40,17 @@ SyntheticClip MakeClip(const std::string& motion,
     }
   }
   return clip;
+}
+
+std::function<std::optional<Eigen::Vector2d>(TrackedPoint, int)> TrueTracks(
+    const SyntheticClip& clip) {
+  auto by_frame = std::make_shared<std::map<int, MotionFrame>>();
+  for (const MotionFrame& f : clip.synth.truth.frames) (*by_frame)[f.frame] = f;
+  return [by_frame](TrackedPoint point, int frame) -> std::optional<Eigen::Vector2d> {
+    const auto it = by_frame->find(frame);
+    if (it == by_frame->end()) return std::nullopt;
+    return AnchorPosition(point, it->second.joints);
+  };
 }
 
 VariantOutcome RunVariant(const SyntheticClip& clip,

@@ -2,7 +2,10 @@
 // shared by `vmocap demo` and `vmocap bench paper` (the paper's experiments).
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +40,13 @@ struct VariantOutcome {
   Evaluation evaluation;
   double seconds = 0;  // wall time of RunTrack
 };
+
+// Returns a TrackOptions::given_tracks that reads the tracked points' anchors from the clip's
+// ground truth: a perfect tracker. Runs with it are an oracle, the reference for the refinement
+// (what it achieves from the best initial trajectory template + IK can give), not results of the
+// tool.
+std::function<std::optional<Eigen::Vector2d>(TrackedPoint, int)> TrueTracks(
+    const SyntheticClip& clip);
 
 // Tracks `clip` with `options` from its keys.json and evaluates against truth.json.
 VariantOutcome RunVariant(const SyntheticClip& clip,

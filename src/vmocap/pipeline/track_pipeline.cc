@@ -98,17 +98,29 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
         }
       }
     }
-    const PointTracks tracks = TrackPoints(video, keys, points, options.tracker, keys_path);
-    report("track", 1, 1);
     std::optional<TrackedTarget> head;
     std::vector<TrackedTarget> limb_ends;
-    for (const PointTrack& track : tracks.tracks) {
-      if (track.point == TrackedPoint::kHead) {
-        head = TargetFromTrack(tracks, track);
-      } else {
-        limb_ends.push_back(TargetFromTrack(tracks, track));
+    if (options.given_tracks) {
+      const int first_frame = keys.keyframes.front().frame;
+      for (TrackedPoint point : points) {
+        const PointAnchor anchor = AnchorOf(point);
+        TrackedTarget target{anchor.from, anchor.to, anchor.fraction, first_frame, {}};
+        for (int f = first_frame; f <= last_frame; ++f)
+          target.pixel.push_back(options.given_tracks(point, f));
+        (point == TrackedPoint::kHead ? head.emplace() : limb_ends.emplace_back()) =
+            std::move(target);
+      }
+    } else {
+      const PointTracks tracks = TrackPoints(video, keys, points, options.tracker, keys_path);
+      for (const PointTrack& track : tracks.tracks) {
+        if (track.point == TrackedPoint::kHead) {
+          head = TargetFromTrack(tracks, track);
+        } else {
+          limb_ends.push_back(TargetFromTrack(tracks, track));
+        }
       }
     }
+    report("track", 1, 1);
     TemplateIkOptions ik_options;
     ik_options.mode = options.mode;
     initial = TemplateIkTrajectory(
@@ -130,7 +142,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
                          mask,
                          initial,
                          keyframe_frames,
-                         GradientTrackerOptions{},
+                         options.refinement,
                          [&](int done, int total) { report("refine", done, total); });
     initial = result.trajectory;
     residual = result.residual;

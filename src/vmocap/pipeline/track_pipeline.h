@@ -5,14 +5,17 @@
 // held whole.
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "vmocap/body/motion.h"
 #include "vmocap/core/camera.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/refine/gradient_tracker.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
@@ -36,7 +39,12 @@ struct TrackOptions {
   MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D (IK and
                                           // refinement; keyframes are fitted planar either way)
   KeyframeFitOptions fit;
-  TemplateTrackerOptions tracker;  // template matching of head, hands and feet (template-ik)
+  TemplateTrackerOptions tracker;     // template matching of head, hands and feet (template-ik)
+  GradientTrackerOptions refinement;  // the gradient refinement
+  // Replaces template matching (template-ik only) when set: the image position (pixels) of
+  // `point`'s anchor in `frame`, or nullopt where unknown. For reference experiments with a perfect
+  // tracker (e.g. the ground truth's anchor positions); empty: the video is tracked.
+  std::function<std::optional<Eigen::Vector2d>(TrackedPoint point, int frame)> given_tracks;
 };
 
 // Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output") and its steps done
