@@ -106,6 +106,7 @@ make_strip() {
   echo "|---|---|---|---|---|---|---|---|---|---|"
 } >"$OUT/summary.md"
 
+failed=0
 for clip in "${CLIPS[@]}"; do
   IFS='|' read -r name video keys frames crop <<<"$clip"
   video=$VIDEO_DIR/$video
@@ -116,7 +117,13 @@ for clip in "${CLIPS[@]}"; do
   for variant in template-ik_refine_trackonly "${VARIANTS[@]}"; do
     dir=$OUT/$name/$variant
     IFS=_ read -r init refine outputs <<<"$variant"
-    run_track "$video" "$keys" "$dir" "$init" "$refine" "${outputs:-all}"
+    if ! run_track "$video" "$keys" "$dir" "$init" "$refine" "${outputs:-all}"; then
+      # A failed run is reported (its stderr names the cause) and the others still run.
+      echo "run.sh: $name $variant failed: $(tail -n 1 "$dir/stderr.txt")" >&2
+      echo "| $name | $variant | failed: $(tail -n 1 "$dir/stderr.txt" | tr '|' '/') | | | | | | | |" >>"$OUT/summary.md"
+      failed=1
+      continue
+    fi
     wall=$(sed -n 's/.*Elapsed (wall clock) time (h:mm:ss or m:ss): //p' "$dir/time.txt" |
       awk -F: '{s = 0; for (i = 1; i <= NF; i++) s = s * 60 + $i; printf "%.1f", s}')
     user=$(sed -n 's/.*User time (seconds): //p' "$dir/time.txt")
@@ -126,17 +133,22 @@ for clip in "${CLIPS[@]}"; do
     suggested=$(sed -n 's/^suggested keyframes: *//p' "$dir/stdout.txt")
     echo "| $name | $variant | $wall | ${user:--} | ${rss:--} | $summary | $(result_stats "$dir/result.json") | ${suggested:--} |" >>"$OUT/summary.md"
   done
+  [[ -f $OUT/$name/$STRIP_VARIANT/overlay.mp4 ]] || continue
   make_strip "$OUT/$name/$STRIP_VARIANT/overlay.mp4" "$frames" "$crop" "$OUT/real_$name.png"
   rows=()
   for variant in "${VARIANTS[@]}"; do
+    [[ -f $OUT/$name/$variant/overlay.mp4 ]] || continue
     make_strip "$OUT/$name/$variant/overlay.mp4" "$frames" "$crop" "$OUT/$name/$variant/strip.png" "$variant  "
     rows+=(-i "$OUT/$name/$variant/strip.png")
   done
-  ffmpeg -v error -y "${rows[@]}" -filter_complex "vstack=inputs=${#VARIANTS[@]}" -update 1 \
-    "$OUT/real_${name}_variants.png"
+  if ((${#rows[@]} > 2)); then
+    ffmpeg -v error -y "${rows[@]}" -filter_complex "vstack=inputs=$((${#rows[@]} / 2))" -update 1 \
+      "$OUT/real_${name}_variants.png"
+  fi
   if [[ -n $IMAGES ]]; then
     mkdir -p "$IMAGES"
     cp "$OUT/real_$name.png" "$IMAGES/real_$name.png"
   fi
 done
 cat "$OUT/summary.md"
+exit "$failed"
