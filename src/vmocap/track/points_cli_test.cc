@@ -87,9 +87,9 @@ TEST_F(PointsCli, KeysWithoutThePointsLandmarksExitTwo) {
 
 TEST_F(PointsCli, TemplateOutsideTheImageExitsTwo) {
   std::string err;
-  EXPECT_EQ(Run("--keys " + Keys(158, 50, 7).string() + " --points l_hand", &err), 2);
+  EXPECT_EQ(Run("--keys " + Keys(163, 50, 7).string() + " --points l_hand", &err), 2);
   EXPECT_NE(err.find("keyframes[0].joints.l_wrist"), std::string::npos) << err;
-  EXPECT_NE(err.find("falls outside"), std::string::npos) << err;
+  EXPECT_NE(err.find("outside the 160x120 image"), std::string::npos) << err;
 }
 
 TEST_F(PointsCli, KeyframeBeyondTheVideoExitsTwo) {

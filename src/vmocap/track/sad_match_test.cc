@@ -168,5 +168,78 @@ TEST(SadMatch, SsdaFindsExhaustiveBestOnRealFrames) {
   }
 }
 
+// A capsule-like convex mask: per row, a span that widens then narrows.
+TemplateSpans DiamondSpans(int n) {
+  TemplateSpans spans;
+  for (int r = 0; r < n; ++r) {
+    const int half = std::min(r, n - 1 - r) / 2 + 1;
+    spans.begin.push_back(std::max(0, n / 2 - half));
+    spans.end.push_back(std::min(n, n / 2 + half));
+  }
+  return spans;
+}
+
+uint32_t NaiveMaskedSad(
+    const cv::Mat& search, const cv::Mat& templ, const TemplateSpans& spans, int a, int b) {
+  uint32_t sum = 0;
+  for (int m = 0; m < templ.rows; ++m) {
+    for (int n = spans.begin[m]; n < spans.end[m]; ++n) {
+      sum += std::abs(int{search.at<uint8_t>(b + m, a + n)} - int{templ.at<uint8_t>(m, n)});
+    }
+  }
+  return sum;
+}
+
+TEST(SadMatch, MaskedSsdaWithMotionPenaltyFindsTheExhaustiveBest) {
+  std::mt19937 rng(23);
+  for (int n : {7, 16, 33}) {
+    const TemplateSpans spans = DiamondSpans(n);
+    for (int m : {n + 4, 2 * n, 3 * n}) {
+      const cv::Mat search = RandomImage(m, m, &rng);
+      const int range = m - n;
+      cv::Mat planted = search(cv::Rect(range / 4, range / 2, n, n)).clone();
+      cv::Mat noise(n, n, CV_8UC1);
+      cv::randu(noise, 0, 30);
+      planted = planted + noise;
+      for (double penalty : {0.0, 2.0, 50.0}) {
+        for (const Eigen::Vector2i& predicted :
+             {Eigen::Vector2i(range / 2, range / 2), Eigen::Vector2i(range, 0)}) {
+          const std::string what = "N " + std::to_string(n) + " M " + std::to_string(m) +
+                                   " penalty " + std::to_string(penalty);
+          const SadMatch reference = ExhaustiveSad(search, planted, spans, predicted, penalty);
+          const SadMatch ssda = SsdaMatch(search, planted, spans, predicted, penalty);
+          EXPECT_EQ(ssda.a, reference.a) << what;
+          EXPECT_EQ(ssda.b, reference.b) << what;
+          EXPECT_EQ(ssda.score, reference.score) << what;
+          EXPECT_EQ(ssda.refined, reference.refined) << what;
+          EXPECT_EQ(reference.sad, NaiveMaskedSad(search, planted, spans, reference.a, reference.b))
+              << what;
+          EXPECT_LE(ssda.pixels_compared, reference.pixels_compared) << what;
+          if (penalty == 0) {  // without a prior the planted copy wins wherever it is predicted
+            EXPECT_EQ(reference.a, range / 4) << what;
+            EXPECT_EQ(reference.b, range / 2) << what;
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(SadMatch, MotionPenaltyPrefersThePredictedOfTwoLookAlikes) {
+  std::mt19937 rng(5);
+  const int n = 12, m = 60;
+  cv::Mat search = RandomImage(m, m, &rng);
+  const cv::Mat part = RandomImage(n, n, &rng);
+  part.copyTo(search(cv::Rect(10, 20, n, n)));  // the part
+  part.copyTo(search(cv::Rect(34, 20, n, n)));  // its look-alike, 24 px to the right
+  const TemplateSpans spans = DiamondSpans(n);
+  cv::Mat templ = part.clone();
+  templ.at<uint8_t>(0, n / 2) ^= 1;  // not an exact copy, so neither match is a tie at zero
+  const Eigen::Vector2i near_right(31, 21);
+  EXPECT_EQ(SsdaMatch(search, templ, spans, near_right, 0.0).a, 10);  // raster order: the first
+  EXPECT_EQ(SsdaMatch(search, templ, spans, near_right, 1.0).a, 34);
+  EXPECT_EQ(SsdaMatch(search, templ, spans, {12, 20}, 1.0).a, 10);
+}
+
 }  // namespace
 }  // namespace vmocap

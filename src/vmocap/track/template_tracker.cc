@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/progress.h"
@@ -17,199 +19,393 @@ const std::array<std::string, kNumTrackedPoints> kPointNames = {
 const std::array<std::string, 3> kStateNames = {"tracked", "lost", "keyframe"};
 
 constexpr double kInfiniteResidual = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
 
-// A template cut at a keyframe (or re-cut along a pass): pixels, where the point sits in it, and
-// its texture (the SAD a misplacement by a fraction of N costs), which makes residuals comparable
-// across templates.
-struct Template {
-  cv::Mat pixels;          // N x N, CV_8UC1, owned
-  Eigen::Vector2d centre;  // the point relative to the template's top-left pixel
-  double texture_sad = 1;  // mean SAD of the template against its image displaced by +-shift
+// Wraps an angle to (-pi, pi].
+double WrapAngle(double angle) {
+  angle = std::remainder(angle, 2 * kPi);
+  return angle <= -kPi ? angle + 2 * kPi : angle;
+}
+
+// A part's outline in its own frame (x along the anchor segment from -> to, anchor at the origin,
+// pixels): the points within `radius` of the segment q0..q1 on the x axis.
+struct Outline {
+  double x0 = 0, x1 = 0;  // segment ends along the axis
+  double radius = 0;
+  // The largest distance of an outline point from the anchor.
+  double Extent() const { return std::max(std::abs(x0), std::abs(x1)) + radius; }
+  bool Contains(const Eigen::Vector2d& q) const {
+    const double x = std::clamp(q.x(), x0, x1);
+    return (q - Eigen::Vector2d(x, 0)).squaredNorm() <= radius * radius;
+  }
 };
 
-int TemplateSize(double body_size_px, double fraction, const TemplateTrackerOptions& options) {
-  const int rounded = 8 * static_cast<int>(std::lround(fraction * body_size_px / 8.0));
-  return std::clamp(rounded, options.min_template_size, options.max_template_size);
-}
-
-// The larger side of the bounding box of a keyframe's landmarks (pixels): the body's size in the
-// image.
-double BodySize(const Keyframe& keyframe) {
-  Eigen::Vector2d low(1e18, 1e18), high(-1e18, -1e18);
-  int count = 0;
-  for (const auto& joint : keyframe.joints) {
-    if (!joint) continue;
-    low = low.cwiseMin(*joint);
-    high = high.cwiseMax(*joint);
-    ++count;
+// The outline of `point` for an anchor segment of `length` pixels, in the body model's proportions
+// (BodyDimensions::ForHeight): the hand with the end of the forearm (its most textured, least
+// deforming part), the foot with the heel, the head as a disc around the face.
+Outline OutlineOf(TrackedPoint point, double length, const TemplateTrackerOptions& options) {
+  const double fraction = AnchorOf(point).fraction;
+  // Along the segment, in units of its length: [begin, end] and the radius.
+  double begin = fraction, end = fraction, radius = 0.38;  // head: a disc
+  if (point == TrackedPoint::kLHand || point == TrackedPoint::kRHand) {
+    begin = -0.4, end = 0.9, radius = 0.17;
+  } else if (point == TrackedPoint::kLFoot || point == TrackedPoint::kRFoot) {
+    begin = -0.25, end = 1.0, radius = 0.15;
   }
-  return count < 2 ? 0.0 : (high - low).maxCoeff();
+  Outline outline;
+  outline.x0 = (begin - fraction) * length;
+  outline.x1 = (end - fraction) * length;
+  outline.radius = radius * length + options.edge_margin_px;
+  return outline;
 }
 
-// The top-left pixel of an N x N template whose centre is nearest `point`.
-Eigen::Vector2i TopLeftFor(const Eigen::Vector2d& point, int n) {
-  const double half = 0.5 * (n - 1);
-  return {static_cast<int>(std::lround(point.x() - half)),
-          static_cast<int>(std::lround(point.y() - half))};
+// A point's templates, cut around its anchor in one image: the part seen at the cut's angle and
+// rotated about the anchor in steps of the option's angle step through the full turn. Template k
+// shows the part at image angle base_angle + k * step; its pixel (half, half) is the anchor.
+struct TemplateSet {
+  double base_angle = 0;             // radians
+  double step = 0;                   // radians
+  int half = 0;                      // templates are (2 half + 1) pixels square
+  std::vector<cv::Mat> pixels;       // CV_8UC1
+  std::vector<TemplateSpans> spans;  // the outline's pixels inside the cut image
+  std::vector<int> pixel_count;      // spans[k].Pixels()
+  double texture = 1;  // mean absolute difference per pixel of a misplacement (gray levels)
+  int count() const { return static_cast<int>(pixels.size()); }
+  int Index(double angle) const {
+    const int k = static_cast<int>(std::lround(WrapAngle(angle - base_angle) / step));
+    return ((k % count()) + count()) % count();
+  }
+};
+
+// Samples the part at `anchor` (pixels) seen at image angle `angle` in `gray`, rotated by
+// `rotation` radians: pixel d of the (2 half + 1)^2 result shows the image at anchor +
+// R(-rotation) (d - (half, half)). Writes the outline's spans (pixels whose source lies inside the
+// image) to `spans`.
+cv::Mat CutRotated(const cv::Mat& gray,
+                   const Eigen::Vector2d& anchor,
+                   double angle,
+                   double rotation,
+                   const Outline& outline,
+                   int half,
+                   TemplateSpans* spans) {
+  const double c = std::cos(rotation), s = std::sin(rotation);
+  // Inverse map: source = anchor + R(-rotation) (d - half).
+  const cv::Mat map = (cv::Mat_<double>(2, 3) << c,
+                       s,
+                       anchor.x() - c * half - s * half,
+                       -s,
+                       c,
+                       anchor.y() + s * half - c * half);
+  const int side = 2 * half + 1;
+  cv::Mat out;
+  cv::warpAffine(gray,
+                 out,
+                 map,
+                 cv::Size(side, side),
+                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
+  // A pixel belongs to the outline when its point in the part frame (image offset turned back by
+  // the part's angle at the match, angle + rotation) lies in the outline; it counts only when its
+  // source is inside the image (clipping a convex outline by the image keeps one span per row).
+  const double pc = std::cos(angle + rotation), ps = std::sin(angle + rotation);
+  spans->begin.assign(side, 0);
+  spans->end.assign(side, 0);
+  for (int y = 0; y < side; ++y) {
+    int first = -1, last = -1;
+    for (int x = 0; x < side; ++x) {
+      const Eigen::Vector2d d(x - half, y - half);
+      const Eigen::Vector2d part(pc * d.x() + ps * d.y(), -ps * d.x() + pc * d.y());
+      const Eigen::Vector2d source(
+          map.at<double>(0, 0) * x + map.at<double>(0, 1) * y + map.at<double>(0, 2),
+          map.at<double>(1, 0) * x + map.at<double>(1, 1) * y + map.at<double>(1, 2));
+      const bool inside = source.x() >= 0 && source.y() >= 0 && source.x() <= gray.cols - 1 &&
+                          source.y() <= gray.rows - 1;
+      if (!inside || !outline.Contains(part)) continue;
+      if (first < 0) first = x;
+      last = x;
+    }
+    if (first >= 0) {
+      spans->begin[y] = first;
+      spans->end[y] = last + 1;
+    }
+  }
+  return out;
 }
 
-bool Fits(const Eigen::Vector2i& top_left, int n, const cv::Mat& image) {
-  return top_left.x() >= 0 && top_left.y() >= 0 && top_left.x() + n <= image.cols &&
-         top_left.y() + n <= image.rows;
-}
-
-// Cuts the template around `point` from `gray`; the caller has checked that it fits.
-Template CutTemplate(const cv::Mat& gray,
-                     const Eigen::Vector2d& point,
-                     int n,
-                     const TemplateTrackerOptions& options) {
-  const Eigen::Vector2i tl = TopLeftFor(point, n);
-  VMOCAP_CHECK(Fits(tl, n, gray)) << "template at " << tl.transpose() << " size " << n;
-  Template t;
-  t.pixels = gray(cv::Rect(tl.x(), tl.y(), n, n)).clone();
-  t.centre = point - tl.cast<double>();
-  const int shift = std::max(1, static_cast<int>(std::lround(options.texture_shift_fraction * n)));
+// Cuts the templates of a part at `anchor` with image angle `angle` in `gray`.
+TemplateSet CutTemplates(const cv::Mat& gray,
+                         const Eigen::Vector2d& anchor,
+                         double angle,
+                         const Outline& outline,
+                         const TemplateTrackerOptions& options) {
+  TemplateSet set;
+  set.base_angle = WrapAngle(angle);
+  const int count = std::max(4, static_cast<int>(std::lround(360.0 / options.angle_step_deg)));
+  set.step = 2 * kPi / count;
+  set.half = static_cast<int>(std::ceil(outline.Extent())) + 1;
+  for (int k = 0; k < count; ++k) {
+    TemplateSpans spans;
+    set.pixels.push_back(
+        CutRotated(gray, anchor, set.base_angle, k * set.step, outline, set.half, &spans));
+    set.pixel_count.push_back(spans.Pixels());
+    set.spans.push_back(std::move(spans));
+  }
+  // Texture: the unrotated template against the image displaced by +-shift along x and y.
+  const int shift =
+      std::max(1, static_cast<int>(std::lround(options.texture_shift_fraction * outline.radius)));
   double sum = 0;
-  int count = 0;
-  for (const Eigen::Vector2i& d : {Eigen::Vector2i(shift, 0),
-                                   Eigen::Vector2i(-shift, 0),
-                                   Eigen::Vector2i(0, shift),
-                                   Eigen::Vector2i(0, -shift)}) {
-    const Eigen::Vector2i moved = tl + d;
-    if (!Fits(moved, n, gray)) continue;
-    sum += SadAt(gray, t.pixels, moved.x(), moved.y());
-    ++count;
+  for (const Eigen::Vector2d& d : {Eigen::Vector2d(shift, 0),
+                                   Eigen::Vector2d(-shift, 0),
+                                   Eigen::Vector2d(0, shift),
+                                   Eigen::Vector2d(0, -shift)}) {
+    TemplateSpans unused;
+    const cv::Mat moved =
+        CutRotated(gray, anchor + d, set.base_angle, 0, outline, set.half, &unused);
+    sum += SadAt(moved, set.pixels[0], set.spans[0], 0, 0);
   }
   // A flat template cannot be localised; the floor (2 grey levels per pixel, above coding noise)
   // keeps the ratio finite, and such a template is then lost at the first real change.
-  t.texture_sad = std::max(count > 0 ? sum / count : 0.0, 2.0 * n * n);
-  return t;
+  set.texture = std::max(sum / (4.0 * std::max(1, set.pixel_count[0])), 2.0);
+  return set;
 }
 
-// The outcome of matching a template near a predicted point position.
+// Returns the window of `gray` with top-left (x0, y0) and the given size, the image's border
+// pixels replicated where it reaches outside (so a part near the border can still be matched).
+cv::Mat PaddedWindow(const cv::Mat& gray, int x0, int y0, int width, int height) {
+  const cv::Rect wanted(x0, y0, width, height);
+  const cv::Rect inside = wanted & cv::Rect(0, 0, gray.cols, gray.rows);
+  if (inside == wanted) return gray(wanted);
+  cv::Mat out;
+  if (inside.empty()) {
+    // Nothing of the window is in the image: the caller reports the point lost before matching.
+    out = cv::Mat(height, width, CV_8UC1, cv::Scalar(0));
+    return out;
+  }
+  cv::copyMakeBorder(gray(inside),
+                     out,
+                     inside.y - y0,
+                     y0 + height - inside.y - inside.height,
+                     inside.x - x0,
+                     x0 + width - inside.x - inside.width,
+                     cv::BORDER_REPLICATE);
+  return out;
+}
+
+// The outcome of matching a point's templates near a predicted position and angle.
 struct Located {
-  bool inside = false;                        // the template fits in the image at the prediction
-  Eigen::Vector2d point{0, 0};                // matched point position (pixels)
-  double residual_ratio = kInfiniteResidual;  // SAD / texture_sad
+  bool inside = false;                        // the predicted and matched anchors are in the image
+  Eigen::Vector2d point{0, 0};                // matched anchor (pixels)
+  double angle = 0;                           // matched image angle of the part (radians)
+  double residual_ratio = kInfiniteResidual;  // mean abs difference per pixel / texture
 };
 
+bool InImage(const Eigen::Vector2d& p, const cv::Mat& gray) {
+  return p.x() >= 0 && p.y() >= 0 && p.x() <= gray.cols - 1 && p.y() <= gray.rows - 1;
+}
+
 Located Locate(const cv::Mat& gray,
-               const Template& t,
+               const TemplateSet& set,
                const Eigen::Vector2d& predicted_point,
+               double predicted_angle,
                int radius,
+               int angle_steps,
+               double motion_prior,
                SubpixelFit fit) {
-  const int n = t.pixels.cols;
-  const Eigen::Vector2d tl_pred = predicted_point - t.centre;
-  const Eigen::Vector2i tl(static_cast<int>(std::lround(tl_pred.x())),
-                           static_cast<int>(std::lround(tl_pred.y())));
   Located located;
-  if (!Fits(tl, n, gray)) return located;  // the point is at (or beyond) the image border: lost
-  located.inside = true;
-  const int x0 = std::max(0, tl.x() - radius), x1 = std::min(gray.cols - n, tl.x() + radius);
-  const int y0 = std::max(0, tl.y() - radius), y1 = std::min(gray.rows - n, tl.y() + radius);
-  const cv::Mat window = gray(cv::Rect(x0, y0, x1 - x0 + n, y1 - y0 + n));
-  const SadMatch match = SsdaMatch(window, t.pixels, {tl.x() - x0, tl.y() - y0}, fit);
-  located.point = Eigen::Vector2d(x0, y0) + match.refined + t.centre;
-  located.residual_ratio = match.sad / t.texture_sad;
+  if (!InImage(predicted_point, gray)) return located;  // gone beyond the border: lost
+  const int side = 2 * set.half + 1;
+  // The window's candidate (radius, radius) puts the anchor at the predicted pixel.
+  const int cx = static_cast<int>(std::lround(predicted_point.x())) - set.half;
+  const int cy = static_cast<int>(std::lround(predicted_point.y())) - set.half;
+  const cv::Mat window =
+      PaddedWindow(gray, cx - radius, cy - radius, side + 2 * radius, side + 2 * radius);
+  const int centre_k = set.Index(predicted_angle);
+  const int steps = std::min(angle_steps, set.count() / 2 - 1);
+  // Scores (SAD plus motion penalty) and SADs per angle, in units of the template's texture.
+  std::vector<double> ratio(2 * steps + 1, kInfiniteResidual), sad_ratio = ratio;
+  std::vector<Eigen::Vector2d> refined(2 * steps + 1);
+  int best = -1;
+  for (int i = 0; i <= 2 * steps; ++i) {
+    const int k = ((centre_k + i - steps) % set.count() + set.count()) % set.count();
+    if (set.pixel_count[k] == 0) continue;
+    const double unit = double(set.pixel_count[k]) * set.texture;
+    // A candidate at the search radius pays motion_prior times a misplacement's SAD.
+    const double penalty = motion_prior * unit / std::max(1.0, double(radius) * radius);
+    const SadMatch match =
+        SsdaMatch(window, set.pixels[k], set.spans[k], {radius, radius}, penalty, fit);
+    ratio[i] = match.score / unit;
+    sad_ratio[i] = match.sad / unit;
+    refined[i] = match.refined;
+    if (best < 0 || ratio[i] < ratio[best]) best = i;
+  }
+  if (best < 0) return located;
+  // Sub-step angle: the vertex of the parabola through the neighbouring angles' best ratios.
+  double offset = 0;
+  if (best > 0 && best < 2 * steps && std::isfinite(ratio[best - 1]) &&
+      std::isfinite(ratio[best + 1])) {
+    const double curvature = ratio[best - 1] - 2 * ratio[best] + ratio[best + 1];
+    if (curvature > 0)
+      offset = std::clamp(0.5 * (ratio[best - 1] - ratio[best + 1]) / curvature, -0.5, 0.5);
+  }
+  const int k = ((centre_k + best - steps) % set.count() + set.count()) % set.count();
+  located.point = Eigen::Vector2d(cx - radius, cy - radius) + refined[best] +
+                  Eigen::Vector2d(set.half, set.half);
+  located.angle = WrapAngle(set.base_angle + (k + offset) * set.step);
+  located.residual_ratio = sad_ratio[best];
+  located.inside = InImage(located.point, gray);
   return located;
 }
 
-// One pass of frame-to-frame tracking, indexed by frame - first frame of the tracked range.
-struct Pass {
-  std::vector<Eigen::Vector2d> position;
-  std::vector<double> residual_ratio;  // infinite where lost
-  std::vector<char> tracked;
-};
+// One direction of frame-to-frame tracking from a keyframe, a frame at a time (so a pass can run
+// over frames held in memory or streamed from the video).
+class PointPass {
+ public:
+  struct Observation {
+    bool tracked = false;
+    Eigen::Vector2d point{0, 0};
+    double angle = 0;
+    double residual_ratio = kInfiniteResidual;
+  };
 
-// Tracks from keyframe frame `start` (point `start_point`, template `keyframe_template`) to frame
-// `end` (inclusive) in steps of `direction` (+1 forward, -1 backward), writing into `pass`.
-void RunPass(const std::vector<cv::Mat>& gray,
-             int first_frame,
-             int start,
-             int end,
-             int direction,
-             const Eigen::Vector2d& start_point,
-             const Template& keyframe_template,
-             const TemplateTrackerOptions& options,
-             Pass* pass) {
-  const int n = keyframe_template.pixels.cols;
-  const int radius = std::max(1, static_cast<int>(std::lround(options.search_radius_fraction * n)));
-  Template current = keyframe_template;
-  Eigen::Vector2d point = start_point, velocity(0, 0);
-  bool lost = false;
-  const int s = start - first_frame;
-  pass->position[s] = start_point;
-  pass->residual_ratio[s] = 0;
-  pass->tracked[s] = 1;
-  for (int frame = start + direction; frame != end + direction; frame += direction) {
-    const int i = frame - first_frame;
-    const cv::Mat& image = gray[i];
-    const Eigen::Vector2d predicted = point + velocity;
-    Located found = Locate(image, current, predicted, lost ? 2 * radius : radius, options.fit);
-    const double threshold = lost ? options.recover_residual_ratio : options.lost_residual_ratio;
-    bool ok = found.inside && found.residual_ratio <= threshold;
-    if (ok && options.refresh == TemplateRefresh::kUpdateWithDriftCheck) {
-      // Drift control (Matthews, Ishikawa and Baker's template update with correction): the
-      // keyframe template, matched within 2 pixels of the new position, must agree within a pixel
-      // before the template is re-cut there; otherwise the old template is kept and the match
-      // stands unrefreshed.
-      const Located anchor = Locate(image, keyframe_template, found.point, 2, options.fit);
-      if (anchor.inside && anchor.residual_ratio <= options.lost_residual_ratio &&
-          (anchor.point - found.point).norm() <= 1.0) {
-        found.point = anchor.point;
-        const Eigen::Vector2i tl = TopLeftFor(found.point, n);
-        if (Fits(tl, n, image)) {
-          const double texture = current.texture_sad;
-          current = CutTemplate(image, found.point, n, options);
-          current.texture_sad = texture;  // residuals stay relative to the keyframe's texture
-        }
-      }
-    }
-    if (ok && options.refresh == TemplateRefresh::kUpdateEveryFrame &&
-        found.residual_ratio <= options.update_residual_ratio) {
-      if (Fits(TopLeftFor(found.point, n), n, image))
-        current = CutTemplate(image, found.point, n, options);
-    }
+  PointPass(TrackedPoint point,
+            const TemplateSet& keyframe_templates,
+            const Outline& outline,
+            const Eigen::Vector2d& start_point,
+            double start_angle,
+            double segment_length,
+            const TemplateTrackerOptions& options)
+      : keyframe_(keyframe_templates),
+        current_(keyframe_templates),
+        outline_(outline),
+        options_(options),
+        point_(start_point),
+        angle_(start_angle),
+        length_(segment_length),
+        motion_prior_(options.MotionPriorOf(point)) {}
+
+  // Tracks the point into the next frame of the pass.
+  Observation Step(const cv::Mat& gray) {
+    const Eigen::Vector2d predicted = point_ + velocity_;
+    const double predicted_angle = angle_ + angular_velocity_;
+    int radius = static_cast<int>(std::ceil(options_.search_radius_fraction * length_ +
+                                            options_.velocity_allowance * velocity_.norm()));
+    radius = std::max(radius, options_.min_search_radius_px);
+    if (lost_) radius *= 2;
+    Located found = Locate(gray,
+                           current_,
+                           predicted,
+                           predicted_angle,
+                           radius,
+                           options_.angle_search_steps * (lost_ ? 2 : 1),
+                           lost_ ? 0.0 : motion_prior_,
+                           options_.fit);
+    const double threshold = lost_ ? options_.recover_residual_ratio : options_.lost_residual_ratio;
+    const bool ok = found.inside && found.residual_ratio <= threshold;
+    if (ok) Refresh(gray, &found);
+    Observation out;
     if (ok) {
-      velocity = lost ? Eigen::Vector2d::Zero() : Eigen::Vector2d(found.point - point);
-      point = found.point;
-      lost = false;
-      pass->position[i] = point;
-      pass->residual_ratio[i] = found.residual_ratio;
-      pass->tracked[i] = 1;
+      velocity_ = lost_ ? Eigen::Vector2d::Zero() : Eigen::Vector2d(found.point - point_);
+      angular_velocity_ = lost_ ? 0.0 : WrapAngle(found.angle - angle_);
+      point_ = found.point;
+      angle_ = found.angle;
+      lost_ = false;
+      out.tracked = true;
+      out.residual_ratio = found.residual_ratio;
     } else {
       // Coast on a decaying velocity: the point is hidden or outside, not measured.
-      lost = true;
-      point = predicted;
-      velocity *= 0.5;
-      pass->position[i] = point;
-      pass->residual_ratio[i] = kInfiniteResidual;
-      pass->tracked[i] = 0;
+      lost_ = true;
+      point_ = predicted;
+      angle_ = predicted_angle;
+      velocity_ *= 0.5;
+      angular_velocity_ *= 0.5;
+    }
+    out.point = point_;
+    out.angle = angle_;
+    return out;
+  }
+
+ private:
+  void Refresh(const cv::Mat& gray, Located* found) {
+    if (options_.refresh == TemplateRefresh::kUpdateWithDriftCheck) {
+      // Drift control (Matthews, Ishikawa and Baker's template update with correction): the
+      // keyframe templates, matched within 2 pixels of the new position, must agree within a pixel
+      // before the templates are re-cut there; otherwise the old ones are kept.
+      const Located anchor =
+          Locate(gray, keyframe_, found->point, found->angle, 2, 1, 0.0, options_.fit);
+      if (anchor.inside && anchor.residual_ratio <= options_.lost_residual_ratio &&
+          (anchor.point - found->point).norm() <= 1.0) {
+        found->point = anchor.point;
+        found->angle = anchor.angle;
+        const double texture = current_.texture;
+        current_ = CutTemplates(gray, found->point, found->angle, outline_, options_);
+        current_.texture = texture;  // residuals stay relative to the keyframe's texture
+      }
+    } else if (options_.refresh == TemplateRefresh::kUpdateEveryFrame &&
+               found->residual_ratio <= options_.update_residual_ratio) {
+      current_ = CutTemplates(gray, found->point, found->angle, outline_, options_);
     }
   }
-}
+
+  const TemplateSet& keyframe_;
+  TemplateSet current_;
+  Outline outline_;
+  const TemplateTrackerOptions& options_;
+  Eigen::Vector2d point_, velocity_{0, 0};
+  double angle_, angular_velocity_ = 0;
+  double length_;
+  double motion_prior_;
+  bool lost_ = false;
+};
+
+// One pass's observations, indexed by frame - first frame of the tracked range.
+struct Pass {
+  std::vector<Eigen::Vector2d> position;
+  std::vector<double> angle;
+  std::vector<double> residual_ratio;  // infinite where lost
+  std::vector<char> tracked;
+  std::vector<int> origin_of;  // the keyframe frame the pass started from (-1: not covered)
+
+  explicit Pass(int frames)
+      : position(frames, Eigen::Vector2d::Zero()),
+        angle(frames, 0.0),
+        residual_ratio(frames, kInfiniteResidual),
+        tracked(frames, 0),
+        origin_of(frames, -1) {}
+
+  void Record(int i, const PointPass::Observation& o, int from_keyframe) {
+    position[i] = o.point;
+    angle[i] = o.angle;
+    residual_ratio[i] = o.residual_ratio;
+    tracked[i] = o.tracked;
+    origin_of[i] = from_keyframe;
+  }
+};
 
 // Confidence of a match from its residual ratio: 1 for a perfect match, 0 at the lost threshold.
 double ResidualConfidence(double ratio, const TemplateTrackerOptions& options) {
   return std::clamp(1.0 - ratio / options.lost_residual_ratio, 0.0, 1.0);
 }
 
-// Fills lost frames' positions by linear interpolation between the nearest measured frames (held
-// constant beyond the first and last).
+// Fills lost frames' positions and angles by linear interpolation between the nearest measured
+// frames (held constant beyond the first and last).
 void InterpolateLost(PointTrack* track) {
   const int count = static_cast<int>(track->state.size());
   int previous = -1;
   for (int i = 0; i <= count; ++i) {
     if (i < count && track->state[i] == TrackState::kLost) continue;
-    const int gap_begin = previous + 1, gap_end = i;  // lost frames [gap_begin, gap_end)
-    for (int j = gap_begin; j < gap_end; ++j) {
+    for (int j = previous + 1; j < i; ++j) {  // lost frames (previous, i)
       if (previous < 0 && i < count) {
         track->position[j] = track->position[i];
+        track->angle_rad[j] = track->angle_rad[i];
       } else if (i >= count && previous >= 0) {
         track->position[j] = track->position[previous];
+        track->angle_rad[j] = track->angle_rad[previous];
       } else if (previous >= 0) {
         const double w = double(j - previous) / (i - previous);
         track->position[j] = (1 - w) * track->position[previous] + w * track->position[i];
+        track->angle_rad[j] =
+            WrapAngle(track->angle_rad[previous] +
+                      w * WrapAngle(track->angle_rad[i] - track->angle_rad[previous]));
       }
     }
     previous = i;
@@ -287,14 +483,29 @@ Eigen::Vector2d AnchorPosition(TrackedPoint point,
   return from + anchor.fraction * (joints[Index(anchor.to)] - from);
 }
 
+double TemplateTrackerOptions::MotionPriorOf(TrackedPoint point) const {
+  switch (point) {
+    case TrackedPoint::kHead:
+      return head_motion_prior;
+    case TrackedPoint::kLHand:
+    case TrackedPoint::kRHand:
+      return hand_motion_prior;
+    case TrackedPoint::kLFoot:
+    case TrackedPoint::kRFoot:
+      return foot_motion_prior;
+  }
+  return 0;
+}
+
 void TemplateTrackerOptions::Check() const {
-  VMOCAP_CHECK(head_template_fraction > 0 && limb_template_fraction > 0)
-      << head_template_fraction << ", " << limb_template_fraction;
-  VMOCAP_CHECK(border_template_size >= 3 && min_template_size >= border_template_size &&
-               max_template_size >= min_template_size)
-      << border_template_size << ", " << min_template_size << ".." << max_template_size;
-  VMOCAP_CHECK(search_radius_fraction > 0) << search_radius_fraction;
+  VMOCAP_CHECK(edge_margin_px >= 0) << edge_margin_px;
+  VMOCAP_CHECK(angle_step_deg > 0 && angle_step_deg <= 90) << angle_step_deg;
+  VMOCAP_CHECK(angle_search_steps >= 0) << angle_search_steps;
+  VMOCAP_CHECK(search_radius_fraction >= 0 && velocity_allowance >= 0 && min_search_radius_px >= 1)
+      << search_radius_fraction << ", " << velocity_allowance << ", " << min_search_radius_px;
   VMOCAP_CHECK(texture_shift_fraction > 0) << texture_shift_fraction;
+  VMOCAP_CHECK(head_motion_prior >= 0 && hand_motion_prior >= 0 && foot_motion_prior >= 0)
+      << head_motion_prior << ", " << hand_motion_prior << ", " << foot_motion_prior;
   VMOCAP_CHECK(recover_residual_ratio > 0 && recover_residual_ratio <= lost_residual_ratio)
       << recover_residual_ratio << " vs " << lost_residual_ratio;
   VMOCAP_CHECK(agreement_fraction > 0) << agreement_fraction;
@@ -316,6 +527,124 @@ std::vector<TrackedPoint> DefaultPoints(const KeysFile& keys) {
   return points;
 }
 
+namespace {
+
+// A keyframe that gives a point: where the point starts its passes.
+struct Seed {
+  int frame;
+  Eigen::Vector2d point;  // anchor, pixels
+  double angle;           // image angle of the anchor segment, radians
+  double length;          // anchor segment length, pixels
+  Outline outline;
+};
+
+// Below this share of its outline inside the image a keyframe's template cannot be matched.
+constexpr double kMinInsideShare = 0.5;
+
+// The seeds of `point`: one per keyframe that gives both anchor landmarks. Throws InputError when
+// none does, or when a keyframe's outline is mostly outside the image.
+std::vector<Seed> SeedsOf(TrackedPoint point,
+                          const KeysFile& keys,
+                          int width,
+                          int height,
+                          const TemplateTrackerOptions& options,
+                          const std::string& keys_path) {
+  const PointAnchor anchor = AnchorOf(point);
+  std::vector<Seed> seeds;
+  for (size_t k = 0; k < keys.keyframes.size(); ++k) {
+    const Landmarks2d& joints = keys.keyframes[k].joints;
+    const auto position = AnchorPosition(point, joints);
+    if (!position) continue;
+    const Eigen::Vector2d axis = *joints[Index(anchor.to)] - *joints[Index(anchor.from)];
+    // A segment keyed shorter than 4 px (a slip of the mouse) still gets a matchable outline.
+    const double length = std::max(axis.norm(), 4.0);
+    Seed seed{keys.keyframes[k].frame,
+              *position,
+              axis.norm() > 0 ? std::atan2(axis.y(), axis.x()) : 0.0,
+              length,
+              OutlineOf(point, length, options)};
+    // Share of the outline inside the image (sampled on a pixel grid).
+    const int extent = static_cast<int>(std::ceil(seed.outline.Extent()));
+    const double c = std::cos(seed.angle), s = std::sin(seed.angle);
+    int total = 0, inside = 0;
+    for (int y = -extent; y <= extent; ++y) {
+      for (int x = -extent; x <= extent; ++x) {
+        const Eigen::Vector2d part(c * x + s * y, -s * x + c * y);
+        if (!seed.outline.Contains(part)) continue;
+        ++total;
+        const Eigen::Vector2d p = *position + Eigen::Vector2d(x, y);
+        inside += p.x() >= 0 && p.y() >= 0 && p.x() <= width - 1 && p.y() <= height - 1;
+      }
+    }
+    if (inside < kMinInsideShare * total) {
+      char where[96];
+      std::snprintf(where, sizeof(where), "(%.1f, %.1f)", position->x(), position->y());
+      throw InputError(keys_path,
+                       "keyframes[" + std::to_string(k) + "].joints." + LandmarkName(anchor.from),
+                       "the template of " + TrackedPointName(point) + " around " + where +
+                           " falls mostly outside the " + std::to_string(width) + "x" +
+                           std::to_string(height) + " image (expected at least half of it inside)");
+    }
+    seeds.push_back(seed);
+  }
+  if (seeds.empty()) {
+    throw InputError(keys_path,
+                     "keyframes[*].joints",
+                     "no keyframe gives both " + LandmarkName(anchor.from) + " and " +
+                         LandmarkName(anchor.to) + ", which tracking " + TrackedPointName(point) +
+                         " needs (expected them in at least one keyframe, or drop the point / "
+                         "exclude " +
+                         PartName(PartOf(point)) + ")");
+  }
+  return seeds;
+}
+
+// Blends the forward and backward passes of one point over frames [begin, end] (indices into the
+// range) into `track`: the backward pass's weight grows linearly from its far end to its keyframe,
+// so the blend equals each keyframe position exactly.
+void Blend(const Pass& forward,
+           const Pass& backward,
+           int first_frame,
+           int begin,
+           int end,
+           double tolerance_px,
+           const TemplateTrackerOptions& options,
+           PointTrack* track) {
+  for (int i = begin; i <= end; ++i) {
+    const int frame = first_frame + i;
+    const bool has_f = forward.origin_of[i] >= 0 && forward.tracked[i];
+    const bool has_b = backward.origin_of[i] >= 0 && backward.tracked[i];
+    if (has_f && has_b) {
+      const int f0 = forward.origin_of[i], b0 = backward.origin_of[i];
+      const double w = b0 > f0 ? double(frame - f0) / (b0 - f0) : 0.5;
+      const double disagreement = (forward.position[i] - backward.position[i]).norm();
+      if (disagreement <= tolerance_px) {
+        track->position[i] = (1 - w) * forward.position[i] + w * backward.position[i];
+        track->angle_rad[i] =
+            WrapAngle(forward.angle[i] + w * WrapAngle(backward.angle[i] - forward.angle[i]));
+        const double ratio = (1 - w) * forward.residual_ratio[i] + w * backward.residual_ratio[i];
+        track->confidence[i] =
+            ResidualConfidence(ratio, options) * (1.0 - disagreement / tolerance_px);
+      } else {
+        // They cannot both be right, and which one is cannot be told from here (the wrong one has
+        // usually locked onto a look-alike: the other foot, the other hand): lost, so the
+        // positions are interpolated from frames where the passes agree.
+        continue;
+      }
+      track->state[i] = TrackState::kTracked;
+    } else if (has_f || has_b) {
+      // One pass only (the other lost, or no keyframe on that side): no agreement check possible.
+      const Pass& pass = has_f ? forward : backward;
+      track->position[i] = pass.position[i];
+      track->angle_rad[i] = pass.angle[i];
+      track->confidence[i] = 0.5 * ResidualConfidence(pass.residual_ratio[i], options);
+      track->state[i] = TrackState::kTracked;
+    }
+  }
+}
+
+}  // namespace
+
 PointTracks TrackPoints(VideoReader& video,
                         const KeysFile& keys,
                         const std::vector<TrackedPoint>& points,
@@ -328,167 +657,149 @@ PointTracks TrackPoints(VideoReader& video,
   result.first_frame = keys.keyframes.front().frame;
   result.last_frame =
       keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
-  const int num_frames = result.num_frames();
+  const int first = result.first_frame, num_frames = result.num_frames();
 
   // Validate every point against the keys before decoding anything.
-  struct Seed {
-    int keyframe_index;  // into keys.keyframes
-    Eigen::Vector2d point;
-    int size;
-  };
-  std::vector<std::vector<Seed>> seeds(points.size());
-  for (size_t p = 0; p < points.size(); ++p) {
-    const TrackedPoint point = points[p];
-    const PointAnchor anchor = AnchorOf(point);
-    const double fraction = point == TrackedPoint::kHead ? options.head_template_fraction
-                                                         : options.limb_template_fraction;
-    for (size_t k = 0; k < keys.keyframes.size(); ++k) {
-      const auto position = AnchorPosition(point, keys.keyframes[k].joints);
-      if (!position) continue;
-      int n = TemplateSize(BodySize(keys.keyframes[k]), fraction, options);
-      // Near the image border the template shrinks (in steps of 8, keeping whole vector rows) to
-      // fit.
-      const auto fits = [&](int size) {
-        const Eigen::Vector2i tl = TopLeftFor(*position, size);
-        return tl.x() >= 0 && tl.y() >= 0 && tl.x() + size <= video.width() &&
-               tl.y() + size <= video.height();
-      };
-      while (n > options.min_template_size && !fits(n))
-        n = std::max(options.min_template_size, n - 8);
-      if (!fits(n)) {
-        throw InputError(keys_path,
-                         "keyframes[" + std::to_string(k) + "].joints." + LandmarkName(anchor.from),
-                         "the " + std::to_string(n) + "x" + std::to_string(n) +
-                             " template around " + TrackedPointName(point) + " at (" +
-                             std::to_string(position->x()) + ", " + std::to_string(position->y()) +
-                             ") falls outside the " + std::to_string(video.width()) + "x" +
-                             std::to_string(video.height()) +
-                             " image (expected the point at least " +
-                             std::to_string(options.border_template_size / 2) + " px inside)");
-      }
-      seeds[p].push_back({static_cast<int>(k), *position, n});
-    }
-    if (seeds[p].empty()) {
-      throw InputError(
-          keys_path,
-          "keyframes[*].joints",
-          "no keyframe gives both " + LandmarkName(anchor.from) + " and " +
-              LandmarkName(anchor.to) + ", which tracking " + TrackedPointName(point) +
-              " needs (expected them in at least one keyframe, or drop the point / exclude " +
-              PartName(PartOf(point)) + ")");
-    }
-  }
-
-  std::vector<cv::Mat> gray(num_frames);
-  {
-    ProgressReporter progress("points: reading", num_frames);
-    cv::Mat frame;
-    for (int i = 0; i < num_frames; ++i) {
-      video.Read(result.first_frame + i, &frame);
-      ToGray8(frame, &gray[i]);
-      progress.Update(i + 1);
-    }
-  }
+  std::vector<std::vector<Seed>> seeds;
+  for (TrackedPoint point : points)
+    seeds.push_back(SeedsOf(point, keys, video.width(), video.height(), options, keys_path));
 
   for (size_t p = 0; p < points.size(); ++p) {
     PointTrack track;
     track.point = points[p];
-    track.template_size = seeds[p].front().size;
+    track.template_size = 2 * (static_cast<int>(std::ceil(seeds[p][0].outline.Extent())) + 1) + 1;
     track.position.assign(num_frames, Eigen::Vector2d::Zero());
+    track.angle_rad.assign(num_frames, 0.0);
     track.confidence.assign(num_frames, 0.0);
     track.state.assign(num_frames, TrackState::kLost);
-    const auto new_pass = [&] {
-      return Pass{std::vector<Eigen::Vector2d>(num_frames, Eigen::Vector2d::Zero()),
-                  std::vector<double>(num_frames, kInfiniteResidual),
-                  std::vector<char>(num_frames, 0)};
-    };
-    // Forward passes end at the next seed keyframe (or the range's end), backward passes at the
-    // previous one (or the range's start).
-    Pass forward = new_pass(), backward = new_pass();
-    std::vector<int> forward_origin(num_frames, -1),
-        backward_origin(num_frames, -1);  // seed frames
-    const std::vector<Seed>& point_seeds = seeds[p];
-    for (size_t s = 0; s < point_seeds.size(); ++s) {
-      const Seed& seed = point_seeds[s];
-      const int frame = keys.keyframes[seed.keyframe_index].frame;
-      const Template keyframe_template =
-          CutTemplate(gray[frame - result.first_frame], seed.point, seed.size, options);
-      const int forward_end = s + 1 < point_seeds.size()
-                                  ? keys.keyframes[point_seeds[s + 1].keyframe_index].frame
-                                  : result.last_frame;
-      const int backward_end =
-          s > 0 ? keys.keyframes[point_seeds[s - 1].keyframe_index].frame : result.first_frame;
-      RunPass(gray,
-              result.first_frame,
-              frame,
-              forward_end,
-              +1,
-              seed.point,
-              keyframe_template,
-              options,
-              &forward);
-      for (int f = frame; f <= forward_end; ++f) forward_origin[f - result.first_frame] = frame;
-      // The backward pass writes into the frames the forward pass of the previous seed also covers;
-      // keep the two apart.
-      Pass back = new_pass();
-      RunPass(gray,
-              result.first_frame,
-              frame,
-              backward_end,
-              -1,
-              seed.point,
-              keyframe_template,
-              options,
-              &back);
-      for (int f = backward_end; f <= frame; ++f) {
-        const int i = f - result.first_frame;
-        backward.position[i] = back.position[i];
-        backward.residual_ratio[i] = back.residual_ratio[i];
-        backward.tracked[i] = back.tracked[i];
-        backward_origin[i] = frame;
-      }
-    }
+    result.tracks.push_back(std::move(track));
+  }
 
-    // Blend: weight of the backward pass grows linearly from its far end to its keyframe, so the
-    // blend equals each keyframe position exactly.
-    const double tolerance = options.agreement_fraction * track.template_size;
-    for (int i = 0; i < num_frames; ++i) {
-      const int frame = result.first_frame + i;
-      const bool has_f = forward_origin[i] >= 0 && forward.tracked[i];
-      const bool has_b = backward_origin[i] >= 0 && backward.tracked[i];
-      if (has_f && has_b) {
-        const int f0 = forward_origin[i], b0 = backward_origin[i];
-        const double w = b0 > f0 ? double(frame - f0) / (b0 - f0) : 0.5;
-        const double disagreement = (forward.position[i] - backward.position[i]).norm();
-        if (disagreement <= tolerance) {
-          track.position[i] = (1 - w) * forward.position[i] + w * backward.position[i];
-          const double ratio = (1 - w) * forward.residual_ratio[i] + w * backward.residual_ratio[i];
-          track.confidence[i] =
-              ResidualConfidence(ratio, options) * (1.0 - disagreement / tolerance);
-        } else {
-          // They cannot both be right: take the better match, with little confidence.
-          const bool take_forward = forward.residual_ratio[i] <= backward.residual_ratio[i];
-          const Pass& pass = take_forward ? forward : backward;
-          track.position[i] = pass.position[i];
-          track.confidence[i] = 0.25 * ResidualConfidence(pass.residual_ratio[i], options);
-        }
-        track.state[i] = TrackState::kTracked;
-      } else if (has_f || has_b) {
-        // One pass only (the other lost, or no keyframe on that side): no agreement check possible.
-        const Pass& pass = has_f ? forward : backward;
-        track.position[i] = pass.position[i];
-        track.confidence[i] = 0.5 * ResidualConfidence(pass.residual_ratio[i], options);
-        track.state[i] = TrackState::kTracked;
-      }
+  // Chunks end at keyframes that give every point: there every track is pinned, so the frames
+  // before it are no longer needed. Memory grows with the interval between such keyframes, not
+  // with the video.
+  std::vector<int> boundaries = {first};
+  for (const Keyframe& k : keys.keyframes) {
+    const bool complete = std::all_of(seeds.begin(), seeds.end(), [&](const std::vector<Seed>& s) {
+      return std::any_of(
+          s.begin(), s.end(), [&](const Seed& seed) { return seed.frame == k.frame; });
+    });
+    if (complete && k.frame > boundaries.back()) boundaries.push_back(k.frame);
+  }
+  if (boundaries.back() < result.last_frame) boundaries.push_back(result.last_frame);
+
+  ProgressReporter progress("points", num_frames);
+  cv::Mat bgr;
+  if (keys.keyframes.size() == 1) {
+    // One keyframe: forward passes only, tracked as the frames are decoded (nothing is held).
+    cv::Mat image;
+    video.Read(first, &bgr);
+    ToGray8(bgr, &image);
+    std::vector<TemplateSet> templates;
+    std::vector<PointPass> passes;
+    std::vector<Pass> records(points.size(), Pass(num_frames));
+    for (size_t p = 0; p < points.size(); ++p) {
+      const Seed& seed = seeds[p][0];
+      templates.push_back(CutTemplates(image, seed.point, seed.angle, seed.outline, options));
+      records[p].Record(0, {true, seed.point, seed.angle, 0.0}, first);
     }
-    for (const Seed& seed : point_seeds) {
-      const int i = keys.keyframes[seed.keyframe_index].frame - result.first_frame;
+    for (size_t p = 0; p < points.size(); ++p) {
+      const Seed& seed = seeds[p][0];
+      passes.emplace_back(
+          points[p], templates[p], seed.outline, seed.point, seed.angle, seed.length, options);
+    }
+    for (int f = first + 1; f <= result.last_frame; ++f) {
+      video.Read(f, &bgr);
+      ToGray8(bgr, &image);
+      for (size_t p = 0; p < points.size(); ++p)
+        records[p].Record(f - first, passes[p].Step(image), first);
+      progress.Update(f - first + 1);
+    }
+    const Pass none(num_frames);
+    for (size_t p = 0; p < points.size(); ++p) {
+      const double tolerance = options.agreement_fraction * seeds[p][0].length;
+      Blend(records[p], none, first, 0, num_frames - 1, tolerance, options, &result.tracks[p]);
+    }
+  } else {
+    // Chunks end at keyframes that give every point: there every track is pinned, so the frames
+    // before it are no longer needed. Memory grows with the interval between such keyframes, not
+    // with the video.
+    std::vector<int> boundaries = {first};
+    for (const Keyframe& k : keys.keyframes) {
+      const bool complete =
+          std::all_of(seeds.begin(), seeds.end(), [&](const std::vector<Seed>& point_seeds) {
+            return std::any_of(point_seeds.begin(), point_seeds.end(), [&](const Seed& seed) {
+              return seed.frame == k.frame;
+            });
+          });
+      if (complete && k.frame > boundaries.back()) boundaries.push_back(k.frame);
+    }
+    if (boundaries.back() < result.last_frame) boundaries.push_back(result.last_frame);
+    std::vector<cv::Mat> gray;  // the current chunk's frames
+    for (size_t c = 0; c + 1 < boundaries.size(); ++c) {
+      const int chunk_begin = boundaries[c], chunk_end = boundaries[c + 1];
+      // Keep the shared boundary frame, read the rest in order.
+      std::vector<cv::Mat> kept;
+      if (!gray.empty()) kept.push_back(gray.back());
+      gray = std::move(kept);
+      for (int f = chunk_begin + static_cast<int>(gray.size()); f <= chunk_end; ++f) {
+        video.Read(f, &bgr);
+        cv::Mat image;
+        ToGray8(bgr, &image);
+        gray.push_back(std::move(image));
+      }
+      const auto image_at = [&](int frame) -> const cv::Mat& { return gray[frame - chunk_begin]; };
+      for (size_t p = 0; p < points.size(); ++p) {
+        // The point's seeds in this chunk; forward passes end at the next seed (or the chunk's
+        // end), backward passes at the previous one (or the chunk's start).
+        std::vector<const Seed*> in_chunk;
+        for (const Seed& seed : seeds[p]) {
+          if (seed.frame >= chunk_begin && seed.frame <= chunk_end) in_chunk.push_back(&seed);
+        }
+        Pass forward(num_frames), backward(num_frames);
+        for (size_t s = 0; s < in_chunk.size(); ++s) {
+          const Seed& seed = *in_chunk[s];
+          const TemplateSet templates =
+              CutTemplates(image_at(seed.frame), seed.point, seed.angle, seed.outline, options);
+          const PointPass::Observation start{true, seed.point, seed.angle, 0.0};
+          const int forward_end = s + 1 < in_chunk.size() ? in_chunk[s + 1]->frame : chunk_end;
+          const int backward_end = s > 0 ? in_chunk[s - 1]->frame : chunk_begin;
+          PointPass ahead(
+              points[p], templates, seed.outline, seed.point, seed.angle, seed.length, options);
+          forward.Record(seed.frame - first, start, seed.frame);
+          for (int f = seed.frame + 1; f <= forward_end; ++f)
+            forward.Record(f - first, ahead.Step(image_at(f)), seed.frame);
+          PointPass behind(
+              points[p], templates, seed.outline, seed.point, seed.angle, seed.length, options);
+          backward.Record(seed.frame - first, start, seed.frame);
+          for (int f = seed.frame - 1; f >= backward_end; --f)
+            backward.Record(f - first, behind.Step(image_at(f)), seed.frame);
+        }
+        const double tolerance = options.agreement_fraction * seeds[p][0].length;
+        Blend(forward,
+              backward,
+              first,
+              chunk_begin - first,
+              chunk_end - first,
+              tolerance,
+              options,
+              &result.tracks[p]);
+      }
+      progress.Update(chunk_end - first + 1);
+    }
+  }
+
+  for (size_t p = 0; p < points.size(); ++p) {
+    PointTrack& track = result.tracks[p];
+    for (const Seed& seed : seeds[p]) {
+      const int i = seed.frame - first;
+      if (i < 0 || i >= num_frames) continue;
       track.position[i] = seed.point;
+      track.angle_rad[i] = seed.angle;
       track.confidence[i] = 1.0;
       track.state[i] = TrackState::kKeyframe;
     }
     InterpolateLost(&track);
-    result.tracks.push_back(std::move(track));
   }
   return result;
 }

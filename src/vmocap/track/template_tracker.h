@@ -63,9 +63,12 @@ Eigen::Vector2d AnchorPosition(TrackedPoint point,
 // The track of one point; vectors are indexed by frame - PointTracks::first_frame.
 struct PointTrack {
   TrackedPoint point = TrackedPoint::kHead;
-  int template_size = 0;                  // N (pixels) of the first keyframe's template
+  int template_size = 0;                  // side (pixels) of the first keyframe's template window
   std::vector<Eigen::Vector2d> position;  // pixels (interpolated where lost)
-  std::vector<double> confidence;         // 0..1 (1 at keyframes, 0 where lost)
+  // Image-plane angle of the part's axis (anchor landmark `from` towards `to`), radians,
+  // atan2(dy, dx) in image coordinates (y down); interpolated where lost.
+  std::vector<double> angle_rad;
+  std::vector<double> confidence;  // 0..1 (1 at keyframes, 0 where lost)
   std::vector<TrackState> state;
 };
 
@@ -78,48 +81,70 @@ struct PointTracks {
 
 // How templates evolve along a pass.
 enum class TemplateRefresh {
-  kKeyframeOnly,          // every frame is matched against the keyframe's template
-  kUpdateWithDriftCheck,  // the template is re-cut at each confident match, accepted only when the
-                          // keyframe template, matched near the new position, agrees within a pixel
-  kUpdateEveryFrame  // the template is re-cut at every match below update_residual_ratio; drift
+  kKeyframeOnly,          // every frame is matched against the keyframe's templates
+  kUpdateWithDriftCheck,  // the templates are re-cut at each confident match, accepted only when
+                          // the keyframe's templates, matched near the new position, agree within
+                          // a pixel
+  kUpdateEveryFrame  // the templates are re-cut at every match below update_residual_ratio; drift
                      // is bounded by the keyframes (forward/backward blend), not by the template
 };
 
 // Options of TrackPoints.
+//
+// A point's template is the image of its part only: an outline (a capsule along the anchor segment
+// for a hand or a foot, a disc for the head, sized from the keyframe landmarks like the body
+// model's proportions) plus a rim of edge_margin_px, cut at the keyframe and pre-rotated in steps
+// of angle_step_deg. Each frame searches positions in a window around the predicted position and
+// angles around the predicted angle, with SSDA over the outline's pixels only. Measured on vmocap
+// synth's walk (640x480, hands 16 px long, feet 19 px): an unmasked, unrotated 16 x 16 square lost
+// 85% of the visible frames (the background moving behind a thin hand or foot and the foot's
+// pitch change both break the match).
 struct TemplateTrackerOptions {
-  // Template side N = fraction * body size (the larger side of the keyframe landmarks' bounding
-  // box), rounded to a multiple of 8 (whole vector rows) and clamped to [min, max] pixels.
-  double head_template_fraction = 0.08;
-  double limb_template_fraction = 0.07;  // hands and feet
-  // 16 rather than 8: on the 145 px tall walker (N would be 8) it halves the mean error (0.81 ->
-  // 0.48 px).
-  int min_template_size = 16;
-  int max_template_size = 64;
-  // A keyframe point nearer the image border than N / 2 gets a template shrunk in steps of 8 down
-  // to this.
-  int border_template_size = 8;
-  // Search window M = N + 2 * round(search_radius_fraction * N); a lost point searches twice as
-  // far.
-  double search_radius_fraction = 1.0;
-  // A match is lost when its SAD exceeds lost_residual_ratio times the template's own texture (the
-  // mean SAD of the template against its keyframe image displaced by texture_shift_fraction * N
-  // pixels); a lost point is found again only below recover_residual_ratio (hysteresis).
-  double texture_shift_fraction = 0.25;
-  double lost_residual_ratio = 0.5;
-  double recover_residual_ratio = 0.4;
-  // Forward and backward passes that disagree by more than agreement_fraction * N cannot both be
-  // right.
+  // Rim of background kept around the outline, pixels: the part's edges are most of what locates a
+  // small, evenly coloured hand.
+  double edge_margin_px = 1.0;
+  // Angle step of the pre-rotated templates, degrees, and how many steps either side of the
+  // predicted angle each frame searches.
+  double angle_step_deg = 7.5;
+  int angle_search_steps = 2;
+  // Search radius R = search_radius_fraction * L + velocity_allowance * |v| pixels (L: the anchor
+  // segment's length, v: the last frame-to-frame motion), at least min_search_radius_px; a lost
+  // point searches twice as far.
+  double search_radius_fraction = 0.5;
+  double velocity_allowance = 0.5;
+  int min_search_radius_px = 4;
+  // Motion prior: a candidate at the search radius pays this many times the template's texture
+  // (squared in the distance from the prediction), so that of two look-alike parts (the swinging
+  // foot passing the standing one) the predicted one wins. A lost point searches without it.
+  // Per kind of point, by measurement (vmocap synth walk, shelf, jumping jacks, 640x480): feet
+  // 0 / 1 / 3 gave walk feet 9.8 / 5.2 / 1.3 px mean with every match accepted, but 3 lost the
+  // jumping feet (14-25 px) and 1 is the best compromise once passes are checked against each
+  // other; hands 0 / 1 / 3 gave shelf 2.4 / 133 / 127 px (a hand accelerates too hard for a
+  // constant-velocity prediction to pin it).
+  double head_motion_prior = 0.0;
+  double hand_motion_prior = 0.0;
+  double foot_motion_prior = 1.0;
+  // Returns the motion prior of `point`.
+  double MotionPriorOf(TrackedPoint point) const;
+  // A match is lost when its mean absolute difference per outline pixel exceeds lost_residual_ratio
+  // times the template's own texture (the same against its keyframe image displaced by
+  // texture_shift_fraction * outline radius, at least a pixel); a lost point is found again only
+  // below recover_residual_ratio (hysteresis). By measurement (template-ik, start and end keys,
+  // mean px on vmocap bench paper's walk / shelf): 0.5 / 0.4 gave 9.2 / 26.5 (a correctly tracked
+  // turning foot or hand reaches 0.6-1.0 as its shading and the background at its rim change, so
+  // most visible frames were lost); 0.8 / 0.5 gives 8.8 / 12.0; 1.0 / 0.8 gave 5.1 / 12.0 but then
+  // a hand sliding behind a plain shirt is tracked onto it (template_tracker_test's occlusion
+  // case), so the stricter recovery is kept: a lost point must match well to come back.
+  double texture_shift_fraction = 0.5;
+  double lost_residual_ratio = 0.8;
+  double recover_residual_ratio = 0.5;
+  // Forward and backward passes that disagree by more than agreement_fraction * L cannot both be
+  // right; which one is wrong (usually locked onto a look-alike) cannot be told, so the frame is
+  // reported lost.
   double agreement_fraction = 0.25;
-  // kUpdateEveryFrame re-cuts the template only after a match this good (a partly hidden point's
+  // kUpdateEveryFrame re-cuts the templates only after a match this good (a partly hidden point's
   // match is worse and must not teach the template the occluder).
   double update_residual_ratio = 0.35;
-  // Keyframe-only by measurement (vmocap synth walk / shelf / jumping jacks at 640x480, mean error
-  // of tracked visible points): keyframe-only 0.48 / 0.96 / 1.80 px, drift-check 172.6 / 2.16
-  // / 2.39 px (on the walk a foot template, re-cut while the foot crossed the floor's edges, ran
-  // off along the floor), every-frame 1.53 / 1.90 / 2.87 px. Updating keeps a turning hand or foot
-  // matched a little longer (wrongly lost 39-42% instead of 52% on jumping jacks) but the tracks
-  // drift, and drift is what the initial trajectory cannot afford; the forward/backward blend
-  // already re-anchors on every keyframe.
   TemplateRefresh refresh = TemplateRefresh::kKeyframeOnly;
   SubpixelFit fit = SubpixelFit::kParabola;
 
@@ -128,9 +153,10 @@ struct TemplateTrackerOptions {
 };
 
 // Returns the tracks of `points` from the first to the last keyframe of `keys` (to the video's last
-// frame when there is one keyframe). Throws InputError naming `keys_path`: a keyframe beyond the
-// video's end, a point whose anchor landmarks no keyframe gives, a template that does not fit in
-// the image.
+// frame when there is one keyframe). The video is streamed: only the frames between two keyframes
+// that give every point are held. Throws InputError naming `keys_path`: a keyframe beyond the
+// video's end, a point whose anchor landmarks no keyframe gives, a template mostly outside the
+// image.
 PointTracks TrackPoints(VideoReader& video,
                         const KeysFile& keys,
                         const std::vector<TrackedPoint>& points,

@@ -31,7 +31,7 @@ cv::Mat Texture(int rows, int cols, double blur, int low, int high, int seed) {
   return noise;
 }
 
-// A clip of a textured 16 x 16 "hand" sliding over a textured background at a constant velocity,
+// A clip of a textured 16 x 32 "hand" sliding over a textured background at a constant velocity,
 // with an optional "body" (a differently textured rectangle) in front of it. Truth and keys in
 // pixels.
 struct SlideClip {
@@ -42,7 +42,9 @@ struct SlideClip {
   std::vector<bool> clear;             // no part of the hand behind the body
 };
 
-constexpr int kWidth = 200, kHeight = 140, kHand = 16;
+// The hand patch is long enough for the hand outline (wrist 6 px above the centre, tip 6 px below:
+// the outline reaches 0.9 of the 12 px segment behind the centre into the "forearm").
+constexpr int kWidth = 200, kHeight = 140, kHand = 16, kHandLength = 32;
 
 SlideClip MakeSlideClip(const fs::path& dir,
                         int frames,
@@ -50,24 +52,27 @@ SlideClip MakeSlideClip(const fs::path& dir,
                         Eigen::Vector2d velocity,
                         std::optional<cv::Rect> body) {
   const cv::Mat background = Texture(kHeight, kWidth, 2.0, 40, 200, 1);
-  const cv::Mat hand = Texture(kHand, kHand, 1.2, 0, 255, 2);
+  const cv::Mat hand = Texture(kHandLength, kHand, 1.2, 0, 255, 2);
   const cv::Mat shirt = Texture(kHeight, kWidth, 4.0, 90, 150, 3);
   SlideClip clip;
   clip.video = dir / "slide.mp4";
   VideoWriter writer(clip.video, kWidth, kHeight, 30);
   for (int f = 0; f < frames; ++f) {
     const Eigen::Vector2d centre = start + f * velocity;
-    // Place the hand with sub-pixel precision: its pixel (i, j) lands at centre - 7.5 + (i, j).
+    // Place the hand with sub-pixel precision: its centre lands on `centre`.
     const cv::Mat to_image = (cv::Mat_<double>(2, 3) << 1,
                               0,
                               centre.x() - 0.5 * (kHand - 1),
                               0,
                               1,
-                              centre.y() - 0.5 * (kHand - 1));
+                              centre.y() - 0.5 * (kHandLength - 1));
     cv::Mat placed, mask;
     cv::warpAffine(hand, placed, to_image, background.size(), cv::INTER_LINEAR);
-    cv::warpAffine(
-        cv::Mat::ones(kHand, kHand, CV_32F), mask, to_image, background.size(), cv::INTER_LINEAR);
+    cv::warpAffine(cv::Mat::ones(kHandLength, kHand, CV_32F),
+                   mask,
+                   to_image,
+                   background.size(),
+                   cv::INTER_LINEAR);
     cv::Mat image = background.mul(1 - mask) + placed.mul(mask);
     if (body) shirt(*body).copyTo(image(*body));
     cv::Mat gray8, bgr;
@@ -75,7 +80,7 @@ SlideClip MakeSlideClip(const fs::path& dir,
     cv::cvtColor(gray8, bgr, cv::COLOR_GRAY2BGR);
     writer.Write(bgr);
     const double l = centre.x() - kHand / 2.0, r = centre.x() + kHand / 2.0;
-    const double t = centre.y() - kHand / 2.0, b = centre.y() + kHand / 2.0;
+    const double t = centre.y() - kHandLength / 2.0, b = centre.y() + kHandLength / 2.0;
     clip.truth.push_back(centre);
     clip.hidden.push_back(body && l >= body->x && r <= body->x + body->width && t >= body->y &&
                           b <= body->y + body->height);
@@ -83,13 +88,13 @@ SlideClip MakeSlideClip(const fs::path& dir,
                          t > body->y + body->height);
   }
   writer.Close();
-  // Keyframes at the ends: the hand's wrist and tip around its centre, and a head and an ankle that
-  // make the "body" 200 px tall (so N = 0.07 * 200 -> 16).
+  // Keyframes at the ends: the hand's wrist and tip around its centre, and a head and an ankle (a
+  // whole-body keyframe, though the hand's outline depends on its own segment only).
   for (int f : {0, frames - 1}) {
     Keyframe k;
     k.frame = f;
-    k.joints[Index(Landmark::kLWrist)] = clip.truth[f] - Eigen::Vector2d(0, 4);
-    k.joints[Index(Landmark::kLHandTip)] = clip.truth[f] + Eigen::Vector2d(0, 4);
+    k.joints[Index(Landmark::kLWrist)] = clip.truth[f] - Eigen::Vector2d(0, 6);
+    k.joints[Index(Landmark::kLHandTip)] = clip.truth[f] + Eigen::Vector2d(0, 6);
     k.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(100, -30);
     k.joints[Index(Landmark::kLAnkle)] = Eigen::Vector2d(100, 170);
     clip.keys.keyframes.push_back(k);
@@ -107,7 +112,8 @@ TEST(TemplateTracker, FollowsASlidingTextureToSubpixelAccuracy) {
   ASSERT_EQ(tracks.last_frame, 29);
   ASSERT_EQ(tracks.tracks.size(), 1u);
   const PointTrack& track = tracks.tracks[0];
-  EXPECT_EQ(track.template_size, 16);
+  // The outline reaches 0.9 * 12 px + radius 0.17 * 12 + 1 px from the anchor: 31 px windows.
+  EXPECT_EQ(track.template_size, 31);
   double error_sum = 0;
   for (int f = 0; f < 30; ++f) {
     const double error = (track.position[f] - clip.truth[f]).norm();
@@ -192,10 +198,10 @@ TEST(TemplateTracker, BadKeysAreInputErrorsNamingTheField) {
   };
   // No keyframe gives r_ankle / r_toe.
   EXPECT_NE(message(clip.keys, TrackedPoint::kRFoot).find("r_ankle"), std::string::npos);
-  // A hand 3 px from the border: even the smallest template does not fit.
+  // A hand keyed beyond the left border: most of its outline is outside the image.
   KeysFile outside = clip.keys;
-  outside.keyframes[1].joints[Index(Landmark::kLWrist)] = Eigen::Vector2d(2, 60);
-  outside.keyframes[1].joints[Index(Landmark::kLHandTip)] = Eigen::Vector2d(2, 62);
+  outside.keyframes[1].joints[Index(Landmark::kLWrist)] = Eigen::Vector2d(-4, 54);
+  outside.keyframes[1].joints[Index(Landmark::kLHandTip)] = Eigen::Vector2d(-4, 66);
   const std::string outside_message = message(outside, TrackedPoint::kLHand);
   EXPECT_NE(outside_message.find("keyframes[1].joints.l_wrist"), std::string::npos)
       << outside_message;
@@ -208,17 +214,19 @@ TEST(TemplateTracker, BadKeysAreInputErrorsNamingTheField) {
   fs::remove_all(dir);
 }
 
-TEST(TemplateTracker, TemplateShrinksNearTheBorder) {
+TEST(TemplateTracker, PointNearTheBorderIsTrackedWithItsOutlineClipped) {
   const fs::path dir = TempDir("border");
-  SlideClip clip = MakeSlideClip(dir, 6, {9.5, 60.5}, {1.0, 0.0}, std::nullopt);
-  for (Keyframe& k : clip.keys.keyframes) {  // a 300 px body: N = 0.07 * 300 -> 24
-    k.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(100, -80);
-    k.joints[Index(Landmark::kLAnkle)] = Eigen::Vector2d(100, 220);
-  }
+  // The hand's centre 5.5 px from the left edge: about a third of its outline's width is outside
+  // the image at the keyframe and is left out of the match.
+  const SlideClip clip = MakeSlideClip(dir, 12, {5.5, 60.5}, {1.0, 0.5}, std::nullopt);
   VideoReader video(clip.video);
   const PointTracks tracks =
       TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
-  EXPECT_EQ(tracks.tracks[0].template_size, 16);  // 24 does not fit 9.5 px from the left edge
+  const PointTrack& track = tracks.tracks[0];
+  for (int f = 1; f < 11; ++f) {
+    EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
+    EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+  }
   fs::remove_all(dir);
 }
 
@@ -235,6 +243,7 @@ TEST(TracksFile, RoundTripsAndRejectsBadFields) {
   track.point = TrackedPoint::kRFoot;
   track.template_size = 24;
   track.position = {{1.5, 2.25}, {3, 4}, {5.125, 6}};
+  track.angle_rad = {0.5, -1.25, 3.0};
   track.confidence = {1, 0.5, 0};
   track.state = {TrackState::kKeyframe, TrackState::kTracked, TrackState::kLost};
   file.tracks.tracks.push_back(track);
@@ -245,6 +254,7 @@ TEST(TracksFile, RoundTripsAndRejectsBadFields) {
   ASSERT_EQ(back.tracks.tracks.size(), 1u);
   EXPECT_EQ(back.tracks.tracks[0].position[2], Eigen::Vector2d(5.125, 6));
   EXPECT_EQ(back.tracks.tracks[0].state[2], TrackState::kLost);
+  EXPECT_EQ(back.tracks.tracks[0].angle_rad[1], -1.25);
 
   std::string bad = text;
   bad.replace(bad.find("\"lost\""), 6, "\"gone\"");

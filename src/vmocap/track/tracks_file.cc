@@ -39,6 +39,7 @@ std::string TracksToJson(const TracksFile& file) {
     for (const PointTrack& track : t.tracks) {
       per_point[TrackedPointName(track.point)] = {
           {"position", {track.position[i].x(), track.position[i].y()}},
+          {"angle", track.angle_rad[i]},
           {"confidence", track.confidence[i]},
           {"state", TrackStateName(track.state[i])}};
     }
@@ -121,6 +122,9 @@ TracksFile ReadTracksFile(const fs::path& path) {
       }
       track.position.emplace_back(Number(position[0], path, at + ".position[0]"),
                                   Number(position[1], path, at + ".position[1]"));
+      // "angle" came with the rotating templates; files written before it read as angle 0.
+      track.angle_rad.push_back(
+          entry.contains("angle") ? Number(entry["angle"], path, at + ".angle") : 0.0);
       const double confidence =
           Number(Field(entry, "confidence", path, at), path, at + ".confidence");
       if (confidence < 0 || confidence > 1) {
