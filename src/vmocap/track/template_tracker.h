@@ -132,12 +132,12 @@ struct TemplateTrackerOptions {
   // below recover_residual_ratio (hysteresis). By measurement (template-ik, start and end keys,
   // mean px on vmocap bench paper's walk / shelf): 0.5 / 0.4 gave 9.2 / 26.5 (a correctly tracked
   // turning foot or hand reaches 0.6-1.0 as its shading and the background at its rim change, so
-  // most visible frames were lost); 0.8 / 0.5 gives 8.8 / 12.0; 1.0 / 0.8 gave 5.1 / 12.0 but then
-  // a hand sliding behind a plain shirt is tracked onto it (template_tracker_test's occlusion
-  // case), so the stricter recovery is kept: a lost point must match well to come back.
+  // most visible frames were lost); 0.8 / 0.5 gave 8.8 / 12.0; 0.9 / 0.6 gives 5.9 / 12.0; 1.0 /
+  // 0.8 gave 5.1 / 12.0 but then a hand sliding behind a plain shirt is tracked onto it
+  // (template_tracker_test's occlusion case): a lost point must match well to come back.
   double texture_shift_fraction = 0.5;
-  double lost_residual_ratio = 0.8;
-  double recover_residual_ratio = 0.5;
+  double lost_residual_ratio = 0.9;
+  double recover_residual_ratio = 0.6;
   // Forward and backward passes that disagree by more than agreement_fraction * L cannot both be
   // right; which one is wrong (usually locked onto a look-alike) cannot be told, so the frame is
   // reported lost.
