@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
+#include <vector>
 
 #include "vmocap/core/error.h"
 
@@ -55,6 +56,8 @@ struct MatchGeometry {
   int max_a, max_b;       // candidate range [0, max_a] x [0, max_b]
   const int* span_begin;  // per template row: the masked columns [span_begin, span_end)
   const int* span_end;
+  bool full;                       // every span is the whole row (the unmasked fast path)
+  std::vector<int64_t> pixels_to;  // pixels_to[r]: masked pixels in rows 0..r-1
 };
 
 MatchGeometry Geometry(const cv::Mat& search_gray,
@@ -74,20 +77,28 @@ MatchGeometry Geometry(const cv::Mat& search_gray,
                  spans.end[r] <= template_gray.cols)
         << "row " << r << " span " << spans.begin[r] << ".." << spans.end[r];
   }
-  return {search_gray.data,
-          search_gray.step[0],
-          template_gray.data,
-          template_gray.step[0],
-          template_gray.cols,
-          template_gray.rows,
-          search_gray.cols - template_gray.cols,
-          search_gray.rows - template_gray.rows,
-          spans.begin.data(),
-          spans.end.data()};
+  MatchGeometry g{search_gray.data,
+                  search_gray.step[0],
+                  template_gray.data,
+                  template_gray.step[0],
+                  template_gray.cols,
+                  template_gray.rows,
+                  search_gray.cols - template_gray.cols,
+                  search_gray.rows - template_gray.rows,
+                  spans.begin.data(),
+                  spans.end.data(),
+                  true,
+                  std::vector<int64_t>(template_gray.rows + 1, 0)};
+  for (int r = 0; r < template_gray.rows; ++r) {
+    g.full = g.full && spans.begin[r] == 0 && spans.end[r] == template_gray.cols;
+    g.pixels_to[r + 1] = g.pixels_to[r] + spans.end[r] - spans.begin[r];
+  }
+  return g;
 }
 
 // SAD of template row r placed on search row pointer `s` (the candidate's row r, column a).
 inline uint32_t MaskedRowSad(const MatchGeometry& g, const uint8_t* s, int r) {
+  if (g.full) return RowSad(s, g.templ + r * g.template_step, g.n_cols);
   const int begin = g.span_begin[r];
   return RowSad(s + begin, g.templ + r * g.template_step + begin, g.span_end[r] - begin);
 }
@@ -108,10 +119,10 @@ inline uint32_t BoundedSad(
   int r = 0;
   while (r < g.n_rows) {
     sum += MaskedRowSad(g, s + r * g.search_step, r);
-    *pixels_done += g.span_end[r] - g.span_begin[r];
     ++r;
     if (sum > bound) break;
   }
+  *pixels_done += g.pixels_to[r];
   return sum;
 }
 
