@@ -1,8 +1,9 @@
 // Speed of the spatio-temporal gradient refinement (one thread, 640x480, planar mode): per frame,
 // build the target's pyramid and run one GradientTracker step from the previous frame (appearance
-// refreshed every frame, as RefineTrajectory does). The clip is a synthetic textured body swinging
-// its limbs while it moves ~2 px per frame; items_per_second is frames per second, and the counters
-// split the time per frame.
+// refreshed every frame, re-aligned against the clip's first frame as the anchor, as
+// RefineTrajectory does). The clip is a synthetic textured body swinging its limbs while it moves
+// ~2 px per frame; items_per_second is frames per second, and the counters split the time per
+// frame.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -58,9 +59,11 @@ void BM_RefineFrame640x480Planar(benchmark::State& state) {
   const Clip& clip = TheClip();
   GradientTrackerOptions options;
   GradientTracker tracker(clip.model, clip.camera, DofMask::Planar(), options);
-  ImagePyramid reference, target;
+  ImagePyramid reference, target, anchor;
   reference.Build(clip.frames[0], options.pyramid_levels);
   tracker.SetReference(reference, clip.poses[0]);
+  anchor.Build(clip.frames[0], options.pyramid_levels);  // the pass's keyframe, as RefineTrajectory
+  tracker.SetAnchor(anchor, clip.poses[0]);
   int i = 0, frames = 0;
   BodyPose pose = clip.poses[0];
   double error_px = 0;

@@ -44,9 +44,10 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
        InitialTrajectoryKind::kTemplateIk,
        true,
        true}};
-  std::cout << "| clip | frames | variant | mean 2D error (px) | p95 (px) | max (px) | PCK@5% | "
-               "time (s) |\n"
-            << "|---|---|---|---|---|---|---|---|\n";
+  std::cout
+      << "| clip | frames | variant | mean 2D error (px) | p95 (px) | max (px) | mean, visible "
+         "landmarks (px) | PCK@5% | time (s) |\n"
+      << "|---|---|---|---|---|---|---|---|---|\n";
   for (const Experiment& e : experiments) {
     const SyntheticClip clip =
         MakeClip(e.motion, out / e.name, CameraView::kSide, width, height, e.frames, e.exclude);
@@ -60,8 +61,8 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
       const ErrorStats& s = outcome.evaluation.error2d_px;
       std::cout << std::fixed << std::setprecision(2) << "| " << e.name << " | " << n << " | "
                 << v.name << " | " << s.mean << " | " << s.p95 << " | " << s.max << " | "
-                << std::setprecision(1) << 100 * outcome.evaluation.pck5 << "% | "
-                << outcome.seconds << " |\n"
+                << outcome.evaluation.error2d_visible_px.mean << " | " << std::setprecision(1)
+                << 100 * outcome.evaluation.pck5 << "% | " << outcome.seconds << " |\n"
                 << std::flush;
       std::string file = v.name;
       file.erase(
@@ -76,7 +77,9 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
                         out / (e.name + "_" + file + ".png"));
     }
   }
-  std::cout << "\noracle rows: the tracked points (head, hands, feet) taken from the ground truth, "
+  std::cout << "\nvisible landmarks: those the rendered body does not hide in that frame (the far "
+               "side's are often hidden in these side views and cannot be measured from the image)."
+               "\noracle rows: the tracked points (head, hands, feet) taken from the ground truth, "
                "a perfect tracker; the reference for the refinement, not results of the tool.\n";
 }
 

@@ -113,6 +113,9 @@ bool GradientTrackerOptions::Check(std::string* why) const {
   if (!(smoothing_sigma_px >= 0)) return fail("smoothing_sigma_px must be >= 0");
   if (!(visibility_tolerance_m > 0)) return fail("visibility_tolerance_m must be > 0");
   if (!(agreement_scale_px > 0)) return fail("agreement_scale_px must be > 0");
+  if (anchor_levels < 0 || anchor_levels > pyramid_levels) {
+    return fail("anchor_levels must be 0..pyramid_levels");
+  }
   return true;
 }
 
@@ -157,6 +160,7 @@ GradientTracker::GradientTracker(const BodyModel& model,
   }
   rasters_.resize(options.pyramid_levels);
   reference_rasters_.resize(options.pyramid_levels);
+  anchor_rasters_.resize(options.pyramid_levels);
 }
 
 int GradientTracker::EffectiveLevels(const ImagePyramid& target) const {
@@ -335,9 +339,57 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
   VMOCAP_CHECK(pose != nullptr);
   VMOCAP_CHECK(!reference_rasters_.empty() && reference_.num_levels() > 0) << "SetReference first";
   StepSummary summary;
-  const int n_params = param_.num_parameters();
-  if (n_params == 0) return summary;
+  if (param_.num_parameters() == 0) return summary;
   const int levels = std::min(EffectiveLevels(target), reference_.num_levels());
+  if (options_.anchor_levels == 0 || anchor_.num_levels() == 0) {
+    SolveLevels(target, prior, levels - 1, options_.finest_level, pose, &summary);
+    return summary;
+  }
+  // Re-align against the anchor's appearance on the finest levels (the template update with drift
+  // correction of Matthews, Ishikawa and Baker 2004): the previous frame's appearance follows
+  // shading and deformation but lets the steps' errors accumulate; the anchor never drifts. The
+  // first alignment stops at the anchor's coarsest level, so the full-resolution level is solved
+  // once (measured, bench paper oracle rows walk / shelf: stopping at level 0 0.75 / 7.08 px, at
+  // level 1 0.78 / 7.03 px, with 1.5x fewer pixel visits; linear + refine 6.36 / 20.6 -> 5.59 /
+  // 19.5 px). The anchor's result is kept when it fits the image about as well (inlier fraction),
+  // so an aged anchor appearance (a limb turned or hidden since) is ignored.
+  const int anchor_top = std::min(levels, options_.finest_level + options_.anchor_levels) - 1;
+  SolveLevels(target, prior, levels - 1, anchor_top, pose, &summary);
+  BodyPose anchored = *pose;
+  StepSummary anchored_summary;
+  SwapReferenceAndAnchor();
+  SolveLevels(target, prior, anchor_top, options_.finest_level, &anchored, &anchored_summary);
+  SwapReferenceAndAnchor();
+  if (anchored_summary.inlier_fraction >=
+      options_.anchor_min_inlier_ratio * summary.inlier_fraction) {
+    *pose = anchored;
+    anchored_summary.iterations += summary.iterations;
+    summary = anchored_summary;
+  }
+  return summary;
+}
+
+void GradientTracker::SwapReferenceAndAnchor() {
+  std::swap(reference_, anchor_);
+  std::swap(reference_pose_, anchor_pose_);
+  std::swap(reference_kinematics_, anchor_kinematics_);
+  std::swap(reference_rasters_, anchor_rasters_);
+}
+
+void GradientTracker::SetAnchor(const ImagePyramid& pyramid, const BodyPose& pose) {
+  SwapReferenceAndAnchor();
+  SetReference(pyramid, pose);
+  SwapReferenceAndAnchor();
+}
+
+void GradientTracker::SolveLevels(const ImagePyramid& target,
+                                  const BodyPose& prior,
+                                  int top_level,
+                                  int bottom_level,
+                                  BodyPose* pose,
+                                  StepSummary* out) {
+  StepSummary& summary = *out;
+  const int n_params = param_.num_parameters();
   const Eigen::VectorXd pixels_per_unit = PixelsPerUnit(model_, param_, camera_, prior);
   const Eigen::VectorXd prior_diagonal = options_.prior_weight * pixels_per_unit.array().square();
 
@@ -351,7 +403,7 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
   std::array<int, kMaxChainColumns> columns;
   Eigen::LDLT<Eigen::MatrixXd> ldlt(n_params);
 
-  for (int level = levels - 1; level >= options_.finest_level; --level) {
+  for (int level = top_level; level >= bottom_level; --level) {
     const double level_scale = std::ldexp(1.0, -level);  // level pixels per full-resolution pixel
     bool level_converged = false;
     for (int iteration = 0; iteration < options_.max_iterations; ++iteration) {
@@ -449,9 +501,8 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
         break;
       }
     }
-    if (level == options_.finest_level) summary.converged = level_converged;
+    if (level == bottom_level) summary.converged = level_converged;
   }
-  return summary;
 }
 
 }  // namespace vmocap

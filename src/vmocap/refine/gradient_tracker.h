@@ -9,7 +9,9 @@
 //   r + grad(E) * d(projection)/dP * J(P) * x = 0                       (METHOD.md eq. 3)
 // Solved by robustly weighted least squares (Huber or Tukey, scale from the residuals' MAD) with a
 // weak prior toward a given pose (so unobservable DOFs stay put), iterated Gauss-Newton style
-// (re-rasterise and re-sample at every iteration) and coarse-to-fine over an image pyramid.
+// (re-rasterise and re-sample at every iteration) and coarse-to-fine over an image pyramid. The
+// result is then re-aligned on the finest levels against a fixed anchor appearance (the pass's
+// keyframe), which removes the drift that frame-to-frame appearance accumulates.
 //
 // Structure. A part's rigid motion is a twist (v, w) and every pose parameter acting on the part is
 // a fixed twist (translation: (e_a, 0); rotation about axis a at joint o: (o x e_a, e_a)). A
@@ -71,8 +73,14 @@ struct GradientTrackerOptions {
   // Lower bound of the residual scale sigma, gray levels.
   double min_robust_scale = 2.0;
   // Prior toward the given pose per squared full-resolution pixel of departure, gray levels squared
-  // (one model pixel with a 10 gray/px gradient weighs 100 per squared pixel of motion).
-  double prior_weight = 1000.0;
+  // (one model pixel with a 10 gray/px gradient weighs 100 per squared pixel of motion). With the
+  // anchor stage, measured on bench paper's oracle rows, walk / shelf mean 2D error: 1000 -> 1.09 /
+  // 6.97 px, 300 -> 0.82 / 6.87, 100 -> 0.74 / 7.08, 30 -> 0.76 / 6.90, 0 -> 1.05 / 7.63; linear +
+  // refine walk / shelf 6.36 / 26.1 px at 1000, 6.15 / 20.6 at 100. Without the anchor a weak
+  // prior let the steps drift (100: walk 1.92 px, p95 9.7) and a strong one held the shelf's trunk
+  // at the initial trajectory's wrong bend (10000: shelf 11.1 px); the anchor bounds the drift, so
+  // the prior only has to keep unobservable DOFs put.
+  double prior_weight = 100.0;
   // A part's rotation is solved on the levels where its subtree covers at least this many pixels.
   int min_part_pixels = 40;
   // Rasterise on every iteration (true) or once per level, moving that level's surface points with
@@ -84,6 +92,16 @@ struct GradientTrackerOptions {
   // A point is visible in the reference when nothing is nearer there by more than this, metres.
   double visibility_tolerance_m = 0.03;
   AppearanceSource appearance = AppearanceSource::kPreviousFrame;
+  // Levels, finest first, re-solved against the anchor appearance (SetAnchor: RefineTrajectory's
+  // pass keyframe) after each step; 0: none. Measured with bench paper's oracle rows (initial
+  // trajectory from true tracks, 640x480, prior_weight 1000), mean 2D error walk / shelf: none
+  // 2.26 / 7.49 px, 1 level 1.16 / 7.39, 2 levels 1.14 / 7.06, 3 levels 1.39 / 7.05, 4 levels
+  // 1.53 / 7.14 (the anchor's aged appearance misleads the coarse levels).
+  int anchor_levels = 2;
+  // The anchor's result is kept when its inlier fraction is at least this times the step's
+  // (walk / shelf, 2 levels: 1.0 -> 1.14 / 7.06 px, 0.9 -> 1.09 / 6.97 px, 0.8 and 0 the same as
+  // 0.9: a rejection is rarely needed, and only where the anchor is badly aged).
+  double anchor_min_inlier_ratio = 0.9;
   // Forward/backward disagreement that halves a frame's confidence, pixels.
   double agreement_scale_px = 3.0;
 
@@ -137,8 +155,13 @@ class GradientTracker {
   // the reference).
   void SetReference(const ImagePyramid& pyramid, const BodyPose& pose);
 
+  // Sets the anchor appearance (options.anchor_levels): the model posed as `pose` in `pyramid`
+  // (shared, not copied: keep it unchanged while it is the anchor), e.g. the pass's keyframe.
+  void SetAnchor(const ImagePyramid& pyramid, const BodyPose& pose);
+
   // Estimates the pose in `target` starting from `*pose` (the prediction), pulled weakly toward
-  // `prior`. Writes the estimate to `*pose`.
+  // `prior`, then re-aligns it against the anchor (when set and options.anchor_levels > 0). Writes
+  // the estimate to `*pose`; the summary describes the final alignment (the anchor's when kept).
   StepSummary Track(const ImagePyramid& target, const BodyPose& prior, BodyPose* pose);
 
   // Returns the equations of every usable model pixel at `level` for the target at `pose` (no
@@ -169,6 +192,15 @@ class GradientTracker {
   // without rasterising; drops points that leave the image.
   void UpdatePixels(const ImagePyramid& target, int level, const BodyKinematics& kinematics);
   int EffectiveLevels(const ImagePyramid& target) const;
+  // Exchanges the reference and the anchor (both stored alike).
+  void SwapReferenceAndAnchor();
+  // Coarse-to-fine Gauss-Newton from `top_level` down to `bottom_level` against the reference.
+  void SolveLevels(const ImagePyramid& target,
+                   const BodyPose& prior,
+                   int top_level,
+                   int bottom_level,
+                   BodyPose* pose,
+                   StepSummary* summary);
 
   BodyModel model_;
   PinholeCamera camera_;
@@ -180,6 +212,11 @@ class GradientTracker {
   ImagePyramid reference_;
   BodyPose reference_pose_;
   BodyKinematics reference_kinematics_;
+  // The anchor appearance (SetAnchor), stored like the reference.
+  ImagePyramid anchor_;
+  BodyPose anchor_pose_;
+  BodyKinematics anchor_kinematics_;
+  std::vector<PartRaster> anchor_rasters_;
   std::vector<Pixel> pixels_;
   std::vector<float> scratch_;
   TrackerTimes times_;

@@ -305,6 +305,45 @@ TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
   std::filesystem::remove(path);
 }
 
+// A reference pose that has drifted (the steps' accumulated error) is carried into the estimate;
+// re-aligning against an anchor with an exact pose (the keyframe) removes it.
+TEST_F(GradientTrackerTest, AnchorRemovesTheDriftOfTheReferencePose) {
+  const DofMask mask = DofMask::Planar();
+  const GradientTrackerOptions options;
+  ASSERT_GT(options.anchor_levels, 0);
+  const PoseParameterization param(mask);
+  const BodyPose anchor_pose = StandingPose();
+  Eigen::VectorXd step = Eigen::VectorXd::Zero(param.num_parameters());
+  step[param.translation_column(0)] = -0.012;
+  step[param.rotation_column(Part::kLUpperArm, 2)] = 0.03;
+  const BodyPose reference_pose = param.Apply(anchor_pose, step);
+  const BodyPose truth = MovedPose(param, reference_pose);
+  // The drifted pose believed for the reference: ~1.5 px right and the forearm turned.
+  Eigen::VectorXd drift = Eigen::VectorXd::Zero(param.num_parameters());
+  drift[param.translation_column(0)] = 0.016;
+  drift[param.rotation_column(Part::kLForearm, 2)] = 0.04;
+  const BodyPose drifted = param.Apply(reference_pose, drift);
+  const auto [drift_px, drift_max_px] = LandmarkError(model_, camera_, drifted, reference_pose);
+  ASSERT_GT(drift_px, 1.0);
+
+  ImagePyramid anchor, reference, target;
+  anchor.Build(RenderTextured(model_, anchor_pose, camera_), options.pyramid_levels);
+  reference.Build(RenderTextured(model_, reference_pose, camera_), options.pyramid_levels);
+  target.Build(RenderTextured(model_, truth, camera_), options.pyramid_levels);
+  auto track = [&](bool with_anchor) {
+    GradientTracker tracker(model_, camera_, mask, options);
+    tracker.SetReference(reference, drifted);
+    if (with_anchor) tracker.SetAnchor(anchor, anchor_pose);
+    BodyPose estimate = drifted;
+    tracker.Track(target, drifted, &estimate);
+    return LandmarkError(model_, camera_, estimate, truth).first;
+  };
+  const double without_anchor_px = track(false), with_anchor_px = track(true);
+  EXPECT_GT(without_anchor_px, 0.5 * drift_px) << "the reference's drift is carried over";
+  EXPECT_LT(with_anchor_px, 0.15) << "drift " << drift_px << " px, without anchor "
+                                  << without_anchor_px << " px";
+}
+
 TEST(PoseOffset, RecoversTheIncrementBetweenTwoPoses) {
   const BodyModel model(BodyDimensions::ForHeight(1.7));
   const PoseParameterization param(DofMask::Full3d());
@@ -325,6 +364,10 @@ TEST(GradientTrackerOptions, CheckRejectsBadValues) {
   options = GradientTrackerOptions();
   options.max_iterations = 0;
   EXPECT_FALSE(options.Check(nullptr));
+  options = GradientTrackerOptions();
+  options.anchor_levels = options.pyramid_levels + 1;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("anchor_levels"), std::string::npos);
 }
 
 TEST(SuggestKeyframes, PicksTheLeastConfidentFramesSpacedApart) {

@@ -63,6 +63,10 @@ class IntervalRefiner {
     pass.steps.emplace_back();
     BuildPyramid(image_at(0), &reference_);
     tracker_.SetReference(reference_, pass.poses[0]);
+    if (options_.anchor_levels > 0 && options_.appearance == AppearanceSource::kPreviousFrame) {
+      BuildPyramid(image_at(0), &anchor_);  // its own buffers: reference_ and target_ are rebuilt
+      tracker_.SetAnchor(anchor_, pass.poses[0]);
+    }
     for (int i = 1; i < n; ++i) {
       BuildPyramid(image_at(i), &target_);
       const BodyPose& initial_previous = initial_.at(frame_at(i - 1));
@@ -97,7 +101,7 @@ class IntervalRefiner {
   const Trajectory& initial_;
   GradientTrackerOptions options_;
   GradientTracker tracker_;
-  ImagePyramid reference_, target_;
+  ImagePyramid reference_, target_, anchor_;
   RefineProgress progress_;
   int total_steps_, steps_done_ = 0;
 };
