@@ -135,15 +135,15 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     for (Part part : keys.exclude) mask.Freeze(part);
     std::vector<int> keyframe_frames;
     for (const FittedKeyframe& kf : fit.keyframes) keyframe_frames.push_back(kf.frame);
-    const RefinedTrajectory result =
-        RefineTrajectory(video,
-                         model,
-                         camera,
-                         mask,
-                         initial,
-                         keyframe_frames,
-                         options.refinement,
-                         [&](int done, int total) { report("refine", done, total); });
+    GradientTrackerOptions refinement = options.refinement;
+    // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
+    // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
+    if (options.init == InitialTrajectoryKind::kLinear)
+      refinement.prediction = Prediction::kConstantVelocity;
+    const RefinedTrajectory result = RefineTrajectory(
+        video, model, camera, mask, initial, keyframe_frames, refinement, [&](int done, int total) {
+          report("refine", done, total);
+        });
     initial = result.trajectory;
     residual = result.residual;
     confidence = result.confidence;

@@ -39,8 +39,10 @@ struct TrackOptions {
   MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D (IK and
                                           // refinement; keyframes are fitted planar either way)
   KeyframeFitOptions fit;
-  TemplateTrackerOptions tracker;     // template matching of head, hands and feet (template-ik)
-  GradientTrackerOptions refinement;  // the gradient refinement
+  TemplateTrackerOptions tracker;  // template matching of head, hands and feet (template-ik)
+  // The gradient refinement; with the linear initial trajectory its prediction is always
+  // Prediction::kConstantVelocity.
+  GradientTrackerOptions refinement;
   // Replaces template matching (template-ik only) when set: the image position (pixels) of
   // `point`'s anchor in `frame`, or nullopt where unknown. For reference experiments with a perfect
   // tracker (e.g. the ground truth's anchor positions); empty: the video is tracked.

@@ -59,6 +59,19 @@ enum class AppearanceSource {
   kKeyframe,  // the keyframe the pass started from (never drifts, but ages with the pose change)
 };
 
+// How RefineTrajectory predicts each frame step's starting pose from the tracked previous frame.
+// Measured on bench paper (640x480): linear + refine on the walk 5.59 px mean with the initial
+// trajectory's motion, 1.72 px with constant velocity (a linear trajectory's motion says nothing
+// of the legs' swing); template-ik (true tracks) + refine walk / shelf 0.78 / 7.03 px with the
+// initial trajectory's motion, 0.98 / 13.2 px with constant velocity (it overshoots where the
+// shelf's hand accelerates, and the measured tracks already know the motion). Choosing per step
+// the candidate with the lower mean residual did not separate them (walk linear 3.8-4.7 px, walk
+// oracle 0.76-2.1 px): the trunk's pixels dominate the whole-body residual.
+enum class Prediction {
+  kInitialTrajectory,  // the initial trajectory's motion between the two frames
+  kConstantVelocity,   // the motion of the last tracked step, repeated (initial's for the first)
+};
+
 // Settings of the gradient tracker.
 struct GradientTrackerOptions {
   // Coarse-to-fine levels; level 0 is full resolution.
@@ -92,6 +105,7 @@ struct GradientTrackerOptions {
   // A point is visible in the reference when nothing is nearer there by more than this, metres.
   double visibility_tolerance_m = 0.03;
   AppearanceSource appearance = AppearanceSource::kPreviousFrame;
+  Prediction prediction = Prediction::kInitialTrajectory;
   // Levels, finest first, re-solved against the anchor appearance (SetAnchor: RefineTrajectory's
   // pass keyframe) after each step; 0: none. Measured with bench paper's oracle rows (initial
   // trajectory from true tracks, 640x480, prior_weight 1000), mean 2D error walk / shelf: none
@@ -247,7 +261,7 @@ using RefineProgress = std::function<void(int done, int total)>;
 
 // Refines `initial` (camera-frame poses for frames first..last, keyframes included, keyframe poses
 // exact) against `video`: each interval between consecutive `keyframes` is tracked forward and
-// backward (each step predicted by the initial trajectory's motion) and blended; frames before the
+// backward (each step predicted as options.prediction says) and blended; frames before the
 // first or after the last keyframe are tracked from the nearest keyframe only. Frames are read
 // once, in order; only the current interval's gray frames are held. With fewer than one keyframe in
 // range the initial trajectory is returned.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
@@ -342,6 +343,59 @@ TEST_F(GradientTrackerTest, AnchorRemovesTheDriftOfTheReferencePose) {
   EXPECT_GT(without_anchor_px, 0.5 * drift_px) << "the reference's drift is carried over";
   EXPECT_LT(with_anchor_px, 0.15) << "drift " << drift_px << " px, without anchor "
                                   << without_anchor_px << " px";
+}
+
+// An out-and-back swing of both legs (0.15 rad per frame at the thigh, ~12 px at
+// the foot) between two identical keyframe poses: the linear initial trajectory stands still, so
+// predicting by its motion leaves each step's whole motion to the solver, while the constant
+// velocity prediction carries the swing from frame to frame.
+TEST_F(GradientTrackerTest, ConstantVelocityPredictionFollowsASwingTheInitialTrajectoryMisses) {
+  constexpr int kFrames = 13;
+  const std::filesystem::path path =
+      std::filesystem::path(::testing::TempDir()) / "refine_prediction_test.mp4";
+  auto rot_z = [](double a) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
+  };
+  std::vector<BodyPose> truth;
+  {
+    VideoWriter writer(path, kWidth, kHeight, 30.0);
+    for (int i = 0; i < kFrames; ++i) {
+      const double swing = 0.15 * std::min(i, kFrames - 1 - i);  // out and back, radians
+      BodyPose pose = StandingPose();
+      pose.rotation[Index(Part::kLThigh)] = rot_z(-0.12 - swing);
+      pose.rotation[Index(Part::kRThigh)] = rot_z(0.1 + swing);
+      truth.push_back(pose);
+      cv::Mat bgr;
+      cv::cvtColor(RenderTextured(model_, pose, camera_, 2), bgr, cv::COLOR_GRAY2BGR);
+      writer.Write(bgr);
+    }
+    writer.Close();
+  }
+  Trajectory initial;
+  initial.first_frame = 0;
+  initial.poses.assign(kFrames, truth.front());  // the keyframes are the same pose
+  auto mean_error = [&](Prediction prediction) {
+    GradientTrackerOptions options;
+    options.prediction = prediction;
+    VideoReader video(path);
+    const RefinedTrajectory refined = RefineTrajectory(
+        video, model_, camera_, DofMask::Planar(), initial, {0, kFrames - 1}, options);
+    double sum = 0;
+    for (int i = 0; i < kFrames; ++i)
+      sum += LandmarkError(model_, camera_, refined.trajectory.poses[i], truth[i]).first;
+    return sum / kFrames;
+  };
+  const double by_initial = mean_error(Prediction::kInitialTrajectory);
+  const double by_velocity = mean_error(Prediction::kConstantVelocity);
+  std::printf(
+      "mean landmark error: initial-trajectory prediction %.3f px, constant velocity %.3f px\n",
+      by_initial,
+      by_velocity);
+  // Measured: 8.0 px by the initial trajectory's motion, 1.0 px by constant velocity (what is left
+  // is the turn, where the velocity reverses).
+  EXPECT_LT(by_velocity, 1.5);
+  EXPECT_GT(by_initial, 3 * by_velocity);
+  std::filesystem::remove(path);
 }
 
 TEST(PoseOffset, RecoversTheIncrementBetweenTwoPoses) {

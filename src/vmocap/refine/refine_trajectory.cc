@@ -71,10 +71,14 @@ class IntervalRefiner {
       BuildPyramid(image_at(i), &target_);
       const BodyPose& initial_previous = initial_.at(frame_at(i - 1));
       const BodyPose& initial_here = initial_.at(frame_at(i));
-      // Predict by the initial trajectory's motion, applied to the tracked pose.
-      BodyPose pose = tracker_.parameterization().Apply(
-          pass.poses.back(),
-          PoseOffset(tracker_.parameterization(), model_, initial_previous, initial_here));
+      // Predict by the initial trajectory's motion or the last tracked step's, applied to the
+      // tracked pose.
+      const PoseParameterization& param = tracker_.parameterization();
+      const bool own_velocity = options_.prediction == Prediction::kConstantVelocity && i >= 2;
+      BodyPose pose =
+          param.Apply(pass.poses.back(),
+                      own_velocity ? PoseOffset(param, model_, pass.poses[i - 2], pass.poses[i - 1])
+                                   : PoseOffset(param, model_, initial_previous, initial_here));
       pass.steps.push_back(tracker_.Track(target_, initial_here, &pose));
       pass.poses.push_back(pose);
       if (options_.appearance == AppearanceSource::kPreviousFrame) {
