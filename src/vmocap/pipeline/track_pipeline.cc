@@ -138,8 +138,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     GradientTrackerOptions refinement = options.refinement;
     // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
     // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
-    if (options.init == InitialTrajectoryKind::kLinear)
-      refinement.prediction = Prediction::kConstantVelocity;
+    if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;
     const RefinedTrajectory result = RefineTrajectory(
         video, model, camera, mask, initial, keyframe_frames, refinement, [&](int done, int total) {
           report("refine", done, total);

@@ -40,8 +40,8 @@ struct TrackOptions {
                                           // refinement; keyframes are fitted planar either way)
   KeyframeFitOptions fit;
   TemplateTrackerOptions tracker;  // template matching of head, hands and feet (template-ik)
-  // The gradient refinement; with the linear initial trajectory its prediction is always
-  // Prediction::kConstantVelocity.
+  // The gradient refinement; with the linear initial trajectory its constant_velocity_weight is
+  // always 1.
   GradientTrackerOptions refinement;
   // Replaces template matching (template-ik only) when set: the image position (pixels) of
   // `point`'s anchor in `frame`, or nullopt where unknown. For reference experiments with a perfect

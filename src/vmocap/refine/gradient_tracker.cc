@@ -113,6 +113,9 @@ bool GradientTrackerOptions::Check(std::string* why) const {
   if (!(smoothing_sigma_px >= 0)) return fail("smoothing_sigma_px must be >= 0");
   if (!(visibility_tolerance_m > 0)) return fail("visibility_tolerance_m must be > 0");
   if (!(agreement_scale_px > 0)) return fail("agreement_scale_px must be > 0");
+  if (!(constant_velocity_weight >= 0 && constant_velocity_weight <= 1)) {
+    return fail("constant_velocity_weight must be 0..1");
+  }
   if (anchor_levels < 0 || anchor_levels > pyramid_levels) {
     return fail("anchor_levels must be 0..pyramid_levels");
   }

@@ -59,19 +59,6 @@ enum class AppearanceSource {
   kKeyframe,  // the keyframe the pass started from (never drifts, but ages with the pose change)
 };
 
-// How RefineTrajectory predicts each frame step's starting pose from the tracked previous frame.
-// Measured on bench paper (640x480): linear + refine on the walk 5.59 px mean with the initial
-// trajectory's motion, 1.72 px with constant velocity (a linear trajectory's motion says nothing
-// of the legs' swing); template-ik (true tracks) + refine walk / shelf 0.78 / 7.03 px with the
-// initial trajectory's motion, 0.98 / 13.2 px with constant velocity (it overshoots where the
-// shelf's hand accelerates, and the measured tracks already know the motion). Choosing per step
-// the candidate with the lower mean residual did not separate them (walk linear 3.8-4.7 px, walk
-// oracle 0.76-2.1 px): the trunk's pixels dominate the whole-body residual.
-enum class Prediction {
-  kInitialTrajectory,  // the initial trajectory's motion between the two frames
-  kConstantVelocity,   // the motion of the last tracked step, repeated (initial's for the first)
-};
-
 // Settings of the gradient tracker.
 struct GradientTrackerOptions {
   // Coarse-to-fine levels; level 0 is full resolution.
@@ -105,7 +92,19 @@ struct GradientTrackerOptions {
   // A point is visible in the reference when nothing is nearer there by more than this, metres.
   double visibility_tolerance_m = 0.03;
   AppearanceSource appearance = AppearanceSource::kPreviousFrame;
-  Prediction prediction = Prediction::kInitialTrajectory;
+  // RefineTrajectory predicts each step's starting pose from the tracked previous frame by
+  // w * (the last tracked step's motion: constant velocity) + (1 - w) * (the initial trajectory's
+  // motion between the two frames); the first step of a pass uses the initial trajectory's. By
+  // measurement (bench paper, 640x480, mean 2D error), w = 0 / 0.5 / 0.75 / 1:
+  //   template-ik + refine, walk 4.52 / 1.96 / 2.09 / 1.71 px, shelf 6.93 / 7.14 / 10.0 / 12.6 px;
+  //   the same from true tracks, walk 0.78 / 1.06 / 2.49 / 0.98 px, shelf 7.03 / 6.72 / 7.56 /
+  //   13.2 px; linear + refine walk 5.59 / 4.64 / - / 1.72 px.
+  // Constant velocity overshoots where the shelf's hand accelerates; the initial trajectory's
+  // motion carries the template tracks' errors (a foot track that jumps) into every step. 0.5 is
+  // the default; RunTrack uses 1 with the linear initial trajectory, whose motion says nothing of
+  // the limbs' swing. Choosing per step the candidate with the lower mean residual did not work
+  // (walk linear 3.8-4.7 px, walk true tracks 0.76-2.1 px): the trunk dominates the residual.
+  double constant_velocity_weight = 0.5;
   // Levels, finest first, re-solved against the anchor appearance (SetAnchor: RefineTrajectory's
   // pass keyframe) after each step; 0: none. Measured with bench paper's oracle rows (initial
   // trajectory from true tracks, 640x480, prior_weight 1000), mean 2D error walk / shelf: none
@@ -261,10 +260,10 @@ using RefineProgress = std::function<void(int done, int total)>;
 
 // Refines `initial` (camera-frame poses for frames first..last, keyframes included, keyframe poses
 // exact) against `video`: each interval between consecutive `keyframes` is tracked forward and
-// backward (each step predicted as options.prediction says) and blended; frames before the
-// first or after the last keyframe are tracked from the nearest keyframe only. Frames are read
-// once, in order; only the current interval's gray frames are held. With fewer than one keyframe in
-// range the initial trajectory is returned.
+// backward (each step predicted as options.constant_velocity_weight says) and blended; frames
+// before the first or after the last keyframe are tracked from the nearest keyframe only. Frames
+// are read once, in order; only the current interval's gray frames are held. With fewer than one
+// keyframe in range the initial trajectory is returned.
 RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const BodyModel& model,
                                    const PinholeCamera& camera,

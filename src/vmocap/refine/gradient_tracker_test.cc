@@ -374,9 +374,9 @@ TEST_F(GradientTrackerTest, ConstantVelocityPredictionFollowsASwingTheInitialTra
   Trajectory initial;
   initial.first_frame = 0;
   initial.poses.assign(kFrames, truth.front());  // the keyframes are the same pose
-  auto mean_error = [&](Prediction prediction) {
+  auto mean_error = [&](double constant_velocity_weight) {
     GradientTrackerOptions options;
-    options.prediction = prediction;
+    options.constant_velocity_weight = constant_velocity_weight;
     VideoReader video(path);
     const RefinedTrajectory refined = RefineTrajectory(
         video, model_, camera_, DofMask::Planar(), initial, {0, kFrames - 1}, options);
@@ -385,8 +385,8 @@ TEST_F(GradientTrackerTest, ConstantVelocityPredictionFollowsASwingTheInitialTra
       sum += LandmarkError(model_, camera_, refined.trajectory.poses[i], truth[i]).first;
     return sum / kFrames;
   };
-  const double by_initial = mean_error(Prediction::kInitialTrajectory);
-  const double by_velocity = mean_error(Prediction::kConstantVelocity);
+  const double by_initial = mean_error(0.0);
+  const double by_velocity = mean_error(1.0);
   std::printf(
       "mean landmark error: initial-trajectory prediction %.3f px, constant velocity %.3f px\n",
       by_initial,
@@ -422,6 +422,10 @@ TEST(GradientTrackerOptions, CheckRejectsBadValues) {
   options.anchor_levels = options.pyramid_levels + 1;
   EXPECT_FALSE(options.Check(&why));
   EXPECT_NE(why.find("anchor_levels"), std::string::npos);
+  options = GradientTrackerOptions();
+  options.constant_velocity_weight = 1.5;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("constant_velocity_weight"), std::string::npos);
 }
 
 TEST(SuggestKeyframes, PicksTheLeastConfidentFramesSpacedApart) {

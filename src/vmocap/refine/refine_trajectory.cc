@@ -71,14 +71,15 @@ class IntervalRefiner {
       BuildPyramid(image_at(i), &target_);
       const BodyPose& initial_previous = initial_.at(frame_at(i - 1));
       const BodyPose& initial_here = initial_.at(frame_at(i));
-      // Predict by the initial trajectory's motion or the last tracked step's, applied to the
-      // tracked pose.
+      // Predict: the initial trajectory's motion and the last tracked step's, weighted.
       const PoseParameterization& param = tracker_.parameterization();
-      const bool own_velocity = options_.prediction == Prediction::kConstantVelocity && i >= 2;
-      BodyPose pose =
-          param.Apply(pass.poses.back(),
-                      own_velocity ? PoseOffset(param, model_, pass.poses[i - 2], pass.poses[i - 1])
-                                   : PoseOffset(param, model_, initial_previous, initial_here));
+      Eigen::VectorXd motion = PoseOffset(param, model_, initial_previous, initial_here);
+      const double w = options_.constant_velocity_weight;
+      if (i >= 2 && w > 0) {
+        motion =
+            w * PoseOffset(param, model_, pass.poses[i - 2], pass.poses[i - 1]) + (1 - w) * motion;
+      }
+      BodyPose pose = param.Apply(pass.poses.back(), motion);
       pass.steps.push_back(tracker_.Track(target_, initial_here, &pose));
       pass.poses.push_back(pose);
       if (options_.appearance == AppearanceSource::kPreviousFrame) {
