@@ -373,6 +373,61 @@ std::array<bool, kNumLandmarks> MeasuredLandmarks(const Keyframe& keyframe,
   return measured;
 }
 
+namespace {
+
+// The other side's upper part of the limb whose upper part is `upper` (parts of a side are three
+// apart: l_upper_arm, l_forearm, l_hand, r_upper_arm, ...).
+Part TwinUpper(Part upper) {
+  switch (upper) {
+    case Part::kLUpperArm:
+      return Part::kRUpperArm;
+    case Part::kRUpperArm:
+      return Part::kLUpperArm;
+    case Part::kLThigh:
+      return Part::kRThigh;
+    case Part::kRThigh:
+      return Part::kLThigh;
+    default:
+      break;
+  }
+  VMOCAP_CHECK(false) << PartName(upper) << " is not a limb's upper part";
+  return upper;
+}
+
+}  // namespace
+
+void FillUnseenLimbsFromTwins(const std::array<bool, kNumLandmarks>& seen,
+                              const std::vector<Part>& exclude,
+                              BodyPose* pose) {
+  for (Part upper : {Part::kLUpperArm, Part::kRUpperArm, Part::kLThigh, Part::kRThigh}) {
+    const Part twin = TwinUpper(upper);
+    bool twin_excluded = false;
+    for (int k = 0; k < 3; ++k) {
+      twin_excluded |=
+          std::find(exclude.begin(), exclude.end(), PartAt(Index(twin) + k)) != exclude.end();
+    }
+    if (!twin_excluded && LimbSeen(upper, seen) && !LimbSeen(twin, seen))
+      CopyToTwinLimb(upper, pose);
+  }
+}
+
+bool LimbSeen(Part upper, const std::array<bool, kNumLandmarks>& seen) {
+  for (int k = 0; k < 3; ++k) {
+    const auto end = LandmarkAtPartEnd(PartAt(Index(upper) + k));
+    if (end && seen[Index(*end)]) return true;
+  }
+  return false;
+}
+
+void CopyToTwinLimb(Part upper, BodyPose* pose) {
+  const Part twin = TwinUpper(upper);
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Quaterniond& q = pose->rotation[Index(upper) + k];
+    // Mirroring x (the subject's left) keeps rotations about x and turns those about y and z back.
+    pose->rotation[Index(twin) + k] = Eigen::Quaterniond(q.w(), q.x(), -q.y(), -q.z());
+  }
+}
+
 KeyframeFit FitKeyframes(const KeysFile& keys,
                          const PinholeCamera& camera,
                          const std::string& keys_path,
@@ -487,6 +542,7 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
     out.pose = PoseFromParameters(
         states[i].root.data(), states[i].rotation.data(), FacingRotation(out.facing));
     out.pose.root_position *= scale;
+    FillUnseenLimbsFromTwins(measured[i], keys.exclude, &out.pose);
     BodyKinematics k;
     ForwardKinematics(model, out.pose, &k);
     const Landmarks3d p = LandmarkPositions(model, k);

@@ -62,6 +62,24 @@ struct KeyframeFit {
   double rms_px = 0;                      // over all measured landmarks of all keyframes
 };
 
+// Returns whether a landmark at the end of one of the three parts of the limb (arm or leg) whose
+// upper part is `upper` (l_upper_arm, r_upper_arm, l_thigh, r_thigh) is set in `seen`: the elbow,
+// wrist or hand tip; the knee, ankle or toe.
+bool LimbSeen(Part upper, const std::array<bool, kNumLandmarks>& seen);
+
+// Sets the rotations of the twin of the limb whose upper part is `upper` to the limb's own,
+// mirrored across the body's sagittal plane. For a far limb that neither a keyframe nor a track
+// says anything about (in a side view: hidden behind the body): the symmetric pose is a better
+// guess than the model's rest pose (measured on vmocap bench paper's shelf reach, whose far arm and
+// leg are never seen).
+void CopyToTwinLimb(Part upper, BodyPose* pose);
+
+// Applies CopyToTwinLimb to every limb that is seen (`seen`, LimbSeen) while its twin is neither
+// seen nor has a part in `exclude` (an excluded part is not guessed: it keeps what it has).
+void FillUnseenLimbsFromTwins(const std::array<bool, kNumLandmarks>& seen,
+                              const std::vector<Part>& exclude,
+                              BodyPose* pose);
+
 // Returns which landmarks of `keyframe` are measured: placed by the user and not on a part in
 // `exclude` (a landmark belongs to the part its model anchor is on, e.g. r_shoulder to
 // r_upper_arm).

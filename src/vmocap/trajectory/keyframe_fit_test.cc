@@ -151,6 +151,37 @@ TEST(FitKeyframes, MissingAndExcludedLandmarksAreFilledFromTheModel) {
   EXPECT_LT((kf.pixel[Index(Landmark::kLToe)] - true_toe).norm(), 10.0);
 }
 
+TEST(FitKeyframes, AnUnseenFarLegCopiesTheNearOne) {
+  // A side view whose right leg the user never keyed (hidden behind the near leg): the fit gives it
+  // the left leg's pose, mirrored, so its knee bends the way the left one does.
+  const BodyModel model(TestPerson());
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  BodyPose truth = SideViewPose(Facing::kImageLeft, 1, 4.0);
+  truth.rotation[Index(Part::kLShin)] =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.9, Eigen::Vector3d::UnitX()));  // knee bent
+  KeysFile keys = KeysOf(model, camera, {truth});
+  for (Landmark l : {Landmark::kRKnee, Landmark::kRAnkle, Landmark::kRToe})
+    keys.keyframes[0].joints[Index(l)].reset();
+  const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json");
+  const BodyPose& pose = fit.keyframes[0].pose;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Quaterniond& left = pose.rotation[Index(Part::kLThigh) + k];
+    const Eigen::Quaterniond& right = pose.rotation[Index(Part::kRThigh) + k];
+    EXPECT_NEAR(right.w(), left.w(), 1e-12) << k;
+    EXPECT_NEAR(right.x(), left.x(), 1e-12) << k;
+    EXPECT_NEAR(right.y(), -left.y(), 1e-12) << k;
+    EXPECT_NEAR(right.z(), -left.z(), 1e-12) << k;
+  }
+  EXPECT_GT(std::abs(Eigen::AngleAxisd(pose.rotation[Index(Part::kRShin)]).angle()), 0.5);
+  // An excluded far arm is not guessed from the near one (whose forearm is bent 0.5 rad).
+  keys.exclude = {Part::kRUpperArm, Part::kRForearm, Part::kRHand};
+  const BodyPose& kept = FitKeyframes(keys, camera, "keys.json").keyframes[0].pose;
+  const Eigen::Quaterniond& near_forearm = kept.rotation[Index(Part::kLForearm)];
+  EXPECT_FALSE(kept.rotation[Index(Part::kRForearm)].isApprox(
+      Eigen::Quaterniond(near_forearm.w(), near_forearm.x(), -near_forearm.y(), -near_forearm.z()),
+      1e-3));
+}
+
 TEST(FitKeyframes, SharedLengthsAreALeastSquaresCompromise) {
   const PinholeCamera camera = PinholeCamera::Default(640, 480);
   BodyDimensions short_shins = TestPerson(), long_shins = TestPerson();

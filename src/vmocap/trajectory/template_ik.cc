@@ -191,6 +191,17 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
     limbs.push_back({chain, std::move(filled), LimbBendSign(model, keyframes, chain.distal)});
   }
 
+  // Landmarks any keyframe measured, and the limbs a track follows: a limb with neither copies its
+  // twin's solved pose, as the keyframe fit does (FillUnseenLimbsFromTwins).
+  std::array<bool, kNumLandmarks> seen{};
+  for (const FittedKeyframe& kf : keyframes) {
+    for (int l = 0; l < kNumLandmarks; ++l) seen[l] = seen[l] || kf.measured[l];
+  }
+  for (const Limb& limb : limbs) {
+    seen[Index(limb.target.from)] = true;
+    seen[Index(limb.target.to)] = true;
+  }
+
   size_t next_keyframe = 0;
   for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
     while (next_keyframe < keyframes.size() && keyframes[next_keyframe].frame < frame)
@@ -209,6 +220,7 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
         pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
       }
     }
+    FillUnseenLimbsFromTwins(seen, exclude, &pose);
   }
   return trajectory;
 }
