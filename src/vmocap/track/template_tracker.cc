@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 
 #include "vmocap/core/error.h"
@@ -721,23 +722,23 @@ PointTracks TrackPoints(VideoReader& video,
       Blend(records[p], none, first, 0, num_frames - 1, tolerance, options, &result.tracks[p]);
     }
   } else {
-    // Chunks end at keyframes that give every point: there every track is pinned, so the frames
-    // before it are no longer needed. Memory grows with the interval between such keyframes, not
-    // with the video.
-    std::vector<int> boundaries = {first};
-    for (const Keyframe& k : keys.keyframes) {
-      const bool complete =
-          std::all_of(seeds.begin(), seeds.end(), [&](const std::vector<Seed>& point_seeds) {
-            return std::any_of(point_seeds.begin(), point_seeds.end(), [&](const Seed& seed) {
-              return seed.frame == k.frame;
-            });
-          });
-      if (complete && k.frame > boundaries.back()) boundaries.push_back(k.frame);
-    }
-    if (boundaries.back() < result.last_frame) boundaries.push_back(result.last_frame);
+    // One chunk per keyframe interval: only its frames are held, so memory grows with the interval
+    // between keyframes, not with the video. A forward pass needs no old frames and runs on across
+    // a keyframe that does not give its point; a backward pass starts at the chunk's end keyframe
+    // when that gives the point.
+    const auto seed_at = [&](size_t p, int frame) -> const Seed* {
+      for (const Seed& seed : seeds[p]) {
+        if (seed.frame == frame) return &seed;
+      }
+      return nullptr;
+    };
+    std::vector<Pass> forward(points.size(), Pass(num_frames)),
+        backward(points.size(), Pass(num_frames));
+    std::vector<std::unique_ptr<TemplateSet>> forward_templates(points.size());
+    std::vector<std::optional<PointPass>> ahead(points.size());
     std::vector<cv::Mat> gray;  // the current chunk's frames
-    for (size_t c = 0; c + 1 < boundaries.size(); ++c) {
-      const int chunk_begin = boundaries[c], chunk_end = boundaries[c + 1];
+    for (size_t c = 0; c + 1 < keys.keyframes.size(); ++c) {
+      const int chunk_begin = keys.keyframes[c].frame, chunk_end = keys.keyframes[c + 1].frame;
       // Keep the shared boundary frame, read the rest in order.
       std::vector<cv::Mat> kept;
       if (!gray.empty()) kept.push_back(gray.back());
@@ -750,34 +751,37 @@ PointTracks TrackPoints(VideoReader& video,
       }
       const auto image_at = [&](int frame) -> const cv::Mat& { return gray[frame - chunk_begin]; };
       for (size_t p = 0; p < points.size(); ++p) {
-        // The point's seeds in this chunk; forward passes end at the next seed (or the chunk's
-        // end), backward passes at the previous one (or the chunk's start).
-        std::vector<const Seed*> in_chunk;
-        for (const Seed& seed : seeds[p]) {
-          if (seed.frame >= chunk_begin && seed.frame <= chunk_end) in_chunk.push_back(&seed);
+        if (const Seed* seed = seed_at(p, chunk_begin)) {
+          forward_templates[p] = std::make_unique<TemplateSet>(CutTemplates(
+              image_at(seed->frame), seed->point, seed->angle, seed->outline, options));
+          ahead[p].emplace(points[p],
+                           *forward_templates[p],
+                           seed->outline,
+                           seed->point,
+                           seed->angle,
+                           seed->length,
+                           options);
+          forward[p].Record(
+              seed->frame - first, {true, seed->point, seed->angle, 0.0}, seed->frame);
         }
-        Pass forward(num_frames), backward(num_frames);
-        for (size_t s = 0; s < in_chunk.size(); ++s) {
-          const Seed& seed = *in_chunk[s];
+        if (ahead[p]) {
+          const int origin = forward[p].origin_of[chunk_begin - first];
+          for (int f = chunk_begin + 1; f <= chunk_end; ++f)
+            forward[p].Record(f - first, ahead[p]->Step(image_at(f)), origin);
+        }
+        if (const Seed* seed = seed_at(p, chunk_end)) {
           const TemplateSet templates =
-              CutTemplates(image_at(seed.frame), seed.point, seed.angle, seed.outline, options);
-          const PointPass::Observation start{true, seed.point, seed.angle, 0.0};
-          const int forward_end = s + 1 < in_chunk.size() ? in_chunk[s + 1]->frame : chunk_end;
-          const int backward_end = s > 0 ? in_chunk[s - 1]->frame : chunk_begin;
-          PointPass ahead(
-              points[p], templates, seed.outline, seed.point, seed.angle, seed.length, options);
-          forward.Record(seed.frame - first, start, seed.frame);
-          for (int f = seed.frame + 1; f <= forward_end; ++f)
-            forward.Record(f - first, ahead.Step(image_at(f)), seed.frame);
+              CutTemplates(image_at(seed->frame), seed->point, seed->angle, seed->outline, options);
           PointPass behind(
-              points[p], templates, seed.outline, seed.point, seed.angle, seed.length, options);
-          backward.Record(seed.frame - first, start, seed.frame);
-          for (int f = seed.frame - 1; f >= backward_end; --f)
-            backward.Record(f - first, behind.Step(image_at(f)), seed.frame);
+              points[p], templates, seed->outline, seed->point, seed->angle, seed->length, options);
+          backward[p].Record(
+              seed->frame - first, {true, seed->point, seed->angle, 0.0}, seed->frame);
+          for (int f = chunk_end - 1; f >= chunk_begin; --f)
+            backward[p].Record(f - first, behind.Step(image_at(f)), seed->frame);
         }
         const double tolerance = options.agreement_fraction * seeds[p][0].length;
-        Blend(forward,
-              backward,
+        Blend(forward[p],
+              backward[p],
               first,
               chunk_begin - first,
               chunk_end - first,

@@ -153,8 +153,8 @@ struct TemplateTrackerOptions {
 };
 
 // Returns the tracks of `points` from the first to the last keyframe of `keys` (to the video's last
-// frame when there is one keyframe). The video is streamed: only the frames between two keyframes
-// that give every point are held. Throws InputError naming `keys_path`: a keyframe beyond the
+// frame when there is one keyframe). The video is streamed: only the frames of one keyframe
+// interval are held. Throws InputError naming `keys_path`: a keyframe beyond the
 // video's end, a point whose anchor landmarks no keyframe gives, a template mostly outside the
 // image.
 PointTracks TrackPoints(VideoReader& video,

@@ -132,6 +132,27 @@ TEST(TemplateTracker, FollowsASlidingTextureToSubpixelAccuracy) {
   fs::remove_all(dir);
 }
 
+TEST(TemplateTracker, PassesRunOnThroughAKeyframeThatDoesNotGiveThePoint) {
+  const fs::path dir = TempDir("middle");
+  SlideClip clip = MakeSlideClip(dir, 30, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
+  // A keyframe at 12 with the body but not the hand: the chunk boundary there must not end the
+  // hand's forward pass.
+  Keyframe middle;
+  middle.frame = 12;
+  middle.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(100, -30);
+  middle.joints[Index(Landmark::kLAnkle)] = Eigen::Vector2d(100, 170);
+  clip.keys.keyframes.insert(clip.keys.keyframes.begin() + 1, middle);
+  VideoReader video(clip.video);
+  const PointTracks tracks =
+      TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
+  const PointTrack& track = tracks.tracks[0];
+  for (int f = 1; f < 29; ++f) {
+    EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
+    EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(TemplateTracker, HandBehindTheBodyIsLostNotTrackedOnTheShirt) {
   const fs::path dir = TempDir("occlusion");
   const SlideClip clip =
