@@ -148,6 +148,11 @@ struct MotionPenalty {
   }
 };
 
+MotionPenalty PenaltyAround(const Eigen::Vector2i& predicted_ab, double penalty_per_px2) {
+  VMOCAP_CHECK(penalty_per_px2 >= 0) << penalty_per_px2;
+  return {predicted_ab.x(), predicted_ab.y(), penalty_per_px2};
+}
+
 // Fills `match->refined` from the scores at the four neighbours of the minimum (a border axis stays
 // integer).
 void Refine(const MatchGeometry& g,
@@ -215,8 +220,7 @@ SadMatch ExhaustiveSad(const cv::Mat& search_gray,
                        double penalty_per_px2,
                        SubpixelFit fit) {
   const MatchGeometry g = Geometry(search_gray, template_gray, spans);
-  VMOCAP_CHECK(penalty_per_px2 >= 0) << penalty_per_px2;
-  const MotionPenalty penalty{predicted_ab.x(), predicted_ab.y(), penalty_per_px2};
+  const MotionPenalty penalty = PenaltyAround(predicted_ab, penalty_per_px2);
   SadMatch best;
   best.score = std::numeric_limits<uint32_t>::max();
   for (int b = 0; b <= g.max_b; ++b) {
@@ -255,8 +259,7 @@ SadMatch SsdaMatch(const cv::Mat& search_gray,
                    double penalty_per_px2,
                    SubpixelFit fit) {
   const MatchGeometry g = Geometry(search_gray, template_gray, spans);
-  VMOCAP_CHECK(penalty_per_px2 >= 0) << penalty_per_px2;
-  const MotionPenalty penalty{predicted_ab.x(), predicted_ab.y(), penalty_per_px2};
+  const MotionPenalty penalty = PenaltyAround(predicted_ab, penalty_per_px2);
   const int ca = std::clamp(predicted_ab.x(), 0, g.max_a);
   const int cb = std::clamp(predicted_ab.y(), 0, g.max_b);
   SadMatch best;
