@@ -60,6 +60,11 @@ Outline OutlineOf(TrackedPoint point, double length, const TemplateTrackerOption
   return outline;
 }
 
+// Half the side of the square window that holds `outline` at any rotation, pixels.
+int TemplateHalf(const Outline& outline) {
+  return static_cast<int>(std::ceil(outline.Extent())) + 1;
+}
+
 // A point's templates, cut around its anchor in one image: the part seen at the cut's angle and
 // rotated about the anchor in steps of the option's angle step through the full turn. Template k
 // shows the part at image angle base_angle + k * step; its pixel (half, half) is the anchor.
@@ -143,7 +148,7 @@ TemplateSet CutTemplates(const cv::Mat& gray,
   set.base_angle = WrapAngle(angle);
   const int count = std::max(4, static_cast<int>(std::lround(360.0 / options.angle_step_deg)));
   set.step = 2 * kPi / count;
-  set.half = static_cast<int>(std::ceil(outline.Extent())) + 1;
+  set.half = TemplateHalf(outline);
   for (int k = 0; k < count; ++k) {
     TemplateSpans spans;
     set.pixels.push_back(
@@ -668,7 +673,7 @@ PointTracks TrackPoints(VideoReader& video,
   for (size_t p = 0; p < points.size(); ++p) {
     PointTrack track;
     track.point = points[p];
-    track.template_size = 2 * (static_cast<int>(std::ceil(seeds[p][0].outline.Extent())) + 1) + 1;
+    track.template_size = 2 * TemplateHalf(seeds[p][0].outline) + 1;
     track.position.assign(num_frames, Eigen::Vector2d::Zero());
     track.angle_rad.assign(num_frames, 0.0);
     track.confidence.assign(num_frames, 0.0);
@@ -676,121 +681,84 @@ PointTracks TrackPoints(VideoReader& video,
     result.tracks.push_back(std::move(track));
   }
 
-  // Chunks end at keyframes that give every point: there every track is pinned, so the frames
-  // before it are no longer needed. Memory grows with the interval between such keyframes, not
-  // with the video.
-  std::vector<int> boundaries = {first};
-  for (const Keyframe& k : keys.keyframes) {
-    const bool complete = std::all_of(seeds.begin(), seeds.end(), [&](const std::vector<Seed>& s) {
-      return std::any_of(
-          s.begin(), s.end(), [&](const Seed& seed) { return seed.frame == k.frame; });
-    });
-    if (complete && k.frame > boundaries.back()) boundaries.push_back(k.frame);
-  }
-  if (boundaries.back() < result.last_frame) boundaries.push_back(result.last_frame);
-
+  // One chunk per keyframe interval (with one keyframe: the whole range). Forward passes need no
+  // old frames: they step as frames are decoded and run on across a keyframe that does not give
+  // their point. A backward pass starts at the chunk's end keyframe when that gives its point, so
+  // only a chunk ending in a keyframe keeps its frames: memory grows with the interval between
+  // keyframes, not with the video.
+  const auto seed_at = [&](size_t p, int frame) -> const Seed* {
+    for (const Seed& seed : seeds[p]) {
+      if (seed.frame == frame) return &seed;
+    }
+    return nullptr;
+  };
+  std::vector<int> boundaries;
+  for (const Keyframe& k : keys.keyframes) boundaries.push_back(k.frame);
+  const bool ends_on_keyframe = boundaries.back() == result.last_frame;
+  if (!ends_on_keyframe) boundaries.push_back(result.last_frame);
+  std::vector<Pass> forward(points.size(), Pass(num_frames)),
+      backward(points.size(), Pass(num_frames));
+  std::vector<std::unique_ptr<TemplateSet>> forward_templates(points.size());
+  std::vector<std::optional<PointPass>> ahead(points.size());
   ProgressReporter progress("points", num_frames);
-  cv::Mat bgr;
-  if (keys.keyframes.size() == 1) {
-    // One keyframe: forward passes only, tracked as the frames are decoded (nothing is held).
-    cv::Mat image;
-    video.Read(first, &bgr);
-    ToGray8(bgr, &image);
-    std::vector<TemplateSet> templates;
-    std::vector<PointPass> passes;
-    std::vector<Pass> records(points.size(), Pass(num_frames));
+  cv::Mat bgr, image;
+  video.Read(first, &bgr);
+  ToGray8(bgr, &image);
+  std::vector<cv::Mat> gray = {image.clone()};  // the current chunk's frames, when it keeps them
+  for (size_t c = 0; c + 1 < boundaries.size() || c == 0; ++c) {
+    const int chunk_begin = boundaries[c];
+    const int chunk_end = c + 1 < boundaries.size() ? boundaries[c + 1] : chunk_begin;
+    const bool keep_frames = c + 1 < boundaries.size() - (ends_on_keyframe ? 0 : 1);
     for (size_t p = 0; p < points.size(); ++p) {
-      const Seed& seed = seeds[p][0];
-      templates.push_back(CutTemplates(image, seed.point, seed.angle, seed.outline, options));
-      records[p].Record(0, {true, seed.point, seed.angle, 0.0}, first);
+      const Seed* seed = seed_at(p, chunk_begin);
+      if (!seed) continue;
+      forward_templates[p] = std::make_unique<TemplateSet>(
+          CutTemplates(gray.front(), seed->point, seed->angle, seed->outline, options));
+      ahead[p].emplace(points[p],
+                       *forward_templates[p],
+                       seed->outline,
+                       seed->point,
+                       seed->angle,
+                       seed->length,
+                       options);
+      forward[p].Record(seed->frame - first, {true, seed->point, seed->angle, 0.0}, seed->frame);
     }
-    for (size_t p = 0; p < points.size(); ++p) {
-      const Seed& seed = seeds[p][0];
-      passes.emplace_back(
-          points[p], templates[p], seed.outline, seed.point, seed.angle, seed.length, options);
-    }
-    for (int f = first + 1; f <= result.last_frame; ++f) {
+    for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
       video.Read(f, &bgr);
       ToGray8(bgr, &image);
-      for (size_t p = 0; p < points.size(); ++p)
-        records[p].Record(f - first, passes[p].Step(image), first);
+      for (size_t p = 0; p < points.size(); ++p) {
+        if (ahead[p]) {
+          forward[p].Record(
+              f - first, ahead[p]->Step(image), forward[p].origin_of[chunk_begin - first]);
+        }
+      }
+      if (keep_frames || f == chunk_end) gray.push_back(image.clone());
       progress.Update(f - first + 1);
     }
-    const Pass none(num_frames);
     for (size_t p = 0; p < points.size(); ++p) {
-      const double tolerance = options.agreement_fraction * seeds[p][0].length;
-      Blend(records[p], none, first, 0, num_frames - 1, tolerance, options, &result.tracks[p]);
+      if (const Seed* seed = keep_frames ? seed_at(p, chunk_end) : nullptr) {
+        const auto image_at = [&](int frame) -> const cv::Mat& {
+          return gray[frame - chunk_begin];
+        };
+        const TemplateSet templates =
+            CutTemplates(image_at(seed->frame), seed->point, seed->angle, seed->outline, options);
+        PointPass behind(
+            points[p], templates, seed->outline, seed->point, seed->angle, seed->length, options);
+        backward[p].Record(seed->frame - first, {true, seed->point, seed->angle, 0.0}, seed->frame);
+        for (int f = chunk_end - 1; f >= chunk_begin; --f)
+          backward[p].Record(f - first, behind.Step(image_at(f)), seed->frame);
+      }
+      Blend(forward[p],
+            backward[p],
+            first,
+            chunk_begin - first,
+            chunk_end - first,
+            options.agreement_fraction * seeds[p][0].length,
+            options,
+            &result.tracks[p]);
     }
-  } else {
-    // One chunk per keyframe interval: only its frames are held, so memory grows with the interval
-    // between keyframes, not with the video. A forward pass needs no old frames and runs on across
-    // a keyframe that does not give its point; a backward pass starts at the chunk's end keyframe
-    // when that gives the point.
-    const auto seed_at = [&](size_t p, int frame) -> const Seed* {
-      for (const Seed& seed : seeds[p]) {
-        if (seed.frame == frame) return &seed;
-      }
-      return nullptr;
-    };
-    std::vector<Pass> forward(points.size(), Pass(num_frames)),
-        backward(points.size(), Pass(num_frames));
-    std::vector<std::unique_ptr<TemplateSet>> forward_templates(points.size());
-    std::vector<std::optional<PointPass>> ahead(points.size());
-    std::vector<cv::Mat> gray;  // the current chunk's frames
-    for (size_t c = 0; c + 1 < keys.keyframes.size(); ++c) {
-      const int chunk_begin = keys.keyframes[c].frame, chunk_end = keys.keyframes[c + 1].frame;
-      // Keep the shared boundary frame, read the rest in order.
-      std::vector<cv::Mat> kept;
-      if (!gray.empty()) kept.push_back(gray.back());
-      gray = std::move(kept);
-      for (int f = chunk_begin + static_cast<int>(gray.size()); f <= chunk_end; ++f) {
-        video.Read(f, &bgr);
-        cv::Mat image;
-        ToGray8(bgr, &image);
-        gray.push_back(std::move(image));
-      }
-      const auto image_at = [&](int frame) -> const cv::Mat& { return gray[frame - chunk_begin]; };
-      for (size_t p = 0; p < points.size(); ++p) {
-        if (const Seed* seed = seed_at(p, chunk_begin)) {
-          forward_templates[p] = std::make_unique<TemplateSet>(CutTemplates(
-              image_at(seed->frame), seed->point, seed->angle, seed->outline, options));
-          ahead[p].emplace(points[p],
-                           *forward_templates[p],
-                           seed->outline,
-                           seed->point,
-                           seed->angle,
-                           seed->length,
-                           options);
-          forward[p].Record(
-              seed->frame - first, {true, seed->point, seed->angle, 0.0}, seed->frame);
-        }
-        if (ahead[p]) {
-          const int origin = forward[p].origin_of[chunk_begin - first];
-          for (int f = chunk_begin + 1; f <= chunk_end; ++f)
-            forward[p].Record(f - first, ahead[p]->Step(image_at(f)), origin);
-        }
-        if (const Seed* seed = seed_at(p, chunk_end)) {
-          const TemplateSet templates =
-              CutTemplates(image_at(seed->frame), seed->point, seed->angle, seed->outline, options);
-          PointPass behind(
-              points[p], templates, seed->outline, seed->point, seed->angle, seed->length, options);
-          backward[p].Record(
-              seed->frame - first, {true, seed->point, seed->angle, 0.0}, seed->frame);
-          for (int f = chunk_end - 1; f >= chunk_begin; --f)
-            backward[p].Record(f - first, behind.Step(image_at(f)), seed->frame);
-        }
-        const double tolerance = options.agreement_fraction * seeds[p][0].length;
-        Blend(forward[p],
-              backward[p],
-              first,
-              chunk_begin - first,
-              chunk_end - first,
-              tolerance,
-              options,
-              &result.tracks[p]);
-      }
-      progress.Update(chunk_end - first + 1);
-    }
+    // The chunk's end frame starts the next chunk.
+    gray.erase(gray.begin(), gray.end() - 1);
   }
 
   for (size_t p = 0; p < points.size(); ++p) {

@@ -396,9 +396,9 @@ Part TwinUpper(Part upper) {
 
 }  // namespace
 
-void FillUnseenLimbsFromTwins(const std::array<bool, kNumLandmarks>& seen,
-                              const std::vector<Part>& exclude,
-                              BodyPose* pose) {
+std::vector<Part> LimbsWithUnseenTwins(const std::array<bool, kNumLandmarks>& seen,
+                                       const std::vector<Part>& exclude) {
+  std::vector<Part> limbs;
   for (Part upper : {Part::kLUpperArm, Part::kRUpperArm, Part::kLThigh, Part::kRThigh}) {
     const Part twin = TwinUpper(upper);
     bool twin_excluded = false;
@@ -406,9 +406,9 @@ void FillUnseenLimbsFromTwins(const std::array<bool, kNumLandmarks>& seen,
       twin_excluded |=
           std::find(exclude.begin(), exclude.end(), PartAt(Index(twin) + k)) != exclude.end();
     }
-    if (!twin_excluded && LimbSeen(upper, seen) && !LimbSeen(twin, seen))
-      CopyToTwinLimb(upper, pose);
+    if (!twin_excluded && LimbSeen(upper, seen) && !LimbSeen(twin, seen)) limbs.push_back(upper);
   }
+  return limbs;
 }
 
 bool LimbSeen(Part upper, const std::array<bool, kNumLandmarks>& seen) {
@@ -542,7 +542,8 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
     out.pose = PoseFromParameters(
         states[i].root.data(), states[i].rotation.data(), FacingRotation(out.facing));
     out.pose.root_position *= scale;
-    FillUnseenLimbsFromTwins(measured[i], keys.exclude, &out.pose);
+    for (Part upper : LimbsWithUnseenTwins(measured[i], keys.exclude))
+      CopyToTwinLimb(upper, &out.pose);
     BodyKinematics k;
     ForwardKinematics(model, out.pose, &k);
     const Landmarks3d p = LandmarkPositions(model, k);

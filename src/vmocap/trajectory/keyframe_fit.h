@@ -74,11 +74,11 @@ bool LimbSeen(Part upper, const std::array<bool, kNumLandmarks>& seen);
 // leg are never seen).
 void CopyToTwinLimb(Part upper, BodyPose* pose);
 
-// Applies CopyToTwinLimb to every limb that is seen (`seen`, LimbSeen) while its twin is neither
-// seen nor has a part in `exclude` (an excluded part is not guessed: it keeps what it has).
-void FillUnseenLimbsFromTwins(const std::array<bool, kNumLandmarks>& seen,
-                              const std::vector<Part>& exclude,
-                              BodyPose* pose);
+// Returns the upper parts of the limbs that are seen (`seen`, LimbSeen) while their twin is neither
+// seen nor has a part in `exclude` (an excluded part is not guessed: it keeps what it has): the
+// limbs to pass to CopyToTwinLimb.
+std::vector<Part> LimbsWithUnseenTwins(const std::array<bool, kNumLandmarks>& seen,
+                                       const std::vector<Part>& exclude);
 
 // Returns which landmarks of `keyframe` are measured: placed by the user and not on a part in
 // `exclude` (a landmark belongs to the part its model anchor is on, e.g. r_shoulder to

@@ -192,7 +192,7 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
   }
 
   // Landmarks any keyframe measured, and the limbs a track follows: a limb with neither copies its
-  // twin's solved pose, as the keyframe fit does (FillUnseenLimbsFromTwins).
+  // twin's solved pose, as the keyframe fit does.
   std::array<bool, kNumLandmarks> seen{};
   for (const FittedKeyframe& kf : keyframes) {
     for (int l = 0; l < kNumLandmarks; ++l) seen[l] = seen[l] || kf.measured[l];
@@ -201,6 +201,8 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
     seen[Index(limb.target.from)] = true;
     seen[Index(limb.target.to)] = true;
   }
+
+  const std::vector<Part> copied_to_twins = LimbsWithUnseenTwins(seen, exclude);
 
   size_t next_keyframe = 0;
   for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
@@ -220,7 +222,7 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
         pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
       }
     }
-    FillUnseenLimbsFromTwins(seen, exclude, &pose);
+    for (Part upper : copied_to_twins) CopyToTwinLimb(upper, &pose);
   }
   return trajectory;
 }
