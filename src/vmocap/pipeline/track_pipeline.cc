@@ -83,6 +83,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
       keys.keyframes.size() == 1 ? video.num_frames() - 1 : keys.keyframes.back().frame;
 
   Trajectory initial;
+  std::vector<std::vector<Part>> twin_followers;  // template-ik: limbs that follow their twin
   if (options.init == InitialTrajectoryKind::kLinear) {
     initial = InterpolateKeyframes(fit.keyframes, last_frame);
   } else {
@@ -125,6 +126,8 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     ik_options.mode = options.mode;
     initial = TemplateIkTrajectory(
         model, camera, fit.keyframes, last_frame, head, limb_ends, keys.exclude, ik_options);
+    twin_followers = TwinFollowers(
+        model, camera, fit.keyframes, last_frame, limb_ends, keys.exclude, ik_options);
   }
   report("initial", 1, 1);
 
@@ -143,7 +146,12 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
         video, model, camera, mask, initial, keyframe_frames, refinement, [&](int done, int total) {
           report("refine", done, total);
         });
-    initial = result.trajectory;
+    Trajectory refined_trajectory = result.trajectory;
+    // The refinement hardly sees a far limb behind its twin; it follows the twin's refinement
+    // (bench paper, shelf template-ik + refine: 4.56 -> 2.49 px mean, the far leg 8.9 / 17.4 / 21.9
+    // -> 2.0 / 4.5 / 0.3 px at knee / ankle / toe).
+    FollowTwinsAfterRefinement(fit.keyframes, twin_followers, initial, &refined_trajectory);
+    initial = std::move(refined_trajectory);
     residual = result.residual;
     confidence = result.confidence;
     refined = true;

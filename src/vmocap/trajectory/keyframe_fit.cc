@@ -45,6 +45,12 @@ constexpr int kNumRotationParameters = 3 * kNumParts;
 // overall scale, unmeasured parts, lengths of segments never seen).
 constexpr double kLengthPriorPxPerLog = 0.5;
 constexpr double kPosePriorPxPerRad = 1e-3;
+// Weight of the prior that a limb's part turns like its twin's, mirrored: ten times the pose prior,
+// so that where the landmarks leave a limb's angles free (a side view's far leg keyed by its toe
+// alone: three angles, one point) the twin's pose, not the rest pose, fills them. On the shelf
+// reach's last keyframe (both knees bent 12 degrees, the far toe keyed) the far knee then lands
+// where the near one does instead of 15 px off (vmocap bench paper).
+constexpr double kTwinPriorPxPerRad = 1e-2;
 
 BodyDimensions DimensionsFromFactors(const BodyDimensions& nominal, const double* log_factor) {
   BodyDimensions d = nominal;
@@ -137,6 +143,39 @@ class WeightedDifference : public ceres::CostFunction {
  private:
   std::vector<double> x0_;
   double weight_;
+};
+
+// weight * (v_z(part) - mirror_sign * v_z(twin part)) for the three parts of each pair of twin
+// limbs in `uppers` (left upper parts): the in-plane rotation parameters of a limb and of its twin,
+// mirrored (mirror_sign: the mirror's effect on a rotation about the optical axis, +1 in side
+// views, -1 in front views).
+class MirroredLimbsPrior : public ceres::CostFunction {
+ public:
+  MirroredLimbsPrior(std::vector<Part> uppers, double mirror_sign, double weight)
+      : uppers_(std::move(uppers)), mirror_sign_(mirror_sign), weight_(weight) {
+    set_num_residuals(3 * static_cast<int>(uppers_.size()));
+    mutable_parameter_block_sizes()->push_back(kNumRotationParameters);
+  }
+  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
+    double* jacobian = jacobians ? jacobians[0] : nullptr;
+    if (jacobian) std::fill(jacobian, jacobian + num_residuals() * kNumRotationParameters, 0.0);
+    int r = 0;
+    for (Part upper : uppers_) {
+      for (int k = 0; k < 3; ++k, ++r) {
+        const int limb = 3 * (Index(upper) + k) + 2, twin = 3 * (Index(TwinLimb(upper)) + k) + 2;
+        residuals[r] = weight_ * (x[0][limb] - mirror_sign_ * x[0][twin]);
+        if (jacobian) {
+          jacobian[r * kNumRotationParameters + limb] = weight_;
+          jacobian[r * kNumRotationParameters + twin] = -weight_ * mirror_sign_;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::vector<Part> uppers_;
+  double mirror_sign_, weight_;
 };
 
 // Parameters of one keyframe being fitted.
@@ -300,6 +339,7 @@ void AddKeyframe(ceres::Problem* problem,
                  const PinholeCamera* camera,
                  const Keyframe& keyframe,
                  const std::array<bool, kNumLandmarks>& measured,
+                 const std::vector<Part>& exclude,
                  double* log_factors,
                  KeyframeState* state) {
   auto functor = std::make_unique<KeyframeResidual>();
@@ -325,6 +365,31 @@ void AddKeyframe(ceres::Problem* problem,
       new WeightedDifference(std::vector<double>(kNumRotationParameters, 0.0), kPosePriorPxPerRad),
       nullptr,
       state->rotation.data());
+  // Twin limbs where the landmarks leave an angle free: one of the six ends (elbow, wrist, hand
+  // tip of both arms; knee, ankle, toe of both legs) is not measured. Fully measured limbs get no
+  // prior at all (it could only bias them), nor do limbs with an excluded part (not guessed).
+  std::vector<Part> twinned;
+  for (Part upper : {Part::kLUpperArm, Part::kLThigh}) {
+    bool excluded = false, all_measured = true;
+    for (Part limb : {upper, TwinLimb(upper)}) {
+      for (int k = 0; k < 3; ++k) {
+        const Part part = PartAt(Index(limb) + k);
+        excluded |= std::find(exclude.begin(), exclude.end(), part) != exclude.end();
+        all_measured = all_measured && measured[Index(*LandmarkAtPartEnd(part))];
+      }
+    }
+    if (!excluded && !all_measured) twinned.push_back(upper);
+  }
+  if (!twinned.empty()) {
+    // The mirror maps a rotation vector (x, y, z) in the body frame to (x, -y, -z); in the camera
+    // frame about the optical axis that is the z-z entry of F diag(1, -1, -1) F^T.
+    const Eigen::Matrix3d F = FacingRotation(state->facing);
+    const double mirror_sign = (F * Eigen::Vector3d(1, -1, -1).asDiagonal() * F.transpose())(2, 2);
+    problem->AddResidualBlock(
+        new MirroredLimbsPrior(std::move(twinned), mirror_sign, kTwinPriorPxPerRad),
+        nullptr,
+        state->rotation.data());
+  }
   // The planar configuration: only the z component of each rotation vector moves.
   std::vector<int> constant;
   for (int i = 0; i < kNumParts; ++i) {
@@ -373,11 +438,8 @@ std::array<bool, kNumLandmarks> MeasuredLandmarks(const Keyframe& keyframe,
   return measured;
 }
 
-namespace {
-
-// The other side's upper part of the limb whose upper part is `upper` (parts of a side are three
-// apart: l_upper_arm, l_forearm, l_hand, r_upper_arm, ...).
-Part TwinUpper(Part upper) {
+Part TwinLimb(Part upper) {
+  // Parts of a side are three apart: l_upper_arm, l_forearm, l_hand, r_upper_arm, ...
   switch (upper) {
     case Part::kLUpperArm:
       return Part::kRUpperArm;
@@ -394,13 +456,26 @@ Part TwinUpper(Part upper) {
   return upper;
 }
 
-}  // namespace
+Eigen::Quaterniond MirrorRotation(const Eigen::Quaterniond& q) {
+  return Eigen::Quaterniond(q.w(), q.x(), -q.y(), -q.z());
+}
+
+double TwinLimbDisagreementRad(Part upper, const BodyPose& pose) {
+  const Part twin = TwinLimb(upper);
+  double largest = 0;
+  for (int k = 0; k < 3; ++k) {
+    largest = std::max(largest,
+                       pose.rotation[Index(upper) + k].angularDistance(
+                           MirrorRotation(pose.rotation[Index(twin) + k])));
+  }
+  return largest;
+}
 
 std::vector<Part> LimbsWithUnseenTwins(const std::array<bool, kNumLandmarks>& seen,
                                        const std::vector<Part>& exclude) {
   std::vector<Part> limbs;
   for (Part upper : {Part::kLUpperArm, Part::kRUpperArm, Part::kLThigh, Part::kRThigh}) {
-    const Part twin = TwinUpper(upper);
+    const Part twin = TwinLimb(upper);
     bool twin_excluded = false;
     for (int k = 0; k < 3; ++k) {
       twin_excluded |=
@@ -420,12 +495,9 @@ bool LimbSeen(Part upper, const std::array<bool, kNumLandmarks>& seen) {
 }
 
 void CopyToTwinLimb(Part upper, BodyPose* pose) {
-  const Part twin = TwinUpper(upper);
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Quaterniond& q = pose->rotation[Index(upper) + k];
-    // Mirroring x (the subject's left) keeps rotations about x and turns those about y and z back.
-    pose->rotation[Index(twin) + k] = Eigen::Quaterniond(q.w(), q.x(), -q.y(), -q.z());
-  }
+  const Part twin = TwinLimb(upper);
+  for (int k = 0; k < 3; ++k)
+    pose->rotation[Index(twin) + k] = MirrorRotation(pose->rotation[Index(upper) + k]);
 }
 
 KeyframeFit FitKeyframes(const KeysFile& keys,
@@ -475,7 +547,14 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
       KeyframeState s = InitialState(nominal_model, camera, keys.keyframes[i], measured[i], facing);
       std::array<double, kNumLengthFactors> factors{};
       ceres::Problem problem;
-      AddKeyframe(&problem, &nominal, &camera, keys.keyframes[i], measured[i], factors.data(), &s);
+      AddKeyframe(&problem,
+                  &nominal,
+                  &camera,
+                  keys.keyframes[i],
+                  measured[i],
+                  keys.exclude,
+                  factors.data(),
+                  &s);
       problem.SetParameterBlockConstant(factors.data());
       ceres::Solver::Summary summary;
       ceres::Solve(SolverOptions(options.max_iterations), &problem, &summary);
@@ -501,6 +580,7 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
                 &camera,
                 keys.keyframes[i],
                 measured[i],
+                keys.exclude,
                 log_factors.data(),
                 &states[i]);
   }

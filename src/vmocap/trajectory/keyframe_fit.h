@@ -74,6 +74,20 @@ bool LimbSeen(Part upper, const std::array<bool, kNumLandmarks>& seen);
 // leg are never seen).
 void CopyToTwinLimb(Part upper, BodyPose* pose);
 
+// Returns the other side's upper part of the limb whose upper part is `upper` (l_upper_arm <->
+// r_upper_arm, l_thigh <-> r_thigh; checked).
+Part TwinLimb(Part upper);
+
+// Returns rotation `q` mirrored across the body's sagittal plane (the body's x, the subject's left,
+// negated): rotations about x stay, those about y and z turn back. Mirror(a * b) = Mirror(a) *
+// Mirror(b), so a limb's deviation mirrors onto its twin.
+Eigen::Quaterniond MirrorRotation(const Eigen::Quaterniond& q);
+
+// Returns the largest angle, radians, between a part's parent_from_part rotation in the limb whose
+// upper part is `upper` and its twin part's, mirrored: 0 when the limbs are symmetric (the legs of
+// a squat), large when they are not (a walk's legs in anti-phase).
+double TwinLimbDisagreementRad(Part upper, const BodyPose& pose);
+
 // Returns the upper parts of the limbs that are seen (`seen`, LimbSeen) while their twin is neither
 // seen nor has a part in `exclude` (an excluded part is not guessed: it keeps what it has): the
 // limbs to pass to CopyToTwinLimb.

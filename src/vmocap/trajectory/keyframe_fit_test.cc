@@ -182,6 +182,29 @@ TEST(FitKeyframes, AnUnseenFarLegCopiesTheNearOne) {
       1e-3));
 }
 
+TEST(FitKeyframes, AFarLegKeyedByItsToeAloneBendsLikeTheNearOne) {
+  // A side view of a squat: the far leg is hidden but for its toe. One point leaves its three
+  // angles one degree of freedom, which the near leg's pose fills (not the straight rest pose).
+  const BodyModel model(TestPerson());
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  BodyPose truth = SideViewPose(Facing::kImageLeft, 0, 4.0);
+  for (Part thigh : {Part::kLThigh, Part::kRThigh})
+    truth.rotation[Index(thigh)] = Eigen::AngleAxisd(-0.9, Eigen::Vector3d::UnitX());
+  for (Part shin : {Part::kLShin, Part::kRShin})
+    truth.rotation[Index(shin)] = Eigen::AngleAxisd(1.4, Eigen::Vector3d::UnitX());
+  for (Part foot : {Part::kLFoot, Part::kRFoot})
+    truth.rotation[Index(foot)] = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX());
+  KeysFile keys = KeysOf(model, camera, {truth});
+  const Eigen::Vector2d true_knee = *keys.keyframes[0].joints[Index(Landmark::kRKnee)];
+  for (Landmark l : {Landmark::kRKnee, Landmark::kRAnkle})
+    keys.keyframes[0].joints[Index(l)].reset();
+  const FittedKeyframe kf = FitKeyframes(keys, camera, "keys.json").keyframes[0];
+  EXPECT_LT(
+      (kf.pixel[Index(Landmark::kRToe)] - *keys.keyframes[0].joints[Index(Landmark::kRToe)]).norm(),
+      0.5);
+  EXPECT_LT((kf.pixel[Index(Landmark::kRKnee)] - true_knee).norm(), 2.0);
+}
+
 TEST(FitKeyframes, SharedLengthsAreALeastSquaresCompromise) {
   const PinholeCamera camera = PinholeCamera::Default(640, 480);
   BodyDimensions short_shins = TestPerson(), long_shins = TestPerson();

@@ -42,6 +42,14 @@ struct TrackedTarget {
 // Options of TemplateIkTrajectory.
 struct TemplateIkOptions {
   MotionMode mode = MotionMode::kPlanar;
+  // A limb without a track of its own in a keyframe interval follows its tracked twin's motion
+  // there when, in both keyframes, its measured landmarks lie within this distance (metres, in the
+  // image at the landmark's depth) of where the twin's mirrored pose puts them (TwinFollowers).
+  // Measured on vmocap bench paper's keyframes: the shelf reach's legs (a squat) 0.027 m at both
+  // (the synthetic hips abduct 3 degrees out of the image plane, which the planar fit cannot
+  // mirror); the walk's legs (anti-phase) 0.58 m at both, its arms 0.31 and 0.07 m. 0.1 m couples
+  // the first with a 4x margin and none of the others.
+  double twin_follow_max_miss_m = 0.1;
 };
 
 // Returns a copy of `pixel` with every lost sample (nullopt) between two tracked ones filled
@@ -56,9 +64,34 @@ double LimbBendSign(const BodyModel& model,
                     const std::vector<FittedKeyframe>& keyframes,
                     Part distal);
 
+// Returns, for each keyframe interval i (the frames after keyframes[i] up to the next keyframe; the
+// last one up to last_frame), the upper parts of the limbs that follow their twin's motion there:
+// the limb has no track sample inside the interval (no tracked point, or lost throughout) while its
+// twin has, neither has an excluded part, and both keyframes of the interval measure the limb's
+// landmarks within options.twin_follow_max_miss_m of where the twin's mirrored pose puts them (a
+// squat's legs, not a walk's).
+std::vector<std::vector<Part>> TwinFollowers(const BodyModel& model,
+                                             const PinholeCamera& camera,
+                                             const std::vector<FittedKeyframe>& keyframes,
+                                             int last_frame,
+                                             const std::vector<TrackedTarget>& limb_ends,
+                                             const std::vector<Part>& exclude,
+                                             const TemplateIkOptions& options = {});
+
+// Sets each follower (TwinFollowers) in `refined` to its pose in `initial` turned by its twin's
+// change from `initial` to `refined`, mirrored: the refinement sees a far limb hidden behind the
+// near one hardly at all, while it corrects the near one. `initial` and `refined` cover the same
+// frames; empty `followers` (no template-ik trajectory) change nothing.
+void FollowTwinsAfterRefinement(const std::vector<FittedKeyframe>& keyframes,
+                                const std::vector<std::vector<Part>>& followers,
+                                const Trajectory& initial,
+                                Trajectory* refined);
+
 // Returns the initial trajectory for frames keyframes.front().frame .. last_frame. `head`
 // (optional) and `limb_ends` (hands and feet, any subset) are the tracked points; limbs with a part
-// in `exclude` keep the interpolated pose. Keyframe frames keep their fitted poses.
+// in `exclude` keep the interpolated pose. A limb TwinFollowers names for an interval takes its
+// interpolated pose there turned by its twin's deviation from the twin's (after following the
+// head), mirrored. Keyframe frames keep their fitted poses.
 Trajectory TemplateIkTrajectory(const BodyModel& model,
                                 const PinholeCamera& camera,
                                 const std::vector<FittedKeyframe>& keyframes,

@@ -39,6 +39,27 @@ BodyPose WalkPose(int frame, int num_frames) {
   return pose;
 }
 
+// A planar side-view squat: both legs bend alike (hips and knees flex) and the root drops,
+// standing at the first and last frame. The trunk stays upright: with two equal keyframes the head
+// track says nothing about how much of its motion is lean. Knees stay bent by at least 0.4 rad (see
+// WalkPose).
+BodyPose SquatPose(int frame, int num_frames) {
+  const double depth = std::sin(kPi * frame / (num_frames - 1));  // 0 standing, 1 lowest
+  BodyPose pose;
+  pose.root_position = Eigen::Vector3d(0.1, 0.1 + 0.25 * depth, 3.0);
+  pose.rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kImageLeft));
+  auto flex = [&](Part p, double angle) {
+    pose.rotation[Index(p)] = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX());
+  };
+  for (Part thigh : {Part::kLThigh, Part::kRThigh}) flex(thigh, -0.2 - 0.8 * depth);
+  for (Part shin : {Part::kLShin, Part::kRShin}) flex(shin, 0.4 + 1.2 * depth);
+  flex(Part::kLUpperArm, -0.3 * depth);
+  flex(Part::kRUpperArm, -0.3 * depth);
+  flex(Part::kLForearm, -0.3);
+  flex(Part::kRForearm, -0.3);
+  return pose;
+}
+
 struct Scene {
   BodyModel model{BodyDimensions::ForHeight(1.7)};
   PinholeCamera camera = PinholeCamera::Default(320, 240);
@@ -48,12 +69,20 @@ struct Scene {
   std::optional<TrackedTarget> head;
   std::vector<TrackedTarget> limbs;
 
-  Scene() {
-    for (int f = 0; f < num_frames; ++f) truth.push_back(WalkPose(f, num_frames));
+  explicit Scene(BodyPose (*pose_at)(int frame, int num_frames) = WalkPose) {
+    for (int f = 0; f < num_frames; ++f) truth.push_back(pose_at(f, num_frames));
+    // Keyframes fitted exactly, every landmark measured.
     for (int f : {0, num_frames - 1}) {
       FittedKeyframe kf;
       kf.frame = f;
       kf.pose = truth[f];
+      BodyKinematics k;
+      ForwardKinematics(model, kf.pose, &k);
+      const Landmarks3d l = LandmarkPositions(model, k);
+      for (int i = 0; i < kNumLandmarks; ++i) {
+        kf.pixel[i] = camera.Project(l[i]);
+        kf.measured[i] = true;
+      }
       keyframes.push_back(kf);
     }
     head = Track(Landmark::kHeadTop, Landmark::kNeck, 0.4);
@@ -73,8 +102,11 @@ struct Scene {
     }
     return t;
   }
-  // Mean 2D landmark error of `trajectory` against the truth, pixels.
-  double MeanError(const Trajectory& trajectory) const {
+  // Mean 2D error of `trajectory`'s landmarks `which` (all when empty) against the truth, pixels.
+  double MeanError(const Trajectory& trajectory, std::vector<Landmark> which = {}) const {
+    if (which.empty()) {
+      for (int l = 0; l < kNumLandmarks; ++l) which.push_back(LandmarkAt(l));
+    }
     double sum = 0;
     int n = 0;
     for (int f = 0; f < num_frames; ++f) {
@@ -82,12 +114,16 @@ struct Scene {
       ForwardKinematics(model, truth[f], &kt);
       ForwardKinematics(model, trajectory.at(f), &kr);
       const Landmarks3d lt = LandmarkPositions(model, kt), lr = LandmarkPositions(model, kr);
-      for (int l = 0; l < kNumLandmarks; ++l) {
-        sum += (camera.Project(lt[l]) - camera.Project(lr[l])).norm();
+      for (Landmark l : which) {
+        sum += (camera.Project(lt[Index(l)]) - camera.Project(lr[Index(l)])).norm();
         ++n;
       }
     }
     return sum / n;
+  }
+  // The template-ik trajectory from this scene's tracks.
+  Trajectory TemplateIk() const {
+    return TemplateIkTrajectory(model, camera, keyframes, num_frames - 1, head, limbs, {});
   }
 };
 
@@ -221,6 +257,107 @@ TEST(TemplateIkTrajectory, ThreeDModeReachesTheTracksToo) {
                                                   options);
   const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
   EXPECT_LT(scene.MeanError(tracked), 0.5 * scene.MeanError(linear));
+}
+
+const std::vector<Landmark> kRightLeg = {Landmark::kRKnee, Landmark::kRAnkle, Landmark::kRToe};
+
+TEST(TemplateIkTrajectory, AnUntrackedLegFollowsItsTwinsSquat) {
+  Scene scene(SquatPose);
+  scene.limbs.pop_back();  // no track of the right foot
+  const Trajectory tracked = scene.TemplateIk();
+  const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
+  // Both keyframes stand, so the interpolated right leg stays up through the squat (~16 px off).
+  EXPECT_GT(scene.MeanError(linear, kRightLeg), 10.0);
+  EXPECT_LT(scene.MeanError(tracked, kRightLeg), 1e-6);
+  EXPECT_LT(scene.MeanError(tracked), 1e-6);
+  const std::vector<std::vector<Part>> followers = TwinFollowers(
+      scene.model, scene.camera, scene.keyframes, scene.num_frames - 1, scene.limbs, {});
+  ASSERT_EQ(followers.size(), 2u);
+  EXPECT_EQ(followers[0], std::vector<Part>{Part::kRThigh});
+  EXPECT_TRUE(followers[1].empty());  // nothing after the last keyframe
+
+  // A track lost in every frame between the keyframes is no track there either.
+  Scene lost(SquatPose);
+  for (int f = 1; f + 1 < lost.num_frames; ++f) lost.limbs.back().pixel[f].reset();
+  EXPECT_LT(lost.MeanError(lost.TemplateIk(), kRightLeg), 1e-6);
+}
+
+TEST(TemplateIkTrajectory, AnUntrackedLegInAntiPhaseDoesNotFollowItsTwin) {
+  // The walk's keyframes show the legs apart: the right leg keeps its interpolated angles.
+  Scene scene;
+  scene.limbs.pop_back();
+  EXPECT_TRUE(TwinFollowers(
+                  scene.model, scene.camera, scene.keyframes, scene.num_frames - 1, scene.limbs, {})
+                  .front()
+                  .empty());
+  // Only the keyframes' disagreement keeps it from following: with no limit it would.
+  TemplateIkOptions unlimited;
+  unlimited.twin_follow_max_miss_m = 10;
+  EXPECT_EQ(TwinFollowers(scene.model,
+                          scene.camera,
+                          scene.keyframes,
+                          scene.num_frames - 1,
+                          scene.limbs,
+                          {},
+                          unlimited)
+                .front(),
+            std::vector<Part>{Part::kRThigh});
+  const Trajectory tracked = scene.TemplateIk();
+  const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
+  for (int f = 0; f < scene.num_frames; ++f) {
+    for (Part part : {Part::kRShin, Part::kRFoot}) {
+      EXPECT_TRUE(tracked.at(f).rotation[Index(part)].isApprox(linear.at(f).rotation[Index(part)]))
+          << "frame " << f << " " << PartName(part);
+    }
+  }
+}
+
+TEST(TemplateIkTrajectory, ATwinWithAnExcludedPartIsNotFollowed) {
+  Scene scene(SquatPose);
+  scene.limbs.pop_back();
+  const std::vector<Part> exclude = {Part::kRFoot};
+  EXPECT_TRUE(
+      TwinFollowers(
+          scene.model, scene.camera, scene.keyframes, scene.num_frames - 1, scene.limbs, exclude)
+          .front()
+          .empty());
+  const Trajectory tracked = TemplateIkTrajectory(scene.model,
+                                                  scene.camera,
+                                                  scene.keyframes,
+                                                  scene.num_frames - 1,
+                                                  scene.head,
+                                                  scene.limbs,
+                                                  exclude);
+  const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
+  for (int f = 0; f < scene.num_frames; ++f) {
+    EXPECT_TRUE(tracked.at(f).rotation[Index(Part::kRShin)].isApprox(
+        linear.at(f).rotation[Index(Part::kRShin)]));
+  }
+}
+
+TEST(FollowTwinsAfterRefinement, TheFollowerTakesUpItsTwinsRefinement) {
+  Scene scene(SquatPose);
+  scene.limbs.pop_back();
+  const Trajectory initial = scene.TemplateIk();
+  // A "refinement" that turns the left shin by 0.1 rad about the body's x in one frame and moves
+  // the right leg arbitrarily (its own refined pose is not used).
+  Trajectory refined = initial;
+  const Eigen::Quaterniond turn(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX()));
+  BodyPose& pose = refined.at(10);
+  pose.rotation[Index(Part::kLShin)] = pose.rotation[Index(Part::kLShin)] * turn;
+  pose.rotation[Index(Part::kRThigh)] = Eigen::Quaterniond::Identity();
+  const std::vector<std::vector<Part>> followers = TwinFollowers(
+      scene.model, scene.camera, scene.keyframes, scene.num_frames - 1, scene.limbs, {});
+  FollowTwinsAfterRefinement(scene.keyframes, followers, initial, &refined);
+  EXPECT_TRUE(refined.at(10).rotation[Index(Part::kRThigh)].isApprox(
+      initial.at(10).rotation[Index(Part::kRThigh)]));
+  EXPECT_TRUE(refined.at(10).rotation[Index(Part::kRShin)].isApprox(
+      initial.at(10).rotation[Index(Part::kRShin)] *
+      turn));  // a rotation about x mirrors to itself
+  for (int f : {9, 11}) {
+    EXPECT_TRUE(refined.at(f).rotation[Index(Part::kRShin)].isApprox(
+        initial.at(f).rotation[Index(Part::kRShin)]));
+  }
 }
 
 }  // namespace
