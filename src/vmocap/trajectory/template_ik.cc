@@ -235,6 +235,10 @@ std::vector<std::vector<Part>> TwinFollowers(const BodyModel& model,
     return false;
   };
   std::vector<std::vector<Part>> followers(num_intervals);
+  // Planar mode only, by measurement (bench paper's shelf, template-ik + refine, --mode 3d): 5.29
+  // px mean without following, 6.42 px with it (the near leg's 3D solve is poorer than the planar
+  // one and the far leg took its errors up).
+  if (options.mode != MotionMode::kPlanar) return followers;
 
   for (int i = 0; i < num_intervals; ++i) {
     for (Part upper : {Part::kLUpperArm, Part::kRUpperArm, Part::kLThigh, Part::kRThigh}) {

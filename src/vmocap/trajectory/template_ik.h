@@ -69,7 +69,7 @@ double LimbBendSign(const BodyModel& model,
 // the limb has no track sample inside the interval (no tracked point, or lost throughout) while its
 // twin has, neither has an excluded part, and both keyframes of the interval measure the limb's
 // landmarks within options.twin_follow_max_miss_m of where the twin's mirrored pose puts them (a
-// squat's legs, not a walk's).
+// squat's legs, not a walk's). Planar mode only (options.mode; measured in template_ik.cc).
 std::vector<std::vector<Part>> TwinFollowers(const BodyModel& model,
                                              const PinholeCamera& camera,
                                              const std::vector<FittedKeyframe>& keyframes,

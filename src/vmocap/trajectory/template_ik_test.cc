@@ -275,6 +275,17 @@ TEST(TemplateIkTrajectory, AnUntrackedLegFollowsItsTwinsSquat) {
   ASSERT_EQ(followers.size(), 2u);
   EXPECT_EQ(followers[0], std::vector<Part>{Part::kRThigh});
   EXPECT_TRUE(followers[1].empty());  // nothing after the last keyframe
+  TemplateIkOptions three_d;
+  three_d.mode = MotionMode::k3d;  // planar mode only
+  EXPECT_TRUE(TwinFollowers(scene.model,
+                            scene.camera,
+                            scene.keyframes,
+                            scene.num_frames - 1,
+                            scene.limbs,
+                            {},
+                            three_d)
+                  .front()
+                  .empty());
 
   // A track lost in every frame between the keyframes is no track there either.
   Scene lost(SquatPose);
