@@ -1,6 +1,7 @@
 // vmocap points VIDEO --keys keys.json --out tracks.json [--points head,l_hand,...] [--overlay
-// tracks.mp4]
-//   [--truth truth.json]: template tracking of the head, hands and feet (issue 3, METHOD.md 3.1).
+// tracks.mp4] [--truth truth.json] [--tracker model|appearance]: template tracking of the head,
+// hands and feet (issue 3, METHOD.md 3.1), by default checked against the refined body model.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -10,6 +11,7 @@
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
+#include "vmocap/pipeline/track_pipeline.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/track/track_accuracy.h"
 #include "vmocap/track/track_overlay.h"
@@ -21,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PointsArguments {
-  std::string video, keys, out, points, overlay, truth, refresh = "keyframe";
+  std::string video, keys, out, points, overlay, truth, refresh = "keyframe", tracker = "model";
 };
 
 std::vector<TrackedPoint> ParsePoints(const std::string& list) {
@@ -70,7 +72,32 @@ void RunPoints(const PointsArguments& args) {
   } else {
     throw InputError("--refresh", args.refresh, "expected keyframe, drift-check or every-frame");
   }
-  file.tracks = TrackPoints(video, keys, points, options, args.keys);
+  if (args.tracker == "appearance") {
+    file.tracks = TrackPoints(video, keys, points, options, args.keys);
+  } else if (args.tracker == "model") {
+    TrackOptions track_options;
+    track_options.tracker = options;
+    TrackResult result = RunTrack(args.video, keys, args.keys, track_options);
+    VMOCAP_CHECK(result.tracks.has_value());
+    file.tracks = std::move(*result.tracks);
+    // Keep the points asked for, in the order asked.
+    std::vector<PointTrack> kept;
+    for (TrackedPoint point : points) {
+      const auto it = std::find_if(file.tracks.tracks.begin(),
+                                   file.tracks.tracks.end(),
+                                   [&](const PointTrack& t) { return t.point == point; });
+      if (it == file.tracks.tracks.end()) {
+        throw InputError(args.keys,
+                         "keyframes[*].joints",
+                         "no keyframe gives the landmarks of " + TrackedPointName(point) +
+                             " (expected its anchor landmarks in at least one keyframe)");
+      }
+      kept.push_back(std::move(*it));
+    }
+    file.tracks.tracks = std::move(kept);
+  } else {
+    throw InputError("--tracker", args.tracker, "expected model or appearance");
+  }
   WriteFileAtomically(args.out, TracksToJson(file));
 
   if (!args.overlay.empty()) {
@@ -111,6 +138,11 @@ void SetupPoints(CLI::App& app) {
       "--refresh",
       args->refresh,
       "Template refresh policy: keyframe, drift-check or every-frame (default keyframe)");
+  command->add_option("--tracker",
+                      args->tracker,
+                      "model (default): fit the body model to the keyframes, track, refine, then "
+                      "match again along the refined model, lost where it says other parts cover "
+                      "the point; appearance: the template tracker alone (faster, no model)");
   command->callback([args] { RunPoints(*args); });
 }
 

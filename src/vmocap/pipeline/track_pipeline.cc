@@ -1,9 +1,12 @@
 #include "vmocap/pipeline/track_pipeline.h"
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 
 #include "vmocap/core/error.h"
 #include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/render/rasterizer.h"
 #include "vmocap/trajectory/interpolation.h"
 #include "vmocap/video/video_io.h"
 
@@ -22,6 +25,63 @@ TrackedTarget TargetFromTrack(const PointTracks& tracks, const PointTrack& track
     }
   }
   return target;
+}
+
+// Splits tracks into the head target and the limb-end targets of template-ik.
+void TargetsFromTracks(const PointTracks& tracks,
+                       std::optional<TrackedTarget>* head,
+                       std::vector<TrackedTarget>* limb_ends) {
+  head->reset();
+  limb_ends->clear();
+  for (const PointTrack& track : tracks.tracks) {
+    if (track.point == TrackedPoint::kHead) {
+      *head = TargetFromTrack(tracks, track);
+    } else {
+      limb_ends->push_back(TargetFromTrack(tracks, track));
+    }
+  }
+}
+
+// Where `trajectory` puts each of `points` in every frame: the anchor and the segment's angle from
+// the projected landmarks, and the share of the part's pixels that the other parts leave
+// uncovered (the part rasterised alone against the whole model).
+std::vector<std::array<PointGuide, kNumTrackedPoints>> GuidesFromTrajectory(
+    const BodyModel& model,
+    const PinholeCamera& camera,
+    const Trajectory& trajectory,
+    const std::vector<TrackedPoint>& points) {
+  std::vector<std::array<PointGuide, kNumTrackedPoints>> guides(trajectory.poses.size());
+  BodyKinematics k;
+  Rasterizer rasterizer;
+  PartRaster whole, alone;
+  const auto count = [](const PartRaster& raster, Part part) {
+    int n = 0;
+    for (int y = raster.bounds.y; y < raster.bounds.y + raster.bounds.height; ++y) {
+      const signed char* row = raster.part.ptr<signed char>(y);
+      for (int x = raster.bounds.x; x < raster.bounds.x + raster.bounds.width; ++x)
+        n += row[x] == static_cast<signed char>(Index(part));
+    }
+    return n;
+  };
+  for (size_t i = 0; i < trajectory.poses.size(); ++i) {
+    ForwardKinematics(model, trajectory.poses[i], &k);
+    std::array<Eigen::Vector2d, kNumLandmarks> pixels;
+    const Landmarks3d p = LandmarkPositions(model, k);
+    for (int l = 0; l < kNumLandmarks; ++l) pixels[l] = camera.Project(p[l]);
+    rasterizer.Render(model, k, camera, &whole);
+    for (TrackedPoint point : points) {
+      const PointAnchor anchor = AnchorOf(point);
+      const Eigen::Vector2d axis = pixels[Index(anchor.to)] - pixels[Index(anchor.from)];
+      PointGuide& guide = guides[i][static_cast<int>(point)];
+      guide.position = AnchorPosition(point, pixels);
+      guide.angle_rad = std::atan2(axis.y(), axis.x());
+      const Part part = PartOf(point);
+      rasterizer.Render(model, k, camera, &alone, 1u << Index(part));
+      const int total = count(alone, part);
+      guide.visible_fraction = total > 0 ? double(count(whole, part)) / total : 0.0;
+    }
+  }
+  return guides;
 }
 
 }  // namespace
@@ -82,15 +142,52 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   const int last_frame =
       keys.keyframes.size() == 1 ? video.num_frames() - 1 : keys.keyframes.back().frame;
 
+  // The limbs that follow their twin (TwinFollowers) in the last template-ik trajectory made.
+  std::vector<std::vector<Part>> twin_followers;
+  const auto template_ik = [&](const std::optional<TrackedTarget>& head,
+                               const std::vector<TrackedTarget>& limb_ends) {
+    TemplateIkOptions ik_options;
+    ik_options.mode = options.mode;
+    twin_followers = TwinFollowers(
+        model, camera, fit.keyframes, last_frame, limb_ends, keys.exclude, ik_options);
+    return TemplateIkTrajectory(
+        model, camera, fit.keyframes, last_frame, head, limb_ends, keys.exclude, ik_options);
+  };
+  const auto refine = [&](const Trajectory& start,
+                          std::vector<double>* residual,
+                          std::vector<double>* confidence) {
+    DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
+    for (Part part : keys.exclude) mask.Freeze(part);
+    std::vector<int> keyframe_frames;
+    for (const FittedKeyframe& kf : fit.keyframes) keyframe_frames.push_back(kf.frame);
+    GradientTrackerOptions refinement = options.refinement;
+    // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
+    // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
+    if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;
+    RefinedTrajectory result = RefineTrajectory(
+        video, model, camera, mask, start, keyframe_frames, refinement, [&](int done, int total) {
+          report("refine", done, total);
+        });
+    // The refinement hardly sees a far limb behind its twin; it follows the twin's refinement
+    // (bench paper, shelf template-ik + refine: 4.56 -> 2.49 px mean, the far leg 8.9 / 17.4 / 21.9
+    // -> 2.0 / 4.5 / 0.3 px at knee / ankle / toe).
+    FollowTwinsAfterRefinement(fit.keyframes, twin_followers, start, &result.trajectory);
+    *residual = std::move(result.residual);
+    *confidence = std::move(result.confidence);
+    return std::move(result.trajectory);
+  };
+
   Trajectory initial;
-  std::vector<std::vector<Part>> twin_followers;  // template-ik: limbs that follow their twin
+  std::optional<PointTracks> tracks;
+  std::vector<TrackedPoint> points;
+  std::optional<TrackedTarget> head;
+  std::vector<TrackedTarget> limb_ends;
   if (options.init == InitialTrajectoryKind::kLinear) {
     initial = InterpolateKeyframes(fit.keyframes, last_frame);
   } else {
     report("track", 0, 1);
     // Points hidden in every keyframe (e.g. the far hand in a side view) have no template: their
     // limbs keep the interpolated pose.
-    std::vector<TrackedPoint> points;
     for (TrackedPoint point : DefaultPoints(keys)) {
       for (const Keyframe& kf : keys.keyframes) {
         if (AnchorPosition(point, kf.joints)) {
@@ -99,8 +196,6 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
         }
       }
     }
-    std::optional<TrackedTarget> head;
-    std::vector<TrackedTarget> limb_ends;
     if (options.given_tracks) {
       const int first_frame = keys.keyframes.front().frame;
       for (TrackedPoint point : points) {
@@ -112,49 +207,32 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
             std::move(target);
       }
     } else {
-      const PointTracks tracks = TrackPoints(video, keys, points, options.tracker, keys_path);
-      for (const PointTrack& track : tracks.tracks) {
-        if (track.point == TrackedPoint::kHead) {
-          head = TargetFromTrack(tracks, track);
-        } else {
-          limb_ends.push_back(TargetFromTrack(tracks, track));
-        }
-      }
+      tracks = TrackPoints(video, keys, points, options.tracker, keys_path);
+      TargetsFromTracks(*tracks, &head, &limb_ends);
     }
     report("track", 1, 1);
-    TemplateIkOptions ik_options;
-    ik_options.mode = options.mode;
-    initial = TemplateIkTrajectory(
-        model, camera, fit.keyframes, last_frame, head, limb_ends, keys.exclude, ik_options);
-    twin_followers = TwinFollowers(
-        model, camera, fit.keyframes, last_frame, limb_ends, keys.exclude, ik_options);
+    initial = template_ik(head, limb_ends);
   }
   report("initial", 1, 1);
 
   std::vector<double> residual, confidence;
   bool refined = false;
   if (options.refine) {
-    DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
-    for (Part part : keys.exclude) mask.Freeze(part);
-    std::vector<int> keyframe_frames;
-    for (const FittedKeyframe& kf : fit.keyframes) keyframe_frames.push_back(kf.frame);
-    GradientTrackerOptions refinement = options.refinement;
-    // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
-    // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
-    if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;
-    const RefinedTrajectory result = RefineTrajectory(
-        video, model, camera, mask, initial, keyframe_frames, refinement, [&](int done, int total) {
-          report("refine", done, total);
-        });
-    Trajectory refined_trajectory = result.trajectory;
-    // The refinement hardly sees a far limb behind its twin; it follows the twin's refinement
-    // (bench paper, shelf template-ik + refine: 4.56 -> 2.49 px mean, the far leg 8.9 / 17.4 / 21.9
-    // -> 2.0 / 4.5 / 0.3 px at knee / ankle / toe).
-    FollowTwinsAfterRefinement(fit.keyframes, twin_followers, initial, &refined_trajectory);
-    initial = std::move(refined_trajectory);
-    residual = result.residual;
-    confidence = result.confidence;
+    initial = refine(initial, &residual, &confidence);
     refined = true;
+    if (tracks && options.retrack) {
+      // The refined model knows where each point is and what covers it; matching along it replaces
+      // the appearance-only tracks (which lose a turning hand and cannot tell hidden from changed).
+      report("retrack", 0, 1);
+      const auto guides = GuidesFromTrajectory(model, camera, initial, points);
+      const PointGuideFunction guide = [&](TrackedPoint point, int frame) {
+        return guides[frame - initial.first_frame][static_cast<int>(point)];
+      };
+      tracks = TrackPointsAlongGuide(video, keys, points, guide, options.tracker, keys_path);
+      TargetsFromTracks(*tracks, &head, &limb_ends);
+      report("retrack", 1, 1);
+      initial = refine(template_ik(head, limb_ends), &residual, &confidence);
+    }
   }
 
   MotionFile motion = MotionFromTrajectory(
@@ -169,8 +247,14 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
                 fit.rms_px,
                 options.init == InitialTrajectoryKind::kLinear ? "linear" : "template-ik",
                 refined ? "refined" : "not refined");
-  return TrackResult{
-      std::move(motion), std::move(initial), model, camera, std::move(fit), refined, summary};
+  return TrackResult{std::move(motion),
+                     std::move(initial),
+                     model,
+                     camera,
+                     std::move(fit),
+                     refined,
+                     std::move(tracks),
+                     summary};
 }
 
 }  // namespace vmocap

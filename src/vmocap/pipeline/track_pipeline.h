@@ -47,6 +47,10 @@ struct TrackOptions {
   // `point`'s anchor in `frame`, or nullopt where unknown. For reference experiments with a perfect
   // tracker (e.g. the ground truth's anchor positions); empty: the video is tracked.
   std::function<std::optional<Eigen::Vector2d>(TrackedPoint point, int frame)> given_tracks;
+  // template-ik with refinement: match the templates again along the refined model
+  // (TrackPointsAlongGuide: near where the model puts each point, lost where the model says other
+  // parts cover it) and rebuild the initial trajectory and the refinement from those tracks.
+  bool retrack = true;
 };
 
 // Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output") and its steps done
@@ -61,7 +65,10 @@ struct TrackResult {
   PinholeCamera camera;                             // CameraFor(keys, video size)
   KeyframeFit fit;       // per-keyframe fit (facing, measured landmarks, reprojection error)
   bool refined = false;  // the gradient refinement ran
-  std::string summary;   // one line for the user
+  // The template tracks the final initial trajectory was built from (template-ik, video tracked):
+  // along the refined model when TrackOptions::retrack ran, else the appearance-only tracks.
+  std::optional<PointTracks> tracks;
+  std::string summary;  // one line for the user
 };
 
 // Runs the track job on `video` with keyframes `keys` (read from `keys_path`, named in errors).

@@ -50,12 +50,17 @@ class PointsCli : public ::testing::Test {
     return path;
   }
 
-  // Runs vmocap points with `arguments`; returns the exit code and fills `err` with stderr.
-  int Run(const std::string& arguments, std::string* err) {
+  // Runs vmocap points with `arguments` (the template tracker alone unless they say otherwise:
+  // these keys hold too little of a body to fit the model); returns the exit code and fills `err`
+  // with stderr.
+  int Run(const std::string& arguments,
+          std::string* err,
+          const std::string& tracker = "appearance") {
     const fs::path err_path = dir_ / "stderr.txt";
-    const std::string command =
-        std::string(VMOCAP_BINARY) + " points " + (dir_ / "clip.mp4").string() + " --out " +
-        (dir_ / "tracks.json").string() + " " + arguments + " 2> " + err_path.string();
+    const std::string command = std::string(VMOCAP_BINARY) + " points " +
+                                (dir_ / "clip.mp4").string() + " --out " +
+                                (dir_ / "tracks.json").string() + " --tracker " + tracker + " " +
+                                arguments + " 2> " + err_path.string();
     const int status = std::system(command.c_str());
     *err = ReadTextFile(err_path);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -104,6 +109,17 @@ TEST_F(PointsCli, UnknownPointNameExitsTwo) {
   EXPECT_EQ(Run("--keys " + Keys(60, 50, 7).string() + " --points l_hand,nose", &err), 2);
   EXPECT_NE(err.find("--points"), std::string::npos) << err;
   EXPECT_NE(err.find("nose"), std::string::npos) << err;
+}
+
+TEST_F(PointsCli, ModelTrackerWithKeysTooThinForTheBodyExitsTwo) {
+  std::string err;
+  // Four landmarks, one on the trunk: the body model cannot be fitted to guide the tracker.
+  EXPECT_EQ(Run("--keys " + Keys(60, 50, 7).string() + " --points l_hand", &err, "model"), 2);
+  EXPECT_NE(err.find("keys.json"), std::string::npos) << err;
+  EXPECT_NE(err.find("keyframes[0]"), std::string::npos) << err;
+  EXPECT_NE(err.find("too few landmarks"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "tracks.json"));
+  EXPECT_EQ(Run("--keys " + Keys(60, 50, 7).string() + " --tracker nonsense", &err, "model"), 2);
 }
 
 }  // namespace

@@ -289,14 +289,27 @@ class PointPass {
         length_(segment_length),
         motion_prior_(options.MotionPriorOf(point)) {}
 
-  // Tracks the point into the next frame of the pass.
-  Observation Step(const cv::Mat& gray) {
-    const Eigen::Vector2d predicted = point_ + velocity_;
+  // Tracks the point into the next frame of the pass. `body_shift` is how far the body moved
+  // since the previous frame of the pass (pixels; the head's track, zero when unknown): a lost
+  // point is carried along with it.
+  Observation Step(const cv::Mat& gray, const Eigen::Vector2d& body_shift) {
+    // velocity_ is the point's own motion while tracked and its motion relative to the body
+    // (decaying) while lost.
+    const Eigen::Vector2d predicted =
+        point_ + velocity_ + (lost_ ? body_shift : Eigen::Vector2d::Zero());
     const double predicted_angle = angle_ + angular_velocity_;
     int radius = static_cast<int>(std::ceil(options_.search_radius_fraction * length_ +
                                             options_.velocity_allowance * velocity_.norm()));
     radius = std::max(radius, options_.min_search_radius_px);
-    if (lost_) radius *= 2;
+    if (lost_) {
+      // Re-detection: the point has moved relative to the body since it was lost by an unknown
+      // amount that grows with the time lost, and may have turned any way.
+      radius = std::max(
+          2 * radius,
+          static_cast<int>(std::ceil(std::min(options_.lost_search_max_fraction,
+                                              options_.lost_search_growth_fraction * frames_lost_) *
+                                     length_)));
+    }
     Located found = Locate(gray,
                            current_,
                            predicted,
@@ -310,16 +323,20 @@ class PointPass {
     if (ok) Refresh(gray, &found);
     Observation out;
     if (ok) {
-      velocity_ = lost_ ? Eigen::Vector2d::Zero() : Eigen::Vector2d(found.point - point_);
+      velocity_ = lost_ ? body_shift : Eigen::Vector2d(found.point - point_);
       angular_velocity_ = lost_ ? 0.0 : WrapAngle(found.angle - angle_);
       point_ = found.point;
       angle_ = found.angle;
       lost_ = false;
+      frames_lost_ = 0;
       out.tracked = true;
       out.residual_ratio = found.residual_ratio;
     } else {
-      // Coast on a decaying velocity: the point is hidden or outside, not measured.
+      // Coast with the body on a decaying relative velocity: the point is hidden or outside, not
+      // measured.
+      if (!lost_) velocity_ -= body_shift;
       lost_ = true;
+      ++frames_lost_;
       point_ = predicted;
       angle_ = predicted_angle;
       velocity_ *= 0.5;
@@ -361,6 +378,7 @@ class PointPass {
   double length_;
   double motion_prior_;
   bool lost_ = false;
+  int frames_lost_ = 0;
 };
 
 // One pass's observations, indexed by frame - first frame of the tracked range.
@@ -649,13 +667,38 @@ void Blend(const Pass& forward,
   }
 }
 
-}  // namespace
+// Steps every running pass of one direction into frame index `i` (coming from index `previous`),
+// recording into `passes`: the head first, so that its motion carries the lost points along.
+void StepPasses(const cv::Mat& gray,
+                int i,
+                int previous,
+                int head,
+                std::vector<std::optional<PointPass>>* running,
+                std::vector<Pass>* passes) {
+  Eigen::Vector2d body_shift = Eigen::Vector2d::Zero();
+  const auto step = [&](size_t p) {
+    Pass& pass = (*passes)[p];
+    pass.Record(i, (*running)[p]->Step(gray, body_shift), pass.origin_of[previous]);
+  };
+  if (head >= 0 && (*running)[head]) {
+    step(head);
+    const Pass& pass = (*passes)[head];
+    if (pass.tracked[i] && pass.tracked[previous])
+      body_shift = pass.position[i] - pass.position[previous];
+  }
+  for (size_t p = 0; p < running->size(); ++p) {
+    if (static_cast<int>(p) != head && (*running)[p]) step(p);
+  }
+}
 
-PointTracks TrackPoints(VideoReader& video,
+// Checks the keys against the video and the points, and returns empty tracks (every frame lost)
+// over the tracked range, with each point's seeds in `seeds`.
+PointTracks EmptyTracks(const VideoReader& video,
                         const KeysFile& keys,
                         const std::vector<TrackedPoint>& points,
                         const TemplateTrackerOptions& options,
-                        const std::string& keys_path) {
+                        const std::string& keys_path,
+                        std::vector<std::vector<Seed>>* seeds) {
   options.Check();
   VMOCAP_CHECK(!keys.keyframes.empty());
   CheckKeyframesInVideo(keys, video.num_frames(), keys_path);
@@ -663,23 +706,48 @@ PointTracks TrackPoints(VideoReader& video,
   result.first_frame = keys.keyframes.front().frame;
   result.last_frame =
       keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
-  const int first = result.first_frame, num_frames = result.num_frames();
-
   // Validate every point against the keys before decoding anything.
-  std::vector<std::vector<Seed>> seeds;
   for (TrackedPoint point : points)
-    seeds.push_back(SeedsOf(point, keys, video.width(), video.height(), options, keys_path));
-
+    seeds->push_back(SeedsOf(point, keys, video.width(), video.height(), options, keys_path));
   for (size_t p = 0; p < points.size(); ++p) {
     PointTrack track;
     track.point = points[p];
-    track.template_size = 2 * TemplateHalf(seeds[p][0].outline) + 1;
-    track.position.assign(num_frames, Eigen::Vector2d::Zero());
-    track.angle_rad.assign(num_frames, 0.0);
-    track.confidence.assign(num_frames, 0.0);
-    track.state.assign(num_frames, TrackState::kLost);
+    track.template_size = 2 * TemplateHalf((*seeds)[p][0].outline) + 1;
+    track.position.assign(result.num_frames(), Eigen::Vector2d::Zero());
+    track.angle_rad.assign(result.num_frames(), 0.0);
+    track.confidence.assign(result.num_frames(), 0.0);
+    track.state.assign(result.num_frames(), TrackState::kLost);
     result.tracks.push_back(std::move(track));
   }
+  return result;
+}
+
+// Puts the keyframe positions into the tracks and interpolates the lost frames.
+void FinishTracks(const std::vector<std::vector<Seed>>& seeds, PointTracks* result) {
+  for (size_t p = 0; p < result->tracks.size(); ++p) {
+    PointTrack& track = result->tracks[p];
+    for (const Seed& seed : seeds[p]) {
+      const int i = seed.frame - result->first_frame;
+      if (i < 0 || i >= result->num_frames()) continue;
+      track.position[i] = seed.point;
+      track.angle_rad[i] = seed.angle;
+      track.confidence[i] = 1.0;
+      track.state[i] = TrackState::kKeyframe;
+    }
+    InterpolateLost(&track);
+  }
+}
+
+}  // namespace
+
+PointTracks TrackPoints(VideoReader& video,
+                        const KeysFile& keys,
+                        const std::vector<TrackedPoint>& points,
+                        const TemplateTrackerOptions& options,
+                        const std::string& keys_path) {
+  std::vector<std::vector<Seed>> seeds;
+  PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &seeds);
+  const int first = result.first_frame, num_frames = result.num_frames();
 
   // One chunk per keyframe interval (with one keyframe: the whole range). Forward passes need no
   // old frames: they step as frames are decoded and run on across a keyframe that does not give
@@ -700,6 +768,22 @@ PointTracks TrackPoints(VideoReader& video,
       backward(points.size(), Pass(num_frames));
   std::vector<std::unique_ptr<TemplateSet>> forward_templates(points.size());
   std::vector<std::optional<PointPass>> ahead(points.size());
+  // The head, when tracked, tells how the body moves: lost points are carried along with it.
+  const auto head_it = std::find(points.begin(), points.end(), TrackedPoint::kHead);
+  const int head = head_it == points.end() ? -1 : static_cast<int>(head_it - points.begin());
+  // Starts point p's pass of one direction at its keyframe `seed` (image `keyframe_gray`).
+  const auto start_pass = [&](size_t p,
+                              const Seed& seed,
+                              const cv::Mat& keyframe_gray,
+                              std::vector<std::unique_ptr<TemplateSet>>* templates,
+                              std::vector<std::optional<PointPass>>* running,
+                              std::vector<Pass>* passes) {
+    (*templates)[p] = std::make_unique<TemplateSet>(
+        CutTemplates(keyframe_gray, seed.point, seed.angle, seed.outline, options));
+    (*running)[p].emplace(
+        points[p], *(*templates)[p], seed.outline, seed.point, seed.angle, seed.length, options);
+    (*passes)[p].Record(seed.frame - first, {true, seed.point, seed.angle, 0.0}, seed.frame);
+  };
   ProgressReporter progress("points", num_frames);
   cv::Mat bgr, image;
   video.Read(first, &bgr);
@@ -710,44 +794,27 @@ PointTracks TrackPoints(VideoReader& video,
     const int chunk_end = c + 1 < boundaries.size() ? boundaries[c + 1] : chunk_begin;
     const bool keep_frames = c + 1 < boundaries.size() - (ends_on_keyframe ? 0 : 1);
     for (size_t p = 0; p < points.size(); ++p) {
-      const Seed* seed = seed_at(p, chunk_begin);
-      if (!seed) continue;
-      forward_templates[p] = std::make_unique<TemplateSet>(
-          CutTemplates(gray.front(), seed->point, seed->angle, seed->outline, options));
-      ahead[p].emplace(points[p],
-                       *forward_templates[p],
-                       seed->outline,
-                       seed->point,
-                       seed->angle,
-                       seed->length,
-                       options);
-      forward[p].Record(seed->frame - first, {true, seed->point, seed->angle, 0.0}, seed->frame);
+      if (const Seed* seed = seed_at(p, chunk_begin))
+        start_pass(p, *seed, gray.front(), &forward_templates, &ahead, &forward);
     }
     for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
       video.Read(f, &bgr);
       ToGray8(bgr, &image);
-      for (size_t p = 0; p < points.size(); ++p) {
-        if (ahead[p]) {
-          forward[p].Record(
-              f - first, ahead[p]->Step(image), forward[p].origin_of[chunk_begin - first]);
-        }
-      }
+      StepPasses(image, f - first, f - first - 1, head, &ahead, &forward);
       if (keep_frames || f == chunk_end) gray.push_back(image.clone());
       progress.Update(f - first + 1);
     }
-    for (size_t p = 0; p < points.size(); ++p) {
-      if (const Seed* seed = keep_frames ? seed_at(p, chunk_end) : nullptr) {
-        const auto image_at = [&](int frame) -> const cv::Mat& {
-          return gray[frame - chunk_begin];
-        };
-        const TemplateSet templates =
-            CutTemplates(image_at(seed->frame), seed->point, seed->angle, seed->outline, options);
-        PointPass behind(
-            points[p], templates, seed->outline, seed->point, seed->angle, seed->length, options);
-        backward[p].Record(seed->frame - first, {true, seed->point, seed->angle, 0.0}, seed->frame);
-        for (int f = chunk_end - 1; f >= chunk_begin; --f)
-          backward[p].Record(f - first, behind.Step(image_at(f)), seed->frame);
+    if (keep_frames) {
+      std::vector<std::unique_ptr<TemplateSet>> backward_templates(points.size());
+      std::vector<std::optional<PointPass>> behind(points.size());
+      for (size_t p = 0; p < points.size(); ++p) {
+        if (const Seed* seed = seed_at(p, chunk_end))
+          start_pass(p, *seed, gray.back(), &backward_templates, &behind, &backward);
       }
+      for (int f = chunk_end - 1; f >= chunk_begin; --f)
+        StepPasses(gray[f - chunk_begin], f - first, f - first + 1, head, &behind, &backward);
+    }
+    for (size_t p = 0; p < points.size(); ++p) {
       Blend(forward[p],
             backward[p],
             first,
@@ -761,18 +828,80 @@ PointTracks TrackPoints(VideoReader& video,
     gray.erase(gray.begin(), gray.end() - 1);
   }
 
+  FinishTracks(seeds, &result);
+  return result;
+}
+
+PointTracks TrackPointsAlongGuide(VideoReader& video,
+                                  const KeysFile& keys,
+                                  const std::vector<TrackedPoint>& points,
+                                  const PointGuideFunction& guide,
+                                  const TemplateTrackerOptions& options,
+                                  const std::string& keys_path) {
+  std::vector<std::vector<Seed>> seeds;
+  PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &seeds);
+  // Every seed's templates, cut from its keyframe image up front (a few per point).
+  std::vector<std::vector<TemplateSet>> templates(points.size());
+  cv::Mat bgr, gray;
   for (size_t p = 0; p < points.size(); ++p) {
-    PointTrack& track = result.tracks[p];
     for (const Seed& seed : seeds[p]) {
-      const int i = seed.frame - first;
-      if (i < 0 || i >= num_frames) continue;
-      track.position[i] = seed.point;
-      track.angle_rad[i] = seed.angle;
-      track.confidence[i] = 1.0;
-      track.state[i] = TrackState::kKeyframe;
+      video.Read(seed.frame, &bgr);
+      ToGray8(bgr, &gray);
+      templates[p].push_back(CutTemplates(gray, seed.point, seed.angle, seed.outline, options));
     }
-    InterpolateLost(&track);
   }
+  // The last good match's templates: a hand or foot turns away from its keyframe look between
+  // keyframes; the guide bounds the drift that following it frame to frame would otherwise bring.
+  std::vector<std::optional<TemplateSet>> recent(points.size());
+  ProgressReporter progress("points", result.num_frames());
+  for (int f = result.first_frame; f <= result.last_frame; ++f) {
+    video.Read(f, &bgr);
+    ToGray8(bgr, &gray);
+    const int i = f - result.first_frame;
+    for (size_t p = 0; p < points.size(); ++p) {
+      const PointGuide where = guide(points[p], f);
+      if (where.visible_fraction < options.guided_min_visible_fraction) continue;  // covered
+      // The keyframes on either side of f that give the point (one of them when f is beyond).
+      size_t after = 0;
+      while (after < seeds[p].size() && seeds[p][after].frame < f) ++after;
+      const int radius = std::max(
+          options.min_search_radius_px,
+          static_cast<int>(std::ceil(options.guided_search_fraction * seeds[p][0].length)));
+      const auto locate = [&](const TemplateSet& set) {
+        return Locate(gray,
+                      set,
+                      where.position,
+                      where.angle_rad,
+                      radius,
+                      options.angle_search_steps,
+                      options.guided_motion_prior,
+                      options.fit);
+      };
+      Located best;
+      for (size_t s : {after == 0 ? size_t{0} : after - 1, std::min(after, seeds[p].size() - 1)}) {
+        const Located found = locate(templates[p][s]);
+        if (found.inside && found.residual_ratio < best.residual_ratio) best = found;
+      }
+      if (recent[p]) {
+        const Located found = locate(*recent[p]);
+        if (found.inside && found.residual_ratio < best.residual_ratio) best = found;
+      }
+      if (!best.inside || best.residual_ratio > options.guided_lost_residual_ratio) {
+        recent[p].reset();
+        continue;
+      }
+      if (best.residual_ratio <= options.guided_update_residual_ratio)
+        recent[p] = CutTemplates(gray, best.point, best.angle, seeds[p][0].outline, options);
+      PointTrack& track = result.tracks[p];
+      track.position[i] = best.point;
+      track.angle_rad[i] = best.angle;
+      track.confidence[i] =
+          std::clamp(1.0 - best.residual_ratio / options.guided_lost_residual_ratio, 0.0, 1.0);
+      track.state[i] = TrackState::kTracked;
+    }
+    progress.Update(i + 1);
+  }
+  FinishTracks(seeds, &result);
   return result;
 }
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -113,6 +114,11 @@ struct TemplateTrackerOptions {
   double search_radius_fraction = 0.5;
   double velocity_allowance = 0.5;
   int min_search_radius_px = 4;
+  // A lost point is carried along with the body (the head's track) and searched for at every angle
+  // within a radius that grows by lost_search_growth_fraction * L per frame lost, up to
+  // lost_search_max_fraction * L: a hand or foot moves relative to the body while it is hidden.
+  double lost_search_growth_fraction = 0.25;
+  double lost_search_max_fraction = 1.5;
   // Motion prior: a candidate at the search radius pays this many times the template's texture
   // (squared in the distance from the prediction), so that of two look-alike parts (the swinging
   // foot passing the standing one) the predicted one wins. A lost point searches without it.
@@ -142,6 +148,22 @@ struct TemplateTrackerOptions {
   // right; which one is wrong (usually locked onto a look-alike) cannot be told, so the frame is
   // reported lost.
   double agreement_fraction = 0.25;
+  // Tracking along a guide (TrackPointsAlongGuide): the search radius around the guide's position,
+  // guided_search_fraction * L pixels (at least min_search_radius_px), the motion prior toward it,
+  // the share of the part's model pixels that must be unoccluded for a match to be tried, the
+  // residual ratio above which a match is rejected, and the one below which a match's templates
+  // replace the previous frame's. By measurement (vmocap bench paper, template-ik + refine, walk /
+  // shelf mean px; and the walk's tracks wrongly lost where visible): motion prior 0 / 0.25 / 1
+  // gave 2.01 / 1.25 / 1.79 px walk (the prior at 1 pulls the match off the part toward a guide
+  // that is a pixel or two off, and the worse SAD there is then rejected: 23% wrongly lost; 0.25:
+  // 4.9%); rejection ratio 0.9 / 1.2 gave 1.79 / 1.24 px walk, the shelf 2.44 either way (the
+  // refinement tolerates a poor target better than a gap; a textured background matches a hand at
+  // about 1.0-1.3).
+  double guided_search_fraction = 0.3;
+  double guided_motion_prior = 0.25;
+  double guided_min_visible_fraction = 0.5;
+  double guided_lost_residual_ratio = 1.2;
+  double guided_update_residual_ratio = 0.5;
   // kUpdateEveryFrame re-cuts the templates only after a match this good (a partly hidden point's
   // match is worse and must not teach the template the occluder).
   double update_residual_ratio = 0.35;
@@ -162,6 +184,27 @@ PointTracks TrackPoints(VideoReader& video,
                         const std::vector<TrackedPoint>& points,
                         const TemplateTrackerOptions& options,
                         const std::string& keys_path = "keys.json");
+
+// Where a body model fitted to the video puts a tracked point in one frame.
+struct PointGuide {
+  Eigen::Vector2d position{0, 0};  // the point's anchor, pixels
+  double angle_rad = 0;            // image angle of the anchor segment (as PointTrack::angle_rad)
+  double visible_fraction = 1;     // share of the part's pixels no other part covers, 0..1
+};
+// The guide of `point` in `frame`.
+using PointGuideFunction = std::function<PointGuide(TrackedPoint point, int frame)>;
+
+// Returns the tracks of `points` over the same frames as TrackPoints, each frame matched
+// independently near where `guide` (e.g. the refined body model) puts the point, against the
+// templates of the keyframes before and after it (the better match wins): a point the guide says
+// is mostly covered by other parts, or whose best match is poor, is lost. Throws InputError as
+// TrackPoints does.
+PointTracks TrackPointsAlongGuide(VideoReader& video,
+                                  const KeysFile& keys,
+                                  const std::vector<TrackedPoint>& points,
+                                  const PointGuideFunction& guide,
+                                  const TemplateTrackerOptions& options,
+                                  const std::string& keys_path = "keys.json");
 
 // Returns the points `keys` does not exclude (a point is excluded with its part) and at least one
 // keyframe gives the anchor landmarks of, in enum order.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
@@ -178,6 +179,78 @@ TEST(TemplateTracker, HandBehindTheBodyIsLostNotTrackedOnTheShirt) {
   ASSERT_GE(clear, 15);
   EXPECT_EQ(hidden_lost, hidden);
   EXPECT_EQ(clear_lost, 0);
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, AlongAGuideMatchesNearItAndIsLostWhereTheGuideSaysCovered) {
+  const fs::path dir = TempDir("guide");
+  const SlideClip clip =
+      MakeSlideClip(dir, 40, {20.2, 70.4}, {4.1, 0.3}, cv::Rect(70, 20, 70, 100));
+  VideoReader video(clip.video);
+  // The guide is 1.5 px off the truth (a fitted model is never exact) and, like a model that
+  // knows the body is in front, calls the hand covered where it is wholly behind the body.
+  const PointGuideFunction guide = [&](TrackedPoint, int frame) {
+    PointGuide g;
+    g.position = clip.truth[frame] + Eigen::Vector2d(1.2, -0.9);
+    g.angle_rad = std::atan2(1.0, 0.0);  // the hand points down the image (wrist above the tip)
+    g.visible_fraction = clip.hidden[frame] ? 0.0 : 1.0;
+    return g;
+  };
+  const PointTracks tracks = TrackPointsAlongGuide(
+      video, clip.keys, {TrackedPoint::kLHand}, guide, TemplateTrackerOptions{});
+  ASSERT_EQ(tracks.first_frame, 0);
+  ASSERT_EQ(tracks.last_frame, 39);
+  const PointTrack& track = tracks.tracks[0];
+  int hidden = 0, clear = 0;
+  for (int f = 1; f < 39; ++f) {
+    if (clip.hidden[f]) {
+      ++hidden;
+      EXPECT_EQ(track.state[f], TrackState::kLost) << "frame " << f;
+      EXPECT_EQ(track.confidence[f], 0.0) << "frame " << f;
+    } else if (clip.clear[f]) {
+      ++clear;
+      EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
+      // The match, not the guide: of the 1.5 px offset, the motion prior's pull leaves at most a
+      // little (0.50 px measured at worst).
+      EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.6) << "frame " << f;
+    }
+  }
+  EXPECT_GE(hidden, 10);
+  EXPECT_GE(clear, 15);
+  EXPECT_EQ(track.state[0], TrackState::kKeyframe);
+  EXPECT_EQ(track.position[39], clip.truth[39]);
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, AlongAGuideAPoorMatchIsLost) {
+  const fs::path dir = TempDir("guide_far");
+  const SlideClip clip = MakeSlideClip(dir, 20, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
+  VideoReader video(clip.video);
+  // A guide 20 px off (beyond the search radius) in frames 5..9: nothing there looks like the
+  // hand, so those frames are lost rather than matched to the background.
+  const PointGuideFunction guide = [&](TrackedPoint, int frame) {
+    PointGuide g;
+    g.position = clip.truth[frame] +
+                 (frame >= 5 && frame <= 9 ? Eigen::Vector2d(0, 20) : Eigen::Vector2d(0, 0));
+    g.angle_rad = std::atan2(1.0, 0.0);
+    return g;
+  };
+  // The textured background matches the hand at 0.95-1.31 of its texture, the hand itself at
+  // 0.2-0.5: a threshold between them (the default 1.2 admits some such matches as IK targets, as
+  // measured best for the refined result) must reject the background.
+  TemplateTrackerOptions options;
+  options.guided_lost_residual_ratio = 0.9;
+  const PointTracks tracks =
+      TrackPointsAlongGuide(video, clip.keys, {TrackedPoint::kLHand}, guide, options);
+  const PointTrack& track = tracks.tracks[0];
+  for (int f = 1; f < 19; ++f) {
+    if (f >= 5 && f <= 9) {
+      EXPECT_EQ(track.state[f], TrackState::kLost) << "frame " << f;
+    } else {
+      EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
+      EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+    }
+  }
   fs::remove_all(dir);
 }
 
