@@ -112,7 +112,8 @@ bool GradientTrackerOptions::Check(std::string* why) const {
   if (!(prior_weight >= 0)) return fail("prior_weight must be >= 0");
   if (!(smoothing_sigma_px >= 0)) return fail("smoothing_sigma_px must be >= 0");
   if (!(visibility_tolerance_m > 0)) return fail("visibility_tolerance_m must be > 0");
-  if (!(agreement_scale_px > 0)) return fail("agreement_scale_px must be > 0");
+  if (!(agreement_scale_body_fraction > 0))
+    return fail("agreement_scale_body_fraction must be > 0");
   if (!(constant_velocity_weight >= 0 && constant_velocity_weight <= 1)) {
     return fail("constant_velocity_weight must be 0..1");
   }

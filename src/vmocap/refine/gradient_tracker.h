@@ -115,8 +115,11 @@ struct GradientTrackerOptions {
   // (walk / shelf, 2 levels: 1.0 -> 1.14 / 7.06 px, 0.9 -> 1.09 / 6.97 px, 0.8 and 0 the same as
   // 0.9: a rejection is rarely needed, and only where the anchor is badly aged).
   double anchor_min_inlier_ratio = 0.9;
-  // Forward/backward disagreement that halves a frame's confidence, pixels.
-  double agreement_scale_px = 3.0;
+  // Forward/backward disagreement that halves a frame's confidence, as a share of the body's
+  // standing height in the image (0.01: 3 px for the 300 px tall body of a 640x480 synthetic
+  // clip, 10 px for a 1000 px tall person in a 1080x1920 phone video, where a fixed 3 px put
+  // every frame of both real clips at 0.02-0.04).
+  double agreement_scale_body_fraction = 0.01;
 
   // Returns true when the options are usable; otherwise writes the reason to `why` (may be null).
   bool Check(std::string* why) const;

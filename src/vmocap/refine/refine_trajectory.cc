@@ -161,6 +161,12 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
   if (keys.back() < last) segments.push_back({keys.back(), last, true, false});
   int total_steps = 0;
   for (const Segment& s : segments) total_steps += (s.end - s.begin) * (s.forward + s.backward);
+  // The disagreement that halves a frame's confidence, in pixels: a share of the body's standing
+  // height as seen at the first keyframe, so the same motion gets the same confidence at any
+  // resolution or distance.
+  const double root_depth_m = std::max(initial.at(keys.front()).root_position.z(), 1e-3);
+  const double agreement_scale_px = std::max(
+      1e-6, options.agreement_scale_body_fraction * model.height() * camera.fy / root_depth_m);
 
   IntervalRefiner refiner(model, camera, mask, initial, options, progress, total_steps);
   std::vector<cv::Mat> frames;  // gray frames of the current segment only
@@ -207,8 +213,7 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
         out.residual[index] = (1 - t) * fs.residual + t * bs.residual;
         const double inliers = (1 - t) * fs.inlier_fraction + t * bs.inlier_fraction;
         out.disagreement_px[index] = LandmarkDistancePx(model, camera, f, b);
-        out.confidence[index] =
-            inliers / (1.0 + out.disagreement_px[index] / options.agreement_scale_px);
+        out.confidence[index] = inliers / (1.0 + out.disagreement_px[index] / agreement_scale_px);
         out.steps += 2;
         out.steps_not_converged += !fs.converged + !bs.converged;
       } else {
