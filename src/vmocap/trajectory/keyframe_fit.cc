@@ -622,6 +622,16 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
     out.pose = PoseFromParameters(
         states[i].root.data(), states[i].rotation.data(), FacingRotation(out.facing));
     out.pose.root_position *= scale;
+    // A limb this keyframe shows none of takes its twin's pose here, mirrored, even where another
+    // keyframe shows the limb itself. Holding the joint angles (parent_from_part) of the nearest
+    // keyframe that shows it instead was measured and dropped. It is nearer the truth at the
+    // keyframe itself (r_hand_tip at the last keyframe: shelf reach 78 -> 0.2 px; builtin:walk
+    // clips whose last keyframe shows nothing of the far arm 29.9 -> 29.3, 27.9 -> 31.8, 56.1 ->
+    // 6.6, 36.5 -> 28.0), but that pose is only one end of the interpolation the unseen limb
+    // follows between keyframes: on the shelf the arm then hangs throughout while it truly flexes
+    // forward for the low shelf, out of the refinement's reach (vmocap bench paper, shelf
+    // template-ik + refine 2.52 -> 4.27 px mean, visible 1.08 -> 2.40, r_elbow 5.3 -> 17.6); on
+    // the walks the whole clip's mean went 3.09 -> 2.95, 3.68 -> 2.78, 4.04 -> 3.66, 4.35 -> 4.55.
     for (Part upper : LimbsWithUnseenTwins(measured[i], keys.exclude))
       CopyToTwinLimb(upper, &out.pose);
     BodyKinematics k;

@@ -100,7 +100,9 @@ std::vector<Part> LimbsWithUnseenTwins(const std::array<bool, kNumLandmarks>& se
 std::array<bool, kNumLandmarks> MeasuredLandmarks(const Keyframe& keyframe,
                                                   const std::vector<Part>& exclude);
 
-// Fits the body model to every keyframe of `keys` seen by `camera`. Throws InputError naming
+// Fits the body model to every keyframe of `keys` seen by `camera`. A limb a keyframe shows none
+// of (LimbSeen) takes its twin's pose there, mirrored (CopyToTwinLimb), also where another
+// keyframe shows it (measured in keyframe_fit.cc). Throws InputError naming
 // `keys_path` and the keyframe when a keyframe has too few measured landmarks to fit (at least 3,
 // two of them on the trunk - head_top, neck, chest, pelvis, shoulders, hips - and apart).
 KeyframeFit FitKeyframes(const KeysFile& keys,

@@ -182,6 +182,34 @@ TEST(FitKeyframes, AnUnseenFarLegCopiesTheNearOne) {
       1e-3));
 }
 
+TEST(FitKeyframes, AnArmAKeyframeShowsNoneOfCopiesItsTwinThereThoughAnotherKeyframeShowsIt) {
+  // A side view: the first and last keyframes show the far (right) arm; the middle one, where the
+  // near arm is raised, shows nothing of it. The far arm there takes the near arm's pose, mirrored,
+  // not the joint angles of the nearest keyframe showing it (measured in keyframe_fit.cc).
+  const BodyModel model(TestPerson());
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  const BodyPose first = SideViewPose(Facing::kImageLeft, 1, 4.0);
+  BodyPose middle = first;
+  middle.rotation[Index(Part::kLUpperArm)] =
+      Eigen::Quaterniond(Eigen::AngleAxisd(-2.0, Eigen::Vector3d::UnitX()));  // raised forwards
+  KeysFile keys = KeysOf(model, camera, {first, middle, SideViewPose(Facing::kImageLeft, -1, 3.8)});
+  keys.keyframes[1].frame = 6;  // nearer the first keyframe (0) than the last (20)
+  for (Landmark l : {Landmark::kRElbow, Landmark::kRWrist, Landmark::kRHandTip})
+    keys.keyframes[1].joints[Index(l)].reset();
+  const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json");
+  ExpectReproduces(keys, fit, 0.5);
+  const BodyPose& pose = fit.keyframes[1].pose;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Quaterniond& far = pose.rotation[Index(Part::kRUpperArm) + k];
+    EXPECT_TRUE(far.isApprox(MirrorRotation(pose.rotation[Index(Part::kLUpperArm) + k]), 1e-12))
+        << k;
+  }
+  // The nearest keyframe showing the arm holds it otherwise (the near arm is raised only here).
+  EXPECT_GT(pose.rotation[Index(Part::kRUpperArm)].angularDistance(
+                fit.keyframes[0].pose.rotation[Index(Part::kRUpperArm)]),
+            1.0);
+}
+
 TEST(FitKeyframes, AFarLegKeyedByItsToeAloneBendsLikeTheNearOne) {
   // A side view of a squat: the far leg is hidden but for its toe. One point leaves its three
   // angles one degree of freedom, which the near leg's pose fills (not the straight rest pose).
