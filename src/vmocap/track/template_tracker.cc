@@ -522,6 +522,7 @@ double TemplateTrackerOptions::MotionPriorOf(TrackedPoint point) const {
 }
 
 void TemplateTrackerOptions::Check() const {
+  VMOCAP_CHECK(match_segment_px > 0) << match_segment_px;
   VMOCAP_CHECK(edge_margin_px >= 0) << edge_margin_px;
   VMOCAP_CHECK(angle_step_deg > 0 && angle_step_deg <= 90) << angle_step_deg;
   VMOCAP_CHECK(angle_search_steps >= 0) << angle_search_steps;
@@ -561,6 +562,47 @@ struct Seed {
   double length;          // anchor segment length, pixels
   Outline outline;
 };
+
+// Matching runs on a level of a 2x2 box-average pyramid (level l+1's pixel i averages pixels 2i and
+// 2i+1 of level l, as in image/pyramid.h), chosen per point so that its anchor segment stays at
+// least match_segment_px long there: cost grows with the square of a part's size in pixels, while
+// locating it needs only a dozen or so pixels of it.
+int MatchLevel(double length_px, const TemplateTrackerOptions& options) {
+  int level = 0;
+  while (level < 4 && length_px / (1 << (level + 1)) >= options.match_segment_px) ++level;
+  return level;
+}
+// Full-resolution pixel coordinates of level-`level` coordinates `p`, and back.
+Eigen::Vector2d FromLevel(const Eigen::Vector2d& p, int level) {
+  const double scale = 1 << level;
+  return scale * p + Eigen::Vector2d::Constant(0.5 * (scale - 1));
+}
+Eigen::Vector2d ToLevel(const Eigen::Vector2d& p, int level) {
+  const double scale = 1 << level;
+  return (p - Eigen::Vector2d::Constant(0.5 * (scale - 1))) / scale;
+}
+// `seed` as seen at `level`: its position and length scaled, its outline rebuilt for that length.
+Seed SeedAtLevel(const Seed& seed,
+                 TrackedPoint point,
+                 int level,
+                 const TemplateTrackerOptions& options) {
+  Seed out = seed;
+  out.point = ToLevel(seed.point, level);
+  out.length = seed.length / (1 << level);
+  out.outline = OutlineOf(point, out.length, options);
+  return out;
+}
+// Levels 0..levels-1 of the pyramid of `gray` (CV_8UC1); an odd last row or column is dropped
+// before each halving so that every level pixel averages exactly 2x2 pixels.
+void BuildPyramid8(const cv::Mat& gray, int levels, std::vector<cv::Mat>* pyramid) {
+  pyramid->resize(levels);
+  gray.copyTo((*pyramid)[0]);
+  for (int l = 1; l < levels; ++l) {
+    const cv::Mat& fine = (*pyramid)[l - 1];
+    const cv::Mat even = fine(cv::Rect(0, 0, fine.cols & ~1, fine.rows & ~1));
+    cv::resize(even, (*pyramid)[l], cv::Size(even.cols / 2, even.rows / 2), 0, 0, cv::INTER_AREA);
+  }
+}
 
 // Below this share of its outline inside the image a keyframe's template cannot be matched.
 constexpr double kMinInsideShare = 0.5;
@@ -669,22 +711,26 @@ void Blend(const Pass& forward,
 
 // Steps every running pass of one direction into frame index `i` (coming from index `previous`),
 // recording into `passes`: the head first, so that its motion carries the lost points along.
-void StepPasses(const cv::Mat& gray,
+// Each point's pass runs on pyramid level levels[p], in that level's coordinates.
+void StepPasses(const std::vector<cv::Mat>& pyramid,
+                const std::vector<int>& levels,
                 int i,
                 int previous,
                 int head,
                 std::vector<std::optional<PointPass>>* running,
                 std::vector<Pass>* passes) {
-  Eigen::Vector2d body_shift = Eigen::Vector2d::Zero();
+  Eigen::Vector2d body_shift = Eigen::Vector2d::Zero();  // full-resolution pixels
   const auto step = [&](size_t p) {
     Pass& pass = (*passes)[p];
-    pass.Record(i, (*running)[p]->Step(gray, body_shift), pass.origin_of[previous]);
+    pass.Record(i,
+                (*running)[p]->Step(pyramid[levels[p]], body_shift / (1 << levels[p])),
+                pass.origin_of[previous]);
   };
   if (head >= 0 && (*running)[head]) {
     step(head);
     const Pass& pass = (*passes)[head];
     if (pass.tracked[i] && pass.tracked[previous])
-      body_shift = pass.position[i] - pass.position[previous];
+      body_shift = (pass.position[i] - pass.position[previous]) * (1 << levels[head]);
   }
   for (size_t p = 0; p < running->size(); ++p) {
     if (static_cast<int>(p) != head && (*running)[p]) step(p);
@@ -722,10 +768,17 @@ PointTracks EmptyTracks(const VideoReader& video,
   return result;
 }
 
-// Puts the keyframe positions into the tracks and interpolates the lost frames.
-void FinishTracks(const std::vector<std::vector<Seed>>& seeds, PointTracks* result) {
+// Takes the tracks' measured positions from their match levels to full resolution, puts the
+// keyframe positions into them and interpolates the lost frames.
+void FinishTracks(const std::vector<std::vector<Seed>>& seeds,
+                  const std::vector<int>& levels,
+                  PointTracks* result) {
   for (size_t p = 0; p < result->tracks.size(); ++p) {
     PointTrack& track = result->tracks[p];
+    for (size_t i = 0; i < track.position.size(); ++i) {
+      if (track.state[i] != TrackState::kLost)
+        track.position[i] = FromLevel(track.position[i], levels[p]);
+    }
     for (const Seed& seed : seeds[p]) {
       const int i = seed.frame - result->first_frame;
       if (i < 0 || i >= result->num_frames()) continue;
@@ -738,6 +791,22 @@ void FinishTracks(const std::vector<std::vector<Seed>>& seeds, PointTracks* resu
   }
 }
 
+// The seeds of each point at its match level (from its first seed's segment length), with the
+// levels in `levels`.
+std::vector<std::vector<Seed>> MatchSeeds(const std::vector<TrackedPoint>& points,
+                                          const std::vector<std::vector<Seed>>& seeds,
+                                          const TemplateTrackerOptions& options,
+                                          std::vector<int>* levels) {
+  levels->clear();
+  std::vector<std::vector<Seed>> out(points.size());
+  for (size_t p = 0; p < points.size(); ++p) {
+    levels->push_back(MatchLevel(seeds[p][0].length, options));
+    for (const Seed& seed : seeds[p])
+      out[p].push_back(SeedAtLevel(seed, points[p], levels->back(), options));
+  }
+  return out;
+}
+
 }  // namespace
 
 PointTracks TrackPoints(VideoReader& video,
@@ -745,9 +814,12 @@ PointTracks TrackPoints(VideoReader& video,
                         const std::vector<TrackedPoint>& points,
                         const TemplateTrackerOptions& options,
                         const std::string& keys_path) {
-  std::vector<std::vector<Seed>> seeds;
-  PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &seeds);
+  std::vector<std::vector<Seed>> full_seeds;
+  PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &full_seeds);
   const int first = result.first_frame, num_frames = result.num_frames();
+  std::vector<int> levels;
+  const std::vector<std::vector<Seed>> seeds = MatchSeeds(points, full_seeds, options, &levels);
+  const int num_levels = 1 + *std::max_element(levels.begin(), levels.end());
 
   // One chunk per keyframe interval (with one keyframe: the whole range). Forward passes need no
   // old frames: they step as frames are decoded and run on across a keyframe that does not give
@@ -786,22 +858,29 @@ PointTracks TrackPoints(VideoReader& video,
   };
   ProgressReporter progress("points", num_frames);
   cv::Mat bgr, image;
+  std::vector<cv::Mat> pyramid;
   video.Read(first, &bgr);
   ToGray8(bgr, &image);
-  std::vector<cv::Mat> gray = {image.clone()};  // the current chunk's frames, when it keeps them
+  BuildPyramid8(image, num_levels, &pyramid);
+  // The current chunk's frames (pyramids), when it keeps them.
+  std::vector<std::vector<cv::Mat>> gray = {pyramid};
   for (size_t c = 0; c + 1 < boundaries.size() || c == 0; ++c) {
     const int chunk_begin = boundaries[c];
     const int chunk_end = c + 1 < boundaries.size() ? boundaries[c + 1] : chunk_begin;
     const bool keep_frames = c + 1 < boundaries.size() - (ends_on_keyframe ? 0 : 1);
     for (size_t p = 0; p < points.size(); ++p) {
       if (const Seed* seed = seed_at(p, chunk_begin))
-        start_pass(p, *seed, gray.front(), &forward_templates, &ahead, &forward);
+        start_pass(p, *seed, gray.front()[levels[p]], &forward_templates, &ahead, &forward);
     }
     for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
       video.Read(f, &bgr);
       ToGray8(bgr, &image);
-      StepPasses(image, f - first, f - first - 1, head, &ahead, &forward);
-      if (keep_frames || f == chunk_end) gray.push_back(image.clone());
+      BuildPyramid8(image, num_levels, &pyramid);
+      StepPasses(pyramid, levels, f - first, f - first - 1, head, &ahead, &forward);
+      if (keep_frames || f == chunk_end) {
+        gray.push_back(pyramid);
+        pyramid = {};  // the kept frame owns those buffers now
+      }
       progress.Update(f - first + 1);
     }
     if (keep_frames) {
@@ -809,10 +888,11 @@ PointTracks TrackPoints(VideoReader& video,
       std::vector<std::optional<PointPass>> behind(points.size());
       for (size_t p = 0; p < points.size(); ++p) {
         if (const Seed* seed = seed_at(p, chunk_end))
-          start_pass(p, *seed, gray.back(), &backward_templates, &behind, &backward);
+          start_pass(p, *seed, gray.back()[levels[p]], &backward_templates, &behind, &backward);
       }
       for (int f = chunk_end - 1; f >= chunk_begin; --f)
-        StepPasses(gray[f - chunk_begin], f - first, f - first + 1, head, &behind, &backward);
+        StepPasses(
+            gray[f - chunk_begin], levels, f - first, f - first + 1, head, &behind, &backward);
     }
     for (size_t p = 0; p < points.size(); ++p) {
       Blend(forward[p],
@@ -828,7 +908,7 @@ PointTracks TrackPoints(VideoReader& video,
     gray.erase(gray.begin(), gray.end() - 1);
   }
 
-  FinishTracks(seeds, &result);
+  FinishTracks(full_seeds, levels, &result);
   return result;
 }
 
@@ -838,16 +918,22 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
                                   const PointGuideFunction& guide,
                                   const TemplateTrackerOptions& options,
                                   const std::string& keys_path) {
-  std::vector<std::vector<Seed>> seeds;
-  PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &seeds);
+  std::vector<std::vector<Seed>> full_seeds;
+  PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &full_seeds);
+  std::vector<int> levels;
+  const std::vector<std::vector<Seed>> seeds = MatchSeeds(points, full_seeds, options, &levels);
+  const int num_levels = 1 + *std::max_element(levels.begin(), levels.end());
   // Every seed's templates, cut from its keyframe image up front (a few per point).
   std::vector<std::vector<TemplateSet>> templates(points.size());
-  cv::Mat bgr, gray;
+  cv::Mat bgr, image;
+  std::vector<cv::Mat> pyramid;
   for (size_t p = 0; p < points.size(); ++p) {
     for (const Seed& seed : seeds[p]) {
       video.Read(seed.frame, &bgr);
-      ToGray8(bgr, &gray);
-      templates[p].push_back(CutTemplates(gray, seed.point, seed.angle, seed.outline, options));
+      ToGray8(bgr, &image);
+      BuildPyramid8(image, num_levels, &pyramid);
+      templates[p].push_back(
+          CutTemplates(pyramid[levels[p]], seed.point, seed.angle, seed.outline, options));
     }
   }
   // The last good match's templates: a hand or foot turns away from its keyframe look between
@@ -856,10 +942,13 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
   ProgressReporter progress("points", result.num_frames());
   for (int f = result.first_frame; f <= result.last_frame; ++f) {
     video.Read(f, &bgr);
-    ToGray8(bgr, &gray);
+    ToGray8(bgr, &image);
+    BuildPyramid8(image, num_levels, &pyramid);
     const int i = f - result.first_frame;
     for (size_t p = 0; p < points.size(); ++p) {
+      const cv::Mat& gray = pyramid[levels[p]];
       const PointGuide where = guide(points[p], f);
+      const Eigen::Vector2d guide_point = ToLevel(where.position, levels[p]);
       if (where.visible_fraction < options.guided_min_visible_fraction) continue;  // covered
       // The keyframes on either side of f that give the point (one of them when f is beyond).
       size_t after = 0;
@@ -870,7 +959,7 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
       const auto locate = [&](const TemplateSet& set) {
         return Locate(gray,
                       set,
-                      where.position,
+                      guide_point,
                       where.angle_rad,
                       radius,
                       options.angle_search_steps,
@@ -901,7 +990,7 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
     }
     progress.Update(i + 1);
   }
-  FinishTracks(seeds, &result);
+  FinishTracks(full_seeds, levels, &result);
   return result;
 }
 

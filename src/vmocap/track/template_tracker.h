@@ -101,6 +101,14 @@ enum class TemplateRefresh {
 // 85% of the visible frames (the background moving behind a thin hand or foot and the foot's
 // pitch change both break the match).
 struct TemplateTrackerOptions {
+  // Each point is matched on the coarsest level of a 2x2 pyramid (up to 4 halvings) where its
+  // anchor segment is still this long, pixels (the 640x480 synthetic clips' 12-20 px hands and
+  // feet at full resolution). Measured with `vmocap points --tracker appearance` on 1920x1440
+  // synthetic clips (mean px where tracked / wrongly lost / seconds): walk 16: 8.49 / 32.4% / 7.4,
+  // 24: 8.45 / 32.4% / 6.0, full resolution 6.77 / 26.8% / 16.7; 60 frames of jumping jacks 16:
+  // 3.40 / 46.2% / 4.6, 24: 3.44 / 44.8% / 13.1, full resolution 41.96 / 42.8% / 28.2 (the wide
+  // full-resolution windows hold more look-alikes); the 1080x1920 balance clip 66 s -> 4.6 s.
+  double match_segment_px = 16;
   // Rim of background kept around the outline, pixels: the part's edges are most of what locates a
   // small, evenly coloured hand.
   double edge_margin_px = 1.0;
