@@ -153,7 +153,13 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     return TemplateIkTrajectory(
         model, camera, fit.keyframes, last_frame, head, limb_ends, keys.exclude, ik_options);
   };
+  // Refinement `pass` (0-based) of `passes`: progress runs once through "refine" over all of them.
+  const int refine_passes =
+      options.init == InitialTrajectoryKind::kTemplateIk && !options.given_tracks && options.retrack
+          ? 2
+          : 1;
   const auto refine = [&](const Trajectory& start,
+                          int pass,
                           std::vector<double>* residual,
                           std::vector<double>* confidence) {
     DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
@@ -166,7 +172,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;
     RefinedTrajectory result = RefineTrajectory(
         video, model, camera, mask, start, keyframe_frames, refinement, [&](int done, int total) {
-          report("refine", done, total);
+          report("refine", pass * total + done, refine_passes * total);
         });
     // The refinement hardly sees a far limb behind its twin; it follows the twin's refinement
     // (bench paper, shelf template-ik + refine: 4.56 -> 2.49 px mean, the far leg 8.9 / 17.4 / 21.9
@@ -218,20 +224,31 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   std::vector<double> residual, confidence;
   bool refined = false;
   if (options.refine) {
-    initial = refine(initial, &residual, &confidence);
+    initial = refine(initial, 0, &residual, &confidence);
     refined = true;
     if (tracks && options.retrack) {
       // The refined model knows where each point is and what covers it; matching along it replaces
       // the appearance-only tracks (which lose a turning hand and cannot tell hidden from changed).
       report("retrack", 0, 1);
-      const auto guides = GuidesFromTrajectory(model, camera, initial, points);
+      auto guides = GuidesFromTrajectory(model, camera, initial, points);
+      // Where the appearance-only tracker had the point is worth a look too: the refined model may
+      // be off where the start was poor.
+      for (const PointTrack& track : tracks->tracks) {
+        for (size_t i = 0; i < track.state.size(); ++i) {
+          if (track.state[i] != TrackState::kTracked) continue;
+          PointGuide& g =
+              guides[tracks->first_frame + i - initial.first_frame][static_cast<int>(track.point)];
+          g.alternative_position = track.position[i];
+          g.alternative_angle_rad = track.angle_rad[i];
+        }
+      }
       const PointGuideFunction guide = [&](TrackedPoint point, int frame) {
-        return guides[frame - initial.first_frame][static_cast<int>(point)];
+        return guides.at(frame - initial.first_frame)[static_cast<int>(point)];
       };
       tracks = TrackPointsAlongGuide(video, keys, points, guide, options.tracker, keys_path);
       TargetsFromTracks(*tracks, &head, &limb_ends);
       report("retrack", 1, 1);
-      initial = refine(template_ik(head, limb_ends), &residual, &confidence);
+      initial = refine(template_ik(head, limb_ends), 1, &residual, &confidence);
     }
   }
 

@@ -53,7 +53,9 @@ struct TrackOptions {
   bool retrack = true;
 };
 
-// Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output") and its steps done
+// Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output"; "retrack" between
+// the two refinement passes of template-ik with TrackOptions::retrack, whose frames "refine"
+// counts as one run) and its steps done
 // of total (frames for the per-frame stages). A callback may throw to cancel the job.
 using TrackProgress = std::function<void(const std::string& stage, int done, int total)>;
 

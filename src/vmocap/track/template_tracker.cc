@@ -405,9 +405,9 @@ struct Pass {
   }
 };
 
-// Confidence of a match from its residual ratio: 1 for a perfect match, 0 at the lost threshold.
-double ResidualConfidence(double ratio, const TemplateTrackerOptions& options) {
-  return std::clamp(1.0 - ratio / options.lost_residual_ratio, 0.0, 1.0);
+// Confidence of a match from its residual ratio: 1 for a perfect match, 0 at `lost_ratio`.
+double ResidualConfidence(double ratio, double lost_ratio) {
+  return std::clamp(1.0 - ratio / lost_ratio, 0.0, 1.0);
 }
 
 // Fills lost frames' positions and angles by linear interpolation between the nearest measured
@@ -523,6 +523,15 @@ double TemplateTrackerOptions::MotionPriorOf(TrackedPoint point) const {
 
 void TemplateTrackerOptions::Check() const {
   VMOCAP_CHECK(match_segment_px > 0) << match_segment_px;
+  VMOCAP_CHECK(lost_search_growth_fraction >= 0 && lost_search_max_fraction >= 0)
+      << lost_search_growth_fraction << ", " << lost_search_max_fraction;
+  VMOCAP_CHECK(guided_search_fraction >= 0 && guided_motion_prior >= 0 &&
+               guided_min_visible_fraction >= 0 && guided_min_visible_fraction <= 1)
+      << guided_search_fraction << ", " << guided_motion_prior << ", "
+      << guided_min_visible_fraction;
+  VMOCAP_CHECK(guided_lost_residual_ratio > 0 &&
+               guided_update_residual_ratio <= guided_lost_residual_ratio)
+      << guided_lost_residual_ratio << ", " << guided_update_residual_ratio;
   VMOCAP_CHECK(edge_margin_px >= 0) << edge_margin_px;
   VMOCAP_CHECK(angle_step_deg > 0 && angle_step_deg <= 90) << angle_step_deg;
   VMOCAP_CHECK(angle_search_steps >= 0) << angle_search_steps;
@@ -563,6 +572,10 @@ struct Seed {
   Outline outline;
 };
 
+// The shortest anchor segment matched, pixels (at the match level): shorter outlines hold too few
+// pixels to locate.
+constexpr double kMinSegmentPx = 4.0;
+
 // Matching runs on a level of a 2x2 box-average pyramid (level l+1's pixel i averages pixels 2i and
 // 2i+1 of level l, as in image/pyramid.h), chosen per point so that its anchor segment stays at
 // least match_segment_px long there: cost grows with the square of a part's size in pixels, while
@@ -588,7 +601,7 @@ Seed SeedAtLevel(const Seed& seed,
                  const TemplateTrackerOptions& options) {
   Seed out = seed;
   out.point = ToLevel(seed.point, level);
-  out.length = seed.length / (1 << level);
+  out.length = std::max(seed.length / (1 << level), kMinSegmentPx);
   out.outline = OutlineOf(point, out.length, options);
   return out;
 }
@@ -623,7 +636,7 @@ std::vector<Seed> SeedsOf(TrackedPoint point,
     if (!position) continue;
     const Eigen::Vector2d axis = *joints[Index(anchor.to)] - *joints[Index(anchor.from)];
     // A segment keyed shorter than 4 px (a slip of the mouse) still gets a matchable outline.
-    const double length = std::max(axis.norm(), 4.0);
+    const double length = std::max(axis.norm(), kMinSegmentPx);
     Seed seed{keys.keyframes[k].frame,
               *position,
               axis.norm() > 0 ? std::atan2(axis.y(), axis.x()) : 0.0,
@@ -689,12 +702,15 @@ void Blend(const Pass& forward,
         track->angle_rad[i] =
             WrapAngle(forward.angle[i] + w * WrapAngle(backward.angle[i] - forward.angle[i]));
         const double ratio = (1 - w) * forward.residual_ratio[i] + w * backward.residual_ratio[i];
-        track->confidence[i] =
-            ResidualConfidence(ratio, options) * (1.0 - disagreement / tolerance_px);
+        track->confidence[i] = ResidualConfidence(ratio, options.lost_residual_ratio) *
+                               (1.0 - disagreement / tolerance_px);
       } else {
         // They cannot both be right, and which one is cannot be told from here (the wrong one has
         // usually locked onto a look-alike: the other foot, the other hand): lost, so the
-        // positions are interpolated from frames where the passes agree.
+        // positions are interpolated from frames where the passes agree. (Explicitly: a keyframe
+        // that does not give the point is blended by both chunks it ends and begins.)
+        track->state[i] = TrackState::kLost;
+        track->confidence[i] = 0;
         continue;
       }
       track->state[i] = TrackState::kTracked;
@@ -703,7 +719,8 @@ void Blend(const Pass& forward,
       const Pass& pass = has_f ? forward : backward;
       track->position[i] = pass.position[i];
       track->angle_rad[i] = pass.angle[i];
-      track->confidence[i] = 0.5 * ResidualConfidence(pass.residual_ratio[i], options);
+      track->confidence[i] =
+          0.5 * ResidualConfidence(pass.residual_ratio[i], options.lost_residual_ratio);
       track->state[i] = TrackState::kTracked;
     }
   }
@@ -800,7 +817,11 @@ std::vector<std::vector<Seed>> MatchSeeds(const std::vector<TrackedPoint>& point
   levels->clear();
   std::vector<std::vector<Seed>> out(points.size());
   for (size_t p = 0; p < points.size(); ++p) {
-    levels->push_back(MatchLevel(seeds[p][0].length, options));
+    // The shortest keyed segment decides: a part foreshortened at one keyframe must still be
+    // matchable there.
+    double shortest = seeds[p][0].length;
+    for (const Seed& seed : seeds[p]) shortest = std::min(shortest, seed.length);
+    levels->push_back(MatchLevel(shortest, options));
     for (const Seed& seed : seeds[p])
       out[p].push_back(SeedAtLevel(seed, points[p], levels->back(), options));
   }
@@ -817,6 +838,7 @@ PointTracks TrackPoints(VideoReader& video,
   std::vector<std::vector<Seed>> full_seeds;
   PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &full_seeds);
   const int first = result.first_frame, num_frames = result.num_frames();
+  if (points.empty()) return result;
   std::vector<int> levels;
   const std::vector<std::vector<Seed>> seeds = MatchSeeds(points, full_seeds, options, &levels);
   const int num_levels = 1 + *std::max_element(levels.begin(), levels.end());
@@ -864,6 +886,7 @@ PointTracks TrackPoints(VideoReader& video,
   BuildPyramid8(image, num_levels, &pyramid);
   // The current chunk's frames (pyramids), when it keeps them.
   std::vector<std::vector<cv::Mat>> gray = {pyramid};
+  pyramid = {};  // the kept frame owns those buffers now
   for (size_t c = 0; c + 1 < boundaries.size() || c == 0; ++c) {
     const int chunk_begin = boundaries[c];
     const int chunk_end = c + 1 < boundaries.size() ? boundaries[c + 1] : chunk_begin;
@@ -920,6 +943,7 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
                                   const std::string& keys_path) {
   std::vector<std::vector<Seed>> full_seeds;
   PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &full_seeds);
+  if (points.empty()) return result;
   std::vector<int> levels;
   const std::vector<std::vector<Seed>> seeds = MatchSeeds(points, full_seeds, options, &levels);
   const int num_levels = 1 + *std::max_element(levels.begin(), levels.end());
@@ -956,36 +980,41 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
       const int radius = std::max(
           options.min_search_radius_px,
           static_cast<int>(std::ceil(options.guided_search_fraction * seeds[p][0].length)));
-      const auto locate = [&](const TemplateSet& set) {
-        return Locate(gray,
-                      set,
-                      guide_point,
-                      where.angle_rad,
-                      radius,
-                      options.angle_search_steps,
-                      options.guided_motion_prior,
-                      options.fit);
-      };
       Located best;
-      for (size_t s : {after == 0 ? size_t{0} : after - 1, std::min(after, seeds[p].size() - 1)}) {
-        const Located found = locate(templates[p][s]);
-        if (found.inside && found.residual_ratio < best.residual_ratio) best = found;
-      }
-      if (recent[p]) {
-        const Located found = locate(*recent[p]);
-        if (found.inside && found.residual_ratio < best.residual_ratio) best = found;
-      }
+      const auto locate = [&](const TemplateSet& set) {
+        const auto at = [&](const Eigen::Vector2d& centre, double angle) {
+          const Located found = Locate(gray,
+                                       set,
+                                       centre,
+                                       angle,
+                                       radius,
+                                       options.angle_search_steps,
+                                       options.guided_motion_prior,
+                                       options.fit);
+          if (found.inside && found.residual_ratio < best.residual_ratio) best = found;
+        };
+        at(guide_point, where.angle_rad);
+        if (where.alternative_position)
+          at(ToLevel(*where.alternative_position, levels[p]), where.alternative_angle_rad);
+      };
+      for (size_t s : {after == 0 ? size_t{0} : after - 1, std::min(after, seeds[p].size() - 1)})
+        locate(templates[p][s]);
+      if (recent[p]) locate(*recent[p]);
       if (!best.inside || best.residual_ratio > options.guided_lost_residual_ratio) {
         recent[p].reset();
         continue;
       }
-      if (best.residual_ratio <= options.guided_update_residual_ratio)
+      if (best.residual_ratio <= options.guided_update_residual_ratio) {
         recent[p] = CutTemplates(gray, best.point, best.angle, seeds[p][0].outline, options);
+        // With its own texture, not the keyframe's: a part turned away has another texture, and
+        // judging its matches by the keyframe's made bench paper's walk template-ik + refine
+        // 1.14 -> 1.47 px.
+      }
       PointTrack& track = result.tracks[p];
       track.position[i] = best.point;
       track.angle_rad[i] = best.angle;
       track.confidence[i] =
-          std::clamp(1.0 - best.residual_ratio / options.guided_lost_residual_ratio, 0.0, 1.0);
+          ResidualConfidence(best.residual_ratio, options.guided_lost_residual_ratio);
       track.state[i] = TrackState::kTracked;
     }
     progress.Update(i + 1);

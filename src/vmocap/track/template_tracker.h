@@ -64,7 +64,8 @@ Eigen::Vector2d AnchorPosition(TrackedPoint point,
 // The track of one point; vectors are indexed by frame - PointTracks::first_frame.
 struct PointTrack {
   TrackedPoint point = TrackedPoint::kHead;
-  int template_size = 0;                  // side (pixels) of the first keyframe's template window
+  int template_size = 0;  // side (image pixels) of the first keyframe's template window at full
+                          // resolution (it is matched on a pyramid level: match_segment_px)
   std::vector<Eigen::Vector2d> position;  // pixels (interpolated where lost)
   // Image-plane angle of the part's axis (anchor landmark `from` towards `to`), radians,
   // atan2(dy, dx) in image coordinates (y down); interpolated where lost.
@@ -108,6 +109,7 @@ struct TemplateTrackerOptions {
   // 24: 8.45 / 32.4% / 6.0, full resolution 6.77 / 26.8% / 16.7; 60 frames of jumping jacks 16:
   // 3.40 / 46.2% / 4.6, 24: 3.44 / 44.8% / 13.1, full resolution 41.96 / 42.8% / 28.2 (the wide
   // full-resolution windows hold more look-alikes); the 1080x1920 balance clip 66 s -> 4.6 s.
+  // Pixel lengths below (rim, search radii) are pixels of the point's match level.
   double match_segment_px = 16;
   // Rim of background kept around the outline, pixels: the part's edges are most of what locates a
   // small, evenly coloured hand.
@@ -122,9 +124,13 @@ struct TemplateTrackerOptions {
   double search_radius_fraction = 0.5;
   double velocity_allowance = 0.5;
   int min_search_radius_px = 4;
-  // A lost point is carried along with the body (the head's track) and searched for at every angle
-  // within a radius that grows by lost_search_growth_fraction * L per frame lost, up to
+  // A lost point is carried along with the body (the head's track, when the head is among the
+  // points tracked) and searched for within twice the angle steps either side, at a radius of the
+  // larger of twice the normal radius and lost_search_growth_fraction * L per frame lost, up to
   // lost_search_max_fraction * L: a hand or foot moves relative to the body while it is hidden.
+  // By measurement (appearance tracker, walk / jacks mean px): a cap of 3 L wrongly re-found the
+  // jumping feet on each other (6.6 px), 1.5 L did not (1.1 px), 1 L left the walk's hand lost
+  // (5.0 px).
   double lost_search_growth_fraction = 0.25;
   double lost_search_max_fraction = 1.5;
   // Motion prior: a candidate at the search radius pays this many times the template's texture
@@ -198,15 +204,19 @@ struct PointGuide {
   Eigen::Vector2d position{0, 0};  // the point's anchor, pixels
   double angle_rad = 0;            // image angle of the anchor segment (as PointTrack::angle_rad)
   double visible_fraction = 1;     // share of the part's pixels no other part covers, 0..1
+  // A second place to look, e.g. where the template tracker alone found the point (pixels,
+  // radians); searched as well when set, the better match wins.
+  std::optional<Eigen::Vector2d> alternative_position;
+  double alternative_angle_rad = 0;
 };
-// The guide of `point` in `frame`.
+// The guide of `point` in video frame `frame` (positions in full-resolution image pixels).
 using PointGuideFunction = std::function<PointGuide(TrackedPoint point, int frame)>;
 
-// Returns the tracks of `points` over the same frames as TrackPoints, each frame matched
-// independently near where `guide` (e.g. the refined body model) puts the point, against the
-// templates of the keyframes before and after it (the better match wins): a point the guide says
-// is mostly covered by other parts, or whose best match is poor, is lost. Throws InputError as
-// TrackPoints does.
+// Returns the tracks of `points` over the same frames as TrackPoints, each frame matched near where
+// `guide` (e.g. the refined body model) puts the point (and near its alternative position), against
+// the templates of the keyframes before and after it and those of the previous frame's good match
+// (the best match wins): a point the guide says is more than half covered by other parts, or whose
+// best match is poor, is lost. Throws InputError as TrackPoints does.
 PointTracks TrackPointsAlongGuide(VideoReader& video,
                                   const KeysFile& keys,
                                   const std::vector<TrackedPoint>& points,

@@ -133,6 +133,31 @@ TEST(TemplateTracker, FollowsASlidingTextureToSubpixelAccuracy) {
   fs::remove_all(dir);
 }
 
+TEST(TemplateTracker, MatchesOnACoarserPyramidLevelInFullResolutionPixels) {
+  const fs::path dir = TempDir("level");
+  const SlideClip clip = MakeSlideClip(dir, 30, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
+  VideoReader video(clip.video);
+  // The 12 px anchor segment is still 6 px at level 1 (and 3 px at level 2): matched at level 1.
+  TemplateTrackerOptions options;
+  options.match_segment_px = 6;
+  const PointTracks tracks = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, options);
+  const PointTrack& track = tracks.tracks[0];
+  EXPECT_EQ(track.template_size, 31);  // the full-resolution window, as tracks.json states it
+  double error_sum = 0;
+  for (int f = 0; f < 30; ++f) {
+    const double error = (track.position[f] - clip.truth[f]).norm();
+    if (f == 0 || f == 29) {
+      EXPECT_EQ(track.position[f], clip.truth[f]);
+    } else {
+      EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
+      EXPECT_LT(error, 1.0) << "frame " << f;  // half a level-1 pixel
+    }
+    error_sum += error;
+  }
+  EXPECT_LT(error_sum / 30, 0.5);
+  fs::remove_all(dir);
+}
+
 TEST(TemplateTracker, PassesRunOnThroughAKeyframeThatDoesNotGiveThePoint) {
   const fs::path dir = TempDir("middle");
   SlideClip clip = MakeSlideClip(dir, 30, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
