@@ -828,6 +828,12 @@ std::vector<std::vector<Seed>> MatchSeeds(const std::vector<TrackedPoint>& point
   return out;
 }
 
+PointTracks TrackPointsAsAsked(VideoReader& video,
+                               const KeysFile& keys,
+                               const std::vector<TrackedPoint>& points,
+                               const TemplateTrackerOptions& options,
+                               const std::string& keys_path);
+
 }  // namespace
 
 PointTracks TrackPoints(VideoReader& video,
@@ -835,6 +841,39 @@ PointTracks TrackPoints(VideoReader& video,
                         const std::vector<TrackedPoint>& points,
                         const TemplateTrackerOptions& options,
                         const std::string& keys_path) {
+  // The head's track carries lost points along with the body: track it even when not asked for (a
+  // subset of points then gets the same tracks as the full set), unless the keys cannot give it.
+  const auto has = [](const std::vector<TrackedPoint>& list, TrackedPoint point) {
+    return std::find(list.begin(), list.end(), point) != list.end();
+  };
+  if (!points.empty() && !has(points, TrackedPoint::kHead) &&
+      has(DefaultPoints(keys), TrackedPoint::kHead)) {
+    std::vector<TrackedPoint> with_head = {TrackedPoint::kHead};
+    with_head.insert(with_head.end(), points.begin(), points.end());
+    std::optional<PointTracks> tracks;
+    try {
+      tracks = TrackPointsAsAsked(video, keys, with_head, options, keys_path);
+    } catch (const InputError&) {
+      // The head's template is unusable (e.g. mostly outside the image): the keys are checked
+      // before any frame is decoded, so tracking without it below costs nothing extra and reports
+      // the asked points' own errors.
+    }
+    if (tracks) {
+      tracks->tracks.erase(tracks->tracks.begin());
+      return *std::move(tracks);
+    }
+  }
+  return TrackPointsAsAsked(video, keys, points, options, keys_path);
+}
+
+namespace {
+
+// TrackPoints for exactly `points`.
+PointTracks TrackPointsAsAsked(VideoReader& video,
+                               const KeysFile& keys,
+                               const std::vector<TrackedPoint>& points,
+                               const TemplateTrackerOptions& options,
+                               const std::string& keys_path) {
   std::vector<std::vector<Seed>> full_seeds;
   PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &full_seeds);
   const int first = result.first_frame, num_frames = result.num_frames();
@@ -934,6 +973,8 @@ PointTracks TrackPoints(VideoReader& video,
   FinishTracks(full_seeds, levels, &result);
   return result;
 }
+
+}  // namespace
 
 PointTracks TrackPointsAlongGuide(VideoReader& video,
                                   const KeysFile& keys,

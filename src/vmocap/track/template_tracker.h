@@ -190,9 +190,10 @@ struct TemplateTrackerOptions {
 
 // Returns the tracks of `points` from the first to the last keyframe of `keys` (to the video's last
 // frame when there is one keyframe). The video is streamed: only the frames of one keyframe
-// interval are held. Throws InputError naming `keys_path`: a keyframe beyond the
-// video's end, a point whose anchor landmarks no keyframe gives, a template mostly outside the
-// image.
+// interval are held. The head is tracked as well when the keys give it (its motion carries lost
+// points along), whether or not `points` has it; only `points` are returned. Throws InputError
+// naming `keys_path`: a keyframe beyond the video's end, a point whose anchor landmarks no keyframe
+// gives, a template mostly outside the image.
 PointTracks TrackPoints(VideoReader& video,
                         const KeysFile& keys,
                         const std::vector<TrackedPoint>& points,
