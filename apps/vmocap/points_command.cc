@@ -53,6 +53,14 @@ void RunPoints(const PointsArguments& args) {
   if (points.empty()) {
     throw InputError(args.keys, "exclude", "excludes every tracked point's part; nothing to track");
   }
+  for (TrackedPoint point : points) {
+    if (std::find(keys.exclude.begin(), keys.exclude.end(), PartOf(point)) != keys.exclude.end()) {
+      throw InputError(args.keys,
+                       "exclude",
+                       "excludes " + PartName(PartOf(point)) + ", which --points asks to track " +
+                           "(expected the point left out of --points, or its part not excluded)");
+    }
+  }
   std::optional<MotionFile> truth;
   if (!args.truth.empty()) truth = ReadMotionFile(args.truth);  // read before the long work
 

@@ -122,5 +122,16 @@ TEST_F(PointsCli, ModelTrackerWithKeysTooThinForTheBodyExitsTwo) {
   EXPECT_EQ(Run("--keys " + Keys(60, 50, 7).string() + " --tracker nonsense", &err, "model"), 2);
 }
 
+TEST_F(PointsCli, AskingForAnExcludedPointExitsTwoNamingExclude) {
+  std::string text = ReadTextFile(Keys(60, 50, 7));
+  text.insert(text.rfind('}'), R"(, "exclude": ["l_hand"])");
+  const fs::path keys = dir_ / "keys_excluded.json";
+  WriteFileAtomically(keys, text);
+  std::string err;
+  EXPECT_EQ(Run("--keys " + keys.string() + " --points l_hand", &err), 2);
+  EXPECT_NE(err.find("exclude"), std::string::npos) << err;
+  EXPECT_NE(err.find("l_hand"), std::string::npos) << err;
+}
+
 }  // namespace
 }  // namespace vmocap
