@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "command.h"
+#include "stage_progress.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
@@ -85,7 +86,9 @@ void RunPoints(const PointsArguments& args) {
   } else if (args.tracker == "model") {
     TrackOptions track_options;
     track_options.tracker = options;
-    TrackResult result = RunTrack(args.video, keys, args.keys, track_options);
+    StageProgress progress;
+    TrackResult result = RunTrack(args.video, keys, args.keys, track_options, progress.Callback());
+    progress.Finish();
     VMOCAP_CHECK(result.tracks.has_value());
     file.tracks = std::move(*result.tracks);
     // Keep the points asked for, in the order asked.

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "command.h"
+#include "stage_progress.h"
 #include "vmocap/bvh/bvh_io.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
@@ -54,17 +55,10 @@ void SetupTrack(CLI::App& app) {
       CheckNotSameFile(args->keys, *output);
     }
     const KeysFile keys = ReadKeysFile(args->keys);
-    std::unique_ptr<ProgressReporter> reporter;
-    std::string current_stage;
-    const TrackResult result = RunTrack(
-        args->video, keys, args->keys, options, [&](const std::string& stage, int done, int total) {
-          if (stage != current_stage) {
-            current_stage = stage;
-            reporter = std::make_unique<ProgressReporter>(stage, total);
-          }
-          reporter->Update(done);
-        });
-    reporter.reset();
+    StageProgress progress;
+    const TrackResult result =
+        RunTrack(args->video, keys, args->keys, options, progress.Callback());
+    progress.Finish();
     WriteFileAtomically(args->out, MotionToJson(result.motion));
     if (!args->bvh.empty()) {
       WriteBvhFile(args->bvh, result.model, result.trajectory.poses, result.motion.fps);

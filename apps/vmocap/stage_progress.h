@@ -1,0 +1,34 @@
+// Progress of the track job's stages on stderr (a ProgressReporter per stage: shown on a terminal,
+// quiet otherwise), for the commands that run it.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "vmocap/core/progress.h"
+#include "vmocap/pipeline/track_pipeline.h"
+
+namespace vmocap::cli {
+
+// Reports RunTrack's stages as they come; a new stage name starts a new progress line.
+class StageProgress {
+ public:
+  // Returns the callback to pass to RunTrack (it refers to this object).
+  TrackProgress Callback() {
+    return [this](const std::string& stage, int done, int total) {
+      if (stage != stage_) {
+        stage_ = stage;
+        reporter_ = std::make_unique<ProgressReporter>(stage, total);
+      }
+      reporter_->Update(done);
+    };
+  }
+  // Ends the current stage's line.
+  void Finish() { reporter_.reset(); }
+
+ private:
+  std::unique_ptr<ProgressReporter> reporter_;
+  std::string stage_;
+};
+
+}  // namespace vmocap::cli
