@@ -54,12 +54,13 @@ std::vector<std::array<PointGuide, kNumTrackedPoints>> GuidesFromTrajectory(
   BodyKinematics k;
   Rasterizer rasterizer;
   PartRaster whole, alone;
-  const auto count = [](const PartRaster& raster, Part part) {
-    int n = 0;
+  // Pixels per part id of `raster` (only its bounds hold parts).
+  const auto count = [](const PartRaster& raster) {
+    std::array<int, kNumParts> n{};
     for (int y = raster.bounds.y; y < raster.bounds.y + raster.bounds.height; ++y) {
       const signed char* row = raster.part.ptr<signed char>(y);
       for (int x = raster.bounds.x; x < raster.bounds.x + raster.bounds.width; ++x)
-        n += row[x] == static_cast<signed char>(Index(part));
+        if (row[x] >= 0) ++n[row[x]];
     }
     return n;
   };
@@ -69,6 +70,7 @@ std::vector<std::array<PointGuide, kNumTrackedPoints>> GuidesFromTrajectory(
     const Landmarks3d p = LandmarkPositions(model, k);
     for (int l = 0; l < kNumLandmarks; ++l) pixels[l] = camera.Project(p[l]);
     rasterizer.Render(model, k, camera, &whole);
+    const std::array<int, kNumParts> visible = count(whole);
     for (TrackedPoint point : points) {
       const PointAnchor anchor = AnchorOf(point);
       const Eigen::Vector2d axis = pixels[Index(anchor.to)] - pixels[Index(anchor.from)];
@@ -77,8 +79,8 @@ std::vector<std::array<PointGuide, kNumTrackedPoints>> GuidesFromTrajectory(
       guide.angle_rad = std::atan2(axis.y(), axis.x());
       const Part part = PartOf(point);
       rasterizer.Render(model, k, camera, &alone, 1u << Index(part));
-      const int total = count(alone, part);
-      guide.visible_fraction = total > 0 ? double(count(whole, part)) / total : 0.0;
+      const int total = count(alone)[Index(part)];
+      guide.visible_fraction = total > 0 ? double(visible[Index(part)]) / total : 0.0;
     }
   }
   return guides;
@@ -148,28 +150,34 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
                                const std::vector<TrackedTarget>& limb_ends) {
     TemplateIkOptions ik_options;
     ik_options.mode = options.mode;
-    twin_followers = TwinFollowers(
-        model, camera, fit.keyframes, last_frame, limb_ends, keys.exclude, ik_options);
-    return TemplateIkTrajectory(
-        model, camera, fit.keyframes, last_frame, head, limb_ends, keys.exclude, ik_options);
+    return TemplateIkTrajectory(model,
+                                camera,
+                                fit.keyframes,
+                                last_frame,
+                                head,
+                                limb_ends,
+                                keys.exclude,
+                                ik_options,
+                                &twin_followers);
   };
-  // Refinement `pass` (0-based) of `passes`: progress runs once through "refine" over all of them.
-  const int refine_passes =
-      options.init == InitialTrajectoryKind::kTemplateIk && !options.given_tracks && options.retrack
-          ? 2
-          : 1;
+  // Template matching again along the refined model (TrackOptions::retrack): only when the video's
+  // points were tracked, and then the refinement runs twice.
+  const bool retrack = options.refine && options.retrack &&
+                       options.init == InitialTrajectoryKind::kTemplateIk && !options.given_tracks;
+  const int refine_passes = retrack ? 2 : 1;
+  DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
+  for (Part part : keys.exclude) mask.Freeze(part);
+  std::vector<int> keyframe_frames;
+  for (const FittedKeyframe& kf : fit.keyframes) keyframe_frames.push_back(kf.frame);
+  GradientTrackerOptions refinement = options.refinement;
+  // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
+  // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
+  if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;
+  // Refinement `pass` (0-based) of refine_passes: progress runs once through "refine" over all.
   const auto refine = [&](const Trajectory& start,
                           int pass,
                           std::vector<double>* residual,
                           std::vector<double>* confidence) {
-    DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
-    for (Part part : keys.exclude) mask.Freeze(part);
-    std::vector<int> keyframe_frames;
-    for (const FittedKeyframe& kf : fit.keyframes) keyframe_frames.push_back(kf.frame);
-    GradientTrackerOptions refinement = options.refinement;
-    // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
-    // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
-    if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;
     RefinedTrajectory result = RefineTrajectory(
         video, model, camera, mask, start, keyframe_frames, refinement, [&](int done, int total) {
           report("refine", pass * total + done, refine_passes * total);
@@ -226,7 +234,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   if (options.refine) {
     initial = refine(initial, 0, &residual, &confidence);
     refined = true;
-    if (tracks && options.retrack) {
+    if (retrack) {
       // The refined model knows where each point is and what covers it; matching along it replaces
       // the appearance-only tracks (which lose a turning hand and cannot tell hidden from changed).
       report("retrack", 0, 1);

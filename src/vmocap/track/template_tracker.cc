@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <memory>
 #include <opencv2/imgproc.hpp>
 
 #include "vmocap/core/error.h"
@@ -65,35 +64,21 @@ int TemplateHalf(const Outline& outline) {
   return static_cast<int>(std::ceil(outline.Extent())) + 1;
 }
 
-// A point's templates, cut around its anchor in one image: the part seen at the cut's angle and
-// rotated about the anchor in steps of the option's angle step through the full turn. Template k
-// shows the part at image angle base_angle + k * step; its pixel (half, half) is the anchor.
-struct TemplateSet {
-  double base_angle = 0;             // radians
-  double step = 0;                   // radians
-  int half = 0;                      // templates are (2 half + 1) pixels square
-  std::vector<cv::Mat> pixels;       // CV_8UC1
-  std::vector<TemplateSpans> spans;  // the outline's pixels inside the cut image
-  std::vector<int> pixel_count;      // spans[k].Pixels()
-  double texture = 1;  // mean absolute difference per pixel of a misplacement (gray levels)
-  int count() const { return static_cast<int>(pixels.size()); }
-  int Index(double angle) const {
-    const int k = static_cast<int>(std::lround(WrapAngle(angle - base_angle) / step));
-    return ((k % count()) + count()) % count();
-  }
-};
-
 // Samples the part at `anchor` (pixels) seen at image angle `angle` in `gray`, rotated by
 // `rotation` radians: pixel d of the (2 half + 1)^2 result shows the image at anchor +
 // R(-rotation) (d - (half, half)). Writes the outline's spans (pixels whose source lies inside the
-// image) to `spans`.
+// image) to `spans`. `gray` may be a piece of the image: its pixel (0, 0) is the image's `origin`,
+// `anchor` is in its coordinates, and `image` is the whole image's size.
 cv::Mat CutRotated(const cv::Mat& gray,
                    const Eigen::Vector2d& anchor,
                    double angle,
                    double rotation,
                    const Outline& outline,
                    int half,
-                   TemplateSpans* spans) {
+                   TemplateSpans* spans,
+                   const cv::Point& origin = {0, 0},
+                   cv::Size image = {}) {
+  if (image.empty()) image = gray.size();
   const double c = std::cos(rotation), s = std::sin(rotation);
   // Inverse map: source = anchor + R(-rotation) (d - half).
   const cv::Mat map = (cv::Mat_<double>(2, 3) << c,
@@ -124,8 +109,8 @@ cv::Mat CutRotated(const cv::Mat& gray,
       const Eigen::Vector2d source(
           map.at<double>(0, 0) * x + map.at<double>(0, 1) * y + map.at<double>(0, 2),
           map.at<double>(1, 0) * x + map.at<double>(1, 1) * y + map.at<double>(1, 2));
-      const bool inside = source.x() >= 0 && source.y() >= 0 && source.x() <= gray.cols - 1 &&
-                          source.y() <= gray.rows - 1;
+      const double sx = source.x() + origin.x, sy = source.y() + origin.y;
+      const bool inside = sx >= 0 && sy >= 0 && sx <= image.width - 1 && sy <= image.height - 1;
       if (!inside || !outline.Contains(part)) continue;
       if (first < 0) first = x;
       last = x;
@@ -138,24 +123,95 @@ cv::Mat CutRotated(const cv::Mat& gray,
   return out;
 }
 
+// A point's templates, cut around its anchor in one image: the part seen at the cut's angle and
+// rotated about the anchor in steps of the option's angle step through the full turn. Template k
+// shows the part at image angle base_angle + k * step; its pixel (half, half) is the anchor. A
+// frame searches a few angles of the turn, so each rotation is cut when first asked for, from a
+// copy of the image around the anchor (re-cutting all of them after every good match was 85% of
+// the model-guided matching's time).
+class TemplateSet {
+ public:
+  // One rotation's template.
+  struct Rotation {
+    cv::Mat pixels;       // CV_8UC1
+    TemplateSpans spans;  // the outline's pixels inside the cut image
+    int pixel_count = 0;  // spans.Pixels()
+  };
+
+  // The templates of the part at `anchor` with image angle `angle` in `gray`.
+  TemplateSet(const cv::Mat& gray,
+              const Eigen::Vector2d& anchor,
+              double angle,
+              const Outline& outline,
+              const TemplateTrackerOptions& options)
+      : base_angle(WrapAngle(angle)), half(TemplateHalf(outline)), outline_(outline) {
+    const int count = std::max(4, static_cast<int>(std::lround(360.0 / options.angle_step_deg)));
+    step = 2 * kPi / count;
+    rotations_.resize(count);
+    // Every source pixel a rotation samples (bilinearly) lies within this of the anchor.
+    const int reach = static_cast<int>(std::ceil(half * std::sqrt(2.0))) + 2;
+    const cv::Rect around = cv::Rect(static_cast<int>(std::floor(anchor.x())) - reach,
+                                     static_cast<int>(std::floor(anchor.y())) - reach,
+                                     2 * reach + 2,
+                                     2 * reach + 2) &
+                            cv::Rect(0, 0, gray.cols, gray.rows);
+    if (around.empty()) {
+      source_ = gray.clone();  // the anchor is far outside the image: keep all of it (never hit in
+                               // practice: seeds and matches lie inside)
+    } else {
+      source_ = gray(around).clone();
+      origin_ = around.tl();
+    }
+    anchor_in_source_ = anchor - Eigen::Vector2d(origin_.x, origin_.y);
+    image_ = gray.size();
+  }
+
+  double base_angle = 0;  // radians
+  double step = 0;        // radians
+  int half = 0;           // templates are (2 half + 1) pixels square
+  double texture = 1;     // mean absolute difference per pixel of a misplacement (gray levels)
+
+  int count() const { return static_cast<int>(rotations_.size()); }
+  int Index(double angle) const {
+    const int k = static_cast<int>(std::lround(WrapAngle(angle - base_angle) / step));
+    return ((k % count()) + count()) % count();
+  }
+  // Returns rotation k (0 <= k < count()), cutting it on first use.
+  const Rotation& At(int k) const {
+    std::optional<Rotation>& r = rotations_[k];
+    if (!r) {
+      r.emplace();
+      r->pixels = CutRotated(source_,
+                             anchor_in_source_,
+                             base_angle,
+                             k * step,
+                             outline_,
+                             half,
+                             &r->spans,
+                             origin_,
+                             image_);
+      r->pixel_count = r->spans.Pixels();
+    }
+    return *r;
+  }
+
+ private:
+  Outline outline_;
+  cv::Mat source_;  // the image around the anchor
+  cv::Point origin_{0, 0};
+  Eigen::Vector2d anchor_in_source_{0, 0};
+  cv::Size image_;
+  mutable std::vector<std::optional<Rotation>> rotations_;
+};
+
 // Cuts the templates of a part at `anchor` with image angle `angle` in `gray`.
 TemplateSet CutTemplates(const cv::Mat& gray,
                          const Eigen::Vector2d& anchor,
                          double angle,
                          const Outline& outline,
                          const TemplateTrackerOptions& options) {
-  TemplateSet set;
-  set.base_angle = WrapAngle(angle);
-  const int count = std::max(4, static_cast<int>(std::lround(360.0 / options.angle_step_deg)));
-  set.step = 2 * kPi / count;
-  set.half = TemplateHalf(outline);
-  for (int k = 0; k < count; ++k) {
-    TemplateSpans spans;
-    set.pixels.push_back(
-        CutRotated(gray, anchor, set.base_angle, k * set.step, outline, set.half, &spans));
-    set.pixel_count.push_back(spans.Pixels());
-    set.spans.push_back(std::move(spans));
-  }
+  TemplateSet set(gray, anchor, angle, outline, options);
+  const TemplateSet::Rotation& unrotated = set.At(0);
   // Texture: the unrotated template against the image displaced by +-shift along x and y.
   const int shift =
       std::max(1, static_cast<int>(std::lround(options.texture_shift_fraction * outline.radius)));
@@ -167,11 +223,11 @@ TemplateSet CutTemplates(const cv::Mat& gray,
     TemplateSpans unused;
     const cv::Mat moved =
         CutRotated(gray, anchor + d, set.base_angle, 0, outline, set.half, &unused);
-    sum += SadAt(moved, set.pixels[0], set.spans[0], 0, 0);
+    sum += SadAt(moved, unrotated.pixels, unrotated.spans, 0, 0);
   }
   // A flat template cannot be localised; the floor (2 grey levels per pixel, above coding noise)
   // keeps the ratio finite, and such a template is then lost at the first real change.
-  set.texture = std::max(sum / (4.0 * std::max(1, set.pixel_count[0])), 2.0);
+  set.texture = std::max(sum / (4.0 * std::max(1, unrotated.pixel_count)), 2.0);
   return set;
 }
 
@@ -233,12 +289,13 @@ Located Locate(const cv::Mat& gray,
   int best = -1;
   for (int i = 0; i <= 2 * steps; ++i) {
     const int k = ((centre_k + i - steps) % set.count() + set.count()) % set.count();
-    if (set.pixel_count[k] == 0) continue;
-    const double unit = double(set.pixel_count[k]) * set.texture;
+    const TemplateSet::Rotation& rotation = set.At(k);
+    if (rotation.pixel_count == 0) continue;
+    const double unit = double(rotation.pixel_count) * set.texture;
     // A candidate at the search radius pays motion_prior times a misplacement's SAD.
     const double penalty = motion_prior * unit / std::max(1.0, double(radius) * radius);
     const SadMatch match =
-        SsdaMatch(window, set.pixels[k], set.spans[k], {radius, radius}, penalty, fit);
+        SsdaMatch(window, rotation.pixels, rotation.spans, {radius, radius}, penalty, fit);
     ratio[i] = match.score / unit;
     sad_ratio[i] = match.sad / unit;
     refined[i] = match.refined;
@@ -274,14 +331,14 @@ class PointPass {
   };
 
   PointPass(TrackedPoint point,
-            const TemplateSet& keyframe_templates,
+            TemplateSet keyframe_templates,
             const Outline& outline,
             const Eigen::Vector2d& start_point,
             double start_angle,
             double segment_length,
             const TemplateTrackerOptions& options)
-      : keyframe_(keyframe_templates),
-        current_(keyframe_templates),
+      : current_(keyframe_templates),
+        keyframe_(std::move(keyframe_templates)),
         outline_(outline),
         options_(options),
         point_(start_point),
@@ -369,8 +426,8 @@ class PointPass {
     }
   }
 
-  const TemplateSet& keyframe_;
-  TemplateSet current_;
+  TemplateSet current_;  // matched each frame (the keyframe's unless the refresh policy updates it)
+  TemplateSet keyframe_;  // as cut at the pass's keyframe (the drift check's reference)
   Outline outline_;
   const TemplateTrackerOptions& options_;
   Eigen::Vector2d point_, velocity_{0, 0};
@@ -754,14 +811,24 @@ void StepPasses(const std::vector<cv::Mat>& pyramid,
   }
 }
 
+// The points of one tracking run: their keyframe seeds at full resolution and at each point's match
+// level.
+struct MatchSetup {
+  std::vector<std::vector<Seed>> full_seeds;  // per point, image pixels (the keyframe positions)
+  std::vector<std::vector<Seed>> seeds;       // the same at the point's match level
+  std::vector<int> levels;                    // per point
+  int num_levels = 1;                         // pyramid levels to build per frame
+};
+
 // Checks the keys against the video and the points, and returns empty tracks (every frame lost)
-// over the tracked range, with each point's seeds in `seeds`.
-PointTracks EmptyTracks(const VideoReader& video,
+// over the tracked range, with the points' seeds in `setup`. A point's level is set by its
+// shortest keyed segment: a part foreshortened at one keyframe must still be matchable there.
+PointTracks StartTracks(const VideoReader& video,
                         const KeysFile& keys,
                         const std::vector<TrackedPoint>& points,
                         const TemplateTrackerOptions& options,
                         const std::string& keys_path,
-                        std::vector<std::vector<Seed>>* seeds) {
+                        MatchSetup* setup) {
   options.Check();
   VMOCAP_CHECK(!keys.keyframes.empty());
   CheckKeyframesInVideo(keys, video.num_frames(), keys_path);
@@ -770,12 +837,23 @@ PointTracks EmptyTracks(const VideoReader& video,
   result.last_frame =
       keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
   // Validate every point against the keys before decoding anything.
-  for (TrackedPoint point : points)
-    seeds->push_back(SeedsOf(point, keys, video.width(), video.height(), options, keys_path));
+  for (TrackedPoint point : points) {
+    setup->full_seeds.push_back(
+        SeedsOf(point, keys, video.width(), video.height(), options, keys_path));
+  }
+  setup->seeds.resize(points.size());
   for (size_t p = 0; p < points.size(); ++p) {
+    const std::vector<Seed>& full = setup->full_seeds[p];
+    double shortest = full[0].length;
+    for (const Seed& seed : full) shortest = std::min(shortest, seed.length);
+    setup->levels.push_back(MatchLevel(shortest, options));
+    setup->num_levels = std::max(setup->num_levels, setup->levels.back() + 1);
+    for (const Seed& seed : full)
+      setup->seeds[p].push_back(SeedAtLevel(seed, points[p], setup->levels.back(), options));
+
     PointTrack track;
     track.point = points[p];
-    track.template_size = 2 * TemplateHalf((*seeds)[p][0].outline) + 1;
+    track.template_size = 2 * TemplateHalf(full[0].outline) + 1;
     track.position.assign(result.num_frames(), Eigen::Vector2d::Zero());
     track.angle_rad.assign(result.num_frames(), 0.0);
     track.confidence.assign(result.num_frames(), 0.0);
@@ -787,16 +865,14 @@ PointTracks EmptyTracks(const VideoReader& video,
 
 // Takes the tracks' measured positions from their match levels to full resolution, puts the
 // keyframe positions into them and interpolates the lost frames.
-void FinishTracks(const std::vector<std::vector<Seed>>& seeds,
-                  const std::vector<int>& levels,
-                  PointTracks* result) {
+void FinishTracks(const MatchSetup& setup, PointTracks* result) {
   for (size_t p = 0; p < result->tracks.size(); ++p) {
     PointTrack& track = result->tracks[p];
     for (size_t i = 0; i < track.position.size(); ++i) {
       if (track.state[i] != TrackState::kLost)
-        track.position[i] = FromLevel(track.position[i], levels[p]);
+        track.position[i] = FromLevel(track.position[i], setup.levels[p]);
     }
-    for (const Seed& seed : seeds[p]) {
+    for (const Seed& seed : setup.full_seeds[p]) {
       const int i = seed.frame - result->first_frame;
       if (i < 0 || i >= result->num_frames()) continue;
       track.position[i] = seed.point;
@@ -806,26 +882,6 @@ void FinishTracks(const std::vector<std::vector<Seed>>& seeds,
     }
     InterpolateLost(&track);
   }
-}
-
-// The seeds of each point at its match level (from its first seed's segment length), with the
-// levels in `levels`.
-std::vector<std::vector<Seed>> MatchSeeds(const std::vector<TrackedPoint>& points,
-                                          const std::vector<std::vector<Seed>>& seeds,
-                                          const TemplateTrackerOptions& options,
-                                          std::vector<int>* levels) {
-  levels->clear();
-  std::vector<std::vector<Seed>> out(points.size());
-  for (size_t p = 0; p < points.size(); ++p) {
-    // The shortest keyed segment decides: a part foreshortened at one keyframe must still be
-    // matchable there.
-    double shortest = seeds[p][0].length;
-    for (const Seed& seed : seeds[p]) shortest = std::min(shortest, seed.length);
-    levels->push_back(MatchLevel(shortest, options));
-    for (const Seed& seed : seeds[p])
-      out[p].push_back(SeedAtLevel(seed, points[p], levels->back(), options));
-  }
-  return out;
 }
 
 PointTracks TrackPointsAsAsked(VideoReader& video,
@@ -874,13 +930,13 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
                                const std::vector<TrackedPoint>& points,
                                const TemplateTrackerOptions& options,
                                const std::string& keys_path) {
-  std::vector<std::vector<Seed>> full_seeds;
-  PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &full_seeds);
-  const int first = result.first_frame, num_frames = result.num_frames();
+  MatchSetup setup;
+  PointTracks result = StartTracks(video, keys, points, options, keys_path, &setup);
   if (points.empty()) return result;
-  std::vector<int> levels;
-  const std::vector<std::vector<Seed>> seeds = MatchSeeds(points, full_seeds, options, &levels);
-  const int num_levels = 1 + *std::max_element(levels.begin(), levels.end());
+  const int first = result.first_frame, num_frames = result.num_frames();
+  const std::vector<std::vector<Seed>>& seeds = setup.seeds;
+  const std::vector<int>& levels = setup.levels;
+  const int num_levels = setup.num_levels;
 
   // One chunk per keyframe interval (with one keyframe: the whole range). Forward passes need no
   // old frames: they step as frames are decoded and run on across a keyframe that does not give
@@ -899,7 +955,6 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
   if (!ends_on_keyframe) boundaries.push_back(result.last_frame);
   std::vector<Pass> forward(points.size(), Pass(num_frames)),
       backward(points.size(), Pass(num_frames));
-  std::vector<std::unique_ptr<TemplateSet>> forward_templates(points.size());
   std::vector<std::optional<PointPass>> ahead(points.size());
   // The head, when tracked, tells how the body moves: lost points are carried along with it.
   const auto head_it = std::find(points.begin(), points.end(), TrackedPoint::kHead);
@@ -908,13 +963,16 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
   const auto start_pass = [&](size_t p,
                               const Seed& seed,
                               const cv::Mat& keyframe_gray,
-                              std::vector<std::unique_ptr<TemplateSet>>* templates,
                               std::vector<std::optional<PointPass>>* running,
                               std::vector<Pass>* passes) {
-    (*templates)[p] = std::make_unique<TemplateSet>(
-        CutTemplates(keyframe_gray, seed.point, seed.angle, seed.outline, options));
     (*running)[p].emplace(
-        points[p], *(*templates)[p], seed.outline, seed.point, seed.angle, seed.length, options);
+        points[p],
+        CutTemplates(keyframe_gray, seed.point, seed.angle, seed.outline, options),
+        seed.outline,
+        seed.point,
+        seed.angle,
+        seed.length,
+        options);
     (*passes)[p].Record(seed.frame - first, {true, seed.point, seed.angle, 0.0}, seed.frame);
   };
   ProgressReporter progress("points", num_frames);
@@ -932,7 +990,7 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
     const bool keep_frames = c + 1 < boundaries.size() - (ends_on_keyframe ? 0 : 1);
     for (size_t p = 0; p < points.size(); ++p) {
       if (const Seed* seed = seed_at(p, chunk_begin))
-        start_pass(p, *seed, gray.front()[levels[p]], &forward_templates, &ahead, &forward);
+        start_pass(p, *seed, gray.front()[levels[p]], &ahead, &forward);
     }
     for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
       video.Read(f, &bgr);
@@ -946,11 +1004,10 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
       progress.Update(f - first + 1);
     }
     if (keep_frames) {
-      std::vector<std::unique_ptr<TemplateSet>> backward_templates(points.size());
       std::vector<std::optional<PointPass>> behind(points.size());
       for (size_t p = 0; p < points.size(); ++p) {
         if (const Seed* seed = seed_at(p, chunk_end))
-          start_pass(p, *seed, gray.back()[levels[p]], &backward_templates, &behind, &backward);
+          start_pass(p, *seed, gray.back()[levels[p]], &behind, &backward);
       }
       for (int f = chunk_end - 1; f >= chunk_begin; --f)
         StepPasses(
@@ -970,7 +1027,7 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
     gray.erase(gray.begin(), gray.end() - 1);
   }
 
-  FinishTracks(full_seeds, levels, &result);
+  FinishTracks(setup, &result);
   return result;
 }
 
@@ -982,24 +1039,36 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
                                   const PointGuideFunction& guide,
                                   const TemplateTrackerOptions& options,
                                   const std::string& keys_path) {
-  std::vector<std::vector<Seed>> full_seeds;
-  PointTracks result = EmptyTracks(video, keys, points, options, keys_path, &full_seeds);
+  MatchSetup setup;
+  PointTracks result = StartTracks(video, keys, points, options, keys_path, &setup);
   if (points.empty()) return result;
-  std::vector<int> levels;
-  const std::vector<std::vector<Seed>> seeds = MatchSeeds(points, full_seeds, options, &levels);
-  const int num_levels = 1 + *std::max_element(levels.begin(), levels.end());
-  // Every seed's templates, cut from its keyframe image up front (a few per point).
+  const std::vector<std::vector<Seed>>& seeds = setup.seeds;
+  const std::vector<int>& levels = setup.levels;
+  // Every seed's templates, cut from its keyframe image up front (each keyframe decoded once).
   std::vector<std::vector<TemplateSet>> templates(points.size());
   cv::Mat bgr, image;
   std::vector<cv::Mat> pyramid;
-  for (size_t p = 0; p < points.size(); ++p) {
-    for (const Seed& seed : seeds[p]) {
-      video.Read(seed.frame, &bgr);
-      ToGray8(bgr, &image);
-      BuildPyramid8(image, num_levels, &pyramid);
-      templates[p].push_back(
-          CutTemplates(pyramid[levels[p]], seed.point, seed.angle, seed.outline, options));
+  for (const Keyframe& keyframe : keys.keyframes) {
+    bool decoded = false;
+    for (size_t p = 0; p < points.size(); ++p) {
+      for (const Seed& seed : seeds[p]) {
+        if (seed.frame != keyframe.frame) continue;
+        if (!decoded) {
+          video.Read(keyframe.frame, &bgr);
+          ToGray8(bgr, &image);
+          BuildPyramid8(image, setup.num_levels, &pyramid);
+          decoded = true;
+        }
+        templates[p].push_back(
+            CutTemplates(pyramid[levels[p]], seed.point, seed.angle, seed.outline, options));
+      }
     }
+  }
+  std::vector<int> radius;  // per point, level pixels
+  for (size_t p = 0; p < points.size(); ++p) {
+    radius.push_back(
+        std::max(options.min_search_radius_px,
+                 static_cast<int>(std::ceil(options.guided_search_fraction * seeds[p][0].length))));
   }
   // The last good match's templates: a hand or foot turns away from its keyframe look between
   // keyframes; the guide bounds the drift that following it frame to frame would otherwise bring.
@@ -1008,39 +1077,41 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
   for (int f = result.first_frame; f <= result.last_frame; ++f) {
     video.Read(f, &bgr);
     ToGray8(bgr, &image);
-    BuildPyramid8(image, num_levels, &pyramid);
+    BuildPyramid8(image, setup.num_levels, &pyramid);
     const int i = f - result.first_frame;
     for (size_t p = 0; p < points.size(); ++p) {
-      const cv::Mat& gray = pyramid[levels[p]];
       const PointGuide where = guide(points[p], f);
-      const Eigen::Vector2d guide_point = ToLevel(where.position, levels[p]);
       if (where.visible_fraction < options.guided_min_visible_fraction) continue;  // covered
-      // The keyframes on either side of f that give the point (one of them when f is beyond).
+      // Templates: the keyframes' on either side of f that give the point (one when f is beyond
+      // them) and the last good match's. Centres: the guide's and its alternative.
       size_t after = 0;
       while (after < seeds[p].size() && seeds[p][after].frame < f) ++after;
-      const int radius = std::max(
-          options.min_search_radius_px,
-          static_cast<int>(std::ceil(options.guided_search_fraction * seeds[p][0].length)));
+      const size_t before = after == 0 ? 0 : after - 1;
+      after = std::min(after, seeds[p].size() - 1);
+      std::vector<const TemplateSet*> sets = {&templates[p][before]};
+      if (after != before) sets.push_back(&templates[p][after]);
+      if (recent[p]) sets.push_back(&*recent[p]);
+      std::vector<std::pair<Eigen::Vector2d, double>> centres = {
+          {ToLevel(where.position, levels[p]), where.angle_rad}};
+      if (where.alternative_position) {
+        centres.emplace_back(ToLevel(*where.alternative_position, levels[p]),
+                             where.alternative_angle_rad);
+      }
+      const cv::Mat& gray = pyramid[levels[p]];
       Located best;
-      const auto locate = [&](const TemplateSet& set) {
-        const auto at = [&](const Eigen::Vector2d& centre, double angle) {
+      for (const TemplateSet* set : sets) {
+        for (const auto& [centre, angle] : centres) {
           const Located found = Locate(gray,
-                                       set,
+                                       *set,
                                        centre,
                                        angle,
-                                       radius,
+                                       radius[p],
                                        options.angle_search_steps,
                                        options.guided_motion_prior,
                                        options.fit);
           if (found.inside && found.residual_ratio < best.residual_ratio) best = found;
-        };
-        at(guide_point, where.angle_rad);
-        if (where.alternative_position)
-          at(ToLevel(*where.alternative_position, levels[p]), where.alternative_angle_rad);
-      };
-      for (size_t s : {after == 0 ? size_t{0} : after - 1, std::min(after, seeds[p].size() - 1)})
-        locate(templates[p][s]);
-      if (recent[p]) locate(*recent[p]);
+        }
+      }
       if (!best.inside || best.residual_ratio > options.guided_lost_residual_ratio) {
         recent[p].reset();
         continue;
@@ -1060,7 +1131,7 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
     }
     progress.Update(i + 1);
   }
-  FinishTracks(full_seeds, levels, &result);
+  FinishTracks(setup, &result);
   return result;
 }
 

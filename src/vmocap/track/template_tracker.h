@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
+#include <utility>
 #include <string>
 #include <string_view>
 #include <vector>

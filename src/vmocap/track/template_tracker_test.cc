@@ -103,6 +103,15 @@ SlideClip MakeSlideClip(const fs::path& dir,
   return clip;
 }
 
+// Expects frame f of `track` tracked within tolerance_px of the clip's truth.
+void ExpectTrackedNear(const PointTrack& track,
+                       const SlideClip& clip,
+                       int f,
+                       double tolerance_px = 0.5) {
+  EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
+  EXPECT_LT((track.position[f] - clip.truth[f]).norm(), tolerance_px) << "frame " << f;
+}
+
 TEST(TemplateTracker, FollowsASlidingTextureToSubpixelAccuracy) {
   const fs::path dir = TempDir("slide");
   const SlideClip clip = MakeSlideClip(dir, 30, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
@@ -173,8 +182,7 @@ TEST(TemplateTracker, PassesRunOnThroughAKeyframeThatDoesNotGiveThePoint) {
       TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
   const PointTrack& track = tracks.tracks[0];
   for (int f = 1; f < 29; ++f) {
-    EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
-    EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+    ExpectTrackedNear(track, clip, f);
   }
   fs::remove_all(dir);
 }
@@ -234,10 +242,9 @@ TEST(TemplateTracker, AlongAGuideMatchesNearItAndIsLostWhereTheGuideSaysCovered)
       EXPECT_EQ(track.confidence[f], 0.0) << "frame " << f;
     } else if (clip.clear[f]) {
       ++clear;
-      EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
       // The match, not the guide: of the 1.5 px offset, the motion prior's pull leaves at most a
       // little (0.50 px measured at worst).
-      EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.6) << "frame " << f;
+      ExpectTrackedNear(track, clip, f, 0.6);
     }
   }
   EXPECT_GE(hidden, 10);
@@ -272,8 +279,7 @@ TEST(TemplateTracker, AlongAGuideAPoorMatchIsLost) {
     if (f >= 5 && f <= 9) {
       EXPECT_EQ(track.state[f], TrackState::kLost) << "frame " << f;
     } else {
-      EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
-      EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+      ExpectTrackedNear(track, clip, f);
     }
   }
   fs::remove_all(dir);
@@ -293,8 +299,7 @@ TEST(TemplateTracker, PointLeavingTheImageIsLost) {
   for (int f = 1; f < 24; ++f) {
     const double right_edge = clip.truth[f].x() + kHand / 2.0;
     if (right_edge < kWidth - 1) {
-      EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
-      EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+      ExpectTrackedNear(track, clip, f);
     } else if (clip.truth[f].x() > kWidth) {
       EXPECT_EQ(track.state[f], TrackState::kLost) << "frame " << f;
     }
@@ -343,8 +348,7 @@ TEST(TemplateTracker, PointNearTheBorderIsTrackedWithItsOutlineClipped) {
       TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
   const PointTrack& track = tracks.tracks[0];
   for (int f = 1; f < 11; ++f) {
-    EXPECT_EQ(track.state[f], TrackState::kTracked) << "frame " << f;
-    EXPECT_LT((track.position[f] - clip.truth[f]).norm(), 0.5) << "frame " << f;
+    ExpectTrackedNear(track, clip, f);
   }
   fs::remove_all(dir);
 }

@@ -370,15 +370,13 @@ void AddKeyframe(ceres::Problem* problem,
   // prior at all (it could only bias them), nor do limbs with an excluded part (not guessed).
   std::vector<Part> twinned;
   for (Part upper : {Part::kLUpperArm, Part::kLThigh}) {
-    bool excluded = false, all_measured = true;
+    bool all_measured = true;
     for (Part limb : {upper, TwinLimb(upper)}) {
-      for (int k = 0; k < 3; ++k) {
-        const Part part = PartAt(Index(limb) + k);
-        excluded |= std::find(exclude.begin(), exclude.end(), part) != exclude.end();
-        all_measured = all_measured && measured[Index(*LandmarkAtPartEnd(part))];
-      }
+      for (int k = 0; k < 3; ++k)
+        all_measured = all_measured && measured[Index(*LandmarkAtPartEnd(PartAt(Index(limb) + k)))];
     }
-    if (!excluded && !all_measured) twinned.push_back(upper);
+    if (!LimbExcluded(upper, exclude) && !LimbExcluded(TwinLimb(upper), exclude) && !all_measured)
+      twinned.push_back(upper);
   }
   if (!twinned.empty()) {
     // The mirror maps a rotation vector (x, y, z) in the body frame to (x, -y, -z); in the camera
@@ -460,15 +458,12 @@ Eigen::Quaterniond MirrorRotation(const Eigen::Quaterniond& q) {
   return Eigen::Quaterniond(q.w(), q.x(), -q.y(), -q.z());
 }
 
-double TwinLimbDisagreementRad(Part upper, const BodyPose& pose) {
-  const Part twin = TwinLimb(upper);
-  double largest = 0;
+bool LimbExcluded(Part upper, const std::vector<Part>& exclude) {
   for (int k = 0; k < 3; ++k) {
-    largest = std::max(largest,
-                       pose.rotation[Index(upper) + k].angularDistance(
-                           MirrorRotation(pose.rotation[Index(twin) + k])));
+    if (std::find(exclude.begin(), exclude.end(), PartAt(Index(upper) + k)) != exclude.end())
+      return true;
   }
-  return largest;
+  return false;
 }
 
 std::vector<Part> LimbsWithUnseenTwins(const std::array<bool, kNumLandmarks>& seen,
@@ -476,12 +471,8 @@ std::vector<Part> LimbsWithUnseenTwins(const std::array<bool, kNumLandmarks>& se
   std::vector<Part> limbs;
   for (Part upper : {Part::kLUpperArm, Part::kRUpperArm, Part::kLThigh, Part::kRThigh}) {
     const Part twin = TwinLimb(upper);
-    bool twin_excluded = false;
-    for (int k = 0; k < 3; ++k) {
-      twin_excluded |=
-          std::find(exclude.begin(), exclude.end(), PartAt(Index(twin) + k)) != exclude.end();
-    }
-    if (!twin_excluded && LimbSeen(upper, seen) && !LimbSeen(twin, seen)) limbs.push_back(upper);
+    if (!LimbExcluded(twin, exclude) && LimbSeen(upper, seen) && !LimbSeen(twin, seen))
+      limbs.push_back(upper);
   }
   return limbs;
 }

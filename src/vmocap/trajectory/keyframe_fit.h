@@ -83,10 +83,8 @@ Part TwinLimb(Part upper);
 // Mirror(b), so a limb's deviation mirrors onto its twin.
 Eigen::Quaterniond MirrorRotation(const Eigen::Quaterniond& q);
 
-// Returns the largest angle, radians, between a part's parent_from_part rotation in the limb whose
-// upper part is `upper` and its twin part's, mirrored: 0 when the limbs are symmetric (the legs of
-// a squat), large when they are not (a walk's legs in anti-phase).
-double TwinLimbDisagreementRad(Part upper, const BodyPose& pose);
+// Returns whether one of the three parts of the limb whose upper part is `upper` is in `exclude`.
+bool LimbExcluded(Part upper, const std::vector<Part>& exclude);
 
 // Returns the upper parts of the limbs that are seen (`seen`, LimbSeen) while their twin is neither
 // seen nor has a part in `exclude` (an excluded part is not guessed: it keeps what it has): the

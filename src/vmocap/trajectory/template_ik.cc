@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <numbers>
 
 #include "vmocap/core/error.h"
@@ -13,10 +11,6 @@
 
 namespace vmocap {
 namespace {
-
-bool IsExcluded(const std::vector<Part>& exclude, Part part) {
-  return std::find(exclude.begin(), exclude.end(), part) != exclude.end();
-}
 
 // The camera-frame position of a tracked target's model point.
 Eigen::Vector3d TargetPoint(const Landmarks3d& landmarks, const TrackedTarget& t) {
@@ -228,12 +222,6 @@ std::vector<std::vector<Part>> TwinFollowers(const BodyModel& model,
     }
     return false;
   };
-  auto excluded = [&](Part upper) {
-    for (int k = 0; k < 3; ++k) {
-      if (IsExcluded(exclude, PartAt(Index(upper) + k))) return true;
-    }
-    return false;
-  };
   std::vector<std::vector<Part>> followers(num_intervals);
   // Planar mode only, by measurement (bench paper's shelf, template-ik + refine, --mode 3d): 5.29
   // px mean without following, 6.42 px with it (the near leg's 3D solve is poorer than the planar
@@ -243,7 +231,8 @@ std::vector<std::vector<Part>> TwinFollowers(const BodyModel& model,
   for (int i = 0; i < num_intervals; ++i) {
     for (Part upper : {Part::kLUpperArm, Part::kRUpperArm, Part::kLThigh, Part::kRThigh}) {
       const Part twin = TwinLimb(upper);
-      if (excluded(upper) || excluded(twin) || tracked_in(upper, i) || !tracked_in(twin, i))
+      if (LimbExcluded(upper, exclude) || LimbExcluded(twin, exclude) || tracked_in(upper, i) ||
+          !tracked_in(twin, i))
         continue;
       bool plausible = true;
       for (int end = i; end <= std::min(i + 1, num_intervals - 1); ++end) {
@@ -279,7 +268,8 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
                                 const std::optional<TrackedTarget>& head,
                                 const std::vector<TrackedTarget>& limb_ends,
                                 const std::vector<Part>& exclude,
-                                const TemplateIkOptions& options) {
+                                const TemplateIkOptions& options,
+                                std::vector<std::vector<Part>>* followers_out) {
   Trajectory trajectory = InterpolateKeyframes(keyframes, last_frame);
 
   std::optional<TrackedTarget> head_filled = head;
@@ -302,8 +292,7 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
         << LandmarkName(t.from) << " and " << LandmarkName(t.to) << " are not on one part";
     const LimbChain chain = LimbEndingIn(
         to.part, (1 - t.fraction) * from.point_in_part + t.fraction * to.point_in_part);
-    if (IsExcluded(exclude, chain.upper) || IsExcluded(exclude, chain.middle) ||
-        IsExcluded(exclude, chain.distal)) {
+    if (LimbExcluded(chain.upper, exclude)) {
       continue;
     }
     TrackedTarget filled = t;
@@ -324,6 +313,7 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
   const std::vector<Part> copied_to_twins = LimbsWithUnseenTwins(seen, exclude);
   const std::vector<std::vector<Part>> followers =
       TwinFollowers(model, camera, keyframes, last_frame, limb_ends, exclude, options);
+  if (followers_out) *followers_out = followers;
 
   size_t next_keyframe = 0;
   for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {

@@ -91,7 +91,8 @@ void FollowTwinsAfterRefinement(const std::vector<FittedKeyframe>& keyframes,
 // (optional) and `limb_ends` (hands and feet, any subset) are the tracked points; limbs with a part
 // in `exclude` keep the interpolated pose. A limb TwinFollowers names for an interval takes its
 // interpolated pose there turned by its twin's deviation from the twin's (after following the
-// head), mirrored. Keyframe frames keep their fitted poses.
+// head), mirrored; those limbs per interval go to `followers` when given (for
+// FollowTwinsAfterRefinement). Keyframe frames keep their fitted poses.
 Trajectory TemplateIkTrajectory(const BodyModel& model,
                                 const PinholeCamera& camera,
                                 const std::vector<FittedKeyframe>& keyframes,
@@ -99,6 +100,7 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
                                 const std::optional<TrackedTarget>& head,
                                 const std::vector<TrackedTarget>& limb_ends,
                                 const std::vector<Part>& exclude,
-                                const TemplateIkOptions& options = {});
+                                const TemplateIkOptions& options = {},
+                                std::vector<std::vector<Part>>* followers = nullptr);
 
 }  // namespace vmocap

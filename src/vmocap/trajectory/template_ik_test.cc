@@ -122,8 +122,10 @@ struct Scene {
     return sum / n;
   }
   // The template-ik trajectory from this scene's tracks.
-  Trajectory TemplateIk() const {
-    return TemplateIkTrajectory(model, camera, keyframes, num_frames - 1, head, limbs, {});
+  Trajectory TemplateIk(const std::vector<Part>& exclude = {},
+                        const TemplateIkOptions& options = {}) const {
+    return TemplateIkTrajectory(
+        model, camera, keyframes, num_frames - 1, head, limbs, exclude, options);
   }
 };
 
@@ -175,13 +177,7 @@ TEST(LimbBendSign, FollowsAnatomyInASideView) {
 TEST(TemplateIkTrajectory, ExactTracksRecoverThePlanarWalk) {
   const Scene scene;
   const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
-  const Trajectory tracked = TemplateIkTrajectory(scene.model,
-                                                  scene.camera,
-                                                  scene.keyframes,
-                                                  scene.num_frames - 1,
-                                                  scene.head,
-                                                  scene.limbs,
-                                                  {});
+  const Trajectory tracked = scene.TemplateIk();
   const double linear_error = scene.MeanError(linear), tracked_error = scene.MeanError(tracked);
   EXPECT_GT(linear_error, 5.0);
   EXPECT_LT(tracked_error, 1e-6) << "linear " << linear_error;
@@ -193,13 +189,7 @@ TEST(TemplateIkTrajectory, LostTrackInTheMiddleIsInterpolated) {
   TrackedTarget& hand = scene.limbs[0];
   const std::vector<std::optional<Eigen::Vector2d>> exact = hand.pixel;
   for (int f = 12; f <= 18; ++f) hand.pixel[f].reset();
-  const Trajectory tracked = TemplateIkTrajectory(scene.model,
-                                                  scene.camera,
-                                                  scene.keyframes,
-                                                  scene.num_frames - 1,
-                                                  scene.head,
-                                                  scene.limbs,
-                                                  {});
+  const Trajectory tracked = scene.TemplateIk();
   const LimbChain chain = LimbEndingIn(Part::kLHand, 0.5 * scene.model.end_in_part(Part::kLHand));
   for (int f = 11; f <= 19; ++f) {
     BodyKinematics k;
@@ -216,13 +206,7 @@ TEST(TemplateIkTrajectory, ExcludedLimbKeepsTheInterpolatedPose) {
   const Scene scene;
   const std::vector<Part> exclude = {Part::kRUpperArm, Part::kRForearm, Part::kRHand};
   const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
-  const Trajectory tracked = TemplateIkTrajectory(scene.model,
-                                                  scene.camera,
-                                                  scene.keyframes,
-                                                  scene.num_frames - 1,
-                                                  scene.head,
-                                                  scene.limbs,
-                                                  exclude);
+  const Trajectory tracked = scene.TemplateIk(exclude);
   for (int f = 0; f < scene.num_frames; ++f) {
     EXPECT_TRUE(tracked.at(f).rotation[Index(Part::kRForearm)].isApprox(
         linear.at(f).rotation[Index(Part::kRForearm)]));
@@ -232,13 +216,7 @@ TEST(TemplateIkTrajectory, ExcludedLimbKeepsTheInterpolatedPose) {
 TEST(TemplateIkTrajectory, OneKeyframeTracksForward) {
   Scene scene;
   scene.keyframes.pop_back();
-  const Trajectory tracked = TemplateIkTrajectory(scene.model,
-                                                  scene.camera,
-                                                  scene.keyframes,
-                                                  scene.num_frames - 1,
-                                                  scene.head,
-                                                  scene.limbs,
-                                                  {});
+  const Trajectory tracked = scene.TemplateIk();
   ASSERT_EQ(tracked.poses.size(), static_cast<size_t>(scene.num_frames));
   EXPECT_LT(scene.MeanError(tracked), 1e-6);
 }
@@ -247,14 +225,7 @@ TEST(TemplateIkTrajectory, ThreeDModeReachesTheTracksToo) {
   const Scene scene;
   TemplateIkOptions options;
   options.mode = MotionMode::k3d;
-  const Trajectory tracked = TemplateIkTrajectory(scene.model,
-                                                  scene.camera,
-                                                  scene.keyframes,
-                                                  scene.num_frames - 1,
-                                                  scene.head,
-                                                  scene.limbs,
-                                                  {},
-                                                  options);
+  const Trajectory tracked = scene.TemplateIk({}, options);
   const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
   EXPECT_LT(scene.MeanError(tracked), 0.5 * scene.MeanError(linear));
 }
@@ -332,13 +303,7 @@ TEST(TemplateIkTrajectory, ATwinWithAnExcludedPartIsNotFollowed) {
           scene.model, scene.camera, scene.keyframes, scene.num_frames - 1, scene.limbs, exclude)
           .front()
           .empty());
-  const Trajectory tracked = TemplateIkTrajectory(scene.model,
-                                                  scene.camera,
-                                                  scene.keyframes,
-                                                  scene.num_frames - 1,
-                                                  scene.head,
-                                                  scene.limbs,
-                                                  exclude);
+  const Trajectory tracked = scene.TemplateIk(exclude);
   const Trajectory linear = InterpolateKeyframes(scene.keyframes, scene.num_frames - 1);
   for (int f = 0; f < scene.num_frames; ++f) {
     EXPECT_TRUE(tracked.at(f).rotation[Index(Part::kRShin)].isApprox(
