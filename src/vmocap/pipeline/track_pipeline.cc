@@ -221,7 +221,14 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
             std::move(target);
       }
     } else {
-      tracks = TrackPoints(video, keys, points, options.tracker, keys_path);
+      // Before a re-tracking along the refined model, the tracks only start the first refinement,
+      // which a wrong re-detection (a foot found on the other) pulls off further than a gap does:
+      // bench paper, walk template-ik + refine 1.14 px without agreeing re-detections, 1.49-1.99
+      // with them (re-detection ratios 0.8-0.9, agreement 0.05-0.25 L); the model-guided matching
+      // re-detects instead.
+      TemplateTrackerOptions first_tracker = options.tracker;
+      if (retrack) first_tracker.redetect_agreement_fraction = 0;
+      tracks = TrackPoints(video, keys, points, first_tracker, keys_path);
       TargetsFromTracks(*tracks, &head, &limb_ends);
     }
     report("track", 1, 1);

@@ -328,6 +328,11 @@ class PointPass {
     Eigen::Vector2d point{0, 0};
     double angle = 0;
     double residual_ratio = kInfiniteResidual;
+    // While lost: the re-detection's best match in this frame (residual infinite when none in the
+    // image), rejected by the pass alone but usable when the opposite pass found the same place.
+    Eigen::Vector2d candidate{0, 0};
+    double candidate_angle = 0;
+    double candidate_ratio = kInfiniteResidual;
   };
 
   PointPass(TrackedPoint point,
@@ -389,6 +394,11 @@ class PointPass {
       out.tracked = true;
       out.residual_ratio = found.residual_ratio;
     } else {
+      if (lost_ && found.inside) {
+        out.candidate = found.point;
+        out.candidate_angle = found.angle;
+        out.candidate_ratio = found.residual_ratio;
+      }
       // Coast with the body on a decaying relative velocity: the point is hidden or outside, not
       // measured.
       if (!lost_) velocity_ -= body_shift;
@@ -445,13 +455,20 @@ struct Pass {
   std::vector<double> residual_ratio;  // infinite where lost
   std::vector<char> tracked;
   std::vector<int> origin_of;  // the keyframe frame the pass started from (-1: not covered)
+  // Where lost: the re-detection's best match (PointPass::Observation::candidate).
+  std::vector<Eigen::Vector2d> candidate;
+  std::vector<double> candidate_angle;
+  std::vector<double> candidate_ratio;  // infinite where none
 
   explicit Pass(int frames)
       : position(frames, Eigen::Vector2d::Zero()),
         angle(frames, 0.0),
         residual_ratio(frames, kInfiniteResidual),
         tracked(frames, 0),
-        origin_of(frames, -1) {}
+        origin_of(frames, -1),
+        candidate(frames, Eigen::Vector2d::Zero()),
+        candidate_angle(frames, 0.0),
+        candidate_ratio(frames, kInfiniteResidual) {}
 
   void Record(int i, const PointPass::Observation& o, int from_keyframe) {
     position[i] = o.point;
@@ -459,6 +476,9 @@ struct Pass {
     residual_ratio[i] = o.residual_ratio;
     tracked[i] = o.tracked;
     origin_of[i] = from_keyframe;
+    candidate[i] = o.candidate;
+    candidate_angle[i] = o.candidate_angle;
+    candidate_ratio[i] = o.candidate_ratio;
   }
 };
 
@@ -600,6 +620,11 @@ void TemplateTrackerOptions::Check() const {
   VMOCAP_CHECK(recover_residual_ratio > 0 && recover_residual_ratio <= lost_residual_ratio)
       << recover_residual_ratio << " vs " << lost_residual_ratio;
   VMOCAP_CHECK(agreement_fraction > 0) << agreement_fraction;
+  VMOCAP_CHECK(redetect_residual_ratio > 0 && redetect_residual_ratio <= lost_residual_ratio)
+      << redetect_residual_ratio << " vs " << lost_residual_ratio;
+  VMOCAP_CHECK(redetect_agreement_fraction >= 0 &&
+               redetect_agreement_fraction <= agreement_fraction)
+      << redetect_agreement_fraction << " vs " << agreement_fraction;
   VMOCAP_CHECK(update_residual_ratio > 0) << update_residual_ratio;
 }
 
@@ -745,7 +770,8 @@ void Blend(const Pass& forward,
            int end,
            double tolerance_px,
            const TemplateTrackerOptions& options,
-           PointTrack* track) {
+           PointTrack* track,
+           std::vector<char>* redetected) {
   for (int i = begin; i <= end; ++i) {
     const int frame = first_frame + i;
     const bool has_f = forward.origin_of[i] >= 0 && forward.tracked[i];
@@ -779,6 +805,26 @@ void Blend(const Pass& forward,
       track->confidence[i] =
           0.5 * ResidualConfidence(pass.residual_ratio[i], options.lost_residual_ratio);
       track->state[i] = TrackState::kTracked;
+    } else if (forward.origin_of[i] >= 0 && backward.origin_of[i] >= 0 &&
+               options.redetect_agreement_fraction > 0 &&
+               forward.candidate_ratio[i] <= options.redetect_residual_ratio &&
+               backward.candidate_ratio[i] <= options.redetect_residual_ratio &&
+               (forward.candidate[i] - backward.candidate[i]).norm() <=
+                   options.redetect_agreement_fraction * tolerance_px /
+                       options.agreement_fraction) {
+      // Both passes lost, yet their re-detections (too poor for either pass alone to recover on)
+      // found the same place: two searches from opposite keyframes, with different templates,
+      // rarely agree on a wrong place by chance (see redetect_agreement_fraction).
+      const double disagreement = (forward.candidate[i] - backward.candidate[i]).norm();
+      const double ratio = 0.5 * (forward.candidate_ratio[i] + backward.candidate_ratio[i]);
+      track->position[i] = 0.5 * (forward.candidate[i] + backward.candidate[i]);
+      track->angle_rad[i] =
+          WrapAngle(forward.candidate_angle[i] +
+                    0.5 * WrapAngle(backward.candidate_angle[i] - forward.candidate_angle[i]));
+      track->confidence[i] = 0.5 * ResidualConfidence(ratio, options.lost_residual_ratio) *
+                             (1.0 - disagreement / tolerance_px);
+      track->state[i] = TrackState::kTracked;
+      (*redetected)[i] = 1;
     }
   }
 }
@@ -819,6 +865,57 @@ struct MatchSetup {
   std::vector<int> levels;                    // per point
   int num_levels = 1;                         // pyramid levels to build per frame
 };
+
+// Returns the other hand for a hand, the other foot for a foot, std::nullopt for the head.
+std::optional<TrackedPoint> TwinPoint(TrackedPoint point) {
+  switch (point) {
+    case TrackedPoint::kLHand:
+      return TrackedPoint::kRHand;
+    case TrackedPoint::kRHand:
+      return TrackedPoint::kLHand;
+    case TrackedPoint::kLFoot:
+      return TrackedPoint::kRFoot;
+    case TrackedPoint::kRFoot:
+      return TrackedPoint::kLFoot;
+    case TrackedPoint::kHead:
+      break;
+  }
+  return std::nullopt;
+}
+
+// Reports lost the re-detected frames (Blend's `redetected`) of frames begin..end where the point
+// sits on its twin's track: both passes finding the other foot (identical shoes, the same place
+// in both searches) is the one way agreeing re-detections go wrong. Positions are compared at full
+// resolution, within agreement_fraction of the point's anchor segment.
+void DropRedetectionsOnTwins(const MatchSetup& setup,
+                             const std::vector<std::vector<char>>& redetected,
+                             int begin,
+                             int end,
+                             const TemplateTrackerOptions& options,
+                             PointTracks* result) {
+  std::vector<std::vector<char>> drop = redetected;
+  for (size_t p = 0; p < result->tracks.size(); ++p) {
+    const std::optional<TrackedPoint> twin = TwinPoint(result->tracks[p].point);
+    size_t q = 0;
+    while (q < result->tracks.size() && (!twin || result->tracks[q].point != *twin)) ++q;
+    for (int i = begin; i <= end; ++i) {
+      if (!redetected[p][i]) continue;
+      drop[p][i] = 0;
+      if (q == result->tracks.size() || result->tracks[q].state[i] == TrackState::kLost) continue;
+      const Eigen::Vector2d mine = FromLevel(result->tracks[p].position[i], setup.levels[p]);
+      const Eigen::Vector2d theirs = FromLevel(result->tracks[q].position[i], setup.levels[q]);
+      drop[p][i] =
+          (mine - theirs).norm() <= options.agreement_fraction * setup.full_seeds[p][0].length;
+    }
+  }
+  for (size_t p = 0; p < result->tracks.size(); ++p) {
+    for (int i = begin; i <= end; ++i) {
+      if (!drop[p][i]) continue;
+      result->tracks[p].state[i] = TrackState::kLost;
+      result->tracks[p].confidence[i] = 0;
+    }
+  }
+}
 
 // Checks the keys against the video and the points, and returns empty tracks (every frame lost)
 // over the tracked range, with the points' seeds in `setup`. A point's level is set by its
@@ -1013,6 +1110,7 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
         StepPasses(
             gray[f - chunk_begin], levels, f - first, f - first + 1, head, &behind, &backward);
     }
+    std::vector<std::vector<char>> redetected(points.size(), std::vector<char>(num_frames, 0));
     for (size_t p = 0; p < points.size(); ++p) {
       Blend(forward[p],
             backward[p],
@@ -1021,8 +1119,11 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
             chunk_end - first,
             options.agreement_fraction * seeds[p][0].length,
             options,
-            &result.tracks[p]);
+            &result.tracks[p],
+            &redetected[p]);
     }
+    DropRedetectionsOnTwins(
+        setup, redetected, chunk_begin - first, chunk_end - first, options, &result);
     // The chunk's end frame starts the next chunk.
     gray.erase(gray.begin(), gray.end() - 1);
   }

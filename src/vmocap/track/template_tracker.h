@@ -10,9 +10,9 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
-#include <utility>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "vmocap/core/landmarks.h"
@@ -163,6 +163,19 @@ struct TemplateTrackerOptions {
   // right; which one is wrong (usually locked onto a look-alike) cannot be told, so the frame is
   // reported lost.
   double agreement_fraction = 0.25;
+  // Where both passes are lost, their best re-detections that are each below
+  // redetect_residual_ratio (too poor for recover_residual_ratio) and agree within
+  // redetect_agreement_fraction * L are taken as tracked, unless they sit on the twin point's
+  // track (the other foot); redetect_agreement_fraction 0 turns this off. The walk's standing foot
+  // matches at 0.7-0.8 while lost, in both passes, every frame. Measured on vmocap bench paper's
+  // walk (template-ik mean px; `vmocap points --tracker appearance --truth`: wrongly lost, mean px
+  // where tracked) and the front-view builtin:wave (its waving hand, mean px where tracked):
+  // off: 4.42, 37.4%, 1.13, wave 1.68; ratio 0.9: 3.55, 31.9%, 1.07, wave 5.25 (both passes find
+  // the same look-alike while the hand turns); 0.8: 3.62, wave 2.45; 0.75: 3.73, 35.4%, 1.10, wave
+  // 1.68. Without the twin check (ratio 0.9) 3.76: both passes find the other foot as the swinging
+  // foot passes it. Agreement 0.1 / 0.05 L changed little (3.55 / 3.57 at 0.9).
+  double redetect_agreement_fraction = 0.25;
+  double redetect_residual_ratio = 0.75;
   // Tracking along a guide (TrackPointsAlongGuide): the search radius around the guide's position,
   // guided_search_fraction * L pixels (at least min_search_radius_px), the motion prior toward it,
   // the share of the part's model pixels that must be unoccluded for a match to be tried, the

@@ -33,8 +33,8 @@ cv::Mat Texture(int rows, int cols, double blur, int low, int high, int seed) {
 }
 
 // A clip of a textured 16 x 32 "hand" sliding over a textured background at a constant velocity,
-// with an optional "body" (a differently textured rectangle) in front of it. Truth and keys in
-// pixels.
+// with an optional "body" (a differently textured rectangle) in front of it, and in
+// `covered_frames` a piece of that texture over the whole hand. Truth and keys in pixels.
 struct SlideClip {
   fs::path video;
   KeysFile keys;
@@ -51,7 +51,8 @@ SlideClip MakeSlideClip(const fs::path& dir,
                         int frames,
                         Eigen::Vector2d start,
                         Eigen::Vector2d velocity,
-                        std::optional<cv::Rect> body) {
+                        std::optional<cv::Rect> body,
+                        const std::vector<int>& covered_frames = {}) {
   const cv::Mat background = Texture(kHeight, kWidth, 2.0, 40, 200, 1);
   const cv::Mat hand = Texture(kHandLength, kHand, 1.2, 0, 255, 2);
   const cv::Mat shirt = Texture(kHeight, kWidth, 4.0, 90, 150, 3);
@@ -76,6 +77,14 @@ SlideClip MakeSlideClip(const fs::path& dir,
                    cv::INTER_LINEAR);
     cv::Mat image = background.mul(1 - mask) + placed.mul(mask);
     if (body) shirt(*body).copyTo(image(*body));
+    const bool covered =
+        std::find(covered_frames.begin(), covered_frames.end(), f) != covered_frames.end();
+    if (covered) {
+      const cv::Rect box(cv::Point(static_cast<int>(centre.x()) - kHand / 2 - 4,
+                                   static_cast<int>(centre.y()) - kHandLength / 2 - 4),
+                         cv::Size(kHand + 8, kHandLength + 8));
+      shirt(box).copyTo(image(box));
+    }
     cv::Mat gray8, bgr;
     image.convertTo(gray8, CV_8U);
     cv::cvtColor(gray8, bgr, cv::COLOR_GRAY2BGR);
@@ -83,10 +92,10 @@ SlideClip MakeSlideClip(const fs::path& dir,
     const double l = centre.x() - kHand / 2.0, r = centre.x() + kHand / 2.0;
     const double t = centre.y() - kHandLength / 2.0, b = centre.y() + kHandLength / 2.0;
     clip.truth.push_back(centre);
-    clip.hidden.push_back(body && l >= body->x && r <= body->x + body->width && t >= body->y &&
-                          b <= body->y + body->height);
-    clip.clear.push_back(!body || r < body->x || l > body->x + body->width || b < body->y ||
-                         t > body->y + body->height);
+    clip.hidden.push_back(covered || (body && l >= body->x && r <= body->x + body->width &&
+                                      t >= body->y && b <= body->y + body->height));
+    clip.clear.push_back(!covered && (!body || r < body->x || l > body->x + body->width ||
+                                      b < body->y || t > body->y + body->height));
   }
   writer.Close();
   // Keyframes at the ends: the hand's wrist and tip around its centre, and a head and an ankle (a
@@ -183,6 +192,30 @@ TEST(TemplateTracker, PassesRunOnThroughAKeyframeThatDoesNotGiveThePoint) {
   const PointTrack& track = tracks.tracks[0];
   for (int f = 1; f < 29; ++f) {
     ExpectTrackedNear(track, clip, f);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, BothPassesLostButFindingTheSamePlaceIsTracked) {
+  const fs::path dir = TempDir("redetect");
+  // Covered briefly twice: the forward pass is lost from frame 6 on, the backward pass from 23
+  // down, each unable to recover (recover_residual_ratio near 0): in between, only their agreeing
+  // re-detections can say where the hand is.
+  const SlideClip clip =
+      MakeSlideClip(dir, 30, {40.3, 50.6}, {1.1, 0.4}, std::nullopt, {6, 7, 22, 23});
+  VideoReader video(clip.video);
+  TemplateTrackerOptions options;
+  options.recover_residual_ratio = 1e-6;
+  const PointTracks agreeing = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, options);
+  options.redetect_agreement_fraction = 0;
+  const PointTracks alone = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, options);
+  for (int f = 9; f <= 20; ++f) {
+    ExpectTrackedNear(agreeing.tracks[0], clip, f, 1.0);
+    EXPECT_GT(agreeing.tracks[0].confidence[f], 0.0) << "frame " << f;
+    EXPECT_EQ(alone.tracks[0].state[f], TrackState::kLost) << "frame " << f;
+  }
+  for (int f : {6, 7, 22, 23}) {
+    EXPECT_EQ(agreeing.tracks[0].state[f], TrackState::kLost) << "frame " << f;
   }
   fs::remove_all(dir);
 }
