@@ -52,16 +52,16 @@ SlideClip MakeSlideClip(const fs::path& dir,
                         Eigen::Vector2d start,
                         Eigen::Vector2d velocity,
                         std::optional<cv::Rect> body,
-                        const std::vector<int>& covered_frames = {}) {
+                        const std::vector<int>& covered_frames = {},
+                        std::optional<Eigen::Vector2d> twin_at = std::nullopt) {
   const cv::Mat background = Texture(kHeight, kWidth, 2.0, 40, 200, 1);
   const cv::Mat hand = Texture(kHandLength, kHand, 1.2, 0, 255, 2);
   const cv::Mat shirt = Texture(kHeight, kWidth, 4.0, 90, 150, 3);
   SlideClip clip;
   clip.video = dir / "slide.mp4";
   VideoWriter writer(clip.video, kWidth, kHeight, 30);
-  for (int f = 0; f < frames; ++f) {
-    const Eigen::Vector2d centre = start + f * velocity;
-    // Place the hand with sub-pixel precision: its centre lands on `centre`.
+  // Places the hand with sub-pixel precision: its centre lands on `centre`.
+  const auto place_hand = [&](const Eigen::Vector2d& centre, cv::Mat* image) {
     const cv::Mat to_image = (cv::Mat_<double>(2, 3) << 1,
                               0,
                               centre.x() - 0.5 * (kHand - 1),
@@ -75,7 +75,13 @@ SlideClip MakeSlideClip(const fs::path& dir,
                    to_image,
                    background.size(),
                    cv::INTER_LINEAR);
-    cv::Mat image = background.mul(1 - mask) + placed.mul(mask);
+    *image = image->mul(1 - mask) + placed.mul(mask);
+  };
+  for (int f = 0; f < frames; ++f) {
+    const Eigen::Vector2d centre = start + f * velocity;
+    cv::Mat image = background.clone();
+    if (twin_at) place_hand(*twin_at, &image);  // the other hand, identical, standing still
+    place_hand(centre, &image);
     if (body) shirt(*body).copyTo(image(*body));
     const bool covered =
         std::find(covered_frames.begin(), covered_frames.end(), f) != covered_frames.end();
@@ -107,6 +113,10 @@ SlideClip MakeSlideClip(const fs::path& dir,
     k.joints[Index(Landmark::kLHandTip)] = clip.truth[f] + Eigen::Vector2d(0, 6);
     k.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(100, -30);
     k.joints[Index(Landmark::kLAnkle)] = Eigen::Vector2d(100, 170);
+    if (twin_at) {
+      k.joints[Index(Landmark::kRWrist)] = *twin_at - Eigen::Vector2d(0, 6);
+      k.joints[Index(Landmark::kRHandTip)] = *twin_at + Eigen::Vector2d(0, 6);
+    }
     clip.keys.keyframes.push_back(k);
   }
   return clip;
@@ -216,6 +226,39 @@ TEST(TemplateTracker, BothPassesLostButFindingTheSamePlaceIsTracked) {
   }
   for (int f : {6, 7, 22, 23}) {
     EXPECT_EQ(agreeing.tracks[0].state[f], TrackState::kLost) << "frame " << f;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, AgreeingReDetectionsOnTheTwinsTrackAreLost) {
+  const fs::path dir = TempDir("twin");
+  // The left hand is covered in frames 8-21; the right hand, identical, stands 22-28 px away: both
+  // passes' re-detections (searching wide, never recovering alone) find it.
+  std::vector<int> covered;
+  for (int f = 8; f <= 21; ++f) covered.push_back(f);
+  const Eigen::Vector2d twin(92.0, 70.4);
+  const SlideClip clip =
+      MakeSlideClip(dir, 30, {60.2, 70.4}, {0.5, 0.0}, std::nullopt, covered, twin);
+  VideoReader video(clip.video);
+  TemplateTrackerOptions options;
+  options.recover_residual_ratio = 1e-6;
+  options.lost_search_growth_fraction = 1.0;
+  options.lost_search_max_fraction = 3.0;
+  // Tracked alone, the left hand's agreeing re-detections land on the right hand...
+  const PointTracks alone = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, options);
+  int on_twin = 0;
+  for (int f : covered) {
+    on_twin += alone.tracks[0].state[f] == TrackState::kTracked &&
+               (alone.tracks[0].position[f] - twin).norm() < 1.0;
+  }
+  EXPECT_GE(on_twin, 3);
+  // ...tracked with it, they sit on its track and are lost.
+  const PointTracks both =
+      TrackPoints(video, clip.keys, {TrackedPoint::kLHand, TrackedPoint::kRHand}, options);
+  ASSERT_EQ(both.tracks[1].point, TrackedPoint::kRHand);
+  for (int f : covered) {
+    EXPECT_EQ(both.tracks[0].state[f], TrackState::kLost) << "frame " << f;
+    EXPECT_EQ(both.tracks[1].state[f], TrackState::kTracked) << "frame " << f;
   }
   fs::remove_all(dir);
 }
