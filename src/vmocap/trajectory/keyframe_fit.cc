@@ -528,11 +528,20 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
   }
 
   // Stage 1: each keyframe alone with nominal proportions, for each facing; keep the facing with
-  // the best reprojection, anatomical plausibility breaking near-ties (side views).
+  // the best reprojection, anatomical plausibility breaking near-ties (side views, whose mirror
+  // facings reproject alike). Only near-ties: a penalty added to every facing's RMS chose the
+  // facing away from the camera for CMU 14_14's jumping jacks (front view, arms overhead at frame
+  // 64: camera facing 8.99 px RMS with its foreshortened feet turned 2.5 rad, away 35.2 px), and
+  // the joint fit then shrank the hips to reproject that mirror image.
   constexpr double kViolationPxPerRad = 20.0;
+  constexpr double kTieFraction = 0.1, kTiePx = 0.5;
   std::vector<KeyframeState> states(n);
   for (int i = 0; i < n; ++i) {
-    double best_score = std::numeric_limits<double>::infinity();
+    struct Candidate {
+      KeyframeState state;
+      double rms, violation;
+    };
+    std::vector<Candidate> candidates;
     for (Facing facing :
          {Facing::kCamera, Facing::kAway, Facing::kImageLeft, Facing::kImageRight}) {
       KeyframeState s = InitialState(nominal_model, camera, keys.keyframes[i], measured[i], facing);
@@ -554,10 +563,17 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
       const double rms = std::sqrt(2 * summary.final_cost / num_measured);
       const double violation = AnatomicalViolation(
           PoseFromParameters(s.root.data(), s.rotation.data(), FacingRotation(facing)));
-      const double score = rms + kViolationPxPerRad * violation;
+      candidates.push_back({s, rms, violation});
+    }
+    double best_rms = std::numeric_limits<double>::infinity();
+    for (const Candidate& c : candidates) best_rms = std::min(best_rms, c.rms);
+    double best_score = std::numeric_limits<double>::infinity();
+    for (const Candidate& c : candidates) {
+      if (c.rms > best_rms * (1 + kTieFraction) + kTiePx) continue;
+      const double score = c.rms + kViolationPxPerRad * c.violation;
       if (score < best_score) {
         best_score = score;
-        states[i] = s;
+        states[i] = c.state;
       }
     }
   }

@@ -127,6 +127,38 @@ INSTANTIATE_TEST_SUITE_P(
     FitFacing,
     testing::Values(Facing::kCamera, Facing::kAway, Facing::kImageLeft, Facing::kImageRight));
 
+TEST(FitKeyframes, ArmsOverheadInAFrontViewFaceTheCamera) {
+  // Frame 64 of vmocap synth's CMU 14_14 jumping jacks (front view, 640x480): arms overhead, the
+  // feet pointing at the camera. The facing away from the camera reprojects far worse (35 px RMS)
+  // but was chosen while the anatomical penalty was added to every facing's RMS (the camera
+  // facing's foreshortened feet turned 2.5 rad); the joint fit then shrank the hips. The landmarks
+  // come from the CMU skeleton, not the body model, so a few px remain (the chest mark sits 10 px
+  // lower on that skeleton).
+  const std::vector<std::pair<std::string, Eigen::Vector2d>> landmarks = {
+      {"chest", {318.90, 209.78}},      {"head_top", {322.18, 130.98}},
+      {"l_ankle", {390.74, 391.35}},    {"l_elbow", {410.73, 141.14}},
+      {"l_hand_tip", {385.60, 96.86}},  {"l_hip", {340.29, 254.42}},
+      {"l_knee", {374.29, 338.86}},     {"l_shoulder", {360.45, 178.93}},
+      {"l_toe", {392.39, 406.10}},      {"l_wrist", {389.89, 104.69}},
+      {"neck", {320.32, 169.44}},       {"pelvis", {322.16, 255.79}},
+      {"r_ankle", {254.91, 389.99}},    {"r_elbow", {223.48, 146.58}},
+      {"r_hand_tip", {248.51, 102.96}}, {"r_hip", {303.98, 257.17}},
+      {"r_knee", {283.03, 345.82}},     {"r_shoulder", {279.62, 176.24}},
+      {"r_toe", {260.75, 410.36}},      {"r_wrist", {239.71, 106.99}}};
+  KeysFile keys;
+  Keyframe keyframe;
+  keyframe.frame = 64;
+  for (const auto& [name, pixel] : landmarks)
+    keyframe.joints[Index(*LandmarkFromName(name))] = pixel;
+  keys.keyframes.push_back(keyframe);
+  const KeyframeFit fit = FitKeyframes(keys, PinholeCamera::Default(640, 480), "keys.json");
+  EXPECT_EQ(fit.keyframes[0].facing, Facing::kCamera) << FacingName(fit.keyframes[0].facing);
+  EXPECT_LT(fit.rms_px, 1.5);  // measured 0.98 (9.77 facing away)
+  // The hips stay apart as keyed (36 px), not shrunk onto the pelvis.
+  const auto& px = fit.keyframes[0].pixel;
+  EXPECT_NEAR((px[Index(Landmark::kLHip)] - px[Index(Landmark::kRHip)]).norm(), 36.4, 4.0);
+}
+
 TEST(FitKeyframes, MissingAndExcludedLandmarksAreFilledFromTheModel) {
   const BodyModel model(TestPerson());
   const PinholeCamera camera = PinholeCamera::Default(640, 480);
