@@ -137,7 +137,11 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   const PinholeCamera camera = CameraFor(keys, video.width(), video.height());
 
   report("fit", 0, 1);
-  KeyframeFit fit = FitKeyframes(keys, camera, keys_path, options.fit);
+  KeyframeFitOptions fit_options = options.fit;
+  // 3D motion starts from keyframes fitted in 3D; planar motion from the paper's planar fit (3D
+  // keyframes under planar tracking: bench paper walk template-ik + refine 1.14 -> 1.53 px).
+  if (options.mode == MotionMode::k3d) fit_options.out_of_plane_above_px = 0;
+  KeyframeFit fit = FitKeyframes(keys, camera, keys_path, fit_options);
   report("fit", 1, 1);
   const BodyModel model(fit.dimensions);
   // One keyframe: track forward from it to the end of the video.

@@ -341,7 +341,8 @@ void AddKeyframe(ceres::Problem* problem,
                  const std::array<bool, kNumLandmarks>& measured,
                  const std::vector<Part>& exclude,
                  double* log_factors,
-                 KeyframeState* state) {
+                 KeyframeState* state,
+                 bool planar = true) {
   auto functor = std::make_unique<KeyframeResidual>();
   functor->nominal = nominal;
   functor->camera = camera;
@@ -388,6 +389,7 @@ void AddKeyframe(ceres::Problem* problem,
         nullptr,
         state->rotation.data());
   }
+  if (!planar) return;
   // The planar configuration: only the z component of each rotation vector moves.
   std::vector<int> constant;
   for (int i = 0; i < kNumParts; ++i) {
@@ -578,25 +580,94 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
     }
   }
 
-  // Stage 2: all keyframes together with shared segment lengths.
+  // Stage 2: all keyframes together with shared segment lengths; the keyframes `in_3d` names with
+  // every rotation free (stage 3), the others in the image plane.
   std::array<double, kNumLengthFactors> log_factors{};
-  ceres::Problem problem;
+  const auto fit_together = [&](const std::vector<char>& in_3d) {
+    ceres::Problem problem;
+    for (int i = 0; i < n; ++i) {
+      AddKeyframe(&problem,
+                  &nominal,
+                  &camera,
+                  keys.keyframes[i],
+                  measured[i],
+                  keys.exclude,
+                  log_factors.data(),
+                  &states[i],
+                  /*planar=*/!in_3d[i]);
+    }
+    problem.AddResidualBlock(
+        new WeightedDifference(std::vector<double>(kNumLengthFactors, 0.0), kLengthPriorPxPerLog),
+        nullptr,
+        log_factors.data());
+    ceres::Solver::Summary summary;
+    ceres::Solve(SolverOptions(options.max_iterations), &problem, &summary);
+  };
+  fit_together(std::vector<char>(n, 0));
+
+  // Stage 3: the keyframes the planar fit leaves off by more than options.out_of_plane_above_px
+  // get every rotation free in 3D, from the planar fit, so that a limb the image shows
+  // foreshortened turns out of the image plane instead of leaving its landmarks off; the others
+  // stay planar (and keep sharing the lengths). At the planar pose the reprojection does not
+  // change to first order with an out-of-plane turn, so each limb starts turned 0.05 rad the
+  // anatomical way (arms and thighs forward, elbows and knees flexing), which also picks the side
+  // of the image plane the limb turns to. Measured (vmocap track --init linear --no-refine, eval;
+  // keyframe fit RMS px, mean 3D error mm): CMU jumping jacks keyed every 8 frames 2.80 -> 0.24
+  // px, 384 -> 222 mm; CMU walk every 8 frames 5.02 -> 0.19 px, 573 -> 337 mm; the real balance
+  // and dribble clips 21.2 -> 4.7 and 26.5 -> 9.2 px. Applied to every keyframe of bench paper's
+  // clips (planar fits at 0.05-0.17 px), planar template-ik + refine: shelf 2.33 -> 2.07, walk
+  // 1.14 -> 1.53 px (the walk's keyframes turn out of the plane in ways the planar tracking then
+  // cannot undo): the pipeline fits 3D keyframes for --mode 3d only.
+  std::vector<char> in_3d(n, 0);
+  bool any_3d = false;
   for (int i = 0; i < n; ++i) {
-    AddKeyframe(&problem,
-                &nominal,
-                &camera,
-                keys.keyframes[i],
-                measured[i],
-                keys.exclude,
-                log_factors.data(),
-                &states[i]);
+    const BodyModel model(DimensionsFromFactors(nominal, log_factors.data()));
+    BodyKinematics k;
+    ForwardKinematics(
+        model,
+        PoseFromParameters(
+            states[i].root.data(), states[i].rotation.data(), FacingRotation(states[i].facing)),
+        &k);
+    const Landmarks3d p = LandmarkPositions(model, k);
+    double sum_sq = 0;
+    int count = 0;
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      if (!measured[i][l]) continue;
+      sum_sq += (camera.Project(p[l]) - *keys.keyframes[i].joints[l]).squaredNorm();
+      ++count;
+    }
+    in_3d[i] = std::sqrt(sum_sq / count) > options.out_of_plane_above_px;
+    any_3d = any_3d || in_3d[i];
   }
-  problem.AddResidualBlock(
-      new WeightedDifference(std::vector<double>(kNumLengthFactors, 0.0), kLengthPriorPxPerLog),
-      nullptr,
-      log_factors.data());
-  ceres::Solver::Summary summary;
-  ceres::Solve(SolverOptions(options.max_iterations), &problem, &summary);
+  if (any_3d) {
+    // At the planar pose the reprojection does not change to first order with an out-of-plane
+    // turn: each limb part starts turned kNudgeRad about the body's x axis the anatomical way
+    // (arms and thighs forward, elbows and knees flexing), which also picks the side of the image
+    // plane a foreshortened part turns to. That choice is the weak point: a forearm keyed pointing
+    // at the camera can end up pointing away (keyframe_fit_test); starting instead from the
+    // tilt its foreshortening implies got that case right but CMU's 3D errors worse (jacks keyed
+    // every 8 frames 222 -> 444 mm, walk 337 -> 448 mm).
+    constexpr double kNudgeRad = 0.05;
+    const std::pair<Part, double> nudges[] = {{Part::kLUpperArm, -kNudgeRad},
+                                              {Part::kRUpperArm, -kNudgeRad},
+                                              {Part::kLForearm, -kNudgeRad},
+                                              {Part::kRForearm, -kNudgeRad},
+                                              {Part::kLThigh, -kNudgeRad},
+                                              {Part::kRThigh, -kNudgeRad},
+                                              {Part::kLShin, kNudgeRad},
+                                              {Part::kRShin, kNudgeRad}};
+    for (int i = 0; i < n; ++i) {
+      if (!in_3d[i]) continue;
+      const Eigen::Matrix3d F = FacingRotation(states[i].facing);
+      for (const auto& [part, angle] : nudges) {
+        if (std::find(keys.exclude.begin(), keys.exclude.end(), part) != keys.exclude.end())
+          continue;
+        const Eigen::Vector3d v = F * Eigen::Vector3d(angle, 0, 0);  // about the body's x axis
+        for (int c = 0; c < 3; ++c) states[i].rotation[3 * Index(part) + c] += v[c];
+      }
+    }
+    fit_together(in_3d);
+  }
 
   // Scale the person (and every depth with it) to the nominal height: the projection is unchanged.
   KeyframeFit fit;

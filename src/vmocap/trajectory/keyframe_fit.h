@@ -15,6 +15,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,12 @@ struct KeyframeFitOptions {
   double nominal_height_m =
       1.7;  // the fitted person's standing height (fixes the scale/depth ambiguity)
   int max_iterations = 200;  // Levenberg-Marquardt iterations per solve
+  // After the planar fit, a keyframe it leaves more than this far off (RMS px) is fitted again in
+  // 3D (every part turns about all three axes), so that foreshortened limbs reproject where they
+  // were keyed: 0 fits every keyframe in 3D, infinity none (the paper's planar fit). Which side
+  // of the image plane a foreshortened part turns to, the landmarks cannot say: the fit starts
+  // each limb turned slightly the anatomical way, which is not always the right one.
+  double out_of_plane_above_px = std::numeric_limits<double>::infinity();
 };
 
 // One fitted keyframe.
