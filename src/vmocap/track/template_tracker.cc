@@ -811,7 +811,7 @@ void Blend(const Pass& forward,
                backward.candidate_ratio[i] <= options.redetect_residual_ratio &&
                (forward.candidate[i] - backward.candidate[i]).norm() <=
                    options.redetect_agreement_fraction * tolerance_px /
-                       options.agreement_fraction) {
+                       options.agreement_fraction) {  // tolerance_px = agreement_fraction * L
       // Both passes lost, yet their re-detections (too poor for either pass alone to recover on)
       // found the same place: two searches from opposite keyframes, with different templates,
       // rarely agree on a wrong place by chance (see redetect_agreement_fraction).
@@ -885,8 +885,9 @@ std::optional<TrackedPoint> TwinPoint(TrackedPoint point) {
 
 // Reports lost the re-detected frames (Blend's `redetected`) of frames begin..end where the point
 // sits on its twin's track: both passes finding the other foot (identical shoes, the same place
-// in both searches) is the one way agreeing re-detections go wrong. Positions are compared at full
-// resolution, within agreement_fraction of the point's anchor segment.
+// in both searches) is how agreeing re-detections went wrong on the walk (other look-alikes are
+// kept out by redetect_residual_ratio). Positions are compared at full resolution, within
+// agreement_fraction of the point's anchor segment.
 void DropRedetectionsOnTwins(const MatchSetup& setup,
                              const std::vector<std::vector<char>>& redetected,
                              int begin,
