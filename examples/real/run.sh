@@ -11,9 +11,10 @@
 #                                   (template-ik_refine_trackonly) is the default track without
 #                                   --overlay/--bvh, the figure for the tracker's own time and memory
 #   OUT_DIR/real_<clip>.png         the strip of STRIP_VARIANT (default template-ik_refine)
+#   OUT_DIR/real_<clip>_3d.png      the same frames from template-ik + refine with --mode 3d
 #   OUT_DIR/real_<clip>_variants.png   the same frames for all four variants, one row each
 #   OUT_DIR/keys_<clip>_<frame>.png the keyed landmarks drawn on each keyframe (to check placement)
-#   IMAGES_DIR (optional, e.g. docs/images): real_<clip>.png copied there
+#   IMAGES_DIR (optional, e.g. docs/images): real_<clip>.png and real_<clip>_3d.png copied there
 # The clips are not part of the repository: without ../shared/data/video (or $VMOCAP_SHARED_DIR/data/
 # video) the script says so and exits 0.
 set -euo pipefail
@@ -51,11 +52,12 @@ STRIP_TILE_W=320  # five tiles: a 1600 px wide strip
 # outputs=track_only no overlay and no BVH are written (writing the 1080x1920 H.264 overlay costs
 # about 100-200 MB of encoder buffers and several seconds, which is not the tracker's).
 run_track() {
-  local video=$1 keys=$2 dir=$3 init=$4 refine=$5 outputs=${6:-all}
+  local video=$1 keys=$2 dir=$3 init=$4 refine=$5 outputs=${6:-all} mode=${7:-planar}
   mkdir -p "$dir"
   local args=(track "$video" --keys "$keys" --out "$dir/result.json" --init "$init" --suggest-keyframes)
   [[ $outputs == all ]] && args+=(--overlay "$dir/overlay.mp4" --bvh "$dir/motion.bvh")
   [[ $refine == norefine ]] && args+=(--no-refine)
+  [[ $mode == 3d ]] && args+=(--mode 3d)
   echo "run.sh: vmocap ${args[*]}" >&2
   if [[ -x /usr/bin/time ]]; then
     /usr/bin/time -v -o "$dir/time.txt" "$VMOCAP" "${args[@]}" >"$dir/stdout.txt" 2>"$dir/stderr.txt"
@@ -114,10 +116,10 @@ for clip in "${CLIPS[@]}"; do
   for k in $(python3 -c "import json,sys; print(' '.join(str(k['frame']) for k in json.load(open(sys.argv[1]))['keyframes']))" "$keys" 2>/dev/null); do
     python3 "$HERE/draw_keys.py" "$keys" "$k" "$video" "$OUT/keys_${name}_$k.png" || true
   done
-  for variant in template-ik_refine_trackonly "${VARIANTS[@]}"; do
+  for variant in template-ik_refine_trackonly "${VARIANTS[@]}" template-ik_refine_all_3d; do
     dir=$OUT/$name/$variant
-    IFS=_ read -r init refine outputs <<<"$variant"
-    if ! run_track "$video" "$keys" "$dir" "$init" "$refine" "${outputs:-all}"; then
+    IFS=_ read -r init refine outputs mode <<<"$variant"
+    if ! run_track "$video" "$keys" "$dir" "$init" "$refine" "${outputs:-all}" "${mode:-planar}"; then
       # A failed run is reported (its stderr names the cause) and the others still run.
       echo "run.sh: $name $variant failed: $(tail -n 1 "$dir/stderr.txt")" >&2
       echo "| $name | $variant | failed: $(tail -n 1 "$dir/stderr.txt" | tr '|' '/') | | | | | | | |" >>"$OUT/summary.md"
@@ -145,9 +147,13 @@ for clip in "${CLIPS[@]}"; do
     ffmpeg -v error -y "${rows[@]}" -filter_complex "vstack=inputs=$((${#rows[@]} / 2))" -update 1 \
       "$OUT/real_${name}_variants.png"
   fi
+  if [[ -f $OUT/$name/template-ik_refine_all_3d/overlay.mp4 ]]; then
+    make_strip "$OUT/$name/template-ik_refine_all_3d/overlay.mp4" "$frames" "$crop" "$OUT/real_${name}_3d.png"
+  fi
   if [[ -n $IMAGES ]]; then
     mkdir -p "$IMAGES"
     cp "$OUT/real_$name.png" "$IMAGES/real_$name.png"
+    [[ -f $OUT/real_${name}_3d.png ]] && cp "$OUT/real_${name}_3d.png" "$IMAGES/real_${name}_3d.png"
   fi
 done
 cat "$OUT/summary.md"
