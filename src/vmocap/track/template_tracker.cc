@@ -323,16 +323,14 @@ Located Locate(const cv::Mat& gray,
 // over frames held in memory or streamed from the video).
 class PointPass {
  public:
+  // The match in one frame. Where not tracked, point, angle and residual_ratio are those of the
+  // best match of a re-detection, rejected by the pass alone but usable when the opposite pass
+  // found the same place (residual infinite when there was no match inside the image).
   struct Observation {
     bool tracked = false;
     Eigen::Vector2d point{0, 0};
     double angle = 0;
     double residual_ratio = kInfiniteResidual;
-    // While lost: the re-detection's best match in this frame (residual infinite when none in the
-    // image), rejected by the pass alone but usable when the opposite pass found the same place.
-    Eigen::Vector2d candidate{0, 0};
-    double candidate_angle = 0;
-    double candidate_ratio = kInfiniteResidual;
   };
 
   PointPass(TrackedPoint point,
@@ -392,13 +390,8 @@ class PointPass {
       lost_ = false;
       frames_lost_ = 0;
       out.tracked = true;
-      out.residual_ratio = found.residual_ratio;
     } else {
-      if (lost_ && found.inside) {
-        out.candidate = found.point;
-        out.candidate_angle = found.angle;
-        out.candidate_ratio = found.residual_ratio;
-      }
+      if (lost_ && found.inside) out.residual_ratio = found.residual_ratio;
       // Coast with the body on a decaying relative velocity: the point is hidden or outside, not
       // measured.
       if (!lost_) velocity_ -= body_shift;
@@ -409,8 +402,9 @@ class PointPass {
       velocity_ *= 0.5;
       angular_velocity_ *= 0.5;
     }
-    out.point = point_;
-    out.angle = angle_;
+    if (out.tracked) out.residual_ratio = found.residual_ratio;
+    out.point = found.point;
+    out.angle = found.angle;
     return out;
   }
 
@@ -452,23 +446,16 @@ class PointPass {
 struct Pass {
   std::vector<Eigen::Vector2d> position;
   std::vector<double> angle;
-  std::vector<double> residual_ratio;  // infinite where lost
+  std::vector<double> residual_ratio;  // where not tracked: see PointPass::Observation
   std::vector<char> tracked;
   std::vector<int> origin_of;  // the keyframe frame the pass started from (-1: not covered)
-  // Where lost: the re-detection's best match (PointPass::Observation::candidate).
-  std::vector<Eigen::Vector2d> candidate;
-  std::vector<double> candidate_angle;
-  std::vector<double> candidate_ratio;  // infinite where none
 
   explicit Pass(int frames)
       : position(frames, Eigen::Vector2d::Zero()),
         angle(frames, 0.0),
         residual_ratio(frames, kInfiniteResidual),
         tracked(frames, 0),
-        origin_of(frames, -1),
-        candidate(frames, Eigen::Vector2d::Zero()),
-        candidate_angle(frames, 0.0),
-        candidate_ratio(frames, kInfiniteResidual) {}
+        origin_of(frames, -1) {}
 
   void Record(int i, const PointPass::Observation& o, int from_keyframe) {
     position[i] = o.point;
@@ -476,9 +463,6 @@ struct Pass {
     residual_ratio[i] = o.residual_ratio;
     tracked[i] = o.tracked;
     origin_of[i] = from_keyframe;
-    candidate[i] = o.candidate;
-    candidate_angle[i] = o.candidate_angle;
-    candidate_ratio[i] = o.candidate_ratio;
   }
 };
 
@@ -687,11 +671,12 @@ Seed SeedAtLevel(const Seed& seed,
   out.outline = OutlineOf(point, out.length, options);
   return out;
 }
-// Levels 0..levels-1 of the pyramid of `gray` (CV_8UC1); an odd last row or column is dropped
-// before each halving so that every level pixel averages exactly 2x2 pixels.
-void BuildPyramid8(const cv::Mat& gray, int levels, std::vector<cv::Mat>* pyramid) {
+// Levels 0..levels-1 of the gray pyramid of video frame `bgr` (level 0 converted in place, no
+// copy); an odd last row or column is dropped before each halving so that every level pixel
+// averages exactly 2x2 pixels.
+void DecodePyramid8(const cv::Mat& bgr, int levels, std::vector<cv::Mat>* pyramid) {
   pyramid->resize(levels);
-  gray.copyTo((*pyramid)[0]);
+  ToGray8(bgr, &(*pyramid)[0]);
   for (int l = 1; l < levels; ++l) {
     const cv::Mat& fine = (*pyramid)[l - 1];
     const cv::Mat even = fine(cv::Rect(0, 0, fine.cols & ~1, fine.rows & ~1));
@@ -762,16 +747,18 @@ std::vector<Seed> SeedsOf(TrackedPoint point,
 
 // Blends the forward and backward passes of one point over frames [begin, end] (indices into the
 // range) into `track`: the backward pass's weight grows linearly from its far end to its keyframe,
-// so the blend equals each keyframe position exactly.
+// so the blend equals each keyframe position exactly. Frames tracked from agreeing re-detections
+// alone are marked in `redetected`. `segment_px`: the point's anchor segment length (match level).
 void Blend(const Pass& forward,
            const Pass& backward,
            int first_frame,
            int begin,
            int end,
-           double tolerance_px,
+           double segment_px,
            const TemplateTrackerOptions& options,
            PointTrack* track,
            std::vector<char>* redetected) {
+  const double tolerance_px = options.agreement_fraction * segment_px;
   for (int i = begin; i <= end; ++i) {
     const int frame = first_frame + i;
     const bool has_f = forward.origin_of[i] >= 0 && forward.tracked[i];
@@ -807,20 +794,18 @@ void Blend(const Pass& forward,
       track->state[i] = TrackState::kTracked;
     } else if (forward.origin_of[i] >= 0 && backward.origin_of[i] >= 0 &&
                options.redetect_agreement_fraction > 0 &&
-               forward.candidate_ratio[i] <= options.redetect_residual_ratio &&
-               backward.candidate_ratio[i] <= options.redetect_residual_ratio &&
-               (forward.candidate[i] - backward.candidate[i]).norm() <=
-                   options.redetect_agreement_fraction * tolerance_px /
-                       options.agreement_fraction) {  // tolerance_px = agreement_fraction * L
+               forward.residual_ratio[i] <= options.redetect_residual_ratio &&
+               backward.residual_ratio[i] <= options.redetect_residual_ratio &&
+               (forward.position[i] - backward.position[i]).norm() <=
+                   options.redetect_agreement_fraction * segment_px) {
       // Both passes lost, yet their re-detections (too poor for either pass alone to recover on)
       // found the same place: two searches from opposite keyframes, with different templates,
       // rarely agree on a wrong place by chance (see redetect_agreement_fraction).
-      const double disagreement = (forward.candidate[i] - backward.candidate[i]).norm();
-      const double ratio = 0.5 * (forward.candidate_ratio[i] + backward.candidate_ratio[i]);
-      track->position[i] = 0.5 * (forward.candidate[i] + backward.candidate[i]);
+      const double disagreement = (forward.position[i] - backward.position[i]).norm();
+      const double ratio = 0.5 * (forward.residual_ratio[i] + backward.residual_ratio[i]);
+      track->position[i] = 0.5 * (forward.position[i] + backward.position[i]);
       track->angle_rad[i] =
-          WrapAngle(forward.candidate_angle[i] +
-                    0.5 * WrapAngle(backward.candidate_angle[i] - forward.candidate_angle[i]));
+          WrapAngle(forward.angle[i] + 0.5 * WrapAngle(backward.angle[i] - forward.angle[i]));
       track->confidence[i] = 0.5 * ResidualConfidence(ratio, options.lost_residual_ratio) *
                              (1.0 - disagreement / tolerance_px);
       track->state[i] = TrackState::kTracked;
@@ -866,19 +851,13 @@ struct MatchSetup {
   int num_levels = 1;                         // pyramid levels to build per frame
 };
 
-// Returns the other hand for a hand, the other foot for a foot, std::nullopt for the head.
+// Returns the other hand for a hand, the other foot for a foot (the point whose anchor is the
+// mirror image of this one's), std::nullopt for the head.
 std::optional<TrackedPoint> TwinPoint(TrackedPoint point) {
-  switch (point) {
-    case TrackedPoint::kLHand:
-      return TrackedPoint::kRHand;
-    case TrackedPoint::kRHand:
-      return TrackedPoint::kLHand;
-    case TrackedPoint::kLFoot:
-      return TrackedPoint::kRFoot;
-    case TrackedPoint::kRFoot:
-      return TrackedPoint::kLFoot;
-    case TrackedPoint::kHead:
-      break;
+  const Landmark mirrored = MirrorLandmark(AnchorOf(point).from);
+  for (int q = 0; q < kNumTrackedPoints; ++q) {
+    const TrackedPoint other = static_cast<TrackedPoint>(q);
+    if (other != point && AnchorOf(other).from == mirrored) return other;
   }
   return std::nullopt;
 }
@@ -894,27 +873,25 @@ void DropRedetectionsOnTwins(const MatchSetup& setup,
                              int end,
                              const TemplateTrackerOptions& options,
                              PointTracks* result) {
-  std::vector<std::vector<char>> drop = redetected;
+  std::vector<std::pair<size_t, int>> dropped;  // (point, frame index), applied after all checks
   for (size_t p = 0; p < result->tracks.size(); ++p) {
     const std::optional<TrackedPoint> twin = TwinPoint(result->tracks[p].point);
-    size_t q = 0;
-    while (q < result->tracks.size() && (!twin || result->tracks[q].point != *twin)) ++q;
+    const auto q = std::find_if(result->tracks.begin(), result->tracks.end(), [&](const auto& t) {
+      return twin && t.point == *twin;
+    });
+    if (q == result->tracks.end()) continue;
+    const int twin_level = setup.levels[q - result->tracks.begin()];
     for (int i = begin; i <= end; ++i) {
-      if (!redetected[p][i]) continue;
-      drop[p][i] = 0;
-      if (q == result->tracks.size() || result->tracks[q].state[i] == TrackState::kLost) continue;
+      if (!redetected[p][i] || q->state[i] == TrackState::kLost) continue;
       const Eigen::Vector2d mine = FromLevel(result->tracks[p].position[i], setup.levels[p]);
-      const Eigen::Vector2d theirs = FromLevel(result->tracks[q].position[i], setup.levels[q]);
-      drop[p][i] =
-          (mine - theirs).norm() <= options.agreement_fraction * setup.full_seeds[p][0].length;
+      const Eigen::Vector2d theirs = FromLevel(q->position[i], twin_level);
+      if ((mine - theirs).norm() <= options.agreement_fraction * setup.full_seeds[p][0].length)
+        dropped.emplace_back(p, i);
     }
   }
-  for (size_t p = 0; p < result->tracks.size(); ++p) {
-    for (int i = begin; i <= end; ++i) {
-      if (!drop[p][i]) continue;
-      result->tracks[p].state[i] = TrackState::kLost;
-      result->tracks[p].confidence[i] = 0;
-    }
+  for (const auto& [p, i] : dropped) {
+    result->tracks[p].state[i] = TrackState::kLost;
+    result->tracks[p].confidence[i] = 0;
   }
 }
 
@@ -1074,11 +1051,10 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
     (*passes)[p].Record(seed.frame - first, {true, seed.point, seed.angle, 0.0}, seed.frame);
   };
   ProgressReporter progress("points", num_frames);
-  cv::Mat bgr, image;
+  cv::Mat bgr;
   std::vector<cv::Mat> pyramid;
   video.Read(first, &bgr);
-  ToGray8(bgr, &image);
-  BuildPyramid8(image, num_levels, &pyramid);
+  DecodePyramid8(bgr, num_levels, &pyramid);
   // The current chunk's frames (pyramids), when it keeps them.
   std::vector<std::vector<cv::Mat>> gray = {pyramid};
   pyramid = {};  // the kept frame owns those buffers now
@@ -1092,8 +1068,7 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
     }
     for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
       video.Read(f, &bgr);
-      ToGray8(bgr, &image);
-      BuildPyramid8(image, num_levels, &pyramid);
+      DecodePyramid8(bgr, num_levels, &pyramid);
       StepPasses(pyramid, levels, f - first, f - first - 1, head, &ahead, &forward);
       if (keep_frames || f == chunk_end) {
         gray.push_back(pyramid);
@@ -1118,7 +1093,7 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
             first,
             chunk_begin - first,
             chunk_end - first,
-            options.agreement_fraction * seeds[p][0].length,
+            seeds[p][0].length,
             options,
             &result.tracks[p],
             &redetected[p]);
@@ -1148,7 +1123,7 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
   const std::vector<int>& levels = setup.levels;
   // Every seed's templates, cut from its keyframe image up front (each keyframe decoded once).
   std::vector<std::vector<TemplateSet>> templates(points.size());
-  cv::Mat bgr, image;
+  cv::Mat bgr;
   std::vector<cv::Mat> pyramid;
   for (const Keyframe& keyframe : keys.keyframes) {
     bool decoded = false;
@@ -1157,8 +1132,7 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
         if (seed.frame != keyframe.frame) continue;
         if (!decoded) {
           video.Read(keyframe.frame, &bgr);
-          ToGray8(bgr, &image);
-          BuildPyramid8(image, setup.num_levels, &pyramid);
+          DecodePyramid8(bgr, setup.num_levels, &pyramid);
           decoded = true;
         }
         templates[p].push_back(
@@ -1178,8 +1152,7 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
   ProgressReporter progress("points", result.num_frames());
   for (int f = result.first_frame; f <= result.last_frame; ++f) {
     video.Read(f, &bgr);
-    ToGray8(bgr, &image);
-    BuildPyramid8(image, setup.num_levels, &pyramid);
+    DecodePyramid8(bgr, setup.num_levels, &pyramid);
     const int i = f - result.first_frame;
     for (size_t p = 0; p < points.size(); ++p) {
       const PointGuide where = guide(points[p], f);

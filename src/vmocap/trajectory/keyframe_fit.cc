@@ -320,6 +320,32 @@ double AnatomicalViolation(const BodyPose& pose) {
   return violation;
 }
 
+// The landmarks of `pose` projected by `camera`, and their squared distances to the measured
+// landmarks of `keyframe`, summed.
+struct Reprojection {
+  std::array<Eigen::Vector2d, kNumLandmarks> pixel;
+  double sum_sq_px2 = 0;
+  int count = 0;
+  double rms_px() const { return std::sqrt(sum_sq_px2 / count); }
+};
+Reprojection Reproject(const BodyModel& model,
+                       const PinholeCamera& camera,
+                       const BodyPose& pose,
+                       const Keyframe& keyframe,
+                       const std::array<bool, kNumLandmarks>& measured) {
+  BodyKinematics k;
+  ForwardKinematics(model, pose, &k);
+  const Landmarks3d p = LandmarkPositions(model, k);
+  Reprojection out;
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    out.pixel[l] = camera.Project(p[l]);
+    if (!measured[l]) continue;
+    out.sum_sq_px2 += (out.pixel[l] - *keyframe.joints[l]).squaredNorm();
+    ++out.count;
+  }
+  return out;
+}
+
 ceres::Solver::Options SolverOptions(int max_iterations) {
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::DENSE_QR;
@@ -619,27 +645,14 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
   // 1.14 -> 1.53 px (the walk's keyframes turn out of the plane in ways the planar tracking then
   // cannot undo): the pipeline fits 3D keyframes for --mode 3d only.
   std::vector<char> in_3d(n, 0);
-  bool any_3d = false;
+  const BodyModel planar_model(DimensionsFromFactors(nominal, log_factors.data()));
   for (int i = 0; i < n; ++i) {
-    const BodyModel model(DimensionsFromFactors(nominal, log_factors.data()));
-    BodyKinematics k;
-    ForwardKinematics(
-        model,
-        PoseFromParameters(
-            states[i].root.data(), states[i].rotation.data(), FacingRotation(states[i].facing)),
-        &k);
-    const Landmarks3d p = LandmarkPositions(model, k);
-    double sum_sq = 0;
-    int count = 0;
-    for (int l = 0; l < kNumLandmarks; ++l) {
-      if (!measured[i][l]) continue;
-      sum_sq += (camera.Project(p[l]) - *keys.keyframes[i].joints[l]).squaredNorm();
-      ++count;
-    }
-    in_3d[i] = std::sqrt(sum_sq / count) > options.out_of_plane_above_px;
-    any_3d = any_3d || in_3d[i];
+    const BodyPose pose = PoseFromParameters(
+        states[i].root.data(), states[i].rotation.data(), FacingRotation(states[i].facing));
+    in_3d[i] = Reproject(planar_model, camera, pose, keys.keyframes[i], measured[i]).rms_px() >
+               options.out_of_plane_above_px;
   }
-  if (any_3d) {
+  if (std::find(in_3d.begin(), in_3d.end(), 1) != in_3d.end()) {
     // At the planar pose the reprojection does not change to first order with an out-of-plane
     // turn: each limb part starts turned kNudgeRad about the body's x axis the anatomical way
     // (arms and thighs forward, elbows and knees flexing), which also picks the side of the image
@@ -712,21 +725,12 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
     // the walks the whole clip's mean went 3.09 -> 2.95, 3.68 -> 2.78, 4.04 -> 3.66, 4.35 -> 4.55.
     for (Part upper : LimbsWithUnseenTwins(measured[i], keys.exclude))
       CopyToTwinLimb(upper, &out.pose);
-    BodyKinematics k;
-    ForwardKinematics(model, out.pose, &k);
-    const Landmarks3d p = LandmarkPositions(model, k);
-    double kf_sq = 0;
-    int kf_count = 0;
-    for (int l = 0; l < kNumLandmarks; ++l) {
-      out.pixel[l] = camera.Project(p[l]);
-      if (measured[i][l]) {
-        kf_sq += (out.pixel[l] - *keys.keyframes[i].joints[l]).squaredNorm();
-        ++kf_count;
-      }
-    }
-    out.rms_px = std::sqrt(kf_sq / kf_count);
-    sum_sq += kf_sq;
-    total += kf_count;
+    const Reprojection reprojection =
+        Reproject(model, camera, out.pose, keys.keyframes[i], measured[i]);
+    out.pixel = reprojection.pixel;
+    out.rms_px = reprojection.rms_px();
+    sum_sq += reprojection.sum_sq_px2;
+    total += reprojection.count;
     fit.keyframes.push_back(out);
   }
   fit.rms_px = std::sqrt(sum_sq / total);
