@@ -42,14 +42,18 @@ SyntheticClip MakeClip(const std::string& motion,
   return clip;
 }
 
-std::function<std::optional<Eigen::Vector2d>(TrackedPoint, int)> TrueTracks(
+std::function<std::optional<GivenTrackSample>(TrackedPoint, int)> TrueTracks(
     const SyntheticClip& clip) {
   auto by_frame = std::make_shared<std::map<int, MotionFrame>>();
   for (const MotionFrame& f : clip.synth.truth.frames) (*by_frame)[f.frame] = f;
-  return [by_frame](TrackedPoint point, int frame) -> std::optional<Eigen::Vector2d> {
+  return [by_frame](TrackedPoint point, int frame) -> std::optional<GivenTrackSample> {
     const auto it = by_frame->find(frame);
     if (it == by_frame->end()) return std::nullopt;
-    return AnchorPosition(point, it->second.joints);
+    const PointAnchor anchor = AnchorOf(point);
+    const Eigen::Vector2d segment =
+        it->second.joints[Index(anchor.to)] - it->second.joints[Index(anchor.from)];
+    return GivenTrackSample{AnchorPosition(point, it->second.joints),
+                            std::atan2(segment.y(), segment.x())};
   };
 }
 

@@ -45,7 +45,7 @@ struct VariantOutcome {
 // ground truth: a perfect tracker. Runs with it are an oracle, the reference for the refinement
 // (what it achieves from the best initial trajectory template + IK can give), not results of the
 // tool.
-std::function<std::optional<Eigen::Vector2d>(TrackedPoint, int)> TrueTracks(
+std::function<std::optional<GivenTrackSample>(TrackedPoint, int)> TrueTracks(
     const SyntheticClip& clip);
 
 // Tracks `clip` with `options` from its keys.json and evaluates against truth.json.

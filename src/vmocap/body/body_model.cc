@@ -235,9 +235,19 @@ BodyPose TransformPose(const Eigen::Isometry3d& camera_from_scene, const BodyPos
 }
 
 BodyPose InterpolatePoses(const BodyPose& a, const BodyPose& b, double t) {
+  std::array<double, kNumParts> t_per_part;
+  t_per_part.fill(t);
+  return InterpolatePoses(a, b, t_per_part);
+}
+
+BodyPose InterpolatePoses(const BodyPose& a,
+                          const BodyPose& b,
+                          const std::array<double, kNumParts>& t_per_part) {
   BodyPose out;
-  out.root_position = (1 - t) * a.root_position + t * b.root_position;
-  for (int i = 0; i < kNumParts; ++i) out.rotation[i] = a.rotation[i].slerp(t, b.rotation[i]);
+  const double t_root = t_per_part[0];
+  out.root_position = (1 - t_root) * a.root_position + t_root * b.root_position;
+  for (int i = 0; i < kNumParts; ++i)
+    out.rotation[i] = a.rotation[i].slerp(t_per_part[i], b.rotation[i]);
   return out;
 }
 

@@ -160,5 +160,9 @@ BodyPose TransformPose(const Eigen::Isometry3d& camera_from_scene, const BodyPos
 // each part's relative rotation as a rotation about one axis with its angle scaled by t (slerp),
 // and the root position interpolated linearly (METHOD.md, linear interpolation of poses).
 BodyPose InterpolatePoses(const BodyPose& a, const BodyPose& b, double t);
+// The same with a fraction per part (by Part index); the root position takes the root part's.
+BodyPose InterpolatePoses(const BodyPose& a,
+                          const BodyPose& b,
+                          const std::array<double, kNumParts>& t_per_part);
 
 }  // namespace vmocap

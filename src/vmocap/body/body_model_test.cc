@@ -126,5 +126,19 @@ TEST(InterpolatePoses, EndsAndMidpoint) {
             1e-12);
 }
 
+TEST(InterpolatePoses, EachPartAtItsOwnFraction) {
+  std::mt19937 rng(8);
+  const BodyPose a = RandomPose(rng, 1.0), b = RandomPose(rng, 1.0);
+  std::array<double, kNumParts> t;
+  for (int i = 0; i < kNumParts; ++i) t[i] = (i + 1.0) / (kNumParts + 1);
+  const BodyPose mixed = InterpolatePoses(a, b, t);
+  for (int i = 0; i < kNumParts; ++i) {
+    EXPECT_LT(mixed.rotation[i].angularDistance(InterpolatePoses(a, b, t[i]).rotation[i]), 1e-12)
+        << PartName(PartAt(i));
+  }
+  // The root position goes with the root part.
+  EXPECT_LT((mixed.root_position - InterpolatePoses(a, b, t[0]).root_position).norm(), 1e-12);
+}
+
 }  // namespace
 }  // namespace vmocap

@@ -88,7 +88,7 @@ TEST(TrackAccuracy, TemplateIkFromExactTracksIsCloseToTheTruth) {
   const KeyframeFit fit = FitKeyframes(clip.keys, camera, "keys.json");
   const BodyModel model(fit.dimensions);
   auto exact = [&](Landmark from, Landmark to, double fraction) {
-    TrackedTarget t{from, to, fraction, 0, {}};
+    TrackedTarget t{from, to, fraction, 0, {}, {}};
     for (const MotionFrame& f : clip.truth.frames) {
       t.pixel.push_back((1 - fraction) * f.joints[Index(from)] + fraction * f.joints[Index(to)]);
     }

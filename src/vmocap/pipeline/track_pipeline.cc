@@ -16,12 +16,14 @@ namespace {
 // The template tracks as IK targets: lost samples become gaps.
 TrackedTarget TargetFromTrack(const PointTracks& tracks, const PointTrack& track) {
   const PointAnchor anchor = AnchorOf(track.point);
-  TrackedTarget target{anchor.from, anchor.to, anchor.fraction, tracks.first_frame, {}};
+  TrackedTarget target{anchor.from, anchor.to, anchor.fraction, tracks.first_frame, {}, {}};
   for (size_t i = 0; i < track.position.size(); ++i) {
     if (track.state[i] == TrackState::kLost) {
       target.pixel.push_back(std::nullopt);
+      target.angle_rad.push_back(std::nullopt);
     } else {
       target.pixel.push_back(track.position[i]);
+      target.angle_rad.push_back(track.angle_rad[i]);
     }
   }
   return target;
@@ -218,9 +220,12 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
       const int first_frame = keys.keyframes.front().frame;
       for (TrackedPoint point : points) {
         const PointAnchor anchor = AnchorOf(point);
-        TrackedTarget target{anchor.from, anchor.to, anchor.fraction, first_frame, {}};
-        for (int f = first_frame; f <= last_frame; ++f)
-          target.pixel.push_back(options.given_tracks(point, f));
+        TrackedTarget target{anchor.from, anchor.to, anchor.fraction, first_frame, {}, {}};
+        for (int f = first_frame; f <= last_frame; ++f) {
+          const std::optional<GivenTrackSample> sample = options.given_tracks(point, f);
+          target.pixel.push_back(sample ? std::optional(sample->position) : std::nullopt);
+          target.angle_rad.push_back(sample ? std::optional(sample->angle_rad) : std::nullopt);
+        }
         (point == TrackedPoint::kHead ? head.emplace() : limb_ends.emplace_back()) =
             std::move(target);
       }

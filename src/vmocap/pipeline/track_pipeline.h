@@ -28,6 +28,12 @@ enum class InitialTrajectoryKind {
   kTemplateIk,  // template tracks of head, hands and feet + inverse kinematics (paper 3)
 };
 
+// One sample of a given (not tracked) point: TrackOptions::given_tracks.
+struct GivenTrackSample {
+  Eigen::Vector2d position;  // pixels
+  double angle_rad = 0;      // image angle of the anchor segment, atan2(dy, dx), y down
+};
+
 // Returns the kind named "linear" or "template-ik"; throws InputError (place `place`) otherwise.
 InitialTrajectoryKind ParseInitialTrajectory(const std::string& name,
                                              const std::string& place = "--init");
@@ -43,10 +49,11 @@ struct TrackOptions {
   // The gradient refinement; with the linear initial trajectory its constant_velocity_weight is
   // always 1.
   GradientTrackerOptions refinement;
-  // Replaces template matching (template-ik only) when set: the image position (pixels) of
-  // `point`'s anchor in `frame`, or nullopt where unknown. For reference experiments with a perfect
-  // tracker (e.g. the ground truth's anchor positions); empty: the video is tracked.
-  std::function<std::optional<Eigen::Vector2d>(TrackedPoint point, int frame)> given_tracks;
+  // Replaces template matching (template-ik only) when set: where `point`'s anchor is in `frame`
+  // (pixels) and its segment's image angle (radians, as PointTrack::angle_rad), or nullopt where
+  // unknown. For reference experiments with a perfect tracker (e.g. the ground truth's anchors);
+  // empty: the video is tracked.
+  std::function<std::optional<GivenTrackSample>(TrackedPoint point, int frame)> given_tracks;
   // template-ik with refinement: match the templates again along the refined model
   // (TrackPointsAlongGuide: near where the model puts each point, lost where the model says other
   // parts cover it) and rebuild the initial trajectory and the refinement from those tracks.

@@ -114,6 +114,9 @@ bool GradientTrackerOptions::Check(std::string* why) const {
   if (!(visibility_tolerance_m > 0)) return fail("visibility_tolerance_m must be > 0");
   if (!(agreement_scale_body_fraction > 0))
     return fail("agreement_scale_body_fraction must be > 0");
+  if (!(blend_residual_power >= 0)) return fail("blend_residual_power must be >= 0");
+  if (!(blend_min_subtree_fraction >= 0 && blend_min_subtree_fraction <= 1))
+    return fail("blend_min_subtree_fraction must be 0..1");
   if (!(constant_velocity_weight >= 0 && constant_velocity_weight <= 1)) {
     return fail("constant_velocity_weight must be 0..1");
   }
@@ -369,8 +372,28 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
     *pose = anchored;
     anchored_summary.iterations += summary.iterations;
     summary = anchored_summary;
+  } else {
+    // The parts' fit to the anchor at the kept pose.
+    BodyKinematics kinematics;
+    ForwardKinematics(model_, *pose, &kinematics);
+    SwapReferenceAndAnchor();
+    CollectPixels(target, options_.finest_level, kinematics);
+    SwapReferenceAndAnchor();
+    SummarizeParts(&summary);
   }
   return summary;
+}
+
+void GradientTracker::SummarizeParts(StepSummary* summary) const {
+  summary->part_residual.fill(0.0);
+  summary->part_pixels.fill(0);
+  for (const Pixel& px : pixels_) {
+    summary->part_residual[px.part] += std::abs(px.residual);
+    ++summary->part_pixels[px.part];
+  }
+  for (int p = 0; p < kNumParts; ++p) {
+    if (summary->part_pixels[p] > 0) summary->part_residual[p] /= summary->part_pixels[p];
+  }
 }
 
 void GradientTracker::SwapReferenceAndAnchor() {
@@ -497,6 +520,7 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
       ++summary.iterations;
       summary.num_pixels = n;
       summary.residual = n > 0 ? sum_abs / n : 0.0;
+      SummarizeParts(&summary);
       summary.inlier_fraction = n > 0 ? static_cast<double>(inliers) / n : 0.0;
       const double max_motion_px =
           (x.array().abs() * pixels_per_unit.array()).maxCoeff() * level_scale;

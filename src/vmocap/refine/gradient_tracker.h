@@ -120,6 +120,22 @@ struct GradientTrackerOptions {
   // clip, 10 px for a 1000 px tall person in a 1080x1920 phone video, where a fixed 3 px put
   // every frame of both real clips at 0.02-0.04).
   double agreement_scale_body_fraction = 0.01;
+  // RefineTrajectory blends the forward and backward passes part by part: each pass's weight (the
+  // distance-to-keyframe share, see refine_trajectory.cc) is multiplied by its mean residual over
+  // the part's subtree to the power -blend_residual_power, so the pass whose limb fits the image
+  // better carries it (0: distance weights only). Subtrees covering less than
+  // blend_min_subtree_fraction of the body's model pixels in either pass (a hand; a limb hidden
+  // behind the body) keep the distance weights: too few pixels to tell the passes apart.
+  // Measured (vmocap bench paper, 640x480, mean 2D error; template-ik with tracked angles), walk
+  // template-ik + refine / linear + refine / shelf template-ik + refine, and the 320x240
+  // front-view wave (template-ik + refine): power 0 1.26 / 1.72 / 2.38 / 0.36 px, 2 0.91 / 1.18 /
+  // 2.41 / 0.38, 4 0.81 / 1.02 / 2.40 / 0.34, 8 0.94 / 1.01 / 2.37 / 0.34. Weighing each pass by
+  // its residual against the previous frame's appearance instead (what the step minimised) made the
+  // wave 0.30 -> 0.98 px: a drifted pass carries its drifted appearance along and fits it well.
+  // Subtree thresholds 20 / 100 / 300 px at 640x480: shelf 2.83 / 2.37 / 2.42 (the far arm, behind
+  // the body, was blended by its few pixels' residual), walk 0.81 / 0.76 / 0.96.
+  double blend_residual_power = 4.0;
+  double blend_min_subtree_fraction = 0.015;
 
   // Returns true when the options are usable; otherwise writes the reason to `why` (may be null).
   bool Check(std::string* why) const;
@@ -132,6 +148,12 @@ struct StepSummary {
   int num_pixels = 0;          // model pixels with an equation at the finest level
   double residual = 0;         // mean absolute intensity residual at the finest level, gray levels
   double inlier_fraction = 0;  // fraction of those pixels with robust weight >= 0.5
+  // Mean absolute residual (gray levels) and pixel count of each part's own pixels (by Part
+  // index) at the finest level, against the anchor's appearance when there is one (the final pose
+  // measured against the pass's keyframe look, so that two passes compare fairly: the previous
+  // frame's appearance follows a drifted pose and fits it well), else as `residual`.
+  std::array<double, kNumParts> part_residual{};
+  std::array<int, kNumParts> part_pixels{};
 };
 
 // CPU time of the calling thread spent in each stage, seconds (accumulated over calls). Thread CPU
@@ -210,6 +232,8 @@ class GradientTracker {
   int EffectiveLevels(const ImagePyramid& target) const;
   // Exchanges the reference and the anchor (both stored alike).
   void SwapReferenceAndAnchor();
+  // Writes the per-part residuals of the current pixels (CollectPixels) to `summary`.
+  void SummarizeParts(StepSummary* summary) const;
   // Coarse-to-fine Gauss-Newton from `top_level` down to `bottom_level` against the reference.
   void SolveLevels(const ImagePyramid& target,
                    const BodyPose& prior,

@@ -34,6 +34,55 @@ double LandmarkDistancePx(const BodyModel& model,
   return sum / kNumLandmarks;
 }
 
+// Mean residual (gray levels) and pixel count of each part's subtree in one step.
+struct SubtreeFit {
+  std::array<double, kNumParts> residual{};
+  std::array<int, kNumParts> pixels{};
+};
+
+SubtreeFit SubtreeFitOf(const StepSummary& step) {
+  SubtreeFit fit;
+  for (int p = 0; p < kNumParts; ++p) {
+    fit.residual[p] = step.part_residual[p] * step.part_pixels[p];
+    fit.pixels[p] = step.part_pixels[p];
+  }
+  for (int i = kNumParts - 1; i > 0; --i) {  // children come after their parents
+    const int parent = Index(*ParentOf(PartAt(i)));
+    fit.residual[parent] += fit.residual[i];
+    fit.pixels[parent] += fit.pixels[i];
+  }
+  for (int p = 0; p < kNumParts; ++p) {
+    if (fit.pixels[p] > 0) fit.residual[p] /= fit.pixels[p];
+  }
+  return fit;
+}
+
+// Blends forward pose `f` and backward pose `b` of a frame at share `t` (0 at the forward pass's
+// keyframe, 1 at the backward's), part by part with each pass's weight scaled by its subtree's
+// residual (GradientTrackerOptions::blend_residual_power). The keyframes stay exact: there t is 0
+// or 1 and the other pass has no weight whatever its residual.
+BodyPose BlendPasses(const BodyPose& f,
+                     const BodyPose& b,
+                     const StepSummary& f_step,
+                     const StepSummary& b_step,
+                     double t,
+                     const GradientTrackerOptions& options) {
+  if (options.blend_residual_power <= 0) return InterpolatePoses(f, b, t);
+  const SubtreeFit ff = SubtreeFitOf(f_step), bf = SubtreeFitOf(b_step);
+  const double min_pixels =
+      options.blend_min_subtree_fraction * std::min(ff.pixels[0], bf.pixels[0]);
+  std::array<double, kNumParts> share;
+  for (int p = 0; p < kNumParts; ++p) {
+    share[p] = t;
+    if (ff.pixels[p] < min_pixels || bf.pixels[p] < min_pixels || t <= 0 || t >= 1) continue;
+    const double wf =
+        (1 - t) * std::pow(std::max(ff.residual[p], 1e-6), -options.blend_residual_power);
+    const double wb = t * std::pow(std::max(bf.residual[p], 1e-6), -options.blend_residual_power);
+    share[p] = wb / (wf + wb);
+  }
+  return InterpolatePoses(f, b, share);
+}
+
 class IntervalRefiner {
  public:
   IntervalRefiner(const BodyModel& model,
@@ -208,8 +257,12 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
         // keyframe pose exactly. Measured on the synthetic 640x480 side views with a
         // perturbed-truth initial trajectory (mean landmark error 1.95 px walk / 3.84 px shelf):
         // forward only 1.28 / 0.96 px, backward only 0.97 / 0.75 px, this blend 0.79 / 0.45 px.
+        // Where one pass loses a limb (the walk's forward pass put the near foot 55 px off in
+        // frames 76-93 while the backward pass held it) the distance weights carry a third of
+        // that into the result; BlendPasses gives such a limb to the pass that fits the keyframe
+        // appearance better (GradientTrackerOptions::blend_residual_power).
         const double t = static_cast<double>(i) / (n - 1);
-        out.trajectory.at(frame) = InterpolatePoses(f, b, t);
+        out.trajectory.at(frame) = BlendPasses(f, b, fs, bs, t, options);
         out.residual[index] = (1 - t) * fs.residual + t * bs.residual;
         const double inliers = (1 - t) * fs.inlier_fraction + t * bs.inlier_fraction;
         out.disagreement_px[index] = LandmarkDistancePx(model, camera, f, b);

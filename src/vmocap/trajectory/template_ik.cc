@@ -23,6 +23,12 @@ std::optional<Eigen::Vector2d> PixelAt(const TrackedTarget& t, int frame) {
   return t.pixel[i];
 }
 
+std::optional<double> AngleAt(const TrackedTarget& t, int frame) {
+  const int i = frame - t.first_frame;
+  if (i < 0 || i >= static_cast<int>(t.angle_rad.size())) return std::nullopt;
+  return t.angle_rad[i];
+}
+
 // A mask with only the listed (part, camera axis) rotations active.
 DofMask OnlyRotations(std::initializer_list<std::pair<Part, int>> active) {
   DofMask mask;
@@ -30,6 +36,76 @@ DofMask OnlyRotations(std::initializer_list<std::pair<Part, int>> active) {
   for (auto& r : mask.rotation) r = {false, false, false};
   for (const auto& [part, axis] : active) mask.rotation[Index(part)][axis] = true;
   return mask;
+}
+
+// Image angle (radians) of the tracked target's segment (from -> to) in `pose`; relative to the
+// limb's middle part (its joint towards the distal joint) when `relative`.
+double DistalImageAngle(const BodyModel& model,
+                        const PinholeCamera& camera,
+                        const BodyPose& pose,
+                        const LimbChain& limb,
+                        const TrackedTarget& target,
+                        bool relative) {
+  BodyKinematics k;
+  ForwardKinematics(model, pose, &k);
+  const Landmarks3d landmarks = LandmarkPositions(model, k);
+  const auto angle = [](const Eigen::Vector2d& d) { return std::atan2(d.y(), d.x()); };
+  const double distal = angle(camera.Project(landmarks[Index(target.to)]) -
+                              camera.Project(landmarks[Index(target.from)]));
+  if (!relative) return distal;
+  const Eigen::Vector2d middle = camera.Project(k.joint_position[Index(limb.distal)]) -
+                                 camera.Project(k.joint_position[Index(limb.middle)]);
+  return std::remainder(distal - angle(middle), 2 * std::numbers::pi);
+}
+
+// Turns the limb's distal part about the optical axis through its joint until DistalImageAngle is
+// `angle_rad`. Perspective makes a turn change the image angle by slightly less or more than
+// itself; two corrections bring it within 1e-6 rad.
+void TurnDistalTo(const BodyModel& model,
+                  const PinholeCamera& camera,
+                  const LimbChain& limb,
+                  const TrackedTarget& target,
+                  double angle_rad,
+                  bool relative,
+                  BodyPose* pose) {
+  const PoseParameterization turn_distal(OnlyRotations({{limb.distal, 2}}));
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    const double error =
+        std::remainder(angle_rad - DistalImageAngle(model, camera, *pose, limb, target, relative),
+                       2 * std::numbers::pi);
+    if (std::abs(error) < 1e-9) break;
+    Eigen::VectorXd x(1);
+    x << error;
+    *pose = turn_distal.Apply(*pose, x);
+  }
+}
+
+// Solves a limb in the image plane for a tracked point whose part's image angle was measured too:
+// the distal joint's landmark (wrist, ankle: `target.from`) goes where the angle and the point put
+// it, then the distal part turns about the optical axis through its joint to that angle. Keeping
+// the interpolated hand/foot angle instead misplaces the ankle by the angle error times half the
+// foot (walk, bench paper: the feet tracked to 0.5 px, the ankles 3.8 px off).
+BodyPose SolveLimbInImagePlaneWithAngle(const BodyModel& model,
+                                        const PinholeCamera& camera,
+                                        const BodyPose& pose,
+                                        const LimbChain& limb,
+                                        const TrackedTarget& target,
+                                        const Eigen::Vector2d& pixel,
+                                        double angle_rad,
+                                        double bend_sign) {
+  BodyKinematics k;
+  ForwardKinematics(model, pose, &k);
+  const Landmarks3d landmarks = LandmarkPositions(model, k);
+  const double length_px =
+      (camera.Project(landmarks[Index(target.to)]) - camera.Project(landmarks[Index(target.from)]))
+          .norm();
+  const Eigen::Vector2d direction(std::cos(angle_rad), std::sin(angle_rad));
+  const Eigen::Vector2d joint_pixel = pixel - target.fraction * length_px * direction;
+  LimbChain to_joint = limb;
+  to_joint.point_in_distal = model.anchor(target.from).point_in_part;
+  BodyPose out = SolveLimbInImagePlane(model, camera, pose, to_joint, joint_pixel, bend_sign).pose;
+  TurnDistalTo(model, camera, limb, target, angle_rad, /*relative=*/false, &out);
+  return out;
 }
 
 // Share of the head's deviation taken up by translating the root in keyframe interval a -> b: the
@@ -155,27 +231,44 @@ void FollowTwinLimb(Part upper, const BodyPose& reference, BodyPose* pose) {
 
 }  // namespace
 
-std::vector<std::optional<Eigen::Vector2d>> FillTrackGaps(
-    const std::vector<std::optional<Eigen::Vector2d>>& pixel) {
-  std::vector<std::optional<Eigen::Vector2d>> out = pixel;
-  const int n = static_cast<int>(pixel.size());
+namespace {
+
+// Fills the nullopt samples of `samples` between two present ones by `lerp(a, b, t)` and holds the
+// first / last present sample before / after them.
+template <typename T, typename Lerp>
+std::vector<std::optional<T>> FillGaps(const std::vector<std::optional<T>>& samples, Lerp lerp) {
+  std::vector<std::optional<T>> out = samples;
+  const int n = static_cast<int>(samples.size());
   int previous = -1;
   for (int i = 0; i < n; ++i) {
-    if (!pixel[i]) continue;
-    if (previous < 0) {
-      for (int j = 0; j < i; ++j) out[j] = pixel[i];
-    } else {
-      for (int j = previous + 1; j < i; ++j) {
-        const double t = static_cast<double>(j - previous) / (i - previous);
-        out[j] = (1 - t) * *pixel[previous] + t * *pixel[i];
-      }
+    if (!samples[i]) continue;
+    for (int j = previous + 1; j < i; ++j) {
+      out[j] = previous < 0 ? *samples[i]
+                            : lerp(*samples[previous],
+                                   *samples[i],
+                                   static_cast<double>(j - previous) / (i - previous));
     }
     previous = i;
   }
   if (previous >= 0) {
-    for (int j = previous + 1; j < n; ++j) out[j] = pixel[previous];
+    for (int j = previous + 1; j < n; ++j) out[j] = samples[previous];
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<std::optional<Eigen::Vector2d>> FillTrackGaps(
+    const std::vector<std::optional<Eigen::Vector2d>>& pixel) {
+  return FillGaps(pixel, [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, double t) {
+    return Eigen::Vector2d((1 - t) * a + t * b);
+  });
+}
+
+std::vector<std::optional<double>> FillAngleGaps(const std::vector<std::optional<double>>& angle) {
+  return FillGaps(angle, [](double a, double b, double t) {
+    return a + t * std::remainder(b - a, 2 * std::numbers::pi);
+  });
 }
 
 double LimbBendSign(const BodyModel& model,
@@ -315,31 +408,100 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
       TwinFollowers(model, camera, keyframes, last_frame, limb_ends, exclude, options);
   if (followers_out) *followers_out = followers;
 
-  size_t next_keyframe = 0;
-  for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
-    while (next_keyframe < keyframes.size() && keyframes[next_keyframe].frame < frame)
-      ++next_keyframe;
-    if (next_keyframe < keyframes.size() && keyframes[next_keyframe].frame == frame)
-      continue;  // fitted
-    BodyPose& pose = trajectory.at(frame);
-    const int interval = KeyframeIntervalOf(keyframes, frame);
+  // The pose of `frame` before its limbs are solved: interpolated, moved by the head's track.
+  const auto pose_before_limbs = [&](int frame) {
+    BodyPose pose = trajectory.at(frame);
     if (head_filled) {
       if (const auto pixel = PixelAt(*head_filled, frame)) {
-        pose = FollowHead(model, camera, pose, *head_filled, *pixel, translation_share[interval]);
+        pose = FollowHead(model,
+                          camera,
+                          pose,
+                          *head_filled,
+                          *pixel,
+                          translation_share[KeyframeIntervalOf(keyframes, frame)]);
       }
     }
+    return pose;
+  };
+  const auto is_keyframe = [&](int frame) {
+    return std::any_of(keyframes.begin(), keyframes.end(), [&](const FittedKeyframe& kf) {
+      return kf.frame == frame;
+    });
+  };
+  // Planar mode: where a hand's or foot's image angle was measured, the limb is solved for it too;
+  // across the frames where it was not, the part's angle relative to the forearm/shin is
+  // interpolated between the nearest frames that measured it (the keyframes count). The foot's
+  // absolute angle swings through 40 degrees in a walk's 15-frame gap, its angle to the shin much
+  // less.
+  std::vector<std::vector<std::optional<double>>> relative_angle(limbs.size());
+  if (options.mode == MotionMode::kPlanar) {
+    for (size_t li = 0; li < limbs.size(); ++li) {
+      const Limb& limb = limbs[li];
+      std::vector<std::optional<double>>& relative = relative_angle[li];
+      relative.resize(limb.target.pixel.size());
+      for (size_t i = 0; i < relative.size(); ++i) {
+        const int frame = limb.target.first_frame + static_cast<int>(i);
+        if (frame < trajectory.first_frame || frame > last_frame) continue;
+        if (is_keyframe(frame)) {
+          relative[i] = DistalImageAngle(
+              model, camera, trajectory.at(frame), limb.chain, limb.target, /*relative=*/true);
+        } else if (const auto angle = AngleAt(limb.target, frame)) {
+          const BodyPose solved = SolveLimbInImagePlaneWithAngle(model,
+                                                                 camera,
+                                                                 pose_before_limbs(frame),
+                                                                 limb.chain,
+                                                                 limb.target,
+                                                                 *limb.target.pixel[i],
+                                                                 *angle,
+                                                                 limb.bend_sign);
+          relative[i] =
+              DistalImageAngle(model, camera, solved, limb.chain, limb.target, /*relative=*/true);
+        }
+      }
+      if (std::none_of(limb.target.angle_rad.begin(),
+                       limb.target.angle_rad.end(),
+                       [](const std::optional<double>& a) { return a.has_value(); })) {
+        relative.clear();  // no angle measured: the interpolated poses' own angles stand
+      } else {
+        relative = FillAngleGaps(relative);
+      }
+    }
+  }
+
+  for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
+    if (is_keyframe(frame)) continue;  // fitted
+    BodyPose pose = pose_before_limbs(frame);
+    const int interval = KeyframeIntervalOf(keyframes, frame);
     const std::vector<Part>& following = followers[interval];
     const BodyPose before_limbs = pose;
-    for (const Limb& limb : limbs) {
+    for (size_t li = 0; li < limbs.size(); ++li) {
+      const Limb& limb = limbs[li];
       // A follower's track is lost in the whole interval: its filled samples are only a guess.
       if (std::find(following.begin(), following.end(), limb.chain.upper) != following.end())
         continue;
-      if (const auto pixel = PixelAt(limb.target, frame)) {
-        pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
+      const auto pixel = PixelAt(limb.target, frame);
+      if (!pixel) continue;
+      const int i = frame - limb.target.first_frame;
+      const std::optional<double> angle = AngleAt(limb.target, frame);
+      if (angle && options.mode == MotionMode::kPlanar) {
+        pose = SolveLimbInImagePlaneWithAngle(
+            model, camera, pose, limb.chain, limb.target, *pixel, *angle, limb.bend_sign);
+        continue;
       }
+      if (!relative_angle[li].empty() && relative_angle[li][i]) {
+        TurnDistalTo(model,
+                     camera,
+                     limb.chain,
+                     limb.target,
+                     *relative_angle[li][i],
+                     /*relative=*/true,
+                     &pose);
+      }
+      pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
     }
     for (Part upper : following) FollowTwinLimb(upper, before_limbs, &pose);
     for (Part upper : copied_to_twins) CopyToTwinLimb(upper, &pose);
+    trajectory.at(frame) = pose;
   }
   return trajectory;
 }

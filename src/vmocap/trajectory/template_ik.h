@@ -1,17 +1,18 @@
 // The template-matching + inverse-kinematics initial trajectory (METHOD.md, "the paper's
 // contribution"): the linear trajectory between keyframes, corrected in every frame by image points
 // tracked through the video (head, hands, feet):
-//  - the head: its deviation from the interpolated head is taken up by the root's translation and
-//  the
-//    trunk's lean (waist and chest), in the proportion the keyframes show: a body that moved
-//    between the keyframes translates, one that bent over leans;
+//  - the head: its deviation from the interpolated head is taken up by the root's translation
+//    and the trunk's lean (waist and chest), in the proportion the keyframes show: a body that
+//    moved between the keyframes translates, one that bent over leans;
 //  - each arm and leg: the analytic 2-DOF IK (equations 5-9) puts the tracked hand/foot point on
-//  its
-//    track, rotating the upper arm/thigh and forearm/shin about the optical axis. The hand/foot
-//    keeps its interpolated angle relative to the forearm/shin, so the tracked point (between wrist
-//    and hand tip, ankle and toe) is the end of a rigid second link. The branch (which way the
-//    elbow/knee bends) is chosen per limb from the keyframes: the anatomical flexion direction
-//    where the keyframes show it (side views), else the keyframes' own bend, else theta2 > 0.
+//    its track, rotating the upper arm/thigh and forearm/shin about the optical axis. Where the
+//    tracker measured the hand's/foot's image angle too (planar mode), the IK targets the wrist/
+//    ankle the point and angle give, and the hand/foot turns to that angle; elsewhere the hand/foot
+//    keeps its angle relative to the forearm/shin (interpolated between the nearest frames that
+//    measured it, else between the keyframes), so the tracked point is the end of a rigid second
+//    link. The branch (which way the elbow/knee bends) is chosen per limb from the keyframes: the
+//    anatomical flexion direction where the keyframes show it (side views), else the keyframes'
+//    own bend, else theta2 > 0.
 // In 3D mode the limbs are solved by damped least squares over all three rotation axes instead.
 // Lost track samples are filled by linear interpolation between the nearest tracked samples.
 #pragma once
@@ -37,6 +38,9 @@ struct TrackedTarget {
   double fraction = 0;
   int first_frame = 0;                                // pixel[i] is frame first_frame + i
   std::vector<std::optional<Eigen::Vector2d>> pixel;  // nullopt where the track is lost
+  // Image angle of from -> to (radians, atan2(dy, dx), y down) where the tracker measured it, by
+  // frame like `pixel`; empty, or nullopt in a frame, where it did not.
+  std::vector<std::optional<double>> angle_rad;
 };
 
 // Options of TemplateIkTrajectory.
@@ -57,6 +61,8 @@ struct TemplateIkOptions {
 // nullopt stays all nullopt.
 std::vector<std::optional<Eigen::Vector2d>> FillTrackGaps(
     const std::vector<std::optional<Eigen::Vector2d>>& pixel);
+// FillTrackGaps for image angles (radians): each gap turns the shorter way between its ends.
+std::vector<std::optional<double>> FillAngleGaps(const std::vector<std::optional<double>>& angle);
 
 // Returns the bend sign (+1 or -1, SolveTwoLink's bend_sign) for the limb ending in `distal` (a
 // hand or foot), from the keyframe poses as described above.

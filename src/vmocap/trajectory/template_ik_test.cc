@@ -60,6 +60,18 @@ BodyPose SquatPose(int frame, int num_frames) {
   return pose;
 }
 
+// WalkPose with the feet flexing at the ankles out of phase with the legs: between two keyframes
+// the interpolated foot angle misses the truth.
+BodyPose AnkleWalkPose(int frame, int num_frames) {
+  BodyPose pose = WalkPose(frame, num_frames);
+  const double phase = 2 * kPi * 1.5 * frame / (num_frames - 1);
+  pose.rotation[Index(Part::kLFoot)] =
+      Eigen::AngleAxisd(0.35 * std::sin(phase + 0.8), Eigen::Vector3d::UnitX());
+  pose.rotation[Index(Part::kRFoot)] =
+      Eigen::AngleAxisd(-0.35 * std::sin(phase + 0.8), Eigen::Vector3d::UnitX());
+  return pose;
+}
+
 struct Scene {
   BodyModel model{BodyDimensions::ForHeight(1.7)};
   PinholeCamera camera = PinholeCamera::Default(320, 240);
@@ -93,7 +105,7 @@ struct Scene {
   }
   // The exact track of a point between two landmarks.
   TrackedTarget Track(Landmark from, Landmark to, double fraction) const {
-    TrackedTarget t{from, to, fraction, 0, {}};
+    TrackedTarget t{from, to, fraction, 0, {}, {}};
     for (const BodyPose& pose : truth) {
       BodyKinematics k;
       ForwardKinematics(model, pose, &k);
@@ -101,6 +113,19 @@ struct Scene {
       t.pixel.push_back(camera.Project((1 - fraction) * l[Index(from)] + fraction * l[Index(to)]));
     }
     return t;
+  }
+  // Adds the exact image angle of each limb track's segment (from -> to) in every frame.
+  void MeasureAngles() {
+    for (TrackedTarget& t : limbs) {
+      t.angle_rad.clear();
+      for (const BodyPose& pose : truth) {
+        BodyKinematics k;
+        ForwardKinematics(model, pose, &k);
+        const Landmarks3d l = LandmarkPositions(model, k);
+        const Eigen::Vector2d d = camera.Project(l[Index(t.to)]) - camera.Project(l[Index(t.from)]);
+        t.angle_rad.push_back(std::atan2(d.y(), d.x()));
+      }
+    }
   }
   // Mean 2D error of `trajectory`'s landmarks `which` (all when empty) against the truth, pixels.
   double MeanError(const Trajectory& trajectory, std::vector<Landmark> which = {}) const {
@@ -161,6 +186,15 @@ TEST(FillTrackGaps, InterpolatesInsideAndHoldsAtTheEnds) {
   EXPECT_FALSE(FillTrackGaps({std::nullopt})[0].has_value());
 }
 
+TEST(FillAngleGaps, TurnsTheShorterWayAcrossPi) {
+  using A = std::optional<double>;
+  const std::vector<A> out = FillAngleGaps({A(3.0), A(), A(-3.0), A()});
+  // 3.0 -> -3.0 is 0.283 rad through pi, not 6 rad through 0.
+  EXPECT_NEAR(std::remainder(*out[1] - kPi, 2 * kPi), 0.0, 1e-12);
+  EXPECT_NEAR(*out[3], -3.0, 1e-12);
+  EXPECT_FALSE(FillAngleGaps({A()})[0].has_value());
+}
+
 TEST(LimbBendSign, FollowsAnatomyInASideView) {
   const Scene scene;
   for (Part distal : {Part::kLFoot, Part::kRFoot, Part::kLHand, Part::kRHand}) {
@@ -182,6 +216,52 @@ TEST(TemplateIkTrajectory, ExactTracksRecoverThePlanarWalk) {
   EXPECT_GT(linear_error, 5.0);
   EXPECT_LT(tracked_error, 1e-6) << "linear " << linear_error;
   for (const BodyPose& p : tracked.poses) EXPECT_TRUE(p.root_position.allFinite());
+}
+
+const std::vector<Landmark> kFeet = {
+    Landmark::kLAnkle, Landmark::kLToe, Landmark::kRAnkle, Landmark::kRToe};
+
+TEST(TemplateIkTrajectory, MeasuredAnglesPutTheFlexingFeetRight) {
+  Scene scene(AnkleWalkPose);
+  // Positions alone: each foot point is on its track, but the foot keeps its interpolated angle to
+  // the shin, so ankle and toe are off.
+  const double without = scene.MeanError(scene.TemplateIk(), kFeet);
+  EXPECT_GT(without, 1.0);
+  scene.MeasureAngles();
+  EXPECT_LT(scene.MeanError(scene.TemplateIk()), 1e-6) << "without angles " << without << " px";
+}
+
+TEST(TemplateIkTrajectory, AcrossAnAngleGapTheFootKeepsTurningWithTheShin) {
+  Scene scene(AnkleWalkPose);
+  scene.MeasureAngles();
+  TrackedTarget& foot = scene.limbs[2];  // left foot
+  for (int f = 10; f <= 20; ++f) foot.angle_rad[f].reset();
+  const Trajectory tracked = scene.TemplateIk();
+  const LimbChain chain = LimbEndingIn(Part::kLFoot, Eigen::Vector3d::Zero());
+  // The foot's image angle relative to the shin's, in frame f of `trajectory`.
+  const auto relative_angle = [&](const Trajectory& trajectory, int f) {
+    BodyKinematics k;
+    ForwardKinematics(scene.model, trajectory.at(f), &k);
+    const Landmarks3d l = LandmarkPositions(scene.model, k);
+    const auto angle = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      const Eigen::Vector2d d = scene.camera.Project(b) - scene.camera.Project(a);
+      return std::atan2(d.y(), d.x());
+    };
+    return std::remainder(
+        angle(l[Index(Landmark::kLAnkle)], l[Index(Landmark::kLToe)]) -
+            angle(k.joint_position[Index(chain.middle)], k.joint_position[Index(chain.distal)]),
+        2 * kPi);
+  };
+  const double before = relative_angle(tracked, 9), after = relative_angle(tracked, 21);
+  for (int f = 10; f <= 20; ++f) {
+    const double t = (f - 9) / 12.0;
+    EXPECT_NEAR(
+        relative_angle(tracked, f), before + t * std::remainder(after - before, 2 * kPi), 1e-6)
+        << "frame " << f;
+  }
+  // Outside the gap the measured angles hold exactly.
+  EXPECT_LT(scene.MeanError(tracked, kFeet),
+            scene.MeanError(Scene(AnkleWalkPose).TemplateIk(), kFeet));
 }
 
 TEST(TemplateIkTrajectory, LostTrackInTheMiddleIsInterpolated) {
