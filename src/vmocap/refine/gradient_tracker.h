@@ -282,6 +282,18 @@ struct RefinedTrajectory {
   TrackerTimes times;
 };
 
+// Blends one frame's forward-pass pose `f` and backward-pass pose `b` (camera frame) at share `t`
+// (0 at the forward pass's keyframe, 1 at the backward's), part by part: each pass's weight (1 - t,
+// t) times its mean residual over the part's subtree (StepSummary::part_residual) to the power
+// -options.blend_residual_power; subtrees with too few pixels in either pass, and t = 0 or 1,
+// keep the plain share.
+BodyPose BlendPasses(const BodyPose& f,
+                     const BodyPose& b,
+                     const StepSummary& f_step,
+                     const StepSummary& b_step,
+                     double t,
+                     const GradientTrackerOptions& options);
+
 // Called after each tracked frame step with (steps done, steps total).
 using RefineProgress = std::function<void(int done, int total)>;
 

@@ -428,6 +428,53 @@ TEST(GradientTrackerOptions, CheckRejectsBadValues) {
   EXPECT_NE(why.find("constant_velocity_weight"), std::string::npos);
 }
 
+// Two passes that agree on everything but the left leg, where the forward pass is 0.5 rad off.
+struct TwoPasses {
+  BodyPose f, b;
+  StepSummary fs, bs;
+  TwoPasses() {
+    b.rotation[Index(Part::kLThigh)] = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX());
+    f = b;
+    f.rotation[Index(Part::kLThigh)] = Eigen::AngleAxisd(0.8, Eigen::Vector3d::UnitX());
+    for (StepSummary* s : {&fs, &bs}) {
+      s->part_pixels.fill(500);
+      s->part_residual.fill(5.0);
+    }
+    // The forward pass's leg lies off the leg in the image: its pixels fit the keyframe's look
+    // worse.
+    for (Part p : {Part::kLThigh, Part::kLShin, Part::kLFoot}) fs.part_residual[Index(p)] = 15.0;
+  }
+  double ThighAngle(const BodyPose& pose) const {
+    return Eigen::AngleAxisd(pose.rotation[Index(Part::kLThigh)]).angle();
+  }
+};
+
+TEST(BlendPasses, ALimbGoesToThePassThatFitsItBetter) {
+  const TwoPasses p;
+  const GradientTrackerOptions options;  // residual power 4: (15 / 5)^4 = 81 to 1
+  const BodyPose mid = BlendPasses(p.f, p.b, p.fs, p.bs, 0.5, options);
+  EXPECT_NEAR(p.ThighAngle(mid), 0.3 + 0.5 / 82, 1e-9);
+  // The distance weights alone split it evenly.
+  GradientTrackerOptions plain;
+  plain.blend_residual_power = 0;
+  EXPECT_NEAR(p.ThighAngle(BlendPasses(p.f, p.b, p.fs, p.bs, 0.5, plain)), 0.55, 1e-9);
+  // Parts both passes fit equally keep the distance share (here both poses agree there).
+  EXPECT_LT(mid.rotation[Index(Part::kRThigh)].angularDistance(p.b.rotation[Index(Part::kRThigh)]),
+            1e-12);
+}
+
+TEST(BlendPasses, KeyframesStayExactAndFewPixelsKeepTheDistanceShare) {
+  TwoPasses p;
+  const GradientTrackerOptions options;
+  EXPECT_NEAR(p.ThighAngle(BlendPasses(p.f, p.b, p.fs, p.bs, 0.0, options)), 0.8, 1e-12);
+  EXPECT_NEAR(p.ThighAngle(BlendPasses(p.f, p.b, p.fs, p.bs, 1.0, options)), 0.3, 1e-12);
+  // A leg with 2 pixels of 16 * 500 (below blend_min_subtree_fraction): its residual says nothing.
+  for (Part part : {Part::kLThigh, Part::kLShin, Part::kLFoot})
+    p.fs.part_pixels[Index(part)] = p.bs.part_pixels[Index(part)] = 0;
+  p.fs.part_pixels[Index(Part::kLFoot)] = p.bs.part_pixels[Index(Part::kLFoot)] = 2;
+  EXPECT_NEAR(p.ThighAngle(BlendPasses(p.f, p.b, p.fs, p.bs, 0.25, options)), 0.675, 1e-9);
+}
+
 TEST(SuggestKeyframes, PicksTheLeastConfidentFramesSpacedApart) {
   RefinedTrajectory refined;
   refined.trajectory.first_frame = 10;

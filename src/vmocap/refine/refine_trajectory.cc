@@ -57,32 +57,6 @@ SubtreeFit SubtreeFitOf(const StepSummary& step) {
   return fit;
 }
 
-// Blends forward pose `f` and backward pose `b` of a frame at share `t` (0 at the forward pass's
-// keyframe, 1 at the backward's), part by part with each pass's weight scaled by its subtree's
-// residual (GradientTrackerOptions::blend_residual_power). The keyframes stay exact: there t is 0
-// or 1 and the other pass has no weight whatever its residual.
-BodyPose BlendPasses(const BodyPose& f,
-                     const BodyPose& b,
-                     const StepSummary& f_step,
-                     const StepSummary& b_step,
-                     double t,
-                     const GradientTrackerOptions& options) {
-  if (options.blend_residual_power <= 0) return InterpolatePoses(f, b, t);
-  const SubtreeFit ff = SubtreeFitOf(f_step), bf = SubtreeFitOf(b_step);
-  const double min_pixels =
-      options.blend_min_subtree_fraction * std::min(ff.pixels[0], bf.pixels[0]);
-  std::array<double, kNumParts> share;
-  for (int p = 0; p < kNumParts; ++p) {
-    share[p] = t;
-    if (ff.pixels[p] < min_pixels || bf.pixels[p] < min_pixels || t <= 0 || t >= 1) continue;
-    const double wf =
-        (1 - t) * std::pow(std::max(ff.residual[p], 1e-6), -options.blend_residual_power);
-    const double wb = t * std::pow(std::max(bf.residual[p], 1e-6), -options.blend_residual_power);
-    share[p] = wb / (wf + wb);
-  }
-  return InterpolatePoses(f, b, share);
-}
-
 class IntervalRefiner {
  public:
   IntervalRefiner(const BodyModel& model,
@@ -161,6 +135,28 @@ class IntervalRefiner {
 };
 
 }  // namespace
+
+BodyPose BlendPasses(const BodyPose& f,
+                     const BodyPose& b,
+                     const StepSummary& f_step,
+                     const StepSummary& b_step,
+                     double t,
+                     const GradientTrackerOptions& options) {
+  if (options.blend_residual_power <= 0) return InterpolatePoses(f, b, t);
+  const SubtreeFit ff = SubtreeFitOf(f_step), bf = SubtreeFitOf(b_step);
+  const double min_pixels =
+      options.blend_min_subtree_fraction * std::min(ff.pixels[0], bf.pixels[0]);
+  std::array<double, kNumParts> share;
+  for (int p = 0; p < kNumParts; ++p) {
+    share[p] = t;
+    if (ff.pixels[p] < min_pixels || bf.pixels[p] < min_pixels || t <= 0 || t >= 1) continue;
+    const double wf =
+        (1 - t) * std::pow(std::max(ff.residual[p], 1e-6), -options.blend_residual_power);
+    const double wb = t * std::pow(std::max(bf.residual[p], 1e-6), -options.blend_residual_power);
+    share[p] = wb / (wf + wb);
+  }
+  return InterpolatePoses(f, b, share);
+}
 
 RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const BodyModel& model,
