@@ -61,9 +61,10 @@ PinholeCamera CameraFor(const KeysFile& keys, int width, int height);
 // One frame of measured (or true) motion.
 struct MotionFrame {
   int frame = 0;
-  std::array<Eigen::Vector2d, kNumLandmarks> joints;       // pixels, all 20
-  std::optional<Landmarks3d> joints3d;                     // camera frame, metres
-  std::optional<std::array<bool, kNumLandmarks>> visible;  // truth only: false where hidden
+  std::array<Eigen::Vector2d, kNumLandmarks> joints;  // pixels, all 20
+  std::optional<Landmarks3d> joints3d;                // camera frame, metres
+  // false where hidden: truth.json by the rendered figure, result.json by the fitted model
+  std::optional<std::array<bool, kNumLandmarks>> visible;
   std::optional<double> residual;    // refinement residual (intensity units, 0-255 scale)
   std::optional<double> confidence;  // 0..1
 };

@@ -112,6 +112,8 @@ MotionFile MotionFromTrajectory(const BodyModel& model,
   motion.height = camera.height;
   motion.fps = fps;
   BodyKinematics k;
+  Rasterizer rasterizer;
+  PartRaster raster;
   for (size_t i = 0; i < n; ++i) {
     ForwardKinematics(model, trajectory.poses[i], &k);
     MotionFrame frame;
@@ -119,6 +121,10 @@ MotionFile MotionFromTrajectory(const BodyModel& model,
     const Landmarks3d p = LandmarkPositions(model, k);
     for (int l = 0; l < kNumLandmarks; ++l) frame.joints[l] = camera.Project(p[l]);
     frame.joints3d = p;
+    // The model's own view of what the camera sees: a landmark it hides behind another part (the
+    // far arm of a side view) or puts outside the image is a guess, not a measurement.
+    rasterizer.Render(model, k, camera, &raster);
+    frame.visible = LandmarkVisibility(model, k, camera, raster);
     if (!residual.empty()) frame.residual = residual[i];
     if (!confidence.empty()) frame.confidence = confidence[i];
     motion.frames.push_back(frame);

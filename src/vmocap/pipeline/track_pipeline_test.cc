@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "vmocap/core/error.h"
+#include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap {
@@ -25,6 +26,27 @@ TEST(MotionFromTrajectory, GivesAllLandmarksProjected) {
   ASSERT_TRUE(m.frames[0].joints3d.has_value());
   const Eigen::Vector3d head = (*m.frames[0].joints3d)[Index(Landmark::kHeadTop)];
   EXPECT_LT((m.frames[0].joints[Index(Landmark::kHeadTop)] - camera.Project(head)).norm(), 1e-12);
+}
+
+TEST(MotionFromTrajectory, MarksWhatTheModelHides) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  const PinholeCamera camera = PinholeCamera::Default(320, 240);
+  Trajectory t;
+  t.poses.resize(2);
+  // A side view facing image left: the subject's right side is the far side.
+  t.poses[0].root_position = Eigen::Vector3d(0, 0.1, 4.0);
+  t.poses[0].rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kImageLeft));
+  // The same pose beside the image.
+  t.poses[1] = t.poses[0];
+  t.poses[1].root_position.x() = 10.0;
+  const MotionFile m = MotionFromTrajectory(model, camera, t, "v.mp4", 25);
+  ASSERT_TRUE(m.frames[0].visible.has_value() && m.frames[1].visible.has_value());
+  const auto& side = *m.frames[0].visible;
+  for (Landmark l : {Landmark::kHeadTop, Landmark::kLShoulder, Landmark::kLElbow, Landmark::kLKnee})
+    EXPECT_TRUE(side[Index(l)]) << LandmarkName(l);
+  for (Landmark l : {Landmark::kRShoulder, Landmark::kRElbow, Landmark::kRHip, Landmark::kRKnee})
+    EXPECT_FALSE(side[Index(l)]) << LandmarkName(l);
+  for (bool v : *m.frames[1].visible) EXPECT_FALSE(v);
 }
 
 TEST(ParseInitialTrajectory, NamesAndErrors) {

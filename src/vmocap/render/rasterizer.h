@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
 
@@ -63,5 +64,15 @@ class Rasterizer {
            (p_camera - kinematics.joint_position[Index(part)]);
   }
 };
+
+// Returns per-landmark visibility for one frame: a landmark is visible when it projects inside the
+// image and the rendered surface at its (rounded) pixel is not nearer than its own part's surface
+// there (the part carrying it, and the part whose segment ends at it) by more than `tolerance_m`.
+// `raster` is the full-figure raster of `kinematics` seen by `camera`.
+std::array<bool, kNumLandmarks> LandmarkVisibility(const BodyModel& model,
+                                                   const BodyKinematics& kinematics,
+                                                   const PinholeCamera& camera,
+                                                   const PartRaster& raster,
+                                                   double tolerance_m = 0.03);
 
 }  // namespace vmocap

@@ -172,37 +172,6 @@ PlacedCamera PlaceCamera(const MotionClip& clip, CameraView view, int width, int
   return placed;
 }
 
-std::array<bool, kNumLandmarks> LandmarkVisibility(const BodyModel& model,
-                                                   const BodyKinematics& kinematics,
-                                                   const PinholeCamera& camera,
-                                                   const PartRaster& raster,
-                                                   double tolerance_m) {
-  const Landmarks3d landmarks = LandmarkPositions(model, kinematics);
-  std::array<bool, kNumLandmarks> visible;
-  for (int l = 0; l < kNumLandmarks; ++l) {
-    const Eigen::Vector3d& p = landmarks[l];
-    visible[l] = false;
-    if (p.z() <= 0) continue;
-    const Eigen::Vector2d pixel = camera.Project(p);
-    const long px = std::lround(pixel.x()), py = std::lround(pixel.y());
-    if (px < 0 || py < 0 || px >= camera.width || py >= camera.height) continue;
-    // The landmark's own surface towards the camera: where the ray through its pixel enters its
-    // part (or the parent part whose segment ends at it); a landmark on the surface (a tip) is its
-    // own surface.
-    const Part own = model.anchor(LandmarkAt(l)).part;
-    double own_depth =
-        std::min(p.z(), Rasterizer::PartEntryDepth(model, kinematics, camera, own, pixel));
-    if (const std::optional<Part> parent = ParentOf(own);
-        parent && LandmarkAtPartEnd(*parent) == LandmarkAt(l)) {
-      own_depth = std::min(own_depth,
-                           Rasterizer::PartEntryDepth(model, kinematics, camera, *parent, pixel));
-    }
-    const double rendered = raster.depth.at<float>(static_cast<int>(py), static_cast<int>(px));
-    visible[l] = !(rendered < own_depth - tolerance_m);
-  }
-  return visible;
-}
-
 bool KeyedBySynth(Landmark landmark, bool visible) {
   // A user keying a frame places the trunk line (crown, neck, chest, pelvis) even where an arm
   // covers it; limb landmarks hidden behind the body are left out, as the paper left out the hidden

@@ -57,16 +57,6 @@ struct PlacedCamera {
 // side.
 PlacedCamera PlaceCamera(const MotionClip& clip, CameraView view, int width, int height);
 
-// Returns per-landmark visibility for one frame: a landmark is visible when it projects inside the
-// image and the rendered surface at its (rounded) pixel is not nearer than its own part's surface
-// there (the part carrying it, and the part whose segment ends at it) by more than `tolerance_m`.
-// `raster` is the full-figure raster of `kinematics` seen by `camera`.
-std::array<bool, kNumLandmarks> LandmarkVisibility(const BodyModel& model,
-                                                   const BodyKinematics& kinematics,
-                                                   const PinholeCamera& camera,
-                                                   const PartRaster& raster,
-                                                   double tolerance_m = 0.03);
-
 // Returns whether the synthetic keys.json gives `landmark` at a keyframe where its visibility is
 // `visible`: visible landmarks, and the trunk landmarks (head_top, neck, chest, pelvis) always.
 bool KeyedBySynth(Landmark landmark, bool visible);
