@@ -14,7 +14,7 @@ const state = {
   keyframes: new Map(),  // frame -> {name: [x, y]}
   exclude: new Set(),    // part names
   camera: null,          // keys.json "camera", kept as loaded
-  result: null,          // Map frame -> {joints, residual, confidence}
+  result: null,          // Map frame -> {joints, residual, confidence, visible}
   resultRun: 0,
   suggested: [],
   dirty: false,
@@ -250,7 +250,9 @@ function segmentPath(A, B, ra, rb) {
          `L ${p(A[0] - nx * ra, A[1] - ny * ra)} A ${ra.toFixed(2)} ${ra.toFixed(2)} 0 0 1 ${p(A[0] + nx * ra, A[1] + ny * ra)} Z`;
 }
 
-function drawBody(group, joints, withOutlines) {
+// `visible` (optional, result.json's map): bones towards a landmark the fitted model hides are drawn
+// dashed, a guess rather than a measurement.
+function drawBody(group, joints, withOutlines, visible) {
   if (withOutlines) {
     const scale = pixelsPerMetre(joints);
     for (const o of state.info.outlines) {
@@ -266,7 +268,10 @@ function drawBody(group, joints, withOutlines) {
   for (const [from, to] of state.info.skeleton) {
     const a = joints[from], b = joints[to];
     if (!a || !b) continue;
-    el('line', {x1: a[0], y1: a[1], x2: b[0], y2: b[1], class: 'bone' + (excludedLandmark(to) ? ' excluded' : '')}, group);
+    const cls = ['bone'];
+    if (excludedLandmark(to)) cls.push('excluded');
+    if (visible && visible[to] === false) cls.push('unseen');
+    el('line', {x1: a[0], y1: a[1], x2: b[0], y2: b[1], class: cls.join(' ')}, group);
   }
 }
 
@@ -292,7 +297,7 @@ function renderOverlay() {
   const showResult = $('show-result').checked && tracked;
   // The tracked result: the main drawing between keyframes, a faint reference on a keyframe.
   const resultGroup = el('g', {class: 'result' + (isKey ? ' behind' : ''), 'data-testid': 'result-overlay'}, svg);
-  if (showResult) drawBody(resultGroup, tracked.joints, showOutlines && !isKey);
+  if (showResult) drawBody(resultGroup, tracked.joints, showOutlines && !isKey, tracked.visible);
   else resultGroup.setAttribute('display', 'none');
 
   const current = trajectoryAt(frame);
