@@ -520,7 +520,6 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
       ++summary.iterations;
       summary.num_pixels = n;
       summary.residual = n > 0 ? sum_abs / n : 0.0;
-      SummarizeParts(&summary);
       summary.inlier_fraction = n > 0 ? static_cast<double>(inliers) / n : 0.0;
       const double max_motion_px =
           (x.array().abs() * pixels_per_unit.array()).maxCoeff() * level_scale;
@@ -529,7 +528,10 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
         break;
       }
     }
-    if (level == bottom_level) summary.converged = level_converged;
+    if (level == bottom_level) {
+      summary.converged = level_converged;
+      SummarizeParts(&summary);  // the last iteration's pixels
+    }
   }
 }
 
