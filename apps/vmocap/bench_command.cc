@@ -77,10 +77,12 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
                         out / (e.name + "_" + file + ".png"));
     }
   }
-  std::cout << "\nvisible landmarks: those the rendered body does not hide in that frame (the far "
-               "side's are often hidden in these side views and cannot be measured from the image)."
-               "\noracle rows: the tracked points (head, hands, feet) taken from the ground truth, "
-               "a perfect tracker; the reference for the refinement, not results of the tool.\n";
+  std::cout
+      << "\nvisible landmarks: those the rendered body does not hide in that frame (the far "
+         "side's are often hidden in these side views and cannot be measured from the image)."
+         "\noracle rows: the tracked points (head, hands, feet) and their image angles taken from "
+         "the ground truth, "
+         "a perfect tracker; the reference for the refinement, not results of the tool.\n";
 }
 
 void SetupBench(CLI::App& app) {
