@@ -62,6 +62,16 @@ Evaluation Evaluate(const MotionFile& result,
       frame_sum += e;
       ++frame_count;
       if (r.joints3d && t.joints3d) all3d.push_back(((*r.joints3d)[l] - (*t.joints3d)[l]).norm());
+      if (r.visible && t.visible) {
+        if (!ev.visibility) ev.visibility.emplace();
+        if ((*t.visible)[l]) {
+          ++ev.visibility->truth_visible;
+          ev.visibility->wrongly_hidden += !(*r.visible)[l];
+        } else {
+          ++ev.visibility->truth_hidden;
+          ev.visibility->marked_hidden += !(*r.visible)[l];
+        }
+      }
     }
     ev.frames.push_back(t.frame);
     ev.frame_mean_px.push_back(frame_count ? frame_sum / frame_count : 0.0);
@@ -127,6 +137,13 @@ std::string FormatEvaluation(const Evaluation& ev) {
   out << std::fixed << std::setprecision(1) << "PCK@5% height: " << 100 * ev.pck5
       << " %   PCK@10% height: " << 100 * ev.pck10 << " %\n";
   if (ev.error3d_m) out << "3D error: " << StatsLine(*ev.error3d_m, "mm", 1000) << "\n";
+  if (const auto& v = ev.visibility) {
+    const auto percent = [](int part, int whole) { return whole ? 100.0 * part / whole : 0.0; };
+    out << "hidden landmarks: the result marks " << v->marked_hidden << " of " << v->truth_hidden
+        << " hidden positions hidden (" << percent(v->marked_hidden, v->truth_hidden) << " %), and "
+        << v->wrongly_hidden << " of " << v->truth_visible << " visible ones ("
+        << percent(v->wrongly_hidden, v->truth_visible) << " %)\n";
+  }
   out << "per-landmark mean 2D error (px):\n";
   for (int l = 0; l < kNumLandmarks; ++l) {
     if (std::isnan(ev.landmark_mean_px[l])) continue;
@@ -144,6 +161,12 @@ std::string EvaluationToJson(const Evaluation& ev) {
   j["pck5"] = ev.pck5;
   j["pck10"] = ev.pck10;
   if (ev.error3d_m) j["error3d_m"] = StatsJson(*ev.error3d_m);
+  if (const auto& v = ev.visibility) {
+    j["visibility"] = {{"truth_hidden", v->truth_hidden},
+                       {"marked_hidden", v->marked_hidden},
+                       {"truth_visible", v->truth_visible},
+                       {"wrongly_hidden", v->wrongly_hidden}};
+  }
   nlohmann::json per = nlohmann::json::object();
   for (int l = 0; l < kNumLandmarks; ++l) {
     if (!std::isnan(ev.landmark_mean_px[l]))

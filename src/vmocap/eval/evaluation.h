@@ -18,6 +18,12 @@ struct ErrorStats {
   double mean = 0, median = 0, p95 = 0, max = 0;
 };
 
+// How a result's own `visible` map agrees with the truth's, over the compared landmark positions.
+struct VisibilityAgreement {
+  int truth_hidden = 0, marked_hidden = 0;    // hidden in truth; of those, hidden in the result too
+  int truth_visible = 0, wrongly_hidden = 0;  // visible in truth; of those, hidden in the result
+};
+
 // The result of comparing a result file with a truth file.
 struct Evaluation {
   int frames_compared = 0;        // frames present in both files
@@ -25,10 +31,11 @@ struct Evaluation {
   ErrorStats error2d_visible_px;  // landmarks that truth marks visible (all, when truth has no map)
   double pck5 = 0, pck10 = 0;     // fraction within 5% / 10% of the figure's height in the image
   std::array<double, kNumLandmarks>
-      landmark_mean_px{};               // per-landmark mean 2D error (NaN if excluded)
-  std::optional<ErrorStats> error3d_m;  // when both files carry joints3d
-  std::vector<double> frame_mean_px;    // mean 2D error per compared frame, in frame order
-  std::vector<int> frames;              // the compared frame indices
+      landmark_mean_px{};                         // per-landmark mean 2D error (NaN if excluded)
+  std::optional<ErrorStats> error3d_m;            // when both files carry joints3d
+  std::optional<VisibilityAgreement> visibility;  // when both files carry `visible` maps
+  std::vector<double> frame_mean_px;  // mean 2D error per compared frame, in frame order
+  std::vector<int> frames;            // the compared frame indices
 };
 
 // Compares `result` with `truth` frame by frame (matched by frame index), leaving out `excluded`

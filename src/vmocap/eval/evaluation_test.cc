@@ -70,6 +70,28 @@ TEST(Evaluate, ExcludedLandmarksAndVisibility) {
   EXPECT_EQ(ex.error2d_px.count, 38);
 }
 
+TEST(Evaluate, CountsHowTheResultsHiddenFlagsAgreeWithTheTruth) {
+  MotionFile truth = Figure(2);
+  std::array<bool, kNumLandmarks> visible;
+  visible.fill(true);
+  visible[Index(Landmark::kRWrist)] = visible[Index(Landmark::kRElbow)] = false;
+  for (MotionFrame& f : truth.frames) f.visible = visible;
+  EXPECT_FALSE(Evaluate(Figure(2), truth, {}, "r.json").visibility.has_value());  // no map
+  MotionFile result = truth;
+  // The result finds the elbow in frame 1 and hides the knee in frame 0.
+  (*result.frames[1].visible)[Index(Landmark::kRElbow)] = true;
+  (*result.frames[0].visible)[Index(Landmark::kRKnee)] = false;
+  const Evaluation ev = Evaluate(result, truth, {}, "r.json");
+  ASSERT_TRUE(ev.visibility.has_value());
+  EXPECT_EQ(ev.visibility->truth_hidden, 4);
+  EXPECT_EQ(ev.visibility->marked_hidden, 3);
+  EXPECT_EQ(ev.visibility->truth_visible, 36);
+  EXPECT_EQ(ev.visibility->wrongly_hidden, 1);
+  EXPECT_NE(FormatEvaluation(ev).find("marks 3 of 4 hidden positions hidden (75.0 %)"),
+            std::string::npos)
+      << FormatEvaluation(ev);
+}
+
 TEST(Evaluate, NoCommonFrameAndBadNamesAreInputErrors) {
   MotionFile truth = Figure(2), result = Figure(2);
   for (MotionFrame& f : result.frames) f.frame += 10;
