@@ -49,11 +49,8 @@ std::function<std::optional<GivenTrackSample>(TrackedPoint, int)> TrueTracks(
   return [by_frame](TrackedPoint point, int frame) -> std::optional<GivenTrackSample> {
     const auto it = by_frame->find(frame);
     if (it == by_frame->end()) return std::nullopt;
-    const PointAnchor anchor = AnchorOf(point);
-    const Eigen::Vector2d segment =
-        it->second.joints[Index(anchor.to)] - it->second.joints[Index(anchor.from)];
     return GivenTrackSample{AnchorPosition(point, it->second.joints),
-                            std::atan2(segment.y(), segment.x())};
+                            AnchorAngle(point, it->second.joints)};
   };
 }
 

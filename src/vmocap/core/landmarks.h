@@ -78,6 +78,14 @@ std::optional<Landmark> LandmarkAtPartJoint(Part part);  // nullopt for the head
 constexpr int Index(Part part) { return static_cast<int>(part); }
 constexpr int Index(Landmark landmark) { return static_cast<int>(landmark); }
 constexpr Part PartAt(int index) { return static_cast<Part>(index); }
+
+// Adds each part's value into its ancestors' (indexed by Part), so that each entry becomes the sum
+// over the part's subtree (parts are ordered parents first).
+template <typename T>
+void SumOverSubtrees(std::array<T, kNumParts>* per_part) {
+  for (int i = kNumParts - 1; i > 0; --i)
+    (*per_part)[Index(*ParentOf(PartAt(i)))] += (*per_part)[i];
+}
 constexpr Landmark LandmarkAt(int index) { return static_cast<Landmark>(index); }
 
 }  // namespace vmocap

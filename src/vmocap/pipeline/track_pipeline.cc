@@ -74,11 +74,9 @@ std::vector<std::array<PointGuide, kNumTrackedPoints>> GuidesFromTrajectory(
     rasterizer.Render(model, k, camera, &whole);
     const std::array<int, kNumParts> visible = count(whole);
     for (TrackedPoint point : points) {
-      const PointAnchor anchor = AnchorOf(point);
-      const Eigen::Vector2d axis = pixels[Index(anchor.to)] - pixels[Index(anchor.from)];
       PointGuide& guide = guides[i][static_cast<int>(point)];
       guide.position = AnchorPosition(point, pixels);
-      guide.angle_rad = std::atan2(axis.y(), axis.x());
+      guide.angle_rad = AnchorAngle(point, pixels);
       const Part part = PartOf(point);
       rasterizer.Render(model, k, camera, &alone, 1u << Index(part));
       const int total = count(alone)[Index(part)];

@@ -350,6 +350,7 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
   const int levels = std::min(EffectiveLevels(target), reference_.num_levels());
   if (options_.anchor_levels == 0 || anchor_.num_levels() == 0) {
     SolveLevels(target, prior, levels - 1, options_.finest_level, pose, &summary);
+    SummarizeParts(&summary);  // the finest level's last iteration
     return summary;
   }
   // Re-align against the anchor's appearance on the finest levels (the template update with drift
@@ -372,6 +373,7 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
     *pose = anchored;
     anchored_summary.iterations += summary.iterations;
     summary = anchored_summary;
+    SummarizeParts(&summary);  // the anchored finest level's last iteration
   } else {
     // The parts' fit to the anchor at the kept pose.
     BodyKinematics kinematics;
@@ -498,8 +500,7 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
       // level (small parts on coarse levels), hold the rotation (heavy damping: it keeps its
       // current value and is solved on a finer level), so a few blurred pixels cannot throw it off.
       std::array<int, kNumParts> subtree_pixels = counts;
-      for (int i = kNumParts - 1; i > 0; --i)
-        subtree_pixels[Index(*ParentOf(PartAt(i)))] += subtree_pixels[i];
+      SumOverSubtrees(&subtree_pixels);
       const Eigen::VectorXd offset = PoseOffset(param_, model_, prior, *pose);
       const Eigen::VectorXd level_prior = prior_diagonal * (level_scale * level_scale);
       H.diagonal() += level_prior;
@@ -528,10 +529,7 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
         break;
       }
     }
-    if (level == bottom_level) {
-      summary.converged = level_converged;
-      SummarizeParts(&summary);  // the last iteration's pixels
-    }
+    if (level == bottom_level) summary.converged = level_converged;
   }
 }
 

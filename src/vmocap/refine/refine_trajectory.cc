@@ -46,11 +46,8 @@ SubtreeFit SubtreeFitOf(const StepSummary& step) {
     fit.residual[p] = step.part_residual[p] * step.part_pixels[p];
     fit.pixels[p] = step.part_pixels[p];
   }
-  for (int i = kNumParts - 1; i > 0; --i) {  // children come after their parents
-    const int parent = Index(*ParentOf(PartAt(i)));
-    fit.residual[parent] += fit.residual[i];
-    fit.pixels[parent] += fit.pixels[i];
-  }
+  SumOverSubtrees(&fit.residual);
+  SumOverSubtrees(&fit.pixels);
   for (int p = 0; p < kNumParts; ++p) {
     if (fit.pixels[p] > 0) fit.residual[p] /= fit.pixels[p];
   }
@@ -142,14 +139,14 @@ BodyPose BlendPasses(const BodyPose& f,
                      const StepSummary& b_step,
                      double t,
                      const GradientTrackerOptions& options) {
-  if (options.blend_residual_power <= 0) return InterpolatePoses(f, b, t);
+  if (options.blend_residual_power <= 0 || t <= 0 || t >= 1) return InterpolatePoses(f, b, t);
   const SubtreeFit ff = SubtreeFitOf(f_step), bf = SubtreeFitOf(b_step);
   const double min_pixels =
       options.blend_min_subtree_fraction * std::min(ff.pixels[0], bf.pixels[0]);
   std::array<double, kNumParts> share;
   for (int p = 0; p < kNumParts; ++p) {
     share[p] = t;
-    if (ff.pixels[p] < min_pixels || bf.pixels[p] < min_pixels || t <= 0 || t >= 1) continue;
+    if (ff.pixels[p] < min_pixels || bf.pixels[p] < min_pixels) continue;
     const double wf =
         (1 - t) * std::pow(std::max(ff.residual[p], 1e-6), -options.blend_residual_power);
     const double wb = t * std::pow(std::max(bf.residual[p], 1e-6), -options.blend_residual_power);

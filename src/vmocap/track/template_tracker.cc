@@ -568,6 +568,12 @@ Eigen::Vector2d AnchorPosition(TrackedPoint point,
   return from + anchor.fraction * (joints[Index(anchor.to)] - from);
 }
 
+double AnchorAngle(TrackedPoint point, const std::array<Eigen::Vector2d, kNumLandmarks>& joints) {
+  const PointAnchor anchor = AnchorOf(point);
+  const Eigen::Vector2d axis = joints[Index(anchor.to)] - joints[Index(anchor.from)];
+  return std::atan2(axis.y(), axis.x());
+}
+
 double TemplateTrackerOptions::MotionPriorOf(TrackedPoint point) const {
   switch (point) {
     case TrackedPoint::kHead:

@@ -61,6 +61,9 @@ std::optional<Eigen::Vector2d> AnchorPosition(TrackedPoint point, const Landmark
 // Returns the anchor position of `point` from all 20 landmarks (pixels).
 Eigen::Vector2d AnchorPosition(TrackedPoint point,
                                const std::array<Eigen::Vector2d, kNumLandmarks>& joints);
+// Returns the image angle of `point`'s anchor segment (from -> to, as PointTrack::angle_rad) from
+// all 20 landmarks (pixels).
+double AnchorAngle(TrackedPoint point, const std::array<Eigen::Vector2d, kNumLandmarks>& joints);
 
 // The track of one point; vectors are indexed by frame - PointTracks::first_frame.
 struct PointTrack {

@@ -408,9 +408,17 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
       TwinFollowers(model, camera, keyframes, last_frame, limb_ends, exclude, options);
   if (followers_out) *followers_out = followers;
 
-  // The pose of `frame` before its limbs are solved: interpolated, moved by the head's track.
-  const auto pose_before_limbs = [&](int frame) {
-    BodyPose pose = trajectory.at(frame);
+  const auto is_keyframe = [&](int frame) {
+    return std::any_of(keyframes.begin(), keyframes.end(), [&](const FittedKeyframe& kf) {
+      return kf.frame == frame;
+    });
+  };
+  // Each frame between the keyframes starts from the interpolated pose moved by the head's track;
+  // that pose is what followers deviate from (FollowTwinLimb).
+  std::vector<BodyPose> before_limbs(trajectory.poses.size());
+  for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
+    if (is_keyframe(frame)) continue;  // fitted
+    BodyPose& pose = trajectory.at(frame);
     if (head_filled) {
       if (const auto pixel = PixelAt(*head_filled, frame)) {
         pose = FollowHead(model,
@@ -421,59 +429,49 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
                           translation_share[KeyframeIntervalOf(keyframes, frame)]);
       }
     }
-    return pose;
-  };
-  const auto is_keyframe = [&](int frame) {
-    return std::any_of(keyframes.begin(), keyframes.end(), [&](const FittedKeyframe& kf) {
-      return kf.frame == frame;
-    });
-  };
-  // Planar mode: where a hand's or foot's image angle was measured, the limb is solved for it too;
-  // across the frames where it was not, the part's angle relative to the forearm/shin is
-  // interpolated between the nearest frames that measured it (the keyframes count). The foot's
-  // absolute angle swings through 40 degrees in a walk's 15-frame gap, its angle to the shin much
-  // less.
+    before_limbs[frame - trajectory.first_frame] = pose;
+  }
+  // Planar mode: where a hand's or foot's image angle was measured, the limb is solved for it too
+  // (first, limb by limb: the limbs are independent chains); across the frames where it was not,
+  // the part's angle relative to the forearm/shin is interpolated between the nearest frames that
+  // measured it (the keyframes count). The foot's absolute angle swings through 40 degrees in a
+  // walk's 15-frame gap, its angle to the shin much less. A follower has no angle in its interval
+  // (it has no track sample there).
   std::vector<std::vector<std::optional<double>>> relative_angle(limbs.size());
-  if (options.mode == MotionMode::kPlanar) {
-    for (size_t li = 0; li < limbs.size(); ++li) {
-      const Limb& limb = limbs[li];
-      std::vector<std::optional<double>>& relative = relative_angle[li];
-      relative.resize(limb.target.pixel.size());
-      for (size_t i = 0; i < relative.size(); ++i) {
-        const int frame = limb.target.first_frame + static_cast<int>(i);
-        if (frame < trajectory.first_frame || frame > last_frame) continue;
-        if (is_keyframe(frame)) {
-          relative[i] = DistalImageAngle(
-              model, camera, trajectory.at(frame), limb.chain, limb.target, /*relative=*/true);
-        } else if (const auto angle = AngleAt(limb.target, frame)) {
-          const BodyPose solved = SolveLimbInImagePlaneWithAngle(model,
-                                                                 camera,
-                                                                 pose_before_limbs(frame),
-                                                                 limb.chain,
-                                                                 limb.target,
-                                                                 *limb.target.pixel[i],
-                                                                 *angle,
-                                                                 limb.bend_sign);
-          relative[i] =
-              DistalImageAngle(model, camera, solved, limb.chain, limb.target, /*relative=*/true);
-        }
+  for (size_t li = 0; li < limbs.size() && options.mode == MotionMode::kPlanar; ++li) {
+    const Limb& limb = limbs[li];
+    if (std::none_of(limb.target.angle_rad.begin(),
+                     limb.target.angle_rad.end(),
+                     [](const std::optional<double>& a) { return a.has_value(); }))
+      continue;  // no angle measured: the interpolated poses' own angles stand
+    std::vector<std::optional<double>>& relative = relative_angle[li];
+    relative.resize(limb.target.pixel.size());
+    for (size_t i = 0; i < relative.size(); ++i) {
+      const int frame = limb.target.first_frame + static_cast<int>(i);
+      if (frame < trajectory.first_frame || frame > last_frame) continue;
+      BodyPose& pose = trajectory.at(frame);
+      if (!is_keyframe(frame)) {
+        const std::optional<double> angle = AngleAt(limb.target, frame);
+        if (!angle) continue;
+        pose = SolveLimbInImagePlaneWithAngle(model,
+                                              camera,
+                                              pose,
+                                              limb.chain,
+                                              limb.target,
+                                              *limb.target.pixel[i],
+                                              *angle,
+                                              limb.bend_sign);
       }
-      if (std::none_of(limb.target.angle_rad.begin(),
-                       limb.target.angle_rad.end(),
-                       [](const std::optional<double>& a) { return a.has_value(); })) {
-        relative.clear();  // no angle measured: the interpolated poses' own angles stand
-      } else {
-        relative = FillAngleGaps(relative);
-      }
+      relative[i] =
+          DistalImageAngle(model, camera, pose, limb.chain, limb.target, /*relative=*/true);
     }
+    relative = FillAngleGaps(relative);
   }
 
   for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
     if (is_keyframe(frame)) continue;  // fitted
-    BodyPose pose = pose_before_limbs(frame);
-    const int interval = KeyframeIntervalOf(keyframes, frame);
-    const std::vector<Part>& following = followers[interval];
-    const BodyPose before_limbs = pose;
+    BodyPose& pose = trajectory.at(frame);
+    const std::vector<Part>& following = followers[KeyframeIntervalOf(keyframes, frame)];
     for (size_t li = 0; li < limbs.size(); ++li) {
       const Limb& limb = limbs[li];
       // A follower's track is lost in the whole interval: its filled samples are only a guess.
@@ -481,27 +479,18 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
         continue;
       const auto pixel = PixelAt(limb.target, frame);
       if (!pixel) continue;
+      const std::vector<std::optional<double>>& relative = relative_angle[li];
       const int i = frame - limb.target.first_frame;
-      const std::optional<double> angle = AngleAt(limb.target, frame);
-      if (angle && options.mode == MotionMode::kPlanar) {
-        pose = SolveLimbInImagePlaneWithAngle(
-            model, camera, pose, limb.chain, limb.target, *pixel, *angle, limb.bend_sign);
-        continue;
-      }
-      if (!relative_angle[li].empty() && relative_angle[li][i]) {
-        TurnDistalTo(model,
-                     camera,
-                     limb.chain,
-                     limb.target,
-                     *relative_angle[li][i],
-                     /*relative=*/true,
-                     &pose);
+      if (!relative.empty() && AngleAt(limb.target, frame)) continue;  // solved above
+      if (!relative.empty() && relative[i]) {
+        TurnDistalTo(
+            model, camera, limb.chain, limb.target, *relative[i], /*relative=*/true, &pose);
       }
       pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
     }
-    for (Part upper : following) FollowTwinLimb(upper, before_limbs, &pose);
+    for (Part upper : following)
+      FollowTwinLimb(upper, before_limbs[frame - trajectory.first_frame], &pose);
     for (Part upper : copied_to_twins) CopyToTwinLimb(upper, &pose);
-    trajectory.at(frame) = pose;
   }
   return trajectory;
 }
