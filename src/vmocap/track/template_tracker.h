@@ -124,7 +124,13 @@ struct TemplateTrackerOptions {
   int angle_search_steps = 2;
   // Search radius R = search_radius_fraction * L + velocity_allowance * |v| pixels (L: the anchor
   // segment's length, v: the last frame-to-frame motion), at least min_search_radius_px; a lost
-  // point searches twice as far.
+  // point searches twice as far. A pass starts from its keyframe with v = 0, so a hand moving
+  // faster than about R per frame there is lost at the first step (jumping jacks keyed mid-swing).
+  // Tried and not kept (vmocap synth jumping jacks keyed every 16 frames, mean px where tracked /
+  // wrongly lost): a first step searching 1 L and twice the angles gave the appearance tracker
+  // 1.25 / 28.0% -> 1.56 / 18.1% (its maximum 14 -> 39 px: a look-alike within reach) and the model
+  // tracker 2.44 / 8.0% -> 2.50 / 4.0%; starting with the motion of the pass that arrived at the
+  // keyframe gave 1.59 / 24.3% and 2.64 / 7.3%.
   double search_radius_fraction = 0.5;
   double velocity_allowance = 0.5;
   int min_search_radius_px = 4;
@@ -196,7 +202,11 @@ struct TemplateTrackerOptions {
   double guided_lost_residual_ratio = 1.2;
   double guided_update_residual_ratio = 0.5;
   // kUpdateEveryFrame re-cuts the templates only after a match this good (a partly hidden point's
-  // match is worse and must not teach the template the occluder).
+  // match is worse and must not teach the template the occluder). Jumping jacks' hands brighten
+  // overhead (lit from above) until they match their keyframe templates at 1-3 times the texture,
+  // so following them needs updates at poorer matches, but those drift (appearance tracker, start
+  // and end keys, mean px where tracked / wrongly lost): 0.35: 2.56 / 47.0%, 0.6: 4.60 / 44.9%,
+  // 0.8: 3.52 / 30.7% (left hand 9.0% lost but 2.85 px off).
   double update_residual_ratio = 0.35;
   TemplateRefresh refresh = TemplateRefresh::kKeyframeOnly;
   SubpixelFit fit = SubpixelFit::kParabola;

@@ -723,6 +723,12 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
     // forward for the low shelf, out of the refinement's reach (vmocap bench paper, shelf
     // template-ik + refine 2.52 -> 4.27 px mean, visible 1.08 -> 2.40, r_elbow 5.3 -> 17.6); on
     // the walks the whole clip's mean went 3.09 -> 2.95, 3.68 -> 2.78, 4.04 -> 3.66, 4.35 -> 4.55.
+    // The twin's pose can show a landmark the user did not key (the shelf reach's last keyframe:
+    // the far hand tip peeks past the near arm). Taking instead the first guess that hides all of
+    // the limb's landmarks (twin's pose, the nearest keyframe's, the rest pose) was measured too:
+    // it picks the nearest keyframe's there and the shelf went 2.40 -> 4.66 px mean (r_hand_tip
+    // 18.9 -> 32.2) for the same reason; the rest pose alone, relative to a trunk bent 57 degrees,
+    // swings the arm back (4.61).
     for (Part upper : LimbsWithUnseenTwins(measured[i], keys.exclude))
       CopyToTwinLimb(upper, &out.pose);
     const Reprojection reprojection =
