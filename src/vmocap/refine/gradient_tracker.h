@@ -79,7 +79,11 @@ struct GradientTrackerOptions {
   // refine walk / shelf 6.36 / 26.1 px at 1000, 6.15 / 20.6 at 100. Without the anchor a weak
   // prior let the steps drift (100: walk 1.92 px, p95 9.7) and a strong one held the shelf's trunk
   // at the initial trajectory's wrong bend (10000: shelf 11.1 px); the anchor bounds the drift, so
-  // the prior only has to keep unobservable DOFs put.
+  // the prior only has to keep unobservable DOFs put. Trusting the template-ik start more where it
+  // was measured (the limb's prior x10 / x100 in frames where its hand or foot was tracked) was
+  // tried: tik + refine, start and end keys, jumping jacks 9.00 -> 8.91 / 8.65 px, but the shelf
+  // 2.40 -> 3.01 / 6.51 and builtin:wave 0.34 -> 1.69 / 1.59 (a tracked point pins only the limb's
+  // end; the IK's elbow and wrist are held with it).
   double prior_weight = 100.0;
   // A part's rotation is solved on the levels where its subtree covers at least this many pixels.
   int min_part_pixels = 40;
