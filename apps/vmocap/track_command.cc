@@ -34,7 +34,8 @@ void SetupTrack(CLI::App& app) {
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH");
   cmd->add_flag("--suggest-keyframes",
                 args->suggest_keyframes,
-                "print the frames where another keyframe would help most (lowest confidence)");
+                "print the frames where another keyframe would help most (the middles of the least "
+                "confident stretches)");
   cmd->add_option(
       "--overlay", args->overlay, "also write the video with the model drawn over it (mp4)");
   cmd->callback([args] {

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
-#include <tuple>
+#include <limits>
 
 namespace vmocap::editor {
 
@@ -10,30 +10,71 @@ std::vector<int> SuggestKeyframes(const MotionFile& result,
                                   const std::vector<int>& keyframes,
                                   int count,
                                   int min_spacing) {
-  // (rank class, badness, frame): confidence-rated frames first (class 0), then residual-only
-  // (class 1).
-  std::vector<std::tuple<int, double, int>> candidates;
+  // Badness of each frame, 0..1: 1 - confidence; for frames without one, the residual relative to
+  // the largest. Frames with neither figure are never suggested.
+  const int n = static_cast<int>(result.frames.size());
+  std::vector<double> badness(n, 0.0);
+  std::vector<char> rated(n, 0);
+  double max_residual = 0;
   for (const MotionFrame& f : result.frames) {
+    if (!f.confidence && f.residual) max_residual = std::max(max_residual, *f.residual);
+  }
+  for (int i = 0; i < n; ++i) {
+    const MotionFrame& f = result.frames[i];
     if (f.confidence) {
-      candidates.emplace_back(0, 1.0 - *f.confidence, f.frame);
+      badness[i] = std::clamp(1.0 - *f.confidence, 0.0, 1.0);
+      rated[i] = 1;
     } else if (f.residual) {
-      candidates.emplace_back(1, *f.residual, f.frame);
+      badness[i] = max_residual > 0 ? *f.residual / max_residual : 0.0;
+      rated[i] = 1;
     }
   }
-  // Worst first; ties broken by the earlier frame so the result is deterministic.
-  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
-    if (std::get<0>(a) != std::get<0>(b)) return std::get<0>(a) < std::get<0>(b);
-    if (std::get<1>(a) != std::get<1>(b)) return std::get<1>(a) > std::get<1>(b);
-    return std::get<2>(a) < std::get<2>(b);
-  });
+  // A keyframe fixes the frames around it, up to the neighbouring keyframes. A candidate is worth
+  // the error it would take away, modelled as each frame's badness times how much nearer a
+  // keyframe the candidate brings it (frames): the middle of the longest poorly fitted stretch
+  // wins. Measured by keying the first suggestion each round (vmocap synth clips, template-ik +
+  // refine, mean px with 3 / 4 / 5 / 6 / 8 keys): jumping jacks 4.81 / 3.71 / 3.72 / 3.53 / 3.41,
+  // evenly spaced keys 5.46 / 4.47 / 4.11 / 4.21 / 3.88; CMU 131_01 walk 17.50 / 16.95 / 13.87 /
+  // 12.14, evenly spaced 17.38 / 14.05 / 13.08 / 14.41. Ranking frames by their own badness
+  // clustered the suggestions (jacks 7.62 / 5.16 / 4.66 / 4.58 / 4.00, walk 22.42 / 18.60 /
+  // 16.84 / 15.65), and dividing the gain by the frame's distance (a relative reduction) made the
+  // ranking too flat (jacks 4.77 / 4.32 / 4.15 / 3.96 / 3.75, walk 17.64 / 31.06 / 22.57 / 23.03).
+  const double no_key = 2.0 * std::max(n, 1);  // the distance where no keyframe is in range
+  std::vector<double> distance(n, no_key);
+  auto add_key = [&](int frame) {
+    for (int i = 0; i < n; ++i)
+      distance[i] = std::min(distance[i], double(std::abs(result.frames[i].frame - frame)));
+  };
+  for (int k : keyframes) add_key(k);
   std::vector<int> chosen;
   auto far_from = [&](int frame, const std::vector<int>& frames) {
     return std::all_of(
         frames.begin(), frames.end(), [&](int f) { return std::abs(f - frame) >= min_spacing; });
   };
-  for (const auto& [rank, badness, frame] : candidates) {
-    if (static_cast<int>(chosen.size()) >= count) break;
-    if (far_from(frame, keyframes) && far_from(frame, chosen)) chosen.push_back(frame);
+  while (static_cast<int>(chosen.size()) < count) {
+    int best = -1;
+    double best_gain = 0;
+    for (int c = 0; c < n; ++c) {
+      const int frame = result.frames[c].frame;
+      if (!rated[c] || !far_from(frame, keyframes) || !far_from(frame, chosen)) continue;
+      double gain = 0;
+      for (int i = 0; i < n; ++i) {
+        if (distance[i] <= 0 || badness[i] <= 0) continue;
+        const double closer = distance[i] - std::abs(result.frames[i].frame - frame);
+        if (closer > 0) gain += badness[i] * closer;
+      }
+      // Of equal gains (a stretch of even length has two middles), the one farther from a keyframe,
+      // then the earlier frame.
+      const double tie = 1e-9 * best_gain;
+      if (gain > best_gain + tie ||
+          (best >= 0 && gain >= best_gain - tie && distance[c] > distance[best])) {
+        best_gain = std::max(gain, best_gain);
+        best = c;
+      }
+    }
+    if (best < 0) break;
+    chosen.push_back(result.frames[best].frame);
+    add_key(chosen.back());
   }
   return chosen;
 }

@@ -1,4 +1,5 @@
-// Where another keyframe would help: the frames of a tracked result that the method trusts least.
+// Where another keyframe would help: the middles of the stretches of a tracked result that the
+// method trusts least.
 #pragma once
 
 #include <vector>
@@ -7,10 +8,11 @@
 
 namespace vmocap::editor {
 
-// Returns up to `count` frames of `result`, worst first: lowest confidence (or, for frames without
-// one, highest residual ranked after every frame with a confidence), each at least `min_spacing`
-// frames from the others and from `keyframes`. Frames with neither confidence nor residual are
-// never suggested.
+// Returns up to `count` frames of `result` to key next, most useful first: each maximises the sum
+// over frames of their badness (1 - confidence, or for frames without one the residual relative to
+// the largest) times how many frames nearer a keyframe it would bring them, given `keyframes` and
+// the frames already suggested; each is at least `min_spacing` frames from the others and from
+// `keyframes`. Frames with neither confidence nor residual are never suggested.
 std::vector<int> SuggestKeyframes(const MotionFile& result,
                                   const std::vector<int>& keyframes,
                                   int count,

@@ -16,22 +16,34 @@ MotionFile WithConfidence(const std::vector<double>& confidence) {
   return motion;
 }
 
-TEST(SuggestKeyframes, WorstFirstSpacedApartAndAwayFromKeyframes) {
-  //                                  10   11   12   13   14   15   16   17   18   19   20
-  const MotionFile m = WithConfidence({0.9, 0.8, 0.2, 0.3, 0.9, 0.9, 0.5, 0.9, 0.1, 0.9, 0.95});
-  // 18 is worst, then 12; 13 is too near 12; then 16; 11 is too near 12; of the 0.9 ties the
-  // earliest far enough go first: 10, then 14.
-  EXPECT_EQ(SuggestKeyframes(m, {}, 5, 2), (std::vector<int>{18, 12, 16, 10, 14}));
-  EXPECT_EQ(SuggestKeyframes(m, {}, 2, 2), (std::vector<int>{18, 12}));
-  // A keyframe at 19 rules out 18 (and 17, 20) at spacing 2.
-  EXPECT_EQ(SuggestKeyframes(m, {19}, 2, 2), (std::vector<int>{12, 16}));
+TEST(SuggestKeyframes, AnEvenlyPoorIntervalIsSplitInTheMiddle) {
+  // Frames 10..30, keyed at both ends, all equally poor: the middle first, then the middles of the
+  // two halves (equal gains: the earlier first).
+  const MotionFile m = WithConfidence(std::vector<double>(21, 0.5));
+  EXPECT_EQ(SuggestKeyframes(m, {10, 30}, 3, 2), (std::vector<int>{20, 15, 25}));
+  EXPECT_EQ(SuggestKeyframes(m, {10, 30}, 1, 2), (std::vector<int>{20}));
+  // A keyframe already in the middle: the halves' middles.
+  EXPECT_EQ(SuggestKeyframes(m, {10, 20, 30}, 2, 2), (std::vector<int>{15, 25}));
 }
 
-TEST(SuggestKeyframes, ResidualRanksFramesWithoutConfidenceAfterTheOthers) {
-  MotionFile m = WithConfidence({0.7, -1, -1, 0.6});
-  m.frames[1].residual = 9.0;
-  m.frames[2].residual = 12.0;
-  EXPECT_EQ(SuggestKeyframes(m, {}, 4, 1), (std::vector<int>{13, 10, 12, 11}));
+TEST(SuggestKeyframes, APoorStretchOutweighsOneWorseFrameNearAKeyframe) {
+  // Frames 0..40 keyed at both ends: frame 3 is the single worst, frames 24..32 are poor. Keying 3
+  // would fix little (frame 0 is a keyframe); the suggestion lands inside the stretch.
+  std::vector<double> confidence(41, 0.9);
+  confidence[3] = 0.0;
+  for (int f = 24; f <= 32; ++f) confidence[f] = 0.2;
+  MotionFile m = WithConfidence(confidence);
+  for (size_t i = 0; i < m.frames.size(); ++i) m.frames[i].frame = static_cast<int>(i);
+  EXPECT_EQ(SuggestKeyframes(m, {0, 40}, 3, 3), (std::vector<int>{27, 13, 31}));
+  // Spacing 12 from the keyframes and from each other leaves room for two.
+  EXPECT_EQ(SuggestKeyframes(m, {0, 40}, 10, 12), (std::vector<int>{27, 13}));
+}
+
+TEST(SuggestKeyframes, ResidualRatesFramesWithoutConfidence) {
+  MotionFile m = WithConfidence({-1, -1, -1, -1, -1});
+  for (size_t i = 0; i < m.frames.size(); ++i) m.frames[i].residual = i == 2 ? 10.0 : 1.0;
+  // No keyframe in range: the frame the badness is heaviest around, then the nearer end.
+  EXPECT_EQ(SuggestKeyframes(m, {}, 2, 1), (std::vector<int>{12, 10}));
 }
 
 TEST(SuggestKeyframes, NothingToSuggestWithoutFigures) {

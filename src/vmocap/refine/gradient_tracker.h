@@ -316,11 +316,4 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const GradientTrackerOptions& options,
                                    const RefineProgress& progress = {});
 
-// Returns up to `count` frames (ascending) that would most help as new keyframes: the lowest
-// confidence, at least `min_spacing` frames from each other and from the existing `keyframes`.
-std::vector<int> SuggestKeyframes(const RefinedTrajectory& refined,
-                                  const std::vector<int>& keyframes,
-                                  int count,
-                                  int min_spacing);
-
 }  // namespace vmocap

@@ -475,18 +475,5 @@ TEST(BlendPasses, KeyframesStayExactAndFewPixelsKeepTheDistanceShare) {
   EXPECT_NEAR(p.ThighAngle(BlendPasses(p.f, p.b, p.fs, p.bs, 0.25, options)), 0.675, 1e-9);
 }
 
-TEST(SuggestKeyframes, PicksTheLeastConfidentFramesSpacedApart) {
-  RefinedTrajectory refined;
-  refined.trajectory.first_frame = 10;
-  refined.trajectory.poses.resize(30);
-  refined.confidence.assign(30, 0.9);
-  refined.confidence[5] = 0.2;   // frame 15
-  refined.confidence[6] = 0.25;  // frame 16: too close to 15
-  refined.confidence[20] = 0.5;  // frame 30
-  refined.confidence[28] = 0.1;  // frame 38: too close to the keyframe 39
-  const std::vector<int> suggested = SuggestKeyframes(refined, {10, 39}, 2, 5);
-  EXPECT_EQ(suggested, (std::vector<int>{15, 30}));
-}
-
 }  // namespace
 }  // namespace vmocap

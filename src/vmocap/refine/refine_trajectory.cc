@@ -280,31 +280,4 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
   return out;
 }
 
-std::vector<int> SuggestKeyframes(const RefinedTrajectory& refined,
-                                  const std::vector<int>& keyframes,
-                                  int count,
-                                  int min_spacing) {
-  const int first = refined.trajectory.first_frame;
-  const int n = static_cast<int>(refined.confidence.size());
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  // Lowest confidence first; ties by frame for a deterministic answer.
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return refined.confidence[a] < refined.confidence[b];
-  });
-  std::vector<int> taken = keyframes, out;
-  for (int i : order) {
-    if (static_cast<int>(out.size()) >= count) break;
-    const int frame = first + i;
-    if (refined.confidence[i] >= 1.0) break;
-    const bool far = std::all_of(
-        taken.begin(), taken.end(), [&](int k) { return std::abs(k - frame) >= min_spacing; });
-    if (!far) continue;
-    taken.push_back(frame);
-    out.push_back(frame);
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 }  // namespace vmocap
