@@ -610,6 +610,9 @@ void TemplateTrackerOptions::Check() const {
   VMOCAP_CHECK(recover_residual_ratio > 0 && recover_residual_ratio <= lost_residual_ratio)
       << recover_residual_ratio << " vs " << lost_residual_ratio;
   VMOCAP_CHECK(agreement_fraction > 0) << agreement_fraction;
+  VMOCAP_CHECK(clearly_better_fraction >= 0 && clearly_better_fraction <= 1)
+      << clearly_better_fraction;
+  VMOCAP_CHECK(clearly_better_margin >= 0) << clearly_better_margin;
   VMOCAP_CHECK(redetect_residual_ratio > 0 && redetect_residual_ratio <= lost_residual_ratio)
       << redetect_residual_ratio << " vs " << lost_residual_ratio;
   VMOCAP_CHECK(redetect_agreement_fraction >= 0 &&
@@ -780,6 +783,18 @@ void Blend(const Pass& forward,
         const double ratio = (1 - w) * forward.residual_ratio[i] + w * backward.residual_ratio[i];
         track->confidence[i] = ResidualConfidence(ratio, options.lost_residual_ratio) *
                                (1.0 - disagreement / tolerance_px);
+      } else if (const double better =
+                     std::min(forward.residual_ratio[i], backward.residual_ratio[i]),
+                 worse = std::max(forward.residual_ratio[i], backward.residual_ratio[i]);
+                 better < options.clearly_better_fraction * worse &&
+                 worse - better >= options.clearly_better_margin) {
+        // They cannot both be right, but one matches far better than the other: the other has
+        // lost the point while still matching what was behind it (see clearly_better_fraction).
+        const Pass& pass = forward.residual_ratio[i] == better ? forward : backward;
+        track->position[i] = pass.position[i];
+        track->angle_rad[i] = pass.angle[i];
+        track->confidence[i] =
+            0.5 * ResidualConfidence(pass.residual_ratio[i], options.lost_residual_ratio);
       } else {
         // They cannot both be right, and which one is cannot be told from here (the wrong one has
         // usually locked onto a look-alike: the other foot, the other hand): lost, so the

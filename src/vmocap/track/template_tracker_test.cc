@@ -53,7 +53,9 @@ SlideClip MakeSlideClip(const fs::path& dir,
                         Eigen::Vector2d velocity,
                         std::optional<cv::Rect> body,
                         const std::vector<int>& covered_frames = {},
-                        std::optional<Eigen::Vector2d> twin_at = std::nullopt) {
+                        std::optional<Eigen::Vector2d> twin_at = std::nullopt,
+                        Eigen::Vector2d jump = Eigen::Vector2d::Zero(),
+                        double decoy_noise = -1) {
   const cv::Mat background = Texture(kHeight, kWidth, 2.0, 40, 200, 1);
   const cv::Mat hand = Texture(kHandLength, kHand, 1.2, 0, 255, 2);
   const cv::Mat shirt = Texture(kHeight, kWidth, 4.0, 90, 150, 3);
@@ -77,9 +79,23 @@ SlideClip MakeSlideClip(const fs::path& dir,
                    cv::INTER_LINEAR);
     *image = image->mul(1 - mask) + placed.mul(mask);
   };
+  // A decoy: a copy of the hand with noise of decoy_noise gray levels (sigma) left where the hand
+  // starts, which jumps away by `jump` after frame 0.
+  cv::Mat decoy_background = background.clone();
+  if (decoy_noise >= 0) {
+    place_hand(start, &decoy_background);
+    const cv::Rect box(static_cast<int>(start.x()) - kHand / 2 - 1,
+                       static_cast<int>(start.y()) - kHandLength / 2 - 1,
+                       kHand + 2,
+                       kHandLength + 2);
+    cv::Mat noise(box.size(), CV_32F);
+    cv::RNG rng(4);
+    rng.fill(noise, cv::RNG::NORMAL, 0, decoy_noise);
+    decoy_background(box) += noise;
+  }
   for (int f = 0; f < frames; ++f) {
-    const Eigen::Vector2d centre = start + f * velocity;
-    cv::Mat image = background.clone();
+    const Eigen::Vector2d centre = start + f * velocity + (f > 0 ? jump : Eigen::Vector2d::Zero());
+    cv::Mat image = (f > 0 ? decoy_background : background).clone();
     if (twin_at) place_hand(*twin_at, &image);  // the other hand, identical, standing still
     place_hand(centre, &image);
     if (body) shirt(*body).copyTo(image(*body));
@@ -226,6 +242,37 @@ TEST(TemplateTracker, BothPassesLostButFindingTheSamePlaceIsTracked) {
   }
   for (int f : {6, 7, 22, 23}) {
     EXPECT_EQ(agreeing.tracks[0].state[f], TrackState::kLost) << "frame " << f;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, OfTwoDisagreeingPassesAClearlyBetterMatchIsKept) {
+  const fs::path dir = TempDir("decoy");
+  // The hand jumps 30 px after frame 0, beyond the forward pass's reach, and a copy of it stays
+  // where it was: the forward pass "tracks" the copy while the backward pass follows the hand.
+  for (const double noise : {20.0, 0.0}) {
+    const SlideClip clip = MakeSlideClip(
+        dir, 20, {50.3, 60.6}, {1.1, 0.4}, std::nullopt, {}, std::nullopt, {30, 0}, noise);
+    VideoReader video(clip.video);
+    const PointTracks tracks =
+        TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
+    TemplateTrackerOptions off;
+    off.clearly_better_fraction = 0;
+    const PointTracks without = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, off);
+    int kept = 0;
+    for (int f = 2; f < 18; ++f) {
+      EXPECT_EQ(without.tracks[0].state[f], TrackState::kLost) << "frame " << f;
+      if (tracks.tracks[0].state[f] != TrackState::kTracked) continue;
+      ++kept;
+      if (noise > 0) ExpectTrackedNear(tracks.tracks[0], clip, f);
+    }
+    if (noise > 0) {
+      // A noisy copy matches far worse than the hand: the backward pass is kept.
+      EXPECT_GE(kept, 13);
+    } else {
+      // An exact copy matches about as well as the hand: which pass is right cannot be told.
+      EXPECT_LE(kept, 1);
+    }
   }
   fs::remove_all(dir);
 }
