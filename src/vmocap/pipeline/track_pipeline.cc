@@ -130,6 +130,13 @@ MotionFile MotionFromTrajectory(const BodyModel& model,
   return motion;
 }
 
+int RefinementLevels(double body_px, double coarsest_body_px, int min_levels) {
+  VMOCAP_CHECK(coarsest_body_px > 0 && min_levels >= 1) << coarsest_body_px << ", " << min_levels;
+  int levels = 1;
+  while (body_px > coarsest_body_px * (1 << (levels - 1)) && levels < 12) ++levels;
+  return std::max(levels, min_levels);
+}
+
 TrackResult RunTrack(const std::filesystem::path& video_path,
                      const KeysFile& keys,
                      const std::string& keys_path,
@@ -180,6 +187,20 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   std::vector<int> keyframe_frames;
   for (const FittedKeyframe& kf : fit.keyframes) keyframe_frames.push_back(kf.frame);
   GradientTrackerOptions refinement = options.refinement;
+  // The refinement's reach is a few pixels on its coarsest level, so the pyramid deepens with the
+  // body's size in the image (the 640x480 clips' 145-310 px bodies keep 4 levels). Rendered at
+  // 1920x1440, template-ik + refine with 4 / 5 / 6 levels: the shelf reach (an 870 px body)
+  // 15.1 / 9.2 / 7.9 px mean, the walk (436 px, the far arm excluded) 2.65 / 3.11 px; the walk's
+  // legs move less per frame than the reaching arm. A body at most 64 px tall on the coarsest level
+  // gives the walk 4 levels and the shelf 5.
+  double body_px = 0;
+  for (const FittedKeyframe& kf : fit.keyframes) {
+    Eigen::Vector2d low = kf.pixel[0], high = kf.pixel[0];
+    for (const Eigen::Vector2d& p : kf.pixel) low = low.cwiseMin(p), high = high.cwiseMax(p);
+    body_px = std::max(body_px, (high - low).maxCoeff());
+  }
+  refinement.pyramid_levels =
+      RefinementLevels(body_px, options.coarsest_level_body_px, refinement.pyramid_levels);
   // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
   // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
   if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;

@@ -49,6 +49,10 @@ struct TrackOptions {
   // The gradient refinement; with the linear initial trajectory its constant_velocity_weight is
   // always 1.
   GradientTrackerOptions refinement;
+  // The refinement's pyramid gets more levels than refinement.pyramid_levels where needed for the
+  // body (its largest extent over the fitted keyframes) to be at most this tall on the coarsest
+  // level, pixels: a large image moves the body by more pixels a frame (RefinementLevels).
+  double coarsest_level_body_px = 64;
   // Replaces template matching (template-ik only) when set: where `point`'s anchor is in `frame`
   // (pixels) and its segment's image angle (radians, as PointTrack::angle_rad), or nullopt where
   // unknown. For reference experiments with a perfect tracker (e.g. the ground truth's anchors);
@@ -59,6 +63,11 @@ struct TrackOptions {
   // parts cover it) and rebuild the initial trajectory and the refinement from those tracks.
   bool retrack = true;
 };
+
+// Returns the number of pyramid levels the refinement uses for a body `body_px` pixels tall (its
+// largest extent): at least `min_levels`, and enough halvings that the body is at most
+// `coarsest_body_px` tall on the coarsest level.
+int RefinementLevels(double body_px, double coarsest_body_px, int min_levels);
 
 // Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output"; "retrack" between
 // the two refinement passes of template-ik with TrackOptions::retrack, whose frames "refine"

@@ -49,6 +49,17 @@ TEST(MotionFromTrajectory, MarksWhatTheModelHides) {
   for (bool v : *m.frames[1].visible) EXPECT_FALSE(v);
 }
 
+TEST(RefinementLevels, DeepensThePyramidWithTheBodysSize) {
+  // A body at most 64 px tall on the coarsest level, and never fewer than the minimum.
+  EXPECT_EQ(RefinementLevels(310, 64, 4), 4);  // the 640x480 clips
+  EXPECT_EQ(RefinementLevels(512, 64, 4), 4);
+  EXPECT_EQ(RefinementLevels(513, 64, 4), 5);
+  EXPECT_EQ(RefinementLevels(870, 64, 4), 5);  // the shelf reach at 1920x1440
+  EXPECT_EQ(RefinementLevels(1500, 64, 4), 6);
+  EXPECT_EQ(RefinementLevels(100, 64, 1), 2);
+  EXPECT_EQ(RefinementLevels(0, 64, 1), 1);
+}
+
 TEST(ParseInitialTrajectory, NamesAndErrors) {
   EXPECT_EQ(ParseInitialTrajectory("linear"), InitialTrajectoryKind::kLinear);
   EXPECT_EQ(ParseInitialTrajectory("template-ik"), InitialTrajectoryKind::kTemplateIk);
