@@ -173,13 +173,13 @@ struct TemplateTrackerOptions {
   // reported lost.
   double agreement_fraction = 0.25;
   // Unless one of them matches below clearly_better_fraction of the other's residual ratio: then
-  // that one is kept (clearly_better_fraction 0 turns this off). A pass that has lost a hand can go on "tracking" what was
-  // behind it: on a 1920x1440 synthetic shelf reach the forward pass stayed where the hand had
-  // hung over the trousers, at 0.87 of the texture (the template's outline is wider than a hand
-  // seen from the side), while the backward pass followed the hand at 0.28-0.72; every frame was
-  // lost and template-ik + refine came to 68.6 px mean, 15.1 px with this rule. At 640x480 (walk,
-  // shelf, jumping jacks, both trackers) only the jacks' appearance tracker changed: 1.13 px /
-  // 53.9% wrongly lost -> 1.10 / 52.6% (0.7: 1.74 / 50.7%, a look-alike kept).
+  // that one is kept (clearly_better_fraction 0 turns this off). A pass that has lost a hand can go
+  // on "tracking" what was behind it: on a 1920x1440 synthetic shelf reach the forward pass stayed
+  // where the hand had hung over the trousers, at 0.87 of the texture (the template's outline is
+  // wider than a hand seen from the side), while the backward pass followed the hand at 0.28-0.72;
+  // every frame was lost and template-ik + refine came to 68.6 px mean, 15.1 px with this rule. At
+  // 640x480 (walk, shelf, jumping jacks, both trackers) only the jacks' appearance tracker
+  // changed: 1.13 px / 53.9% wrongly lost -> 1.10 / 52.6% (0.7: 1.74 / 50.7%, a look-alike kept).
   // Two good matches differ by that factor by chance (an exact copy of the hand left behind:
   // 0.03 against 0.07), so the ratios must also be clearly_better_margin apart.
   double clearly_better_fraction = 0.5;
