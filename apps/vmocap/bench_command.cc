@@ -81,8 +81,8 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
       << "\nvisible landmarks: those the rendered body does not hide in that frame (the far "
          "side's are often hidden in these side views and cannot be measured from the image)."
          "\noracle rows: the tracked points (head, hands, feet) and their image angles taken from "
-         "the ground truth, "
-         "a perfect tracker; the reference for the refinement, not results of the tool.\n";
+         "the ground truth, a perfect tracker; the reference for the refinement, not results of "
+         "the tool.\n";
 }
 
 void SetupBench(CLI::App& app) {

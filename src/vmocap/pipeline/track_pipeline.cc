@@ -86,6 +86,17 @@ std::vector<std::array<PointGuide, kNumTrackedPoints>> GuidesFromTrajectory(
   return guides;
 }
 
+// The largest width or height (pixels) of the fitted body's landmarks over all keyframes.
+double LargestKeyframeExtentPx(const KeyframeFit& fit) {
+  double extent = 0;
+  for (const FittedKeyframe& kf : fit.keyframes) {
+    Eigen::Vector2d low = kf.pixel[0], high = kf.pixel[0];
+    for (const Eigen::Vector2d& p : kf.pixel) low = low.cwiseMin(p), high = high.cwiseMax(p);
+    extent = std::max(extent, (high - low).maxCoeff());
+  }
+  return extent;
+}
+
 }  // namespace
 
 InitialTrajectoryKind ParseInitialTrajectory(const std::string& name, const std::string& place) {
@@ -132,8 +143,9 @@ MotionFile MotionFromTrajectory(const BodyModel& model,
 
 int RefinementLevels(double body_px, double coarsest_body_px, int min_levels) {
   VMOCAP_CHECK(coarsest_body_px > 0 && min_levels >= 1) << coarsest_body_px << ", " << min_levels;
+  constexpr int kMaxLevels = 12;  // a 2048-fold reduction: far beyond any image
   int levels = 1;
-  while (body_px > coarsest_body_px * (1 << (levels - 1)) && levels < 12) ++levels;
+  while (levels < kMaxLevels && body_px > coarsest_body_px * (1 << (levels - 1))) ++levels;
   return std::max(levels, min_levels);
 }
 
@@ -193,14 +205,8 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   // 15.1 / 9.2 / 7.9 px mean, the walk (436 px, the far arm excluded) 2.65 / 3.11 px; the walk's
   // legs move less per frame than the reaching arm. A body at most 64 px tall on the coarsest level
   // gives the walk 4 levels and the shelf 5.
-  double body_px = 0;
-  for (const FittedKeyframe& kf : fit.keyframes) {
-    Eigen::Vector2d low = kf.pixel[0], high = kf.pixel[0];
-    for (const Eigen::Vector2d& p : kf.pixel) low = low.cwiseMin(p), high = high.cwiseMax(p);
-    body_px = std::max(body_px, (high - low).maxCoeff());
-  }
-  refinement.pyramid_levels =
-      RefinementLevels(body_px, options.coarsest_level_body_px, refinement.pyramid_levels);
+  refinement.pyramid_levels = RefinementLevels(
+      LargestKeyframeExtentPx(fit), options.coarsest_level_body_px, refinement.pyramid_levels);
   // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
   // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
   if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;

@@ -772,47 +772,40 @@ void Blend(const Pass& forward,
     const int frame = first_frame + i;
     const bool has_f = forward.origin_of[i] >= 0 && forward.tracked[i];
     const bool has_b = backward.origin_of[i] >= 0 && backward.tracked[i];
+    const Pass* alone = nullptr;  // the one pass the frame is taken from, when not blended
     if (has_f && has_b) {
-      const int f0 = forward.origin_of[i], b0 = backward.origin_of[i];
-      const double w = b0 > f0 ? double(frame - f0) / (b0 - f0) : 0.5;
       const double disagreement = (forward.position[i] - backward.position[i]).norm();
       if (disagreement <= tolerance_px) {
+        const int f0 = forward.origin_of[i], b0 = backward.origin_of[i];
+        const double w = b0 > f0 ? double(frame - f0) / (b0 - f0) : 0.5;
         track->position[i] = (1 - w) * forward.position[i] + w * backward.position[i];
         track->angle_rad[i] =
             WrapAngle(forward.angle[i] + w * WrapAngle(backward.angle[i] - forward.angle[i]));
         const double ratio = (1 - w) * forward.residual_ratio[i] + w * backward.residual_ratio[i];
         track->confidence[i] = ResidualConfidence(ratio, options.lost_residual_ratio) *
                                (1.0 - disagreement / tolerance_px);
-      } else if (const double better =
-                     std::min(forward.residual_ratio[i], backward.residual_ratio[i]),
-                 worse = std::max(forward.residual_ratio[i], backward.residual_ratio[i]);
-                 better < options.clearly_better_fraction * worse &&
-                 worse - better >= options.clearly_better_margin) {
-        // They cannot both be right, but one matches far better than the other: the other has
-        // lost the point while still matching what was behind it (see clearly_better_fraction).
-        const Pass& pass = forward.residual_ratio[i] == better ? forward : backward;
-        track->position[i] = pass.position[i];
-        track->angle_rad[i] = pass.angle[i];
-        track->confidence[i] =
-            0.5 * ResidualConfidence(pass.residual_ratio[i], options.lost_residual_ratio);
-      } else {
-        // They cannot both be right, and which one is cannot be told from here (the wrong one has
-        // usually locked onto a look-alike: the other foot, the other hand): lost, so the
-        // positions are interpolated from frames where the passes agree. (Explicitly: a keyframe
-        // that does not give the point is blended by both chunks it ends and begins.)
+        track->state[i] = TrackState::kTracked;
+        continue;
+      }
+      // They cannot both be right. When one matches far better, the other has lost the point
+      // while still matching what was behind it (see clearly_better_fraction): the better one is
+      // kept. Otherwise which one is right cannot be told from here (the wrong one has usually
+      // locked onto a look-alike: the other foot, the other hand): lost, so the positions are
+      // interpolated from frames where the passes agree. (Explicitly: a keyframe that does not
+      // give the point is blended by both chunks it ends and begins.)
+      const bool forward_better = forward.residual_ratio[i] <= backward.residual_ratio[i];
+      const double better = (forward_better ? forward : backward).residual_ratio[i];
+      const double worse = (forward_better ? backward : forward).residual_ratio[i];
+      if (!(better < options.clearly_better_fraction * worse &&
+            worse - better >= options.clearly_better_margin)) {
         track->state[i] = TrackState::kLost;
         track->confidence[i] = 0;
         continue;
       }
-      track->state[i] = TrackState::kTracked;
+      alone = forward_better ? &forward : &backward;
     } else if (has_f || has_b) {
       // One pass only (the other lost, or no keyframe on that side): no agreement check possible.
-      const Pass& pass = has_f ? forward : backward;
-      track->position[i] = pass.position[i];
-      track->angle_rad[i] = pass.angle[i];
-      track->confidence[i] =
-          0.5 * ResidualConfidence(pass.residual_ratio[i], options.lost_residual_ratio);
-      track->state[i] = TrackState::kTracked;
+      alone = has_f ? &forward : &backward;
     } else if (forward.origin_of[i] >= 0 && backward.origin_of[i] >= 0 &&
                options.redetect_agreement_fraction > 0 &&
                forward.residual_ratio[i] <= options.redetect_residual_ratio &&
@@ -831,6 +824,13 @@ void Blend(const Pass& forward,
                              (1.0 - disagreement / tolerance_px);
       track->state[i] = TrackState::kTracked;
       (*redetected)[i] = 1;
+    }
+    if (alone) {
+      track->position[i] = alone->position[i];
+      track->angle_rad[i] = alone->angle[i];
+      track->confidence[i] =
+          0.5 * ResidualConfidence(alone->residual_ratio[i], options.lost_residual_ratio);
+      track->state[i] = TrackState::kTracked;
     }
   }
 }

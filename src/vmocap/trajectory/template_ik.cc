@@ -38,6 +38,16 @@ DofMask OnlyRotations(std::initializer_list<std::pair<Part, int>> active) {
   return mask;
 }
 
+// The tracked target's segment (from -> to) in the image for kinematics `k`, pixels.
+Eigen::Vector2d ProjectedSegment(const BodyModel& model,
+                                 const PinholeCamera& camera,
+                                 const BodyKinematics& k,
+                                 const TrackedTarget& target) {
+  const Landmarks3d landmarks = LandmarkPositions(model, k);
+  return camera.Project(landmarks[Index(target.to)]) -
+         camera.Project(landmarks[Index(target.from)]);
+}
+
 // Image angle (radians) of the tracked target's segment (from -> to) in `pose`; relative to the
 // limb's middle part (its joint towards the distal joint) when `relative`.
 double DistalImageAngle(const BodyModel& model,
@@ -48,10 +58,8 @@ double DistalImageAngle(const BodyModel& model,
                         bool relative) {
   BodyKinematics k;
   ForwardKinematics(model, pose, &k);
-  const Landmarks3d landmarks = LandmarkPositions(model, k);
   const auto angle = [](const Eigen::Vector2d& d) { return std::atan2(d.y(), d.x()); };
-  const double distal = angle(camera.Project(landmarks[Index(target.to)]) -
-                              camera.Project(landmarks[Index(target.from)]));
+  const double distal = angle(ProjectedSegment(model, camera, k, target));
   if (!relative) return distal;
   const Eigen::Vector2d middle = camera.Project(k.joint_position[Index(limb.distal)]) -
                                  camera.Project(k.joint_position[Index(limb.middle)]);
@@ -95,10 +103,7 @@ BodyPose SolveLimbInImagePlaneWithAngle(const BodyModel& model,
                                         double bend_sign) {
   BodyKinematics k;
   ForwardKinematics(model, pose, &k);
-  const Landmarks3d landmarks = LandmarkPositions(model, k);
-  const double length_px =
-      (camera.Project(landmarks[Index(target.to)]) - camera.Project(landmarks[Index(target.from)]))
-          .norm();
+  const double length_px = ProjectedSegment(model, camera, k, target).norm();
   const Eigen::Vector2d direction(std::cos(angle_rad), std::sin(angle_rad));
   const Eigen::Vector2d joint_pixel = pixel - target.fraction * length_px * direction;
   LimbChain to_joint = limb;
