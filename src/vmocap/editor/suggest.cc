@@ -38,11 +38,17 @@ std::vector<int> SuggestKeyframes(const MotionFile& result,
   // clustered the suggestions (jacks 7.62 / 5.16 / 4.66 / 4.58 / 4.00, walk 22.42 / 18.60 /
   // 16.84 / 15.65), and dividing the gain by the frame's distance (a relative reduction) made the
   // ranking too flat (jacks 4.77 / 4.32 / 4.15 / 3.96 / 3.75, walk 17.64 / 31.06 / 22.57 / 23.03).
-  const double no_key = 2.0 * std::max(n, 1);  // the distance where no keyframe is in range
-  std::vector<double> distance(n, no_key);
+  if (n == 0) return {};
+  const auto [first, last] = std::minmax_element(
+      result.frames.begin(), result.frames.end(), [](const MotionFrame& a, const MotionFrame& b) {
+        return a.frame < b.frame;
+      });
+  const int lo = first->frame, span = last->frame - first->frame + 1;
+  const int no_key = 2 * span;  // the distance (frames) where no keyframe is in range
+  std::vector<int> distance(n, no_key);
   auto add_key = [&](int frame) {
     for (int i = 0; i < n; ++i)
-      distance[i] = std::min(distance[i], double(std::abs(result.frames[i].frame - frame)));
+      distance[i] = std::min(distance[i], std::abs(result.frames[i].frame - frame));
   };
   for (int k : keyframes) add_key(k);
   std::vector<int> chosen;
@@ -50,24 +56,38 @@ std::vector<int> SuggestKeyframes(const MotionFile& result,
     return std::all_of(
         frames.begin(), frames.end(), [&](int f) { return std::abs(f - frame) >= min_spacing; });
   };
+  // gain[c]: sum over frames i of badness_i * max(0, distance_i - |frame_i - c|), a sum of tents,
+  // built from their slope changes (at frame_i -+ distance_i and frame_i) integrated twice: one
+  // pass over the frames instead of one per candidate (18000 frames: 3.7 s -> milliseconds).
+  // Indexed by frame - lo + no_key, so that every tent fits.
+  std::vector<double> slope_change(span + 2 * no_key + 1), gain(slope_change.size());
   while (static_cast<int>(chosen.size()) < count) {
+    std::fill(slope_change.begin(), slope_change.end(), 0.0);
+    for (int i = 0; i < n; ++i) {
+      if (distance[i] <= 0 || badness[i] <= 0) continue;
+      const int at = result.frames[i].frame - lo + no_key;
+      slope_change[at - distance[i]] += badness[i];
+      slope_change[at] -= 2 * badness[i];
+      slope_change[at + distance[i]] += badness[i];
+    }
+    double slope = 0, value = 0;
+    for (size_t x = 0; x < gain.size(); ++x) {
+      gain[x] = value;
+      slope += slope_change[x];
+      value += slope;
+    }
     int best = -1;
     double best_gain = 0;
     for (int c = 0; c < n; ++c) {
       const int frame = result.frames[c].frame;
       if (!rated[c] || !far_from(frame, keyframes) || !far_from(frame, chosen)) continue;
-      double gain = 0;
-      for (int i = 0; i < n; ++i) {
-        if (distance[i] <= 0 || badness[i] <= 0) continue;
-        const double closer = distance[i] - std::abs(result.frames[i].frame - frame);
-        if (closer > 0) gain += badness[i] * closer;
-      }
+      const double g = gain[frame - lo + no_key];
       // Of equal gains (a stretch of even length has two middles), the one farther from a keyframe,
       // then the earlier frame.
       const double tie = 1e-9 * best_gain;
-      if (gain > best_gain + tie ||
-          (best >= 0 && gain >= best_gain - tie && distance[c] > distance[best])) {
-        best_gain = std::max(gain, best_gain);
+      if (g > best_gain + tie ||
+          (best >= 0 && g >= best_gain - tie && distance[c] > distance[best])) {
+        best_gain = std::max(g, best_gain);
         best = c;
       }
     }
