@@ -141,12 +141,21 @@ MotionFile MotionFromTrajectory(const BodyModel& model,
   return motion;
 }
 
-int RefinementLevels(double body_px, double coarsest_body_px, int min_levels) {
-  VMOCAP_CHECK(coarsest_body_px > 0 && min_levels >= 1) << coarsest_body_px << ", " << min_levels;
-  constexpr int kMaxLevels = 12;  // a 2048-fold reduction: far beyond any image
+RefinementPyramid RefinementLevels(double body_px,
+                                   double coarsest_body_px,
+                                   double finest_body_px,
+                                   int min_levels) {
+  VMOCAP_CHECK(coarsest_body_px > 0 && finest_body_px > 0 && min_levels >= 1)
+      << coarsest_body_px << ", " << finest_body_px << ", " << min_levels;
+  constexpr int kMaxLevels = 8;  // GradientTrackerOptions' limit: a 128-fold reduction
+  RefinementPyramid pyramid;
+  while (pyramid.finest_level + 1 < kMaxLevels &&
+         body_px >= finest_body_px * (1 << (pyramid.finest_level + 1)))
+    ++pyramid.finest_level;
   int levels = 1;
   while (levels < kMaxLevels && body_px > coarsest_body_px * (1 << (levels - 1))) ++levels;
-  return std::max(levels, min_levels);
+  pyramid.levels = std::min(kMaxLevels, std::max(levels, pyramid.finest_level + min_levels));
+  return pyramid;
 }
 
 TrackResult RunTrack(const std::filesystem::path& video_path,
@@ -205,8 +214,19 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   // 15.1 / 9.2 / 7.9 px mean, the walk (436 px, the far arm excluded) 2.65 / 3.11 px; the walk's
   // legs move less per frame than the reaching arm. A body at most 64 px tall on the coarsest level
   // gives the walk 4 levels and the shelf 5.
-  refinement.pyramid_levels = RefinementLevels(
-      LargestKeyframeExtentPx(fit), options.coarsest_level_body_px, refinement.pyramid_levels);
+  //
+  // Below the finest level a large body gains nothing: rendered at 1920x1440, template-ik + refine
+  // stopping at level 0 / 1 / 2 (pyramid 5 levels): the shelf reach (870 px) 9.16 / 7.51 / 7.27 px
+  // mean, 21.3 / 9.6 / 6.7 s, 701 / 458 / 397 MB peak; the walk (436 px, 4 / 5 / 5 levels, the far
+  // arm excluded) 2.65 / 3.00 / 4.14 px. A body at least 400 px tall on the finest level gives the
+  // shelf level 1 and the walk level 0.
+  const RefinementPyramid pyramid =
+      RefinementLevels(LargestKeyframeExtentPx(fit),
+                       options.coarsest_level_body_px,
+                       options.finest_level_body_px,
+                       std::max(1, refinement.pyramid_levels - refinement.finest_level));
+  refinement.pyramid_levels = pyramid.levels;
+  refinement.finest_level = std::max(refinement.finest_level, pyramid.finest_level);
   // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
   // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
   if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;

@@ -53,6 +53,10 @@ struct TrackOptions {
   // body (its largest extent over the fitted keyframes) to be at most this tall on the coarsest
   // level, pixels: a large image moves the body by more pixels a frame (RefinementLevels).
   double coarsest_level_body_px = 64;
+  // The refinement stops at the coarsest level where the body is still at least this tall, pixels
+  // (level 0, full resolution, for a smaller body): finer levels of a large body add pixels, time
+  // and memory but no accuracy (RefinementLevels; measured in track_pipeline.cc).
+  double finest_level_body_px = 400;
   // Replaces template matching (template-ik only) when set: where `point`'s anchor is in `frame`
   // (pixels) and its segment's image angle (radians, as PointTrack::angle_rad), or nullopt where
   // unknown. For reference experiments with a perfect tracker (e.g. the ground truth's anchors);
@@ -64,10 +68,20 @@ struct TrackOptions {
   bool retrack = true;
 };
 
-// Returns the number of pyramid levels the refinement uses for a body `body_px` pixels tall (its
-// largest extent): at least `min_levels`, and enough halvings that the body is at most
-// `coarsest_body_px` tall on the coarsest level.
-int RefinementLevels(double body_px, double coarsest_body_px, int min_levels);
+// The pyramid levels the gradient refinement solves on.
+struct RefinementPyramid {
+  int levels = 1;        // GradientTrackerOptions::pyramid_levels (level 0 is full resolution)
+  int finest_level = 0;  // GradientTrackerOptions::finest_level
+};
+
+// Returns the refinement's levels for a body `body_px` pixels tall (its largest extent): the finest
+// is the coarsest level on which the body is still at least `finest_body_px` tall (0 when it is
+// smaller at full resolution); at least `min_levels` levels are solved from there, and enough
+// halvings are made that the body is at most `coarsest_body_px` tall on the coarsest level.
+RefinementPyramid RefinementLevels(double body_px,
+                                   double coarsest_body_px,
+                                   double finest_body_px,
+                                   int min_levels);
 
 // Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output"; "retrack" between
 // the two refinement passes of template-ik with TrackOptions::retrack, whose frames "refine"

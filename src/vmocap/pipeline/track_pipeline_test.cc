@@ -51,13 +51,31 @@ TEST(MotionFromTrajectory, MarksWhatTheModelHides) {
 
 TEST(RefinementLevels, DeepensThePyramidWithTheBodysSize) {
   // A body at most 64 px tall on the coarsest level, and never fewer than the minimum.
-  EXPECT_EQ(RefinementLevels(310, 64, 4), 4);  // the 640x480 clips
-  EXPECT_EQ(RefinementLevels(512, 64, 4), 4);
-  EXPECT_EQ(RefinementLevels(513, 64, 4), 5);
-  EXPECT_EQ(RefinementLevels(870, 64, 4), 5);  // the shelf reach at 1920x1440
-  EXPECT_EQ(RefinementLevels(1500, 64, 4), 6);
-  EXPECT_EQ(RefinementLevels(100, 64, 1), 2);
-  EXPECT_EQ(RefinementLevels(0, 64, 1), 1);
+  auto levels = [](double body_px, int min_levels) {
+    return RefinementLevels(body_px, 64, 400, min_levels).levels;
+  };
+  EXPECT_EQ(levels(310, 4), 4);  // the 640x480 clips
+  EXPECT_EQ(levels(512, 4), 4);
+  EXPECT_EQ(levels(513, 4), 5);
+  EXPECT_EQ(levels(870, 4), 5);  // the shelf reach at 1920x1440: levels 1..4 solved
+  EXPECT_EQ(levels(1500, 4), 6);
+  EXPECT_EQ(levels(100, 1), 2);
+  EXPECT_EQ(levels(0, 1), 1);
+  EXPECT_EQ(RefinementLevels(1e9, 64, 400, 4).levels, 8);  // the tracker's limit
+}
+
+TEST(RefinementLevels, StopsWhereTheBodyIsStillLargeEnough) {
+  auto finest = [](double body_px) { return RefinementLevels(body_px, 64, 400, 4).finest_level; };
+  EXPECT_EQ(finest(310), 0);  // the 640x480 clips
+  EXPECT_EQ(finest(436), 0);  // the walk at 1920x1440
+  EXPECT_EQ(finest(799), 0);
+  EXPECT_EQ(finest(800), 1);
+  EXPECT_EQ(finest(870), 1);  // the shelf reach at 1920x1440
+  EXPECT_EQ(finest(1600), 2);
+  // At least min_levels levels are solved from the finest one.
+  const RefinementPyramid p = RefinementLevels(1600, 64, 400, 4);
+  EXPECT_EQ(p.levels - p.finest_level, 4);
+  EXPECT_EQ(p.levels, 6);
 }
 
 TEST(ParseInitialTrajectory, NamesAndErrors) {
