@@ -213,6 +213,15 @@ struct TemplateTrackerOptions {
   double guided_min_visible_fraction = 0.5;
   double guided_lost_residual_ratio = 1.2;
   double guided_update_residual_ratio = 0.5;
+  // Tried and not kept: where the guide gives no match, searching the circle the wrist (ankle) can
+  // be on around the guide's elbow (knee), with the hand (foot) turned as the guide has it and
+  // straight on. On the jumping jacks, whose refined model keeps the upper arms but folds a forearm
+  // down, the left hand is lost there in 69% of the frames; with the true anchors as the guide
+  // every one of its matches is at 0.14-0.95, yet the circle's best match, taken below 0.6 / 0.9 /
+  // 1.2, gave the jacks 2.82 px / 27.9% wrongly lost, 2.99 / 23.8% (max 53 px) and 4.73 / 15.6%
+  // (max 84 px) and the walk 1.17 / 3.7%, 1.74 / 0.0% (a hand 23 px off), 1.74 / 0.0%: a circle
+  // of such small parts holds look-alikes (`vmocap points --tracker model --truth`; now 2.83 /
+  // 28.2% and 1.17 / 3.7%).
   // kUpdateEveryFrame re-cuts the templates only after a match this good (a partly hidden point's
   // match is worse and must not teach the template the occluder). Jumping jacks' hands brighten
   // overhead (lit from above) until they match their keyframe templates at 1-3 times the texture,
