@@ -304,26 +304,38 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     if (retrack) {
       // The refined model knows where each point is and what covers it; matching along it replaces
       // the appearance-only tracks (which lose a turning hand and cannot tell hidden from changed).
-      report("retrack", 0, 1);
-      auto guides = GuidesFromTrajectory(model, camera, initial, points);
       // Where the appearance-only tracker had the point is worth a look too: the refined model may
       // be off where the start was poor.
-      for (const PointTrack& track : tracks->tracks) {
-        for (size_t i = 0; i < track.state.size(); ++i) {
-          if (track.state[i] != TrackState::kTracked) continue;
-          PointGuide& g =
-              guides[tracks->first_frame + i - initial.first_frame][static_cast<int>(track.point)];
-          g.alternative_position = track.position[i];
-          g.alternative_angle_rad = track.angle_rad[i];
+      const PointTracks appearance = std::move(*tracks);
+      const auto match_along = [&](const Trajectory& refined_trajectory) {
+        auto guides = GuidesFromTrajectory(model, camera, refined_trajectory, points);
+        for (const PointTrack& track : appearance.tracks) {
+          for (size_t i = 0; i < track.state.size(); ++i) {
+            if (track.state[i] != TrackState::kTracked) continue;
+            PointGuide& g = guides[appearance.first_frame + i - refined_trajectory.first_frame]
+                                  [static_cast<int>(track.point)];
+            g.alternative_position = track.position[i];
+            g.alternative_angle_rad = track.angle_rad[i];
+          }
         }
-      }
-      const PointGuideFunction guide = [&](TrackedPoint point, int frame) {
-        return guides.at(frame - initial.first_frame)[static_cast<int>(point)];
+        const PointGuideFunction guide = [&](TrackedPoint point, int frame) {
+          return guides.at(frame - refined_trajectory.first_frame)[static_cast<int>(point)];
+        };
+        return TrackPointsAlongGuide(video, keys, points, guide, options.tracker, keys_path);
       };
-      tracks = TrackPointsAlongGuide(video, keys, points, guide, options.tracker, keys_path);
+      report("retrack", 0, 1);
+      tracks = match_along(initial);
       TargetsFromTracks(*tracks, &head, &limb_ends);
       report("retrack", 1, 1);
       initial = refine(template_ik(head, limb_ends), 1, &residual, &confidence);
+      // The tracks reported are matched along the final model: the first refinement can be far off
+      // where its start was (a 1920x1440 shelf reach's hand 300-470 px off for 15 frames, matched
+      // there to look-alikes, 84.5 px mean where tracked, while the second refinement found the
+      // hand: 4.59 px along it). At 640x480 (`vmocap points --truth`, mean px where tracked /
+      // wrongly lost / lost where hidden): walk 1.17 / 3.7% / 66.7% -> 1.15 / 4.3% / 100%, bench
+      // paper's walk 1.14 / 4.1% -> 1.17 / 4.3%, jumping jacks 2.83 -> 2.81 / 28.2%, shelf 1.24 /
+      // 0% either way.
+      tracks = match_along(initial);
     }
   }
 

@@ -97,8 +97,9 @@ struct TrackResult {
   PinholeCamera camera;                             // CameraFor(keys, video size)
   KeyframeFit fit;       // per-keyframe fit (facing, measured landmarks, reprojection error)
   bool refined = false;  // the gradient refinement ran
-  // The template tracks the final initial trajectory was built from (template-ik, video tracked):
-  // along the refined model when TrackOptions::retrack ran, else the appearance-only tracks.
+  // The template tracks (template-ik, video tracked): with TrackOptions::retrack, matched along
+  // the final refined model (the second refinement started from those along the first); else the
+  // appearance-only tracks the initial trajectory was built from.
   std::optional<PointTracks> tracks;
   std::string summary;  // one line for the user
 };
