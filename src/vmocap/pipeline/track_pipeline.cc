@@ -334,7 +334,10 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
       // hand: 4.59 px along it). At 640x480 (`vmocap points --truth`, mean px where tracked /
       // wrongly lost / lost where hidden): walk 1.17 / 3.7% / 66.7% -> 1.15 / 4.3% / 100%, bench
       // paper's walk 1.14 / 4.1% -> 1.17 / 4.3%, jumping jacks 2.83 -> 2.81 / 28.2%, shelf 1.24 /
-      // 0% either way.
+      // 0% either way. Refining once or twice more from the tracks along the last refinement did
+      // not converge to anything better (bench paper template-ik + refine, mean px; shelf 2.40 ->
+      // 2.39 / 2.37, walk 0.81 -> 0.83 / 0.78, jumping jacks 9.07 -> 10.46 / 9.64, the 1920x1440
+      // shelf reach 7.51 -> 7.66 / 7.68).
       tracks = match_along(initial);
     }
   }
