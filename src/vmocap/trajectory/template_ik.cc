@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numbers>
 
 #include "vmocap/core/error.h"
@@ -359,6 +360,48 @@ void FollowTwinsAfterRefinement(const std::vector<FittedKeyframe>& keyframes,
   }
 }
 
+namespace {
+
+// Across each run of at least options.joint_interpolation_min_gap_frames frames without a measured
+// sample (`measured`, indexed from `first_frame`) between two frames that have one (or are
+// keyframes), slerps the local rotations of `chain`'s three parts between the poses at those two
+// frames.
+void InterpolateLimbAcrossLongGaps(const LimbChain& chain,
+                                   const std::vector<std::optional<Eigen::Vector2d>>& measured,
+                                   int first_frame,
+                                   const std::function<bool(int)>& is_keyframe,
+                                   const TemplateIkOptions& options,
+                                   Trajectory* trajectory) {
+  if (options.joint_interpolation_min_gap_frames <= 0) return;
+  const auto solved = [&](int frame) {
+    const int i = frame - first_frame;
+    return is_keyframe(frame) ||
+           (i >= 0 && i < static_cast<int>(measured.size()) && measured[i].has_value());
+  };
+  const int last_frame = trajectory->last_frame();
+  int a = trajectory->first_frame;
+  while (a <= last_frame && !solved(a)) ++a;
+  while (a <= last_frame) {
+    int b = a + 1;
+    while (b <= last_frame && !solved(b)) ++b;
+    if (b > last_frame) break;
+    if (b - a - 1 >= options.joint_interpolation_min_gap_frames) {
+      const BodyPose& from = trajectory->at(a);
+      const BodyPose& to = trajectory->at(b);
+      for (int f = a + 1; f < b; ++f) {
+        const double w = double(f - a) / (b - a);
+        for (Part part : {chain.upper, chain.middle, chain.distal}) {
+          trajectory->at(f).rotation[Index(part)] =
+              from.rotation[Index(part)].slerp(w, to.rotation[Index(part)]);
+        }
+      }
+    }
+    a = b;
+  }
+}
+
+}  // namespace
+
 Trajectory TemplateIkTrajectory(const BodyModel& model,
                                 const PinholeCamera& camera,
                                 const std::vector<FittedKeyframe>& keyframes,
@@ -382,6 +425,7 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
     LimbChain chain;
     TrackedTarget target;  // lost samples filled
     double bend_sign;
+    std::vector<std::optional<Eigen::Vector2d>> measured;  // target.pixel before filling
   };
   std::vector<Limb> limbs;
   for (const TrackedTarget& t : limb_ends) {
@@ -395,7 +439,8 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
     }
     TrackedTarget filled = t;
     filled.pixel = FillTrackGaps(t.pixel);
-    limbs.push_back({chain, std::move(filled), LimbBendSign(model, keyframes, chain.distal)});
+    limbs.push_back(
+        {chain, std::move(filled), LimbBendSign(model, keyframes, chain.distal), t.pixel});
   }
 
   // Landmarks any keyframe measured, and the limbs a track follows: a limb with neither copies its
@@ -493,6 +538,16 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
       }
       pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
     }
+  }
+  for (const Limb& limb : limbs) {
+    InterpolateLimbAcrossLongGaps(
+        limb.chain, limb.measured, limb.target.first_frame, is_keyframe, options, &trajectory);
+  }
+  // Followers and copies last: they take their twin's final pose.
+  for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
+    if (is_keyframe(frame)) continue;
+    BodyPose& pose = trajectory.at(frame);
+    const std::vector<Part>& following = followers[KeyframeIntervalOf(keyframes, frame)];
     for (Part upper : following)
       FollowTwinLimb(upper, before_limbs[frame - trajectory.first_frame], &pose);
     for (Part upper : copied_to_twins) CopyToTwinLimb(upper, &pose);

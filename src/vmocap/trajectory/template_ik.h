@@ -54,6 +54,18 @@ struct TemplateIkOptions {
   // mirror); the walk's legs (anti-phase) 0.58 m at both, its arms 0.31 and 0.07 m. 0.1 m couples
   // the first with a 4x margin and none of the others.
   double twin_follow_max_miss_m = 0.1;
+  // Across a track gap of at least this many frames the limb's joint angles are interpolated
+  // between the solved poses at its ends instead of solving the limb for the gap-filled (linearly
+  // interpolated) target: a hand lost for most of a swing is not where the straight line between
+  // its last and next sightings puts it, and the limb that reaches for that line folds away from
+  // the real one, out of the refinement's reach. 0 turns it off. Template-ik + refine, start and
+  // end keys, mean px, for 0 (off) / 5 / 10 / 15 / 20 / 30 frames: jumping jacks 9.07 / 5.99 /
+  // 6.01 / 5.98 / 5.96 (l_wrist 45.4 -> 10.9 px at 20), CMU 131_01 walk 21.54 / 16.10 / 16.06 /
+  // 16.46 / 15.58, bench paper's walk 0.81 / 0.87 / 0.79 / 0.79 / 0.79 and shelf 2.40 throughout,
+  // builtin:wave 0.34 / 0.56 (its waving hand) at every length; rendered at 1920x1440 the shelf
+  // 7.51 at 0, 20 and 30 but 7.89 at 10, the walk (far arm excluded) 2.65 at 0, 20 and 30 but 3.11
+  // at 10; in 3D mode at 20 jacks 10.09 -> 9.88, CMU walk 17.59 -> 14.19, wave 2.81 -> 3.37.
+  int joint_interpolation_min_gap_frames = 20;
 };
 
 // Returns a copy of `pixel` with every lost sample (nullopt) between two tracked ones filled

@@ -282,6 +282,36 @@ TEST(TemplateIkTrajectory, LostTrackInTheMiddleIsInterpolated) {
   }
 }
 
+TEST(TemplateIkTrajectory, AcrossALongGapTheLimbsJointAnglesAreInterpolated) {
+  Scene scene;
+  TrackedTarget& hand = scene.limbs[0];
+  const std::vector<std::optional<Eigen::Vector2d>> exact = hand.pixel;
+  for (int f = 5; f <= 25; ++f) hand.pixel[f].reset();  // 21 frames lost
+  const Trajectory tracked = scene.TemplateIk();
+  const LimbChain chain = LimbEndingIn(Part::kLHand, 0.5 * scene.model.end_in_part(Part::kLHand));
+  for (int f = 5; f <= 25; ++f) {
+    const double w = (f - 4) / 22.0;
+    for (Part part : {chain.upper, chain.middle, chain.distal}) {
+      const Eigen::Quaterniond expected =
+          tracked.at(4).rotation[Index(part)].slerp(w, tracked.at(26).rotation[Index(part)]);
+      EXPECT_LT(tracked.at(f).rotation[Index(part)].angularDistance(expected), 1e-9)
+          << "frame " << f << ", " << PartName(part);
+    }
+  }
+  // Off, the limb reaches for the straight line between the gap's ends instead.
+  TemplateIkOptions off;
+  off.joint_interpolation_min_gap_frames = 0;
+  const Trajectory reaching = scene.TemplateIk({}, off);
+  BodyKinematics k;
+  ForwardKinematics(scene.model, reaching.at(15), &k);
+  const Eigen::Vector2d hand_px =
+      scene.camera.Project(k.ToCamera(Part::kLHand, chain.point_in_distal));
+  EXPECT_LT((hand_px - 0.5 * (*exact[4] + *exact[26])).norm(), 1e-6);
+  // The walk's arm swings through the gap, so its angles follow it better than that line.
+  EXPECT_LT(scene.MeanError(tracked, {Landmark::kLElbow, Landmark::kLWrist}),
+            scene.MeanError(reaching, {Landmark::kLElbow, Landmark::kLWrist}));
+}
+
 TEST(TemplateIkTrajectory, ExcludedLimbKeepsTheInterpolatedPose) {
   const Scene scene;
   const std::vector<Part> exclude = {Part::kRUpperArm, Part::kRForearm, Part::kRHand};
