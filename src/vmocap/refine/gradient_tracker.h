@@ -113,8 +113,9 @@ struct GradientTrackerOptions {
   // / 16.02 (3D 14.19 / 13.92 / 13.90); rendered at 1920x1440, 0.5 / 0.6 / 0.75, the shelf 7.51 /
   // 7.08 / 7.65 and the walk 2.65 / 2.50 / 1.89. 0.6 is the default: better or level everywhere,
   // away from the shelf's cliff above 0.75. RunTrack uses 1 with the linear initial trajectory,
-  // whose motion says nothing of the limbs' swing. Choosing per step the candidate with the lower mean residual did not work
-  // (walk linear 3.8-4.7 px, walk true tracks 0.76-2.1 px): the trunk dominates the residual.
+  // whose motion says nothing of the limbs' swing. Choosing per step the candidate with the lower
+  // mean residual did not work (walk linear 3.8-4.7 px, walk true tracks 0.76-2.1 px): the trunk
+  // dominates the residual.
   double constant_velocity_weight = 0.6;
   // Levels, finest first, re-solved against the anchor appearance (SetAnchor: RefineTrajectory's
   // pass keyframe) after each step; 0: none. Measured with bench paper's oracle rows (initial
