@@ -110,13 +110,14 @@ struct GradientTrackerOptions {
   // 2.34 / 2.34 / 5.31 / 5.72, walk 1.23 / 0.79 / 0.76 / 0.75 / 0.82 / 0.82; jumping jacks 6.66 /
   // 5.96 / 5.99 / 5.74 / 5.55 / 5.54 (3D mode, 0.5 / 0.6 / 0.75: 9.88 / 9.40 / 13.00); builtin:wave
   // 0.84 / 0.56 / 0.41 / 0.37 / 0.34 / 0.46; CMU 131_01 walk 16.26 / 15.58 / 15.67 / 15.96 / 16.62
-  // / 16.02 (3D 14.19 / 13.92 / 13.90); rendered at 1920x1440, 0.5 / 0.6 / 0.75, the shelf 7.51 /
-  // 7.08 / 7.65 and the walk 2.65 / 2.50 / 1.89. 0.6 is the default: better or level everywhere,
-  // away from the shelf's cliff above 0.75. RunTrack uses 1 with the linear initial trajectory,
-  // whose motion says nothing of the limbs' swing. Choosing per step the candidate with the lower
-  // mean residual did not work (walk linear 3.8-4.7 px, walk true tracks 0.76-2.1 px): the trunk
+  // / 16.02; rendered at 1920x1440, 0.5 / 0.6 / 0.75, the shelf 7.51 / 7.08 / 7.65 and the walk
+  // 2.65 / 2.50 / 1.89. But on the real 12 fps dribble 0.6 sent the right arm (frame 6) and the
+  // right leg (frame 11) off into empty space again (examples/real/run.sh; mean residual 17.64 ->
+  // 17.77), so 0.5 stays the default. RunTrack uses 1 with the linear initial trajectory, whose
+  // motion says nothing of the limbs' swing. Choosing per step the candidate with the lower mean
+  // residual did not work (walk linear 3.8-4.7 px, walk true tracks 0.76-2.1 px): the trunk
   // dominates the residual.
-  double constant_velocity_weight = 0.6;
+  double constant_velocity_weight = 0.5;
   // Levels, finest first, re-solved against the anchor appearance (SetAnchor: RefineTrajectory's
   // pass keyframe) after each step; 0: none. Measured with bench paper's oracle rows (initial
   // trajectory from true tracks, 640x480, prior_weight 1000), mean 2D error walk / shelf: none
