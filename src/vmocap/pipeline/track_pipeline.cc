@@ -142,24 +142,23 @@ MotionFile MotionFromTrajectory(const BodyModel& model,
   return motion;
 }
 
-// GradientTrackerOptions' limit of pyramid levels: a 128-fold reduction.
-constexpr int kMaxRefinementLevels = 8;
-
 RefinementPyramid RefinementLevels(double body_px,
                                    double coarsest_body_px,
                                    double finest_body_px,
-                                   int min_levels) {
-  VMOCAP_CHECK(coarsest_body_px > 0 && finest_body_px > 0 && min_levels >= 1)
-      << coarsest_body_px << ", " << finest_body_px << ", " << min_levels;
+                                   int min_levels,
+                                   int min_finest_level) {
+  VMOCAP_CHECK(coarsest_body_px > 0 && finest_body_px > 0 && min_levels >= 1 &&
+               min_finest_level >= 0 && min_finest_level < kMaxPyramidLevels)
+      << coarsest_body_px << ", " << finest_body_px << ", " << min_levels << ", "
+      << min_finest_level;
   RefinementPyramid pyramid;
-  while (pyramid.finest_level + 1 < kMaxRefinementLevels &&
+  pyramid.finest_level = min_finest_level;
+  while (pyramid.finest_level + 1 < kMaxPyramidLevels &&
          body_px >= finest_body_px * (1 << (pyramid.finest_level + 1)))
     ++pyramid.finest_level;
   int levels = 1;
-  while (levels < kMaxRefinementLevels && body_px > coarsest_body_px * (1 << (levels - 1)))
-    ++levels;
-  pyramid.levels =
-      std::min(kMaxRefinementLevels, std::max(levels, pyramid.finest_level + min_levels));
+  while (levels < kMaxPyramidLevels && body_px > coarsest_body_px * (1 << (levels - 1))) ++levels;
+  pyramid.levels = std::min(kMaxPyramidLevels, std::max(levels, pyramid.finest_level + min_levels));
   return pyramid;
 }
 
@@ -225,15 +224,14 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   // mean, 21.3 / 9.6 / 6.7 s, 701 / 458 / 397 MB peak; the walk (436 px, 4 / 5 / 5 levels, the far
   // arm excluded) 2.65 / 3.00 / 4.14 px. A body at least 400 px tall on the finest level gives the
   // shelf level 1 and the walk level 0.
-  const int solved_levels = std::max(1, refinement.pyramid_levels - refinement.finest_level);
-  const RefinementPyramid pyramid = RefinementLevels(LargestKeyframeExtentPx(fit),
-                                                     options.coarsest_level_body_px,
-                                                     options.finest_level_body_px,
-                                                     solved_levels);
-  // A finer finest level than the body needs stays as asked.
-  refinement.finest_level = std::max(refinement.finest_level, pyramid.finest_level);
-  refinement.pyramid_levels =
-      std::clamp(refinement.finest_level + solved_levels, pyramid.levels, kMaxRefinementLevels);
+  const RefinementPyramid pyramid =
+      RefinementLevels(LargestKeyframeExtentPx(fit),
+                       options.coarsest_level_body_px,
+                       options.finest_level_body_px,
+                       std::max(1, refinement.pyramid_levels - refinement.finest_level),
+                       refinement.finest_level);
+  refinement.pyramid_levels = pyramid.levels;
+  refinement.finest_level = pyramid.finest_level;
   // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
   // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
   if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;

@@ -76,12 +76,14 @@ struct RefinementPyramid {
 
 // Returns the refinement's levels for a body `body_px` pixels tall (its largest extent): the finest
 // is the coarsest level on which the body is still at least `finest_body_px` tall (0 when it is
-// smaller at full resolution); at least `min_levels` levels are solved from there, and enough
-// halvings are made that the body is at most `coarsest_body_px` tall on the coarsest level.
+// smaller at full resolution), never finer than `min_finest_level`; at least `min_levels` levels
+// are solved from there, and enough halvings are made that the body is at most `coarsest_body_px`
+// tall on the coarsest level (all within kMaxPyramidLevels).
 RefinementPyramid RefinementLevels(double body_px,
                                    double coarsest_body_px,
                                    double finest_body_px,
-                                   int min_levels);
+                                   int min_levels,
+                                   int min_finest_level = 0);
 
 // Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output"; "retrack" between
 // the two refinement passes of template-ik with TrackOptions::retrack, whose frames "refine"

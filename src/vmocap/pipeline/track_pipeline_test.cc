@@ -76,6 +76,10 @@ TEST(RefinementLevels, StopsWhereTheBodyIsStillLargeEnough) {
   const RefinementPyramid p = RefinementLevels(1600, 64, 400, 4);
   EXPECT_EQ(p.levels - p.finest_level, 4);
   EXPECT_EQ(p.levels, 6);
+  // A finest level asked for stays where the body would allow a finer one.
+  const RefinementPyramid asked = RefinementLevels(310, 64, 400, 2, 2);
+  EXPECT_EQ(asked.finest_level, 2);
+  EXPECT_EQ(asked.levels, 4);
 }
 
 TEST(ParseInitialTrajectory, NamesAndErrors) {

@@ -101,7 +101,9 @@ bool GradientTrackerOptions::Check(std::string* why) const {
     if (why) *why = message;
     return false;
   };
-  if (pyramid_levels < 1 || pyramid_levels > 8) return fail("pyramid_levels must be 1..8");
+  if (pyramid_levels < 1 || pyramid_levels > kMaxPyramidLevels) {
+    return fail("pyramid_levels must be 1.." + std::to_string(kMaxPyramidLevels));
+  }
   if (finest_level < 0 || finest_level >= pyramid_levels) {
     return fail("finest_level must be 0..pyramid_levels-1");
   }

@@ -59,9 +59,12 @@ enum class AppearanceSource {
   kKeyframe,  // the keyframe the pass started from (never drifts, but ages with the pose change)
 };
 
+// The most pyramid levels the gradient tracker solves on: a 128-fold reduction.
+inline constexpr int kMaxPyramidLevels = 8;
+
 // Settings of the gradient tracker.
 struct GradientTrackerOptions {
-  // Coarse-to-fine levels; level 0 is full resolution.
+  // Coarse-to-fine levels, 1..kMaxPyramidLevels; level 0 is full resolution.
   int pyramid_levels = 4;
   // Finest level solved (1 = stop at half resolution).
   int finest_level = 0;

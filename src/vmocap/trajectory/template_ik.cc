@@ -362,41 +362,48 @@ void FollowTwinsAfterRefinement(const std::vector<FittedKeyframe>& keyframes,
 
 namespace {
 
-// Across each run of at least options.joint_interpolation_min_gap_frames frames without a measured
-// sample (`measured`, indexed from `first_frame`) between two frames that have one (or are
-// keyframes), slerps the local rotations of `chain`'s three parts between the poses at those two
-// frames.
-void InterpolateLimbAcrossLongGaps(const LimbChain& chain,
-                                   const std::vector<std::optional<Eigen::Vector2d>>& measured,
-                                   int first_frame,
-                                   const std::function<bool(int)>& is_keyframe,
-                                   const TemplateIkOptions& options,
-                                   Trajectory* trajectory) {
-  if (options.joint_interpolation_min_gap_frames <= 0) return;
-  const auto solved = [&](int frame) {
+// A run of frames without a track sample, between the frames `before` and `after` that have one (or
+// are keyframes).
+struct TrackGap {
+  int before = 0, after = 0;
+  bool Contains(int frame) const { return frame > before && frame < after; }
+};
+
+// Returns the gaps of at least `min_frames` frames (none when min_frames <= 0) in `pixel`
+// (indexed from `first_frame`) over frames first..last.
+std::vector<TrackGap> LongTrackGaps(const std::vector<std::optional<Eigen::Vector2d>>& pixel,
+                                    int first_frame,
+                                    int first,
+                                    int last,
+                                    const std::function<bool(int)>& is_keyframe,
+                                    int min_frames) {
+  std::vector<TrackGap> gaps;
+  if (min_frames <= 0) return gaps;
+  const auto sampled = [&](int frame) {
     const int i = frame - first_frame;
     return is_keyframe(frame) ||
-           (i >= 0 && i < static_cast<int>(measured.size()) && measured[i].has_value());
+           (i >= 0 && i < static_cast<int>(pixel.size()) && pixel[i].has_value());
   };
-  const int last_frame = trajectory->last_frame();
-  int a = trajectory->first_frame;
-  while (a <= last_frame && !solved(a)) ++a;
-  while (a <= last_frame) {
-    int b = a + 1;
-    while (b <= last_frame && !solved(b)) ++b;
-    if (b > last_frame) break;
-    if (b - a - 1 >= options.joint_interpolation_min_gap_frames) {
-      const BodyPose& from = trajectory->at(a);
-      const BodyPose& to = trajectory->at(b);
-      for (int f = a + 1; f < b; ++f) {
-        const double w = double(f - a) / (b - a);
-        for (Part part : {chain.upper, chain.middle, chain.distal}) {
-          trajectory->at(f).rotation[Index(part)] =
-              from.rotation[Index(part)].slerp(w, to.rotation[Index(part)]);
-        }
-      }
+  int before = first;
+  while (before <= last && !sampled(before)) ++before;
+  for (int after = before + 1; after <= last; ++after) {
+    if (!sampled(after)) continue;
+    if (after - before - 1 >= min_frames) gaps.push_back({before, after});
+    before = after;
+  }
+  return gaps;
+}
+
+// Slerps the local rotations of `chain`'s three parts across `gap` between the poses at its ends.
+void InterpolateLimbAcross(const LimbChain& chain, const TrackGap& gap, Trajectory* trajectory) {
+  const BodyPose& from = trajectory->at(gap.before);
+  const BodyPose& to = trajectory->at(gap.after);
+  for (int f = gap.before + 1; f < gap.after; ++f) {
+    const double w = double(f - gap.before) / (gap.after - gap.before);
+    for (Part part : {chain.upper, chain.middle, chain.distal}) {
+      trajectory->at(f).rotation[Index(part)] =
+          from.rotation[Index(part)].slerp(w, to.rotation[Index(part)]);
     }
-    a = b;
   }
 }
 
@@ -421,11 +428,18 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
       translation_share[i] = TranslationShare(model, keyframes[i], keyframes[i + 1], *head_filled);
     }
   }
+  const auto is_keyframe = [&](int frame) {
+    return std::any_of(keyframes.begin(), keyframes.end(), [&](const FittedKeyframe& kf) {
+      return kf.frame == frame;
+    });
+  };
   struct Limb {
     LimbChain chain;
     TrackedTarget target;  // lost samples filled
     double bend_sign;
-    std::vector<std::optional<Eigen::Vector2d>> measured;  // target.pixel before filling
+    // Gaps of at least options.joint_interpolation_min_gap_frames: the joint angles are
+    // interpolated across them instead of solving for the filled target.
+    std::vector<TrackGap> long_gaps;
   };
   std::vector<Limb> limbs;
   for (const TrackedTarget& t : limb_ends) {
@@ -439,8 +453,15 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
     }
     TrackedTarget filled = t;
     filled.pixel = FillTrackGaps(t.pixel);
-    limbs.push_back(
-        {chain, std::move(filled), LimbBendSign(model, keyframes, chain.distal), t.pixel});
+    limbs.push_back({chain,
+                     std::move(filled),
+                     LimbBendSign(model, keyframes, chain.distal),
+                     LongTrackGaps(t.pixel,
+                                   t.first_frame,
+                                   trajectory.first_frame,
+                                   last_frame,
+                                   is_keyframe,
+                                   options.joint_interpolation_min_gap_frames)});
   }
 
   // Landmarks any keyframe measured, and the limbs a track follows: a limb with neither copies its
@@ -458,11 +479,6 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
       TwinFollowers(model, camera, keyframes, last_frame, limb_ends, exclude, options);
   if (followers_out) *followers_out = followers;
 
-  const auto is_keyframe = [&](int frame) {
-    return std::any_of(keyframes.begin(), keyframes.end(), [&](const FittedKeyframe& kf) {
-      return kf.frame == frame;
-    });
-  };
   // Each frame between the keyframes starts from the interpolated pose moved by the head's track;
   // that pose is what followers deviate from (FollowTwinLimb).
   std::vector<BodyPose> before_limbs(trajectory.poses.size());
@@ -529,6 +545,10 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
         continue;
       const auto pixel = PixelAt(limb.target, frame);
       if (!pixel) continue;
+      if (std::any_of(limb.long_gaps.begin(), limb.long_gaps.end(), [&](const TrackGap& gap) {
+            return gap.Contains(frame);
+          }))
+        continue;  // interpolated below
       const std::vector<std::optional<double>>& relative = relative_angle[li];
       const int i = frame - limb.target.first_frame;
       if (!relative.empty() && AngleAt(limb.target, frame)) continue;  // solved above
@@ -540,8 +560,7 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
     }
   }
   for (const Limb& limb : limbs) {
-    InterpolateLimbAcrossLongGaps(
-        limb.chain, limb.measured, limb.target.first_frame, is_keyframe, options, &trajectory);
+    for (const TrackGap& gap : limb.long_gaps) InterpolateLimbAcross(limb.chain, gap, &trajectory);
   }
   // Followers and copies last: they take their twin's final pose.
   for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {

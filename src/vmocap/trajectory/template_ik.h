@@ -59,9 +59,9 @@ struct TemplateIkOptions {
   // interpolated) target: a hand lost for most of a swing is not where the straight line between
   // its last and next sightings puts it, and the limb that reaches for that line folds away from
   // the real one, out of the refinement's reach. 0 turns it off. Template-ik + refine, start and
-  // end keys, mean px, for 0 (off) / 5 / 10 / 15 / 20 / 30 frames: jumping jacks 9.07 / 5.99 /
-  // 6.01 / 5.98 / 5.96 (l_wrist 45.4 -> 10.9 px at 20), CMU 131_01 walk 21.54 / 16.10 / 16.06 /
-  // 16.46 / 15.58, bench paper's walk 0.81 / 0.87 / 0.79 / 0.79 / 0.79 and shelf 2.40 throughout,
+  // end keys, mean px, for 0 (off) / 5 / 10 / 15 / 20 frames: jumping jacks 9.07 / 5.99 / 6.01 /
+  // 5.98 / 5.96 (l_wrist 45.4 -> 10.9 px at 20), CMU 131_01 walk 21.54 / 16.10 / 16.06 / 16.46 /
+  // 15.58, bench paper's walk 0.81 / 0.87 / 0.79 / 0.79 / 0.79 and shelf 2.40 throughout,
   // builtin:wave 0.34 / 0.56 (its waving hand) at every length; rendered at 1920x1440 the shelf
   // 7.51 at 0, 20 and 30 but 7.89 at 10, the walk (far arm excluded) 2.65 at 0, 20 and 30 but 3.11
   // at 10; in 3D mode at 20 jacks 10.09 -> 9.88, CMU walk 17.59 -> 14.19, wave 2.81 -> 3.37.
