@@ -3,7 +3,8 @@
 // refreshed every frame, re-aligned against the clip's first frame as the anchor, as
 // RefineTrajectory does). The clip is a synthetic textured body swinging its limbs while it moves
 // ~2 px per frame; items_per_second is frames per second, and the counters split the time per
-// frame.
+// frame. Argument 0: the default options; 1: with the limb angle search (vmocap track
+// --limb-search).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -58,6 +59,7 @@ const Clip& TheClip() {
 void BM_RefineFrame640x480Planar(benchmark::State& state) {
   const Clip& clip = TheClip();
   GradientTrackerOptions options;
+  if (state.range(0) == 1) options.limb_search_deg = kLimbSearchDeg;  // /1: with the limb search
   GradientTracker tracker(clip.model, clip.camera, DofMask::Planar(), options);
   ImagePyramid reference, target, anchor;
   reference.Build(clip.frames[0], options.pyramid_levels);
@@ -100,9 +102,10 @@ void BM_RefineFrame640x480Planar(benchmark::State& state) {
   state.counters["rasterise_ms"] = 1e3 * t.rasterise_s / frames;
   state.counters["accumulate_ms"] = 1e3 * t.accumulate_s / frames;
   state.counters["solve_ms"] = 1e3 * t.solve_s / frames;
+  state.counters["limb_search_ms"] = 1e3 * t.limb_search_s / frames;
   state.counters["err_px"] = error_px / frames;
 }
-BENCHMARK(BM_RefineFrame640x480Planar)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_RefineFrame640x480Planar)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace
 }  // namespace vmocap

@@ -1,5 +1,6 @@
 // vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik] [--no-refine]
-//   [--mode planar|3d] [--bvh out.bvh] [--overlay out.mp4]: the whole measurement (CONTRACT.md).
+//   [--mode planar|3d] [--bvh out.bvh] [--overlay out.mp4] [--limb-search]: the whole measurement
+//   (CONTRACT.md).
 #include <iostream>
 #include <memory>
 
@@ -20,7 +21,7 @@ namespace {
 void SetupTrack(CLI::App& app) {
   struct Args {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
-    bool no_refine = false, suggest_keyframes = false;
+    bool no_refine = false, suggest_keyframes = false, limb_search = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -32,6 +33,10 @@ void SetupTrack(CLI::App& app) {
   cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
   cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH");
+  cmd->add_flag("--limb-search",
+                args->limb_search,
+                "planar mode: after each refinement step, try each limb turned up to 30 degrees "
+                "either way (for limbs that swing fast between frames; can also fling a limb off)");
   cmd->add_flag("--suggest-keyframes",
                 args->suggest_keyframes,
                 "print the frames where another keyframe would help most (the middles of the least "
@@ -42,6 +47,7 @@ void SetupTrack(CLI::App& app) {
     TrackOptions options;
     options.init = ParseInitialTrajectory(args->init, "--init");
     options.refine = !args->no_refine;
+    if (args->limb_search) options.refinement.limb_search_deg = kLimbSearchDeg;
     if (args->mode == "planar") {
       options.mode = MotionMode::kPlanar;
     } else if (args->mode == "3d") {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <numbers>
 
 #include "vmocap/core/error.h"
 
@@ -88,6 +89,17 @@ double RobustWeight(RobustLoss loss, double r_over_sigma) {
   return 1.0;
 }
 
+// Mean absolute residual over every part's pixels (StepSummary::part_residual, part_pixels).
+double MeanPartResidual(const StepSummary& summary) {
+  double sum = 0;
+  int count = 0;
+  for (int p = 0; p < kNumParts; ++p) {
+    sum += summary.part_residual[p] * summary.part_pixels[p];
+    count += summary.part_pixels[p];
+  }
+  return count > 0 ? sum / count : 0.0;
+}
+
 }  // namespace
 
 double ThreadCpuSeconds() {
@@ -121,6 +133,12 @@ bool GradientTrackerOptions::Check(std::string* why) const {
     return fail("blend_min_subtree_fraction must be 0..1");
   if (!(constant_velocity_weight >= 0 && constant_velocity_weight <= 1)) {
     return fail("constant_velocity_weight must be 0..1");
+  }
+  if (!(limb_search_deg >= 0 && limb_search_step_deg > 0 && limb_search_min_gain >= 0 &&
+        limb_search_min_gain < 1 && limb_search_min_scale >= 0 && limb_search_level_offset >= 0)) {
+    return fail(
+        "limb_search_deg and limb_search_min_scale must be >= 0, limb_search_step_deg > 0, "
+        "limb_search_min_gain 0..1 (exclusive) and limb_search_level_offset >= 0");
   }
   if (anchor_levels < 0 || anchor_levels > pyramid_levels) {
     return fail("anchor_levels must be 0..pyramid_levels");
@@ -345,6 +363,29 @@ PixelEquations GradientTracker::Linearize(const ImagePyramid& target,
 StepSummary GradientTracker::Track(const ImagePyramid& target,
                                    const BodyPose& prior,
                                    BodyPose* pose) {
+  const StepSummary first = TrackOnce(target, prior, pose);
+  if (options_.limb_search_deg <= 0 || first.iterations == 0) return first;
+  // A limb the solve left in a wrong basin (a forearm swung 20 degrees past the prediction, its
+  // pixels on the background) is turned to the angle its pixels fit best, and the step is solved
+  // again from there; the second solve is kept when the whole model then fits the anchor (or the
+  // reference) better. Deciding on the solved poses, not on the search's own cost: a striped
+  // sleeve over a striped shirt fits many angles of the search about equally well.
+  const int levels = std::min(EffectiveLevels(target), reference_.num_levels());
+  BodyPose restart = *pose;
+  if (!SearchLimbAngles(
+          target,
+          std::min(levels - 1, options_.finest_level + options_.limb_search_level_offset),
+          &restart))
+    return first;
+  const StepSummary second = TrackOnce(target, prior, &restart);
+  if (MeanPartResidual(second) >= MeanPartResidual(first)) return first;
+  *pose = restart;
+  return second;
+}
+
+StepSummary GradientTracker::TrackOnce(const ImagePyramid& target,
+                                       const BodyPose& prior,
+                                       BodyPose* pose) {
   VMOCAP_CHECK(pose != nullptr);
   VMOCAP_CHECK(!reference_rasters_.empty() && reference_.num_levels() > 0) << "SetReference first";
   StepSummary summary;
@@ -386,6 +427,89 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
     SummarizeParts(&summary);
   }
   return summary;
+}
+
+bool GradientTracker::SearchLimbAngles(const ImagePyramid& target, int level, BodyPose* pose) {
+  BodyKinematics kinematics;
+  ForwardKinematics(model_, *pose, &kinematics);
+  CollectPixels(target, level, kinematics);
+  const int n = static_cast<int>(pixels_.size());
+  if (n == 0) return false;
+  // Tukey's cost, normalised to 0..1 per pixel, at the whole model's residual scale (most of the
+  // body fits at the solved pose), but at least limb_search_min_scale: the solve's own scale on
+  // synthetic clips is the 2 gray-level floor, and at that scale every pixel of a limb a pixel off
+  // is an outlier, so the cost has a one-step-wide dip and the search lands on stripe aliases.
+  scratch_.resize(n);
+  for (int i = 0; i < n; ++i) scratch_[i] = std::abs(pixels_[i].residual);
+  std::nth_element(scratch_.begin(), scratch_.begin() + n / 2, scratch_.end());
+  const double sigma = std::max(
+      {options_.min_robust_scale, options_.limb_search_min_scale, 1.4826 * scratch_[n / 2]});
+  const double inv_c = 1.0 / (4.685 * sigma);
+  const PinholeCamera cam = LevelCamera(camera_, level);
+  const cv::Mat& image = target.image(level);
+  const double max_u = image.cols - 1, max_v = image.rows - 1;
+  std::vector<const Pixel*> subtree;
+  // Sum of the cost over `subtree` with the model at `k`; a point that leaves the image costs 1.
+  const auto cost = [&](const BodyKinematics& k) {
+    double sum = 0;
+    for (const Pixel* px : subtree) {
+      const Eigen::Vector3d p =
+          k.ToCamera(PartAt(px->part), Eigen::Vector3d(px->local[0], px->local[1], px->local[2]));
+      const double u = cam.fx * p.x() / p.z() + cam.cx, v = cam.fy * p.y() / p.z() + cam.cy;
+      if (!(p.z() > 0 && u >= 0 && v >= 0 && u <= max_u && v <= max_v)) {
+        sum += 1;
+        continue;
+      }
+      const double r =
+          SampleBilinear(image, static_cast<float>(u), static_cast<float>(v)) - px->appearance;
+      const double a = std::min(std::abs(r) * inv_c, 1.0), t = 1.0 - a * a;
+      sum += 1.0 - t * t * t;
+    }
+    return sum;
+  };
+  const double search_start = ThreadCpuSeconds();
+  const int steps = static_cast<int>(options_.limb_search_deg / options_.limb_search_step_deg);
+  const double step_rad = options_.limb_search_step_deg * std::numbers::pi / 180.0;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(param_.num_parameters());
+  bool moved = false;
+  // Upper part first (its subtree turns rigidly), then the lower part from there. Searching both
+  // together on a grid (every second step, then single steps around the best) was measured and
+  // dropped: bench paper walk / shelf, builtin:wave, CMU 131_01 walk, jumping jacks 0.70 / 2.36 /
+  // 0.35 / 16.65 / 6.49 px against 0.68 / 2.34 / 0.35 / 15.14 / 5.65; so was searching from the
+  // prediction instead of the solved pose (0.74 / 2.41 / 0.34 / 17.00 / 5.14).
+  for (Part upper : {Part::kLUpperArm, Part::kRUpperArm, Part::kLThigh, Part::kRThigh}) {
+    for (const Part joint : {upper, PartAt(Index(upper) + 1)}) {
+      const int column = param_.rotation_column(joint, 2);  // about the optical axis
+      if (column < 0) continue;
+      subtree.clear();
+      for (const Pixel& px : pixels_) {
+        const std::vector<Part>& chain = model_.chain(PartAt(px.part));
+        if (std::find(chain.begin(), chain.end(), joint) != chain.end()) subtree.push_back(&px);
+      }
+      if (static_cast<int>(subtree.size()) < options_.min_part_pixels) continue;
+      ForwardKinematics(model_, *pose, &kinematics);
+      const double start = cost(kinematics);
+      double best = start;
+      BodyPose best_pose = *pose;
+      for (int s = -steps; s <= steps; ++s) {
+        if (s == 0) continue;
+        x[column] = s * step_rad;
+        const BodyPose candidate = param_.Apply(*pose, x);
+        ForwardKinematics(model_, candidate, &kinematics);
+        if (const double value = cost(kinematics); value < best) {
+          best = value;
+          best_pose = candidate;
+        }
+      }
+      x[column] = 0;
+      if (best < (1.0 - options_.limb_search_min_gain) * start) {
+        *pose = best_pose;
+        moved = true;
+      }
+    }
+  }
+  times_.limb_search_s += ThreadCpuSeconds() - search_start;
+  return moved;
 }
 
 void GradientTracker::SummarizeParts(StepSummary* summary) const {

@@ -59,6 +59,10 @@ enum class AppearanceSource {
   kKeyframe,  // the keyframe the pass started from (never drifts, but ages with the pose change)
 };
 
+// The limb angle search's range when it is asked for (GradientTrackerOptions::limb_search_deg),
+// degrees either side of the solved angle.
+inline constexpr double kLimbSearchDeg = 30.0;
+
 // The most pyramid levels the gradient tracker solves on: a 128-fold reduction.
 inline constexpr int kMaxPyramidLevels = 8;
 
@@ -152,6 +156,32 @@ struct GradientTrackerOptions {
   // the body, was blended by its few pixels' residual), walk 0.81 / 0.76 / 0.96.
   double blend_residual_power = 4.0;
   double blend_min_subtree_fraction = 0.015;
+  // Limb angle search (GradientTracker::Track; off at limb_search_deg 0, the default; `vmocap track
+  // --limb-search` sets kLimbSearchDeg): after the coarse-to-fine solve, each limb's upper part and
+  // then its lower part is turned about the optical axis at its joint by every multiple of
+  // limb_search_step_deg up to +-limb_search_deg, on the level limb_search_level_offset above the
+  // finest; an angle whose subtree pixels fit the reference appearance better than the solved one
+  // by limb_search_min_gain (Tukey cost at a scale of at least limb_search_min_scale gray levels)
+  // is a restart, solved again, and kept when the whole model then fits better. Gradient steps are
+  // local: a limb that swings further between two frames than the prediction says ends in the
+  // nearest basin, its pixels on the background. Measured (template-ik + refine, start and end
+  // keys, mean px; bench paper walk / shelf, builtin:wave, CMU 131_01 walk, jumping jacks): off
+  // 0.79 / 2.40 / 0.56 / 15.58 / 5.96; +-30 degrees in 3 degree steps at scale 8, level 1: 0.68 /
+  // 2.34 / 0.35 / 15.14 / 5.65; the same at scale 16 0.76 / 2.34 / 0.36 / 16.68 / 4.81, at level 2
+  // 0.93 / 2.37 / 0.56 / 16.30 / 5.89, +-60 degrees 0.68 / 2.41 / 0.35 / 16.48 / 5.69. Taking the
+  // search's angle without the second solve and its check (the search alone decides) broke the
+  // shelf's near arm (2.40 -> 5.55 px): over the striped shirt the striped sleeve fits several
+  // angles nearly as well. Choosing limb by limb which solve to keep (by the limb's own residual)
+  // instead of the whole model: 0.79 / 2.33 / 0.36 / 17.79 / 5.57. Off by default because of real
+  // video: on the 12 fps dribble (examples/real/run.sh) it swung the right arm up into empty space
+  // in frame 6 and the left arm out in frame 33 (mean residual 17.64 -> 17.66; requiring the
+  // restart to fit 2% / 5% better kept both), and took balance 11.85 -> 12.06 and 51 -> 67 s of
+  // CPU.
+  double limb_search_deg = 0.0;
+  double limb_search_step_deg = 3.0;
+  double limb_search_min_gain = 0.1;
+  double limb_search_min_scale = 8.0;
+  int limb_search_level_offset = 1;
 
   // Returns true when the options are usable; otherwise writes the reason to `why` (may be null).
   bool Check(std::string* why) const;
@@ -176,6 +206,8 @@ struct StepSummary {
 // time, not wall time, so the split stays meaningful on a loaded machine.
 struct TrackerTimes {
   double pyramid_s = 0, rasterise_s = 0, accumulate_s = 0, solve_s = 0;
+  double limb_search_s = 0;  // the limb angle search's own evaluations (its rasterising and the
+                             // restart's solve count in the other stages)
 };
 
 // Returns the calling thread's CPU time, seconds (the clock of TrackerTimes).
@@ -214,8 +246,9 @@ class GradientTracker {
   void SetAnchor(const ImagePyramid& pyramid, const BodyPose& pose);
 
   // Estimates the pose in `target` starting from `*pose` (the prediction), pulled weakly toward
-  // `prior`, then re-aligns it against the anchor (when set and options.anchor_levels > 0). Writes
-  // the estimate to `*pose`; the summary describes the final alignment (the anchor's when kept).
+  // `prior`, then re-aligns it against the anchor (when set and options.anchor_levels > 0), then
+  // tries the limb angle search's restart (options.limb_search_deg). Writes the estimate to
+  // `*pose`; the summary describes the final alignment (the anchor's when kept).
   StepSummary Track(const ImagePyramid& target, const BodyPose& prior, BodyPose* pose);
 
   // Returns the equations of every usable model pixel at `level` for the target at `pose` (no
@@ -246,6 +279,12 @@ class GradientTracker {
   // without rasterising; drops points that leave the image.
   void UpdatePixels(const ImagePyramid& target, int level, const BodyKinematics& kinematics);
   int EffectiveLevels(const ImagePyramid& target) const;
+  // One coarse-to-fine solve from `*pose` and the anchor re-alignment (Track without the limb
+  // angle search).
+  StepSummary TrackOnce(const ImagePyramid& target, const BodyPose& prior, BodyPose* pose);
+  // Turns each limb part of `*pose` to the angle about the optical axis its subtree's pixels fit
+  // best at `level` (options.limb_search_*); returns whether any part turned.
+  bool SearchLimbAngles(const ImagePyramid& target, int level, BodyPose* pose);
   // Exchanges the reference and the anchor (both stored alike).
   void SwapReferenceAndAnchor();
   // Writes the per-part residuals of the current pixels (CollectPixels) to `summary`.

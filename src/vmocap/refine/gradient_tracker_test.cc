@@ -112,6 +112,35 @@ TEST_F(GradientTrackerTest, RecoversAKnownPlanarMotionToATenthOfAPixel) {
   EXPECT_TRUE(summary.converged);
 }
 
+// A forearm and an upper arm that swung 20 degrees between the frames: beyond the reach of the
+// gradient steps from an unmoved prediction, within the limb angle search's.
+TEST_F(GradientTrackerTest, LimbAngleSearchRecoversASwingBeyondTheGradientStepsReach) {
+  const DofMask mask = DofMask::Planar();
+  const BodyPose start = StandingPose();
+  PoseParameterization param(mask);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(param.num_parameters());
+  x[param.rotation_column(Part::kLForearm, 2)] = 0.35;
+  x[param.rotation_column(Part::kRUpperArm, 2)] = -0.35;
+  const BodyPose truth = param.Apply(start, x);
+  ImagePyramid reference, target;
+  GradientTrackerOptions options;
+  // The search's default level (half resolution) leaves a 320x240 forearm too few pixels.
+  options.limb_search_level_offset = 0;
+  reference.Build(RenderTextured(model_, start, camera_), options.pyramid_levels);
+  target.Build(RenderTextured(model_, truth, camera_), options.pyramid_levels);
+  double error[2];
+  for (int search = 0; search < 2; ++search) {
+    options.limb_search_deg = search ? kLimbSearchDeg : 0.0;
+    GradientTracker tracker(model_, camera_, mask, options);
+    tracker.SetReference(reference, start);
+    BodyPose estimate = start;
+    tracker.Track(target, start, &estimate);
+    error[search] = LandmarkError(model_, camera_, estimate, truth).second;
+  }
+  EXPECT_GT(error[0], 3.0) << "the gradient steps alone should not reach this swing";
+  EXPECT_LT(error[1], 0.3) << "without the search " << error[0] << " px";
+}
+
 TEST_F(GradientTrackerTest, OutputIsDeterministic) {
   const DofMask mask = DofMask::Planar();
   const GradientTrackerOptions options;
@@ -374,9 +403,10 @@ TEST_F(GradientTrackerTest, ConstantVelocityPredictionFollowsASwingTheInitialTra
   Trajectory initial;
   initial.first_frame = 0;
   initial.poses.assign(kFrames, truth.front());  // the keyframes are the same pose
-  auto mean_error = [&](double constant_velocity_weight) {
+  auto mean_error = [&](double constant_velocity_weight, double limb_search_deg = 0) {
     GradientTrackerOptions options;
     options.constant_velocity_weight = constant_velocity_weight;
+    options.limb_search_deg = limb_search_deg;
     VideoReader video(path);
     const RefinedTrajectory refined = RefineTrajectory(
         video, model_, camera_, DofMask::Planar(), initial, {0, kFrames - 1}, options);
@@ -395,6 +425,8 @@ TEST_F(GradientTrackerTest, ConstantVelocityPredictionFollowsASwingTheInitialTra
   // is the turn, where the velocity reverses).
   EXPECT_LT(by_velocity, 1.5);
   EXPECT_GT(by_initial, 3 * by_velocity);
+  // The limb angle search finds the swing the initial trajectory's motion misses.
+  EXPECT_LT(mean_error(0.0, kLimbSearchDeg), 0.5);
   std::filesystem::remove(path);
 }
 
@@ -422,6 +454,10 @@ TEST(GradientTrackerOptions, CheckRejectsBadValues) {
   options.anchor_levels = options.pyramid_levels + 1;
   EXPECT_FALSE(options.Check(&why));
   EXPECT_NE(why.find("anchor_levels"), std::string::npos);
+  options = GradientTrackerOptions();
+  options.limb_search_step_deg = 0;
+  EXPECT_FALSE(options.Check(&why));
+  EXPECT_NE(why.find("limb_search"), std::string::npos);
   options = GradientTrackerOptions();
   options.constant_velocity_weight = 1.5;
   EXPECT_FALSE(options.Check(&why));

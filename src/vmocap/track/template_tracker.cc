@@ -596,6 +596,8 @@ void TemplateTrackerOptions::Check() const {
                guided_min_visible_fraction >= 0 && guided_min_visible_fraction <= 1)
       << guided_search_fraction << ", " << guided_motion_prior << ", "
       << guided_min_visible_fraction;
+  VMOCAP_CHECK(guided_wide_search_fraction >= 0 && guided_wide_lost_residual_ratio >= 0)
+      << guided_wide_search_fraction << ", " << guided_wide_lost_residual_ratio;
   VMOCAP_CHECK(guided_lost_residual_ratio > 0 &&
                guided_update_residual_ratio <= guided_lost_residual_ratio)
       << guided_lost_residual_ratio << ", " << guided_update_residual_ratio;
@@ -1161,11 +1163,16 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
       }
     }
   }
-  std::vector<int> radius;  // per point, level pixels
+  std::vector<int> radius, wide_radius;  // per point, level pixels (wide: 0 when off; feet: off)
   for (size_t p = 0; p < points.size(); ++p) {
     radius.push_back(
         std::max(options.min_search_radius_px,
                  static_cast<int>(std::ceil(options.guided_search_fraction * seeds[p][0].length))));
+    const bool foot = points[p] == TrackedPoint::kLFoot || points[p] == TrackedPoint::kRFoot;
+    wide_radius.push_back(
+        options.guided_wide_search_fraction > 0 && !foot
+            ? static_cast<int>(std::ceil(options.guided_wide_search_fraction * seeds[p][0].length))
+            : 0);
   }
   // The last good match's templates: a hand or foot turns away from its keyframe look between
   // keyframes; the guide bounds the drift that following it frame to frame would otherwise bring.
@@ -1194,19 +1201,30 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
                              where.alternative_angle_rad);
       }
       const cv::Mat& gray = pyramid[levels[p]];
-      Located best;
-      for (const TemplateSet* set : sets) {
-        for (const auto& [centre, angle] : centres) {
-          const Located found = Locate(gray,
-                                       *set,
-                                       centre,
-                                       angle,
-                                       radius[p],
-                                       options.angle_search_steps,
-                                       options.guided_motion_prior,
-                                       options.fit);
-          if (found.inside && found.residual_ratio < best.residual_ratio) best = found;
+      // The best match of every template around every centre within `search_radius`.
+      const auto best_within = [&](int search_radius) {
+        Located best;
+        for (const TemplateSet* set : sets) {
+          for (const auto& [centre, angle] : centres) {
+            const Located found = Locate(gray,
+                                         *set,
+                                         centre,
+                                         angle,
+                                         search_radius,
+                                         options.angle_search_steps,
+                                         options.guided_motion_prior,
+                                         options.fit);
+            if (found.inside && found.residual_ratio < best.residual_ratio) best = found;
+          }
         }
+        return best;
+      };
+      Located best = best_within(radius[p]);
+      if ((!best.inside || best.residual_ratio > options.guided_lost_residual_ratio) &&
+          wide_radius[p] > radius[p]) {
+        const Located wide = best_within(wide_radius[p]);
+        if (wide.inside && wide.residual_ratio <= options.guided_wide_lost_residual_ratio)
+          best = wide;
       }
       if (!best.inside || best.residual_ratio > options.guided_lost_residual_ratio) {
         recent[p].reset();

@@ -213,6 +213,27 @@ struct TemplateTrackerOptions {
   double guided_min_visible_fraction = 0.5;
   double guided_lost_residual_ratio = 1.2;
   double guided_update_residual_ratio = 0.5;
+  // Where the guide's window gives no match below guided_lost_residual_ratio, a wider window of
+  // guided_wide_search_fraction * L around the same centres is searched for the head and the hands,
+  // and its best match is taken when below guided_wide_lost_residual_ratio (0 turns this off): the
+  // guide is a refined model, which can be a hand's length off where a limb swings fast, and a
+  // match that far from it has to be clearly good. Not for the feet: the other foot, and the
+  // foot's shadow, are often within a foot's length; on the real 12 fps dribble
+  // (examples/real/run.sh) the wide search found the right foot on such a look-alike in frame 11
+  // and the leg swept off into empty space (mean residual 17.64 -> 17.69), the hands alone left the
+  // dribble as it was. Measured for all five points with `vmocap points --tracker model --truth`
+  // (mean px where tracked / wrongly lost) at fraction / ratio 1.0 / 0.6, 1.0 / 0.8, 0.6 / 0.9, 1.0
+  // / 1.0, 1.0 / 1.2: jumping jacks 3.26 / 28.9% (off) -> 3.26 / 26.2%, 2.67 / 21.3%, 2.68
+  // / 20.0%, 3.10 / 12.6%, 2.99 / 9.2%; bench paper's walk 1.16 / 3.7% (off) -> unchanged at 0.8
+  // and below, 1.18 / 3.7% at 0.6 / 0.9, 1.72 / 0.6% (a hand 26 px off) at 1.0 / 1.0; the shelf
+  // unchanged throughout. Widening the guide's window itself instead (0.3 -> 0.6 / 1.0 L, every
+  // match accepted below 1.2) gave the jacks 2.52 / 14.3% and 2.68 / 9.5% but the walk 1.73
+  // and 3.91 px. RunTrack's re-tracking uses it too. Head and hands only, at 1.0 / 0.8 (template-ik
+  // + refine, mean px): jumping jacks 5.96 -> 5.06, CMU 131_01 walk 15.58 -> 15.94 (all five
+  // points: 15.52), bench paper's walk and shelf and builtin:wave unchanged; the jacks' points 3.26
+  // / 28.9% -> 2.70 / 22.0% (all five: 2.67 / 21.3%).
+  double guided_wide_search_fraction = 1.0;
+  double guided_wide_lost_residual_ratio = 0.8;
   // Tried and not kept: where the guide gives no match, searching the circle the wrist (ankle) can
   // be on around the guide's elbow (knee), with the hand (foot) turned as the guide has it and
   // straight on. On the jumping jacks, whose refined model keeps the upper arms but folds a forearm

@@ -377,19 +377,23 @@ TEST(TemplateTracker, AlongAGuideMatchesNearItAndIsLostWhereTheGuideSaysCovered)
   fs::remove_all(dir);
 }
 
+// A guide on the hand pointing down the image, `offset` pixels off the truth in frames 5..9.
+PointGuideFunction GuideOffInFrames5To9(const SlideClip& clip, const Eigen::Vector2d& offset) {
+  return [&clip, offset](TrackedPoint, int frame) {
+    PointGuide g;
+    g.position = clip.truth[frame] + (frame >= 5 && frame <= 9 ? offset : Eigen::Vector2d(0, 0));
+    g.angle_rad = std::atan2(1.0, 0.0);
+    return g;
+  };
+}
+
 TEST(TemplateTracker, AlongAGuideAPoorMatchIsLost) {
   const fs::path dir = TempDir("guide_far");
   const SlideClip clip = MakeSlideClip(dir, 20, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
   VideoReader video(clip.video);
   // A guide 20 px off (beyond the search radius) in frames 5..9: nothing there looks like the
   // hand, so those frames are lost rather than matched to the background.
-  const PointGuideFunction guide = [&](TrackedPoint, int frame) {
-    PointGuide g;
-    g.position = clip.truth[frame] +
-                 (frame >= 5 && frame <= 9 ? Eigen::Vector2d(0, 20) : Eigen::Vector2d(0, 0));
-    g.angle_rad = std::atan2(1.0, 0.0);
-    return g;
-  };
+  const PointGuideFunction guide = GuideOffInFrames5To9(clip, {0, 20});
   // The textured background matches the hand at 0.95-1.31 of its texture, the hand itself at
   // 0.2-0.5: a threshold between them (the default 1.2 admits some such matches as IK targets, as
   // measured best for the refined result) must reject the background.
@@ -403,6 +407,34 @@ TEST(TemplateTracker, AlongAGuideAPoorMatchIsLost) {
       EXPECT_EQ(track.state[f], TrackState::kLost) << "frame " << f;
     } else {
       ExpectTrackedNear(track, clip, f);
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(TemplateTracker, AlongAGuideAGoodMatchBeyondTheWindowIsFoundByTheWideSearch) {
+  const fs::path dir = TempDir("guide_wide");
+  const SlideClip clip = MakeSlideClip(dir, 20, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
+  VideoReader video(clip.video);
+  // A guide 8 px off in frames 5..9: beyond the guide's window (0.3 of the 12 px hand segment),
+  // within the wide search's (1.0 of it); the hand itself matches at 0.2-0.5 of its texture.
+  const PointGuideFunction guide = GuideOffInFrames5To9(clip, {8, 0});
+  for (const double wide : {0.0, 1.0}) {
+    TemplateTrackerOptions options;
+    // Around the offset guide the background matches the hand above 0.75 (one frame at 0.9 or
+    // below): both thresholds under that, and the hand itself well under both.
+    options.guided_lost_residual_ratio = 0.75;
+    options.guided_wide_lost_residual_ratio = 0.6;
+    options.guided_wide_search_fraction = wide;
+    const PointTracks tracks =
+        TrackPointsAlongGuide(video, clip.keys, {TrackedPoint::kLHand}, guide, options);
+    const PointTrack& track = tracks.tracks[0];
+    for (int f = 5; f <= 9; ++f) {
+      if (wide > 0) {
+        ExpectTrackedNear(track, clip, f);
+      } else {
+        EXPECT_EQ(track.state[f], TrackState::kLost) << "frame " << f;
+      }
     }
   }
   fs::remove_all(dir);
