@@ -231,7 +231,9 @@ struct TemplateTrackerOptions {
   // and 3.91 px. RunTrack's re-tracking uses it too. Head and hands only, at 1.0 / 0.8 (template-ik
   // + refine, mean px): jumping jacks 5.96 -> 5.06, CMU 131_01 walk 15.58 -> 15.94 (all five
   // points: 15.52), bench paper's walk and shelf and builtin:wave unchanged; the jacks' points 3.26
-  // / 28.9% -> 2.70 / 22.0% (all five: 2.67 / 21.3%).
+  // / 28.9% -> 2.70 / 22.0% (all five: 2.67 / 21.3%); at 1.0 / 0.9 and 1.0 / 1.0 the jacks' points
+  // came to 2.73 / 20.0% and 3.06 / 16.2%, but the walk had a hand 26 px off again (1.68
+  // / 1.0%, 1.72 / 0.6%).
   double guided_wide_search_fraction = 1.0;
   double guided_wide_lost_residual_ratio = 0.8;
   // Tried and not kept: where the guide gives no match, searching the circle the wrist (ankle) can
