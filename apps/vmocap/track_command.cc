@@ -47,7 +47,6 @@ void SetupTrack(CLI::App& app) {
     TrackOptions options;
     options.init = ParseInitialTrajectory(args->init, "--init");
     options.refine = !args->no_refine;
-    if (args->limb_search) options.refinement.limb_search_deg = kLimbSearchDeg;
     if (args->mode == "planar") {
       options.mode = MotionMode::kPlanar;
     } else if (args->mode == "3d") {
@@ -55,6 +54,13 @@ void SetupTrack(CLI::App& app) {
     } else {
       throw InputError(
           "command line", "--mode", "expected planar or 3d, got \"" + args->mode + "\"");
+    }
+    if (args->limb_search) {
+      // The search turns limbs about the optical axis; 3D mode was measured worse with it.
+      if (options.mode != MotionMode::kPlanar) {
+        throw InputError("command line", "--limb-search", "planar mode only, not with --mode 3d");
+      }
+      options.refinement.limb_search_deg = kLimbSearchDeg;
     }
     for (const std::string* output : {&args->out, &args->bvh, &args->overlay}) {
       if (output->empty()) continue;

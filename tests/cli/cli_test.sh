@@ -39,6 +39,9 @@ echo '{"frames": [' >"$TMP/truncated.json"
 expect 2 "truncated.json: byte [0-9]+: not valid JSON" -- "$VMOCAP" eval "$TMP/truncated.json" "$TMP/truth.json"
 expect 2 "unknown landmark or part" -- "$VMOCAP" eval "$TMP/truth.json" "$TMP/truth.json" --exclude tail
 expect 2 "refusing to overwrite" -- "$VMOCAP" eval "$TMP/truth.json" "$TMP/truth.json" --json "$TMP/truth.json"
+expect 2 "--limb-search: planar mode only" -- "$VMOCAP" track "$TMP/none.mp4" --keys "$TMP/none.json" \
+  --out "$TMP/out.json" --mode 3d --limb-search
+[[ ! -e $TMP/out.json ]] || { echo "FAIL: track --limb-search --mode 3d wrote out.json"; failures=$((failures + 1)); }
 expect 2 "" -- "$VMOCAP" no-such-command
 expect 0 "Usage" -- "$VMOCAP" --help
 
