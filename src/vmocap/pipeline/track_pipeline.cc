@@ -235,11 +235,6 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
   // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
   if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;
-  // The limb angle search (when asked for) turns parts about the optical axis, the planar model's
-  // only axis. In 3D mode it made things worse (template-ik + refine, mean px: jumping jacks 9.88
-  // -> 10.31, CMU 131_01 walk 14.19 -> 15.17): there a limb that swings out of the image plane is
-  // solved by other axes.
-  if (options.mode != MotionMode::kPlanar) refinement.limb_search_deg = 0;
   // Refinement `pass` (0-based) of refine_passes: progress runs once through "refine" over all.
   const auto refine = [&](const Trajectory& start,
                           int pass,

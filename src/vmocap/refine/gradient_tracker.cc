@@ -89,18 +89,42 @@ double RobustWeight(RobustLoss loss, double r_over_sigma) {
   return 1.0;
 }
 
-// Mean absolute residual over every part's pixels (StepSummary::part_residual, part_pixels).
-double MeanPartResidual(const StepSummary& summary) {
+// The residual scale sigma of `pixels` (gray levels): 1.4826 times their median absolute residual
+// (sigma for Gaussian noise), at least `floor`. Uses `scratch` for the median; writes the sum of
+// the absolute residuals to `sum_abs` when given.
+template <typename Pixels>
+double ResidualScale(const Pixels& pixels,
+                     double floor,
+                     std::vector<float>* scratch,
+                     double* sum_abs = nullptr) {
+  const int n = static_cast<int>(pixels.size());
+  scratch->resize(n);
   double sum = 0;
-  int count = 0;
-  for (int p = 0; p < kNumParts; ++p) {
-    sum += summary.part_residual[p] * summary.part_pixels[p];
-    count += summary.part_pixels[p];
+  for (int i = 0; i < n; ++i) {
+    (*scratch)[i] = std::abs(pixels[i].residual);
+    sum += (*scratch)[i];
   }
-  return count > 0 ? sum / count : 0.0;
+  if (sum_abs) *sum_abs = sum;
+  if (n == 0) return floor;
+  std::nth_element(scratch->begin(), scratch->begin() + n / 2, scratch->end());
+  return std::max(floor, 1.4826 * (*scratch)[n / 2]);
 }
 
 }  // namespace
+
+SubtreeFit SubtreeFitOf(const StepSummary& step) {
+  SubtreeFit fit;
+  for (int p = 0; p < kNumParts; ++p) {
+    fit.residual[p] = step.part_residual[p] * step.part_pixels[p];
+    fit.pixels[p] = step.part_pixels[p];
+  }
+  SumOverSubtrees(&fit.residual);
+  SumOverSubtrees(&fit.pixels);
+  for (int p = 0; p < kNumParts; ++p) {
+    if (fit.pixels[p] > 0) fit.residual[p] /= fit.pixels[p];
+  }
+  return fit;
+}
 
 double ThreadCpuSeconds() {
   timespec t;
@@ -378,7 +402,8 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
           &restart))
     return first;
   const StepSummary second = TrackOnce(target, prior, &restart);
-  if (MeanPartResidual(second) >= MeanPartResidual(first)) return first;
+  constexpr int kWhole = Index(Part::kWaist);  // the root: its subtree is the whole model
+  if (SubtreeFitOf(second).residual[kWhole] >= SubtreeFitOf(first).residual[kWhole]) return first;
   *pose = restart;
   return second;
 }
@@ -439,11 +464,8 @@ bool GradientTracker::SearchLimbAngles(const ImagePyramid& target, int level, Bo
   // body fits at the solved pose), but at least limb_search_min_scale: the solve's own scale on
   // synthetic clips is the 2 gray-level floor, and at that scale every pixel of a limb a pixel off
   // is an outlier, so the cost has a one-step-wide dip and the search lands on stripe aliases.
-  scratch_.resize(n);
-  for (int i = 0; i < n; ++i) scratch_[i] = std::abs(pixels_[i].residual);
-  std::nth_element(scratch_.begin(), scratch_.begin() + n / 2, scratch_.end());
-  const double sigma = std::max(
-      {options_.min_robust_scale, options_.limb_search_min_scale, 1.4826 * scratch_[n / 2]});
+  const double sigma = ResidualScale(
+      pixels_, std::max(options_.min_robust_scale, options_.limb_search_min_scale), &scratch_);
   const double inv_c = 1.0 / (4.685 * sigma);
   const PinholeCamera cam = LevelCamera(camera_, level);
   const cv::Mat& image = target.image(level);
@@ -455,13 +477,14 @@ bool GradientTracker::SearchLimbAngles(const ImagePyramid& target, int level, Bo
     for (const Pixel* px : subtree) {
       const Eigen::Vector3d p =
           k.ToCamera(PartAt(px->part), Eigen::Vector3d(px->local[0], px->local[1], px->local[2]));
-      const double u = cam.fx * p.x() / p.z() + cam.cx, v = cam.fy * p.y() / p.z() + cam.cy;
-      if (!(p.z() > 0 && u >= 0 && v >= 0 && u <= max_u && v <= max_v)) {
+      const Eigen::Vector2d uv = p.z() > 0 ? cam.Project(p) : Eigen::Vector2d(-1, -1);
+      if (!(uv.x() >= 0 && uv.y() >= 0 && uv.x() <= max_u && uv.y() <= max_v)) {
         sum += 1;
         continue;
       }
       const double r =
-          SampleBilinear(image, static_cast<float>(u), static_cast<float>(v)) - px->appearance;
+          SampleBilinear(image, static_cast<float>(uv.x()), static_cast<float>(uv.y())) -
+          px->appearance;
       const double a = std::min(std::abs(r) * inv_c, 1.0), t = 1.0 - a * a;
       sum += 1.0 - t * t * t;
     }
@@ -481,10 +504,14 @@ bool GradientTracker::SearchLimbAngles(const ImagePyramid& target, int level, Bo
     for (const Part joint : {upper, PartAt(Index(upper) + 1)}) {
       const int column = param_.rotation_column(joint, 2);  // about the optical axis
       if (column < 0) continue;
+      std::array<bool, kNumParts> below{};  // the parts `joint` turns
+      for (int p = 0; p < kNumParts; ++p) {
+        const std::vector<Part>& chain = model_.chain(PartAt(p));
+        below[p] = std::find(chain.begin(), chain.end(), joint) != chain.end();
+      }
       subtree.clear();
       for (const Pixel& px : pixels_) {
-        const std::vector<Part>& chain = model_.chain(PartAt(px.part));
-        if (std::find(chain.begin(), chain.end(), joint) != chain.end()) subtree.push_back(&px);
+        if (below[px.part]) subtree.push_back(&px);
       }
       if (static_cast<int>(subtree.size()) < options_.min_part_pixels) continue;
       ForwardKinematics(model_, *pose, &kinematics);
@@ -570,18 +597,8 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
       }
       const double start = ThreadCpuSeconds();
       const int n = static_cast<int>(pixels_.size());
-      // Residual scale from the median absolute residual (1.4826 MAD = sigma for Gaussian noise).
-      scratch_.resize(n);
       double sum_abs = 0;
-      for (int i = 0; i < n; ++i) {
-        scratch_[i] = std::abs(pixels_[i].residual);
-        sum_abs += scratch_[i];
-      }
-      double sigma = options_.min_robust_scale;
-      if (n > 0) {
-        std::nth_element(scratch_.begin(), scratch_.begin() + n / 2, scratch_.end());
-        sigma = std::max(sigma, 1.4826 * scratch_[n / 2]);
-      }
+      const double sigma = ResidualScale(pixels_, options_.min_robust_scale, &scratch_, &sum_abs);
       for (int p = 0; p < kNumParts; ++p) {
         S[p].setZero();
         bs[p].setZero();

@@ -177,12 +177,15 @@ struct GradientTrackerOptions {
   // in frame 6 and the left arm out in frame 33 (mean residual 17.64 -> 17.66; requiring the
   // restart to fit 2% / 5% better kept both), and took balance 11.85 -> 12.06 and 51 -> 67 s of
   // CPU. With the wide hand search of the template matching (TemplateTrackerOptions::
-  // guided_wide_search_fraction) the clips above go off 0.79 / 2.40 / 0.56 / 15.94 / 5.06, on 0.68
+  // WideSearchFractionOf) the clips above go off 0.79 / 2.40 / 0.56 / 15.94 / 5.06, on 0.68
   // / 2.34 / 0.35 / 15.67 / 4.94, and the dribble's right arm still swings up in frame 6. Keeping a
   // restart only where each limb it turned then fits within 1.5 / 2.5 times the trunk's residual
   // (so that a limb must fit as the body does, not merely better than before) gave 0.78 / 2.37 /
   // 0.63 / 16.02 / 5.54 and 0.67 / 2.42 / 0.63 / 15.35 / 5.40, and kept the dribble's frame 6 (1.5
-  // also swung the left arm out in frame 33 and the right leg in frame 11).
+  // also swung the left arm out in frame 33 and the right leg in frame 11). The search turns parts
+  // about the optical axis only, the planar model's axis: in 3D mode (DofMask::Full3d) it made
+  // things worse (jumping jacks 9.88 -> 10.31, CMU 131_01 walk 14.19 -> 15.17), so `vmocap track`
+  // refuses --limb-search with --mode 3d.
   double limb_search_deg = 0.0;
   double limb_search_step_deg = 3.0;
   double limb_search_min_gain = 0.1;
@@ -207,6 +210,16 @@ struct StepSummary {
   std::array<double, kNumParts> part_residual{};
   std::array<int, kNumParts> part_pixels{};
 };
+
+// Mean absolute residual (gray levels) and pixel count of each part's subtree in one step (the
+// Waist's: the whole model).
+struct SubtreeFit {
+  std::array<double, kNumParts> residual{};
+  std::array<int, kNumParts> pixels{};
+};
+
+// Returns the fit of every part's subtree from `step`'s per-part residuals and pixel counts.
+SubtreeFit SubtreeFitOf(const StepSummary& step);
 
 // CPU time of the calling thread spent in each stage, seconds (accumulated over calls). Thread CPU
 // time, not wall time, so the split stays meaningful on a loaded machine.

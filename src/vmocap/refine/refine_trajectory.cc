@@ -34,26 +34,6 @@ double LandmarkDistancePx(const BodyModel& model,
   return sum / kNumLandmarks;
 }
 
-// Mean residual (gray levels) and pixel count of each part's subtree in one step.
-struct SubtreeFit {
-  std::array<double, kNumParts> residual{};
-  std::array<int, kNumParts> pixels{};
-};
-
-SubtreeFit SubtreeFitOf(const StepSummary& step) {
-  SubtreeFit fit;
-  for (int p = 0; p < kNumParts; ++p) {
-    fit.residual[p] = step.part_residual[p] * step.part_pixels[p];
-    fit.pixels[p] = step.part_pixels[p];
-  }
-  SumOverSubtrees(&fit.residual);
-  SumOverSubtrees(&fit.pixels);
-  for (int p = 0; p < kNumParts; ++p) {
-    if (fit.pixels[p] > 0) fit.residual[p] /= fit.pixels[p];
-  }
-  return fit;
-}
-
 class IntervalRefiner {
  public:
   IntervalRefiner(const BodyModel& model,

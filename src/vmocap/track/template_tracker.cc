@@ -574,18 +574,32 @@ double AnchorAngle(TrackedPoint point, const std::array<Eigen::Vector2d, kNumLan
   return std::atan2(axis.y(), axis.x());
 }
 
-double TemplateTrackerOptions::MotionPriorOf(TrackedPoint point) const {
+namespace {
+
+// Returns `head`, `hand` or `foot`, whichever kind of point `point` is.
+double ByKind(TrackedPoint point, double head, double hand, double foot) {
   switch (point) {
     case TrackedPoint::kHead:
-      return head_motion_prior;
+      return head;
     case TrackedPoint::kLHand:
     case TrackedPoint::kRHand:
-      return hand_motion_prior;
+      return hand;
     case TrackedPoint::kLFoot:
     case TrackedPoint::kRFoot:
-      return foot_motion_prior;
+      return foot;
   }
   return 0;
+}
+
+}  // namespace
+
+double TemplateTrackerOptions::MotionPriorOf(TrackedPoint point) const {
+  return ByKind(point, head_motion_prior, hand_motion_prior, foot_motion_prior);
+}
+
+double TemplateTrackerOptions::WideSearchFractionOf(TrackedPoint point) const {
+  return ByKind(
+      point, head_wide_search_fraction, hand_wide_search_fraction, foot_wide_search_fraction);
 }
 
 void TemplateTrackerOptions::Check() const {
@@ -596,8 +610,11 @@ void TemplateTrackerOptions::Check() const {
                guided_min_visible_fraction >= 0 && guided_min_visible_fraction <= 1)
       << guided_search_fraction << ", " << guided_motion_prior << ", "
       << guided_min_visible_fraction;
-  VMOCAP_CHECK(guided_wide_search_fraction >= 0 && guided_wide_lost_residual_ratio >= 0)
-      << guided_wide_search_fraction << ", " << guided_wide_lost_residual_ratio;
+  VMOCAP_CHECK(head_wide_search_fraction >= 0 && hand_wide_search_fraction >= 0 &&
+               foot_wide_search_fraction >= 0 && guided_wide_lost_residual_ratio >= 0 &&
+               guided_wide_lost_residual_ratio <= guided_lost_residual_ratio)
+      << head_wide_search_fraction << ", " << hand_wide_search_fraction << ", "
+      << foot_wide_search_fraction << ", " << guided_wide_lost_residual_ratio;
   VMOCAP_CHECK(guided_lost_residual_ratio > 0 &&
                guided_update_residual_ratio <= guided_lost_residual_ratio)
       << guided_lost_residual_ratio << ", " << guided_update_residual_ratio;
@@ -1163,16 +1180,14 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
       }
     }
   }
-  std::vector<int> radius, wide_radius;  // per point, level pixels (wide: 0 when off; feet: off)
+  std::vector<int> radius, wide_radius;  // per point, level pixels
   for (size_t p = 0; p < points.size(); ++p) {
+    const double length = seeds[p][0].length;
     radius.push_back(
         std::max(options.min_search_radius_px,
-                 static_cast<int>(std::ceil(options.guided_search_fraction * seeds[p][0].length))));
-    const bool foot = points[p] == TrackedPoint::kLFoot || points[p] == TrackedPoint::kRFoot;
+                 static_cast<int>(std::ceil(options.guided_search_fraction * length))));
     wide_radius.push_back(
-        options.guided_wide_search_fraction > 0 && !foot
-            ? static_cast<int>(std::ceil(options.guided_wide_search_fraction * seeds[p][0].length))
-            : 0);
+        static_cast<int>(std::ceil(options.WideSearchFractionOf(points[p]) * length)));
   }
   // The last good match's templates: a hand or foot turns away from its keyframe look between
   // keyframes; the guide bounds the drift that following it frame to frame would otherwise bring.

@@ -214,10 +214,10 @@ struct TemplateTrackerOptions {
   double guided_lost_residual_ratio = 1.2;
   double guided_update_residual_ratio = 0.5;
   // Where the guide's window gives no match below guided_lost_residual_ratio, a wider window of
-  // guided_wide_search_fraction * L around the same centres is searched for the head and the hands,
-  // and its best match is taken when below guided_wide_lost_residual_ratio (0 turns this off): the
-  // guide is a refined model, which can be a hand's length off where a limb swings fast, and a
-  // match that far from it has to be clearly good. Not for the feet: the other foot, and the
+  // F * L around the same centres is searched (F per kind of point: WideSearchFractionOf; 0 turns
+  // it off), and its best match is taken when below guided_wide_lost_residual_ratio: the guide is a
+  // refined model, which can be a hand's length off where a limb swings fast, and a match that far
+  // from it has to be clearly good. Off for the feet: the other foot, and the
   // foot's shadow, are often within a foot's length; on the real 12 fps dribble
   // (examples/real/run.sh) the wide search found the right foot on such a look-alike in frame 11
   // and the leg swept off into empty space (mean residual 17.64 -> 17.69), the hands alone left the
@@ -234,8 +234,12 @@ struct TemplateTrackerOptions {
   // / 28.9% -> 2.70 / 22.0% (all five: 2.67 / 21.3%); at 1.0 / 0.9 and 1.0 / 1.0 the jacks' points
   // came to 2.73 / 20.0% and 3.06 / 16.2%, but the walk had a hand 26 px off again (1.68
   // / 1.0%, 1.72 / 0.6%).
-  double guided_wide_search_fraction = 1.0;
+  double head_wide_search_fraction = 1.0;
+  double hand_wide_search_fraction = 1.0;
+  double foot_wide_search_fraction = 0.0;
   double guided_wide_lost_residual_ratio = 0.8;
+  // Returns the wide search's fraction F of `point`.
+  double WideSearchFractionOf(TrackedPoint point) const;
   // Tried and not kept: where the guide gives no match, searching the circle the wrist (ankle) can
   // be on around the guide's elbow (knee), with the hand (foot) turned as the guide has it and
   // straight on. On the jumping jacks, whose refined model keeps the upper arms but folds a forearm

@@ -425,7 +425,7 @@ TEST(TemplateTracker, AlongAGuideAGoodMatchBeyondTheWindowIsFoundByTheWideSearch
     // below): both thresholds under that, and the hand itself well under both.
     options.guided_lost_residual_ratio = 0.75;
     options.guided_wide_lost_residual_ratio = 0.6;
-    options.guided_wide_search_fraction = wide;
+    options.hand_wide_search_fraction = wide;
     const PointTracks tracks =
         TrackPointsAlongGuide(video, clip.keys, {TrackedPoint::kLHand}, guide, options);
     const PointTrack& track = tracks.tracks[0];
