@@ -207,6 +207,15 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   const bool retrack = options.refine && options.retrack &&
                        options.init == InitialTrajectoryKind::kTemplateIk && !options.given_tracks;
   const int refine_passes = retrack ? 2 : 1;
+  // 3D motion is refined with every rotation free from the start. Tried and not kept (template-ik
+  // + refine --mode 3d, start and end keys, mean px; jumping jacks / builtin:wave / CMU 131_01 walk
+  // / bench paper's walk, far arm excluded / shelf): as is 8.55 / 3.37 / 13.74 / 3.43 / 4.62;
+  // each refinement run first with planar DOFs and then in 3D from that 5.47 / 6.88 / 14.48 / 2.41
+  // / 3.62 (a planar step cannot undo the wave's 3D-interpolated arm turned out of the plane: the
+  // planar pass alone puts its wrist 48-96 px off); the 3D run started from the planar pipeline's
+  // final tracks 8.91 / 1.80 / 13.72 / 1.94 / 5.39; both 6.27 / 6.45 / 15.06 / 2.73 / 4.18. The
+  // jacks' 3D medians are 1.0-1.3 px against planar's 2.74: the legs follow (ankles 3-5 px), the
+  // fast arms are lost out of the plane (elbows 10-17 px).
   DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
   for (Part part : keys.exclude) mask.Freeze(part);
   std::vector<int> keyframe_frames;

@@ -607,7 +607,13 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
   }
 
   // Stage 2: all keyframes together with shared segment lengths; the keyframes `in_3d` names with
-  // every rotation free (stage 3), the others in the image plane.
+  // every rotation free (stage 3), the others in the image plane. Under planar motion the lengths
+  // are the image lengths of every frame, which foreshortening breaks: in vmocap synth's front-view
+  // jumping jacks (CMU 14_14, keys 0 and 123) truth's forearms run 26-45 px in the image (39 and
+  // 26-31 at the keys), shins 52-78, feet 14-36, while the fit shares 35, 65-67 and 18-24 (upper
+  // arms, in the plane: truth 60-65, fit 61-63). Length errors of that size are most of what the
+  // planar result's wrists, ankles and toes are off there (template-ik + refine: 8-10, 6-7 and 11
+  // px mean).
   std::array<double, kNumLengthFactors> log_factors{};
   const auto fit_together = [&](const std::vector<char>& in_3d) {
     ceres::Problem problem;
