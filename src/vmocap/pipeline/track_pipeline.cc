@@ -215,7 +215,11 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   // planar pass alone puts its wrist 48-96 px off); the 3D run started from the planar pipeline's
   // final tracks 8.91 / 1.80 / 13.72 / 1.94 / 5.39; both 6.27 / 6.45 / 15.06 / 2.73 / 4.18. The
   // jacks' 3D medians are 1.0-1.3 px against planar's 2.74: the legs follow (ankles 3-5 px), the
-  // fast arms are lost out of the plane (elbows 10-17 px).
+  // fast arms are lost out of the plane (elbows 10-17 px). Holding the out-of-plane rotations
+  // (about the camera's x and y) to the initial trajectory 10 / 100 / 1000 times as hard as the
+  // in-plane one gave 7.87 / 8.17 / 9.11, 3.43 / 3.27 / 3.52, 14.34 / 13.40 / 15.33, 2.23 / 2.22 /
+  // 3.37 and 4.33 / 4.02 / 4.02, but at 100 the real dribble's and balance's mean residuals went
+  // 15.71 -> 18.23 and 12.00 -> 16.26: real limbs do turn out of the plane.
   DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
   for (Part part : keys.exclude) mask.Freeze(part);
   std::vector<int> keyframe_frames;
