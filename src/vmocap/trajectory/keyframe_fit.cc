@@ -668,13 +668,13 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
     // every 8 frames 222 -> 444 mm, walk 337 -> 448 mm). Tried after this stage and not kept:
     // refitting each limb of each 3D keyframe with each combination of its two parts reflected
     // through the image plane, keeping the most plausible (AnatomicalViolation, as for the facing)
-    // where that lowers the violation by 0.1 rad or more. The jacks' keyframes went from 0.89 / 2.44
-    // rad to 0.38 / 0.75 and the real dribble's fit 9.21 -> 6.09 px RMS, but template-ik + refine
-    // --mode 3d went jumping jacks 8.55 -> 6.28 px mean, CMU 131_01 walk 13.74 -> 14.78 (its last
-    // keyframe's right arm truly points up and back; "both parts forward" is as plausible as that
-    // and was chosen), real dribble and balance mean residual 15.71 -> 18.53 and 12.00 -> 12.66:
-    // with a ball-jointed shoulder either tilt of an arm is plausible, so the violation does not
-    // tell them apart.
+    // where that lowers the violation by 0.1 rad or more. The jacks' keyframes went from 0.89 and
+    // 2.44 rad to 0.38 and 0.75 and the real dribble's fit 9.21 -> 6.09 px RMS, but template-ik +
+    // refine --mode 3d went jumping jacks 8.55 -> 6.28 px mean, CMU 131_01 walk 13.74 -> 14.78 (its
+    // last keyframe's right arm truly points up and back; "both parts forward" is as plausible as
+    // that and was chosen), real dribble and balance mean residual 15.71 -> 18.53 and 12.00
+    // -> 12.66: with a ball-jointed shoulder either tilt of an arm is plausible, so the violation
+    // does not tell them apart.
     constexpr double kNudgeRad = 0.05;
     const std::pair<Part, double> nudges[] = {{Part::kLUpperArm, -kNudgeRad},
                                               {Part::kRUpperArm, -kNudgeRad},
