@@ -295,7 +295,9 @@ TEST_F(EditorServerTest, OversizedBodyGets400AndTheServerLives) {
   for (const char* path : {"/api/keys", "/api/autosave"}) {
     auto r = PutJson(path, huge);
     // The server answers 400 (or, having refused to read the rest, closes the connection).
-    if (r) EXPECT_EQ(r->status, 400) << path;
+    if (r) {
+      EXPECT_EQ(r->status, 400) << path;
+    }
   }
   EXPECT_TRUE(Alive());
   auto ok = PutJson("/api/keys", KeysBody({0, 5}, 3));
