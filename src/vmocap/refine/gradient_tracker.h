@@ -185,7 +185,9 @@ struct GradientTrackerOptions {
   // also swung the left arm out in frame 33 and the right leg in frame 11). The search turns parts
   // about the optical axis only, the planar model's axis: in 3D mode (DofMask::Full3d) it made
   // things worse (jumping jacks 9.88 -> 10.31, CMU 131_01 walk 14.19 -> 15.17), so `vmocap track`
-  // refuses --limb-search with --mode 3d.
+  // refuses --limb-search with --mode 3d. On in RunTrack's first refinement only (the guide of
+  // the re-tracking, which the second refinement is rebuilt from): 0.83 / 2.36 / 0.35 / 15.39 /
+  // 5.37, the jacks' points 2.70 px / 22.0% wrongly lost -> 2.87 / 21.6%.
   double limb_search_deg = 0.0;
   double limb_search_step_deg = 3.0;
   double limb_search_min_gain = 0.1;
