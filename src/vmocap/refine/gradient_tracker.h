@@ -123,7 +123,13 @@ struct GradientTrackerOptions {
   // 17.77), so 0.5 stays the default. RunTrack uses 1 with the linear initial trajectory, whose
   // motion says nothing of the limbs' swing. Choosing per step the candidate with the lower mean
   // residual did not work (walk linear 3.8-4.7 px, walk true tracks 0.76-2.1 px): the trunk
-  // dominates the residual.
+  // dominates the residual. A weight of its own for a limb in the frames where the template
+  // matching lost its hand or foot (the initial trajectory's motion there is interpolated), 0.6 /
+  // 0.75 / 0.85 / 1 with 0.5 elsewhere: bench paper walk 1.00 / 0.79 / 0.96 / 0.99, shelf 2.40
+  // throughout, builtin:wave 0.39 / 0.37 / 0.36 / 0.42, CMU walk 15.46 / 14.71 / 15.11 / 15.42,
+  // jumping jacks 5.02 / 4.87 / 5.05 / 6.76 (the jacks' points at 0.75: 2.61 px / 22.5% wrongly
+  // lost). Not kept: no setting helps everywhere, and the walk's swing between neighbouring
+  // settings says the 0.75 figures are luck.
   double constant_velocity_weight = 0.5;
   // Levels, finest first, re-solved against the anchor appearance (SetAnchor: RefineTrajectory's
   // pass keyframe) after each step; 0: none. Measured with bench paper's oracle rows (initial
