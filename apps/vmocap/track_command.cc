@@ -3,6 +3,7 @@
 //   (CONTRACT.md).
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include "command.h"
 #include "stage_progress.h"
@@ -35,8 +36,10 @@ void SetupTrack(CLI::App& app) {
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH");
   cmd->add_flag("--limb-search",
                 args->limb_search,
-                "planar mode: after each refinement step, try each limb turned up to 30 degrees "
-                "either way (for limbs that swing fast between frames; can also fling a limb off)");
+                "planar mode: after each refinement step, try each limb turned up to " +
+                    std::to_string(static_cast<int>(kLimbSearchDeg)) +
+                    " degrees either way (for limbs that swing fast between frames; can also "
+                    "fling a limb off)");
   cmd->add_flag("--suggest-keyframes",
                 args->suggest_keyframes,
                 "print the frames where another keyframe would help most (the middles of the least "

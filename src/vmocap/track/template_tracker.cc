@@ -1234,14 +1234,15 @@ PointTracks TrackPointsAlongGuide(VideoReader& video,
         }
         return best;
       };
+      const auto usable = [&](const Located& found, double max_ratio) {
+        return found.inside && found.residual_ratio <= max_ratio;
+      };
       Located best = best_within(radius[p]);
-      if ((!best.inside || best.residual_ratio > options.guided_lost_residual_ratio) &&
-          wide_radius[p] > radius[p]) {
+      if (!usable(best, options.guided_lost_residual_ratio) && wide_radius[p] > radius[p]) {
         const Located wide = best_within(wide_radius[p]);
-        if (wide.inside && wide.residual_ratio <= options.guided_wide_lost_residual_ratio)
-          best = wide;
+        if (usable(wide, options.guided_wide_lost_residual_ratio)) best = wide;
       }
-      if (!best.inside || best.residual_ratio > options.guided_lost_residual_ratio) {
+      if (!usable(best, options.guided_lost_residual_ratio)) {
         recent[p].reset();
         continue;
       }

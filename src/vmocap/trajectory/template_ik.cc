@@ -543,12 +543,12 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
       // A follower's track is lost in the whole interval: its filled samples are only a guess.
       if (std::find(following.begin(), following.end(), limb.chain.upper) != following.end())
         continue;
-      const auto pixel = PixelAt(limb.target, frame);
-      if (!pixel) continue;
       if (std::any_of(limb.long_gaps.begin(), limb.long_gaps.end(), [&](const TrackGap& gap) {
             return gap.Contains(frame);
           }))
         continue;  // interpolated below
+      const auto pixel = PixelAt(limb.target, frame);
+      if (!pixel) continue;
       const std::vector<std::optional<double>>& relative = relative_angle[li];
       const int i = frame - limb.target.first_frame;
       if (!relative.empty() && AngleAt(limb.target, frame)) continue;  // solved above
