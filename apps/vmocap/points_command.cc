@@ -24,7 +24,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct PointsArguments {
-  std::string video, keys, out, points, overlay, truth, refresh = "keyframe", tracker = "model";
+  std::string video, keys, out, points, overlay, truth, refresh = "keyframe", tracker = "model",
+                                                        mode = "planar";
 };
 
 std::vector<TrackedPoint> ParsePoints(const std::string& list) {
@@ -44,6 +45,13 @@ std::vector<TrackedPoint> ParsePoints(const std::string& list) {
 }
 
 void RunPoints(const PointsArguments& args) {
+  const MotionMode mode = ParseMotionMode(args.mode, "--mode");
+  if (args.tracker == "appearance" && mode != MotionMode::kPlanar) {
+    throw InputError("--mode",
+                     args.mode,
+                     "the appearance tracker has no body model (expected --tracker model, or no "
+                     "--mode)");
+  }
   for (const std::string* input : {&args.video, &args.keys}) {
     CheckNotSameFile(*input, args.out);
     if (!args.overlay.empty()) CheckNotSameFile(*input, args.overlay);
@@ -86,6 +94,7 @@ void RunPoints(const PointsArguments& args) {
   } else if (args.tracker == "model") {
     TrackOptions track_options;
     track_options.tracker = options;
+    track_options.mode = mode;
     StageProgress progress;
     TrackResult result = RunTrack(args.video, keys, args.keys, track_options, progress.Callback());
     progress.Finish();
@@ -154,6 +163,12 @@ void SetupPoints(CLI::App& app) {
                       "model (default): fit the body model to the keyframes, track, refine, then "
                       "match again along the refined model, lost where it says other parts cover "
                       "the point; appearance: the template tracker alone (faster, no model)");
+  command->add_option("--mode",
+                      args->mode,
+                      "model tracker: the body model's motion, planar (default, the paper's) or "
+                      "3d, as `vmocap track --mode`");
+  // Measured (`--truth`, mean px where tracked / wrongly lost, planar -> 3d): jumping jacks 2.70 /
+  // 22.0% -> 2.81 / 29.7%, bench paper's walk 1.16 / 3.7% -> 4.21 / 7.8%, shelf 1.24 -> 1.25 px.
   command->callback([args] { RunPoints(*args); });
 }
 

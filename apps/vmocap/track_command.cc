@@ -50,14 +50,7 @@ void SetupTrack(CLI::App& app) {
     TrackOptions options;
     options.init = ParseInitialTrajectory(args->init, "--init");
     options.refine = !args->no_refine;
-    if (args->mode == "planar") {
-      options.mode = MotionMode::kPlanar;
-    } else if (args->mode == "3d") {
-      options.mode = MotionMode::k3d;
-    } else {
-      throw InputError(
-          "command line", "--mode", "expected planar or 3d, got \"" + args->mode + "\"");
-    }
+    options.mode = ParseMotionMode(args->mode, "--mode");
     if (args->limb_search) {
       // The search turns limbs about the optical axis; 3D mode was measured worse with it.
       if (options.mode != MotionMode::kPlanar) {

@@ -106,6 +106,12 @@ InitialTrajectoryKind ParseInitialTrajectory(const std::string& name, const std:
   throw InputError("command line", place, "expected linear or template-ik, got \"" + name + "\"");
 }
 
+MotionMode ParseMotionMode(const std::string& name, const std::string& place) {
+  if (name == "planar") return MotionMode::kPlanar;
+  if (name == "3d") return MotionMode::k3d;
+  throw InputError("command line", place, "expected planar or 3d, got \"" + name + "\"");
+}
+
 MotionFile MotionFromTrajectory(const BodyModel& model,
                                 const PinholeCamera& camera,
                                 const Trajectory& trajectory,

@@ -37,6 +37,8 @@ struct GivenTrackSample {
 // Returns the kind named "linear" or "template-ik"; throws InputError (place `place`) otherwise.
 InitialTrajectoryKind ParseInitialTrajectory(const std::string& name,
                                              const std::string& place = "--init");
+// Returns the motion mode named "planar" or "3d"; throws InputError (place `place`) otherwise.
+MotionMode ParseMotionMode(const std::string& name, const std::string& place = "--mode");
 
 // Options of RunTrack.
 struct TrackOptions {

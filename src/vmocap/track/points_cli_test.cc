@@ -122,6 +122,17 @@ TEST_F(PointsCli, ModelTrackerWithKeysTooThinForTheBodyExitsTwo) {
   EXPECT_EQ(Run("--keys " + Keys(60, 50, 7).string() + " --tracker nonsense", &err, "model"), 2);
 }
 
+TEST_F(PointsCli, BadModeExitsTwoNamingTheOption) {
+  std::string err;
+  EXPECT_EQ(Run("--keys " + Keys(60, 50, 7).string() + " --mode sideways", &err, "model"), 2);
+  EXPECT_NE(err.find("--mode"), std::string::npos) << err;
+  EXPECT_NE(err.find("expected planar or 3d"), std::string::npos) << err;
+  // The appearance tracker has no model whose motion --mode could choose.
+  EXPECT_EQ(Run("--keys " + Keys(60, 50, 7).string() + " --mode 3d", &err), 2);
+  EXPECT_NE(err.find("--tracker model"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(dir_ / "tracks.json"));
+}
+
 TEST_F(PointsCli, AskingForAnExcludedPointExitsTwoNamingExclude) {
   std::string text = ReadTextFile(Keys(60, 50, 7));
   text.insert(text.rfind('}'), R"(, "exclude": ["l_hand"])");

@@ -122,6 +122,16 @@ struct TemplateTrackerOptions {
   // predicted angle each frame searches.
   double angle_step_deg = 7.5;
   int angle_search_steps = 2;
+  // Tried and not kept: templates also stretched along the part's axis about the anchor (factors
+  // 2^(j/4), |j| <= 4, one step searched either side of the last match's), for a foot pointed down
+  // at the camera (the jumping jacks' feet 17-23 px long on the ground, 30-34 px in the air) or a
+  // foreshortened hand. `vmocap points --truth`, mean px where tracked / wrongly lost, jumping
+  // jacks, bench paper's walk, shelf (now 2.70 / 22.0%, 1.16 / 3.7%, 1.24 / 0.0%): hands and
+  // feet 3.84 / 15.7%, 1.60 / 5.7%, 2.56; hands only 3.25 / 19.8%, 1.33 / 4.1%, 1.54; feet
+  // only 2.63 / 21.3%, 1.33 / 5.9%, 2.23; in the model-guided matching alone 3.02 / 17.2%, 1.31
+  // / 3.1%, 1.83. Every extra degree of freedom finds look-alikes as well as the part: the
+  // air-borne foot over the floor's dark tiles was still lost.
+  //
   // Search radius R = search_radius_fraction * L + velocity_allowance * |v| pixels (L: the anchor
   // segment's length, v: the last frame-to-frame motion), at least min_search_radius_px; a lost
   // point searches twice as far. A pass starts from its keyframe with v = 0, so a hand moving
@@ -234,6 +244,15 @@ struct TemplateTrackerOptions {
   // / 28.9% -> 2.70 / 22.0% (all five: 2.67 / 21.3%); at 1.0 / 0.9 and 1.0 / 1.0 the jacks' points
   // came to 2.73 / 20.0% and 3.06 / 16.2%, but the walk had a hand 26 px off again (1.68
   // / 1.0%, 1.72 / 0.6%).
+  //
+  // Tried and not kept: a further centre at the previous frame's match plus its motion (radius 1 L
+  // + velocity_allowance * |v|), for where the guide is a limb's length off (the jumping jacks'
+  // refined model puts a lost hand 14 px, 1 L, from truth on average). Searched with the guide's
+  // centres: jacks 2.70 / 22.0% -> 2.22 / 11.5% (0.5 L: 2.33 / 12.5%), but bench paper's walk
+  // 1.16 -> 5.50 px (its hand followed onto a look-alike, which the re-tracked refinement then
+  // followed); kept within 1 L of the guide: jacks 2.20 / 17.2%, walk 3.96; only where the guide's
+  // windows have no match, accepted below 0.8 / 1.0 / 1.2: jacks 2.99 / 19.8%, 2.90 / 16.6%, 3.51 /
+  // 8.4% (max 45 px), walk 1.16, 1.91, 1.94.
   double head_wide_search_fraction = 1.0;
   double hand_wide_search_fraction = 1.0;
   double foot_wide_search_fraction = 0.0;
