@@ -556,6 +556,16 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
         TurnDistalTo(
             model, camera, limb.chain, limb.target, *relative[i], /*relative=*/true, &pose);
       }
+      // 3D mode starts each limb from the frame's interpolated pose. Tried and not kept: starting
+      // from the previous frame's solved limb (upper and middle rotations), which follows an arm
+      // that leaves the keyframes' pose far behind. `vmocap track --mode 3d`, template-ik +
+      // refine, mean px (now: jumping jacks 8.55, builtin:wave 3.37, bench paper's shelf 4.62 and
+      // walk 3.43, CMU 131_01 walk 13.74): always 5.63, 0.20, 7.87, 5.03, 14.73 (a wrong swivel
+      // is carried on instead of reset each frame); only where the interpolated start's solution
+      // is more than 0.2 / 0.3 / 0.45 rad from the previous frame's and the other is nearer:
+      // 8.08 / 5.78 / 8.54, 0.26 / 0.38 / 0.20, 4.68 / 4.68 / 4.65, 6.02 / 3.26 / 4.53, 18.01 /
+      // 13.95 / 12.98, too irregular in the threshold to choose one. With truth's anchors as the
+      // tracks (an oracle) the jacks went 7.22 -> 5.14 px (6.77 -> 5.22 unrefined).
       pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
     }
   }
