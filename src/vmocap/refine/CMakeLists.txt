@@ -1,6 +1,7 @@
 vmocap_module(refine
   SOURCES gradient_tracker.cc refine_trajectory.cc
-  DEPS vmocap_body vmocap_image vmocap_render vmocap_video Eigen3::Eigen opencv::core)
+  DEPS vmocap_body vmocap_image vmocap_render vmocap_video Eigen3::Eigen opencv::core
+       Threads::Threads)
 vmocap_test(refine_test
   SOURCES gradient_tracker_test.cc
   DEPS vmocap_refine opencv::imgproc)

@@ -235,6 +235,15 @@ struct TrackerTimes {
   double pyramid_s = 0, rasterise_s = 0, accumulate_s = 0, solve_s = 0;
   double limb_search_s = 0;  // the limb angle search's own evaluations (its rasterising and the
                              // restart's solve count in the other stages)
+  // Adds `other`'s times (e.g. the other thread's pass).
+  TrackerTimes& operator+=(const TrackerTimes& other) {
+    pyramid_s += other.pyramid_s;
+    rasterise_s += other.rasterise_s;
+    accumulate_s += other.accumulate_s;
+    solve_s += other.solve_s;
+    limb_search_s += other.limb_search_s;
+    return *this;
+  }
 };
 
 // Returns the calling thread's CPU time, seconds (the clock of TrackerTimes).
@@ -376,14 +385,17 @@ BodyPose BlendPasses(const BodyPose& f,
                      double t,
                      const GradientTrackerOptions& options);
 
-// Called after each tracked frame step with (steps done, steps total).
+// Called after each tracked frame step with (steps done, steps total), one call at a time but not
+// always from the caller's thread (the forward and backward passes run on two threads); it may
+// throw to cancel the refinement.
 using RefineProgress = std::function<void(int done, int total)>;
 
 // Refines `initial` (camera-frame poses for frames first..last, keyframes included, keyframe poses
 // exact) against `video`: each interval between consecutive `keyframes` is tracked forward and
 // backward (each step predicted as options.constant_velocity_weight says) and blended; frames
-// before the first or after the last keyframe are tracked from the nearest keyframe only. Frames
-// are read once, in order; only the current interval's gray frames are held. With fewer than one
+// before the first or after the last keyframe are tracked from the nearest keyframe only. The two
+// passes of an interval run on two threads; the result does not depend on it. Frames are read
+// once, in order; only the current interval's gray frames are held. With fewer than one
 // keyframe in range the initial trajectory is returned.
 RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const BodyModel& model,

@@ -274,13 +274,20 @@ TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
   }
   const DofMask mask = DofMask::Planar();
   const std::vector<int> keyframes = {0, kFrames - 1};
-  VideoReader video(path);
-  int progress_calls = 0;
-  const RefinedTrajectory refined = RefineTrajectory(
-      video, model_, camera_, mask, initial, keyframes, GradientTrackerOptions(), [&](int, int) {
-        ++progress_calls;
-      });
-  EXPECT_EQ(progress_calls, 2 * (kFrames - 1));
+  const auto refine = [&](const RefineProgress& progress) {
+    VideoReader video(path);
+    return RefineTrajectory(
+        video, model_, camera_, mask, initial, keyframes, GradientTrackerOptions(), progress);
+  };
+  // The forward and backward passes run on two threads; the callback is called one step at a time
+  // with the steps counted 1, 2, ... in order.
+  std::vector<int> progress_done;
+  const RefinedTrajectory refined = refine([&](int done, int total) {
+    progress_done.push_back(done);
+    EXPECT_EQ(total, 2 * (kFrames - 1));
+  });
+  ASSERT_EQ(progress_done.size(), 2u * (kFrames - 1));
+  for (size_t i = 0; i < progress_done.size(); ++i) EXPECT_EQ(progress_done[i], int(i) + 1);
   ASSERT_EQ(refined.trajectory.poses.size(), truth.size());
   double initial_sum = 0, refined_sum = 0, refined_max = 0;
   for (int i = 0; i < kFrames; ++i) {
@@ -300,9 +307,7 @@ TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
   EXPECT_GT(refined.mean_confidence, 0.5);
   EXPECT_EQ(refined.steps, 2 * (kFrames - 2));
 
-  VideoReader again(path);
-  const RefinedTrajectory repeated =
-      RefineTrajectory(again, model_, camera_, mask, initial, keyframes, GradientTrackerOptions());
+  const RefinedTrajectory repeated = refine({});
   for (int i = 0; i < kFrames; ++i) {
     EXPECT_EQ(repeated.trajectory.poses[i].root_position,
               refined.trajectory.poses[i].root_position);
@@ -332,6 +337,16 @@ TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
     EXPECT_EQ(keyed.trajectory.at(k).root_position, truth[k].root_position);
     EXPECT_EQ(keyed.confidence[k], 1.0);
   }
+
+  // A callback that throws cancels the refinement with its own exception, whichever pass's
+  // thread it was called from.
+  struct Cancel {};
+  int calls = 0;
+  EXPECT_THROW(refine([&](int, int) {
+                 if (++calls == 5) throw Cancel();
+               }),
+               Cancel);
+  EXPECT_EQ(calls, 5);  // the other pass stopped at its next step
   std::filesystem::remove(path);
 }
 

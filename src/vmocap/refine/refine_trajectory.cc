@@ -1,7 +1,11 @@
 // RefineTrajectory and SuggestKeyframes: drift correction over keyframe intervals (METHOD.md "Drift
 // correction with keyframes") on top of GradientTracker's frame steps.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <future>
+#include <mutex>
 #include <numeric>
 #include <utility>
 
@@ -34,6 +38,44 @@ double LandmarkDistancePx(const BodyModel& model,
   return sum / kNumLandmarks;
 }
 
+// Counts the frame steps of the passes, which run on two threads, and reports them to the caller's
+// progress callback one at a time. A callback that throws (a cancelled job) stops both passes:
+// the other pass stops at its next step, and error() is what the callback threw.
+class StepCounter {
+ public:
+  StepCounter(const RefineProgress& progress, int total) : progress_(progress), total_(total) {}
+
+  // Called by a pass after each frame step.
+  void StepDone() {
+    if (stopped_) throw Stopped();
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stopped_) throw Stopped();  // stopped while this pass waited for the lock
+    ++done_;
+    if (!progress_) return;
+    try {
+      progress_(done_, total_);
+    } catch (...) {
+      error_ = std::current_exception();
+      stopped_ = true;
+      throw;
+    }
+  }
+  // What the progress callback threw, or null. Read once both passes have ended.
+  std::exception_ptr error() const { return error_; }
+
+ private:
+  // Thrown in the pass the callback did not stop.
+  struct Stopped : std::exception {
+    const char* what() const noexcept override { return "refinement stopped"; }
+  };
+  const RefineProgress& progress_;
+  const int total_;
+  int done_ = 0;
+  std::mutex mutex_;
+  std::atomic<bool> stopped_{false};
+  std::exception_ptr error_;
+};
+
 class IntervalRefiner {
  public:
   IntervalRefiner(const BodyModel& model,
@@ -41,15 +83,13 @@ class IntervalRefiner {
                   const DofMask& mask,
                   const Trajectory& initial,
                   const GradientTrackerOptions& options,
-                  const RefineProgress& progress,
-                  int total_steps)
+                  StepCounter* steps)
       : model_(model),
         camera_(camera),
         initial_(initial),
         options_(options),
         tracker_(model, camera, mask, options),
-        progress_(progress),
-        total_steps_(total_steps) {}
+        steps_(steps) {}
 
   // Tracks from `frames[0]` (frame `first`) over frames[order...]: `forward` runs first -> last,
   // otherwise last -> first. `frames` holds the gray images of frames first .. first +
@@ -86,8 +126,7 @@ class IntervalRefiner {
         std::swap(reference_, target_);
         tracker_.SetReference(reference_, pose);
       }
-      ++steps_done_;
-      if (progress_) progress_(steps_done_, total_steps_);
+      steps_->StepDone();
     }
     return pass;
   }
@@ -107,9 +146,42 @@ class IntervalRefiner {
   GradientTrackerOptions options_;
   GradientTracker tracker_;
   ImagePyramid reference_, target_, anchor_;
-  RefineProgress progress_;
-  int total_steps_, steps_done_ = 0;
+  StepCounter* steps_;
 };
+
+// Returns the two passes of an interval, `forward` and `backward`, each run when asked for; both
+// at once on two threads (they share only the read-only frames, model and initial trajectory, so
+// the result is the same as one after the other). Rethrows what either throws, after both ended.
+std::pair<Pass, Pass> TrackBothWays(IntervalRefiner& forward_refiner,
+                                    IntervalRefiner& backward_refiner,
+                                    const StepCounter& steps,
+                                    const std::vector<cv::Mat>& frames,
+                                    int first,
+                                    bool forward,
+                                    bool backward) {
+  std::pair<Pass, Pass> passes;
+  if (!(forward && backward)) {
+    if (forward) passes.first = forward_refiner.Track(frames, first, true);
+    if (backward) passes.second = backward_refiner.Track(frames, first, false);
+    return passes;
+  }
+  std::future<Pass> backward_pass =
+      std::async(std::launch::async, [&] { return backward_refiner.Track(frames, first, false); });
+  std::exception_ptr error;
+  try {
+    passes.first = forward_refiner.Track(frames, first, true);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  try {
+    passes.second = backward_pass.get();  // waits for the pass
+  } catch (...) {
+    if (!error) error = std::current_exception();
+  }
+  if (steps.error()) std::rethrow_exception(steps.error());  // the callback's, not a Stopped
+  if (error) std::rethrow_exception(error);
+  return passes;
+}
 
 }  // namespace
 
@@ -190,7 +262,10 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
   const double agreement_scale_px = std::max(
       1e-6, options.agreement_scale_body_fraction * model.height() * camera.fy / root_depth_m);
 
-  IntervalRefiner refiner(model, camera, mask, initial, options, progress, total_steps);
+  // One refiner per direction: the forward and backward passes of an interval run at once.
+  StepCounter step_counter(progress, total_steps);
+  IntervalRefiner forward_refiner(model, camera, mask, initial, options, &step_counter);
+  IntervalRefiner backward_refiner(model, camera, mask, initial, options, &step_counter);
   std::vector<cv::Mat> frames;  // gray frames of the current segment only
   cv::Mat bgr;
   int next_to_read = first;
@@ -211,9 +286,8 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
       ++next_to_read;
     }
     const int n = s.end - s.begin + 1;
-    Pass forward, backward;
-    if (s.forward) forward = refiner.Track(frames, s.begin, true);
-    if (s.backward) backward = refiner.Track(frames, s.begin, false);
+    const auto [forward, backward] = TrackBothWays(
+        forward_refiner, backward_refiner, step_counter, frames, s.begin, s.forward, s.backward);
     for (int i = 0; i < n; ++i) {
       const int frame = s.begin + i;
       const bool is_key = std::binary_search(keys.begin(), keys.end(), frame);
@@ -253,7 +327,8 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
       }
     }
   }
-  out.times = refiner.times();
+  out.times = forward_refiner.times();
+  out.times += backward_refiner.times();
   out.mean_residual = std::accumulate(out.residual.begin(), out.residual.end(), 0.0) / num_frames;
   out.mean_confidence =
       std::accumulate(out.confidence.begin(), out.confidence.end(), 0.0) / num_frames;
