@@ -18,7 +18,8 @@ class StageProgress {
     return [this](const std::string& stage, int done, int total) {
       if (stage != stage_) {
         stage_ = stage;
-        reporter_ = std::make_unique<ProgressReporter>(stage, total);
+        // A stage can resume (the refinement after the re-tracking): its rate counts from here.
+        reporter_ = std::make_unique<ProgressReporter>(stage, total, done);
       }
       reporter_->Update(done);
     };
