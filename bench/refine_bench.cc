@@ -5,14 +5,22 @@
 // ~2 px per frame; items_per_second is frames per second, and the counters split the time per
 // frame. Argument 0: the default options; 1: with the limb angle search (vmocap track
 // --limb-search).
+//
+// BM_RefineInterval640x480Planar: RefineTrajectory over the same clip, written to a video, from a
+// linear initial trajectory between its first and last frames (keyframes): decoding, both passes
+// and their blend. Argument 0: the passes one after the other; 1: on two threads (the default).
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
 #include <vector>
 
 #include "vmocap/image/pyramid.h"
 #include "vmocap/refine/gradient_tracker.h"
 #include "vmocap/refine/testing/textured_body.h"
+#include "vmocap/video/video_io.h"
 
 namespace vmocap {
 namespace {
@@ -106,6 +114,54 @@ void BM_RefineFrame640x480Planar(benchmark::State& state) {
   state.counters["err_px"] = error_px / frames;
 }
 BENCHMARK(BM_RefineFrame640x480Planar)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The clip as a video file (written once, removed at exit).
+const std::filesystem::path& TheClipVideo() {
+  static const struct Video {
+    std::filesystem::path path = std::filesystem::temp_directory_path() /
+                                 ("vmocap_refine_bench_" + std::to_string(::getpid()) + ".mp4");
+    Video() {
+      const Clip& clip = TheClip();
+      VideoWriter writer(path, clip.camera.width, clip.camera.height, 30.0);
+      for (const cv::Mat& gray : clip.frames) {
+        cv::Mat bgr;
+        cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
+        writer.Write(bgr);
+      }
+      writer.Close();
+    }
+    ~Video() { std::filesystem::remove(path); }
+  } video;
+  return video.path;
+}
+
+void BM_RefineInterval640x480Planar(benchmark::State& state) {
+  const Clip& clip = TheClip();
+  const std::filesystem::path& path = TheClipVideo();
+  GradientTrackerOptions options;
+  options.parallel_passes = state.range(0) == 1;
+  Trajectory initial;
+  initial.first_frame = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    initial.poses.push_back(
+        InterpolatePoses(clip.poses.front(), clip.poses.back(), i / (kFrames - 1.0)));
+  }
+  double residual = 0;
+  for (auto _ : state) {
+    VideoReader video(path);
+    const RefinedTrajectory refined = RefineTrajectory(
+        video, clip.model, clip.camera, DofMask::Planar(), initial, {0, kFrames - 1}, options);
+    residual = refined.mean_residual;
+  }
+  state.SetItemsProcessed(state.iterations() * kFrames);
+  state.counters["mean_residual"] = residual;
+}
+BENCHMARK(BM_RefineInterval640x480Planar)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
 
 }  // namespace
 }  // namespace vmocap

@@ -199,6 +199,9 @@ struct GradientTrackerOptions {
   double limb_search_min_gain = 0.1;
   double limb_search_min_scale = 8.0;
   int limb_search_level_offset = 1;
+  // RefineTrajectory runs a keyframe interval's forward and backward passes on two threads; false:
+  // one after the other (the result is the same; bench/refine_bench.cc compares the times).
+  bool parallel_passes = true;
 
   // Returns true when the options are usable; otherwise writes the reason to `why` (may be null).
   bool Check(std::string* why) const;

@@ -274,10 +274,11 @@ TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
   }
   const DofMask mask = DofMask::Planar();
   const std::vector<int> keyframes = {0, kFrames - 1};
-  const auto refine = [&](const RefineProgress& progress) {
+  const auto refine = [&](const RefineProgress& progress, bool parallel = true) {
     VideoReader video(path);
-    return RefineTrajectory(
-        video, model_, camera_, mask, initial, keyframes, GradientTrackerOptions(), progress);
+    GradientTrackerOptions options;
+    options.parallel_passes = parallel;
+    return RefineTrajectory(video, model_, camera_, mask, initial, keyframes, options, progress);
   };
   // The forward and backward passes run on two threads; the callback is called one step at a time
   // with the steps counted 1, 2, ... in order.
@@ -307,11 +308,18 @@ TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
   EXPECT_GT(refined.mean_confidence, 0.5);
   EXPECT_EQ(refined.steps, 2 * (kFrames - 2));
 
-  const RefinedTrajectory repeated = refine({});
-  for (int i = 0; i < kFrames; ++i) {
-    EXPECT_EQ(repeated.trajectory.poses[i].root_position,
-              refined.trajectory.poses[i].root_position);
-    EXPECT_EQ(repeated.residual[i], refined.residual[i]);
+  // The same again, and the same with the passes one after the other, to the last bit.
+  for (const bool parallel : {true, false}) {
+    const RefinedTrajectory repeated = refine({}, parallel);
+    for (int i = 0; i < kFrames; ++i) {
+      const BodyPose& a = repeated.trajectory.poses[i];
+      const BodyPose& b = refined.trajectory.poses[i];
+      EXPECT_EQ(a.root_position, b.root_position) << "frame " << i << " parallel " << parallel;
+      for (int p = 0; p < kNumParts; ++p)
+        EXPECT_EQ(a.rotation[p].coeffs(), b.rotation[p].coeffs()) << "frame " << i << " part " << p;
+      EXPECT_EQ(repeated.residual[i], refined.residual[i]);
+      EXPECT_EQ(repeated.confidence[i], refined.confidence[i]);
+    }
   }
 
   // More keyframes, two of them adjacent (no frame between them to track): the initial trajectory

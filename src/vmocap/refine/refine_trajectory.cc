@@ -150,17 +150,19 @@ class IntervalRefiner {
 };
 
 // Returns the two passes of an interval, `forward` and `backward`, each run when asked for; both
-// at once on two threads (they share only the read-only frames, model and initial trajectory, so
-// the result is the same as one after the other). Rethrows what either throws, after both ended.
+// at once on two threads when `parallel` (they share only the read-only frames, model and initial
+// trajectory, so the result is the same as one after the other). Rethrows what either throws,
+// after both ended.
 std::pair<Pass, Pass> TrackBothWays(IntervalRefiner& forward_refiner,
                                     IntervalRefiner& backward_refiner,
                                     const StepCounter& steps,
                                     const std::vector<cv::Mat>& frames,
                                     int first,
                                     bool forward,
-                                    bool backward) {
+                                    bool backward,
+                                    bool parallel) {
   std::pair<Pass, Pass> passes;
-  if (!(forward && backward)) {
+  if (!(forward && backward && parallel)) {
     if (forward) passes.first = forward_refiner.Track(frames, first, true);
     if (backward) passes.second = backward_refiner.Track(frames, first, false);
     return passes;
@@ -286,8 +288,14 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
       ++next_to_read;
     }
     const int n = s.end - s.begin + 1;
-    const auto [forward, backward] = TrackBothWays(
-        forward_refiner, backward_refiner, step_counter, frames, s.begin, s.forward, s.backward);
+    const auto [forward, backward] = TrackBothWays(forward_refiner,
+                                                   backward_refiner,
+                                                   step_counter,
+                                                   frames,
+                                                   s.begin,
+                                                   s.forward,
+                                                   s.backward,
+                                                   options.parallel_passes);
     for (int i = 0; i < n; ++i) {
       const int frame = s.begin + i;
       const bool is_key = std::binary_search(keys.begin(), keys.end(), frame);
