@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -1106,15 +1107,20 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
       if (const Seed* seed = seed_at(p, chunk_begin))
         start_pass(p, *seed, gray.front()[levels[p]], &ahead, &forward);
     }
+    // With a backward pass and two threads, the chunk is decoded first and the passes then run at
+    // once; otherwise the forward passes step as the frames are decoded.
+    const bool at_once = keep_frames && options.parallel_passes;
     for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
       video.Read(f, &bgr);
       DecodePyramid8(bgr, num_levels, &pyramid);
-      StepPasses(pyramid, levels, f - first, f - first - 1, head, &ahead, &forward);
+      if (!at_once) {
+        StepPasses(pyramid, levels, f - first, f - first - 1, head, &ahead, &forward);
+        progress.Update(f - first + 1);
+      }
       if (keep_frames || f == chunk_end) {
         gray.push_back(pyramid);
         pyramid = {};  // the kept frame owns those buffers now
       }
-      progress.Update(f - first + 1);
     }
     if (keep_frames) {
       std::vector<std::optional<PointPass>> behind(points.size());
@@ -1122,9 +1128,25 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
         if (const Seed* seed = seed_at(p, chunk_end))
           start_pass(p, *seed, gray.back()[levels[p]], &behind, &backward);
       }
-      for (int f = chunk_end - 1; f >= chunk_begin; --f)
-        StepPasses(
-            gray[f - chunk_begin], levels, f - first, f - first + 1, head, &behind, &backward);
+      const auto step_backward = [&] {
+        for (int f = chunk_end - 1; f >= chunk_begin; --f)
+          StepPasses(
+              gray[f - chunk_begin], levels, f - first, f - first + 1, head, &behind, &backward);
+      };
+      if (!at_once) {
+        step_backward();
+      } else {
+        // The forward and backward passes share only the kept frames (read-only) and the
+        // options: the backward ones run on a second thread, with the same result as one after
+        // the other.
+        std::future<void> backward_passes = std::async(std::launch::async, step_backward);
+        for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
+          StepPasses(
+              gray[f - chunk_begin], levels, f - first, f - first - 1, head, &ahead, &forward);
+          progress.Update(f - first + 1);
+        }
+        backward_passes.get();
+      }
     }
     std::vector<std::vector<char>> redetected(points.size(), std::vector<char>(num_frames, 0));
     for (size_t p = 0; p < points.size(); ++p) {

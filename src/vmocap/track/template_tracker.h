@@ -277,6 +277,9 @@ struct TemplateTrackerOptions {
   double update_residual_ratio = 0.35;
   TemplateRefresh refresh = TemplateRefresh::kKeyframeOnly;
   SubpixelFit fit = SubpixelFit::kParabola;
+  // TrackPoints runs a keyframe interval's backward passes on a second thread while the forward
+  // passes run; false: one after the other (the result is the same).
+  bool parallel_passes = true;
 
   // Checks the options (VMOCAP_CHECK: a caller's mistake).
   void Check() const;

@@ -335,6 +335,19 @@ TEST(TemplateTracker, HandBehindTheBodyIsLostNotTrackedOnTheShirt) {
   ASSERT_GE(clear, 15);
   EXPECT_EQ(hidden_lost, hidden);
   EXPECT_EQ(clear_lost, 0);
+  // The forward and backward passes ran on two threads; one after the other gives the same tracks
+  // to the last bit.
+  TemplateTrackerOptions sequential;
+  sequential.parallel_passes = false;
+  VideoReader again(clip.video);
+  const PointTrack one_thread =
+      TrackPoints(again, clip.keys, {TrackedPoint::kLHand}, sequential).tracks[0];
+  for (int f = 0; f < 40; ++f) {
+    EXPECT_EQ(one_thread.position[f], track.position[f]) << "frame " << f;
+    EXPECT_EQ(one_thread.angle_rad[f], track.angle_rad[f]) << "frame " << f;
+    EXPECT_EQ(one_thread.confidence[f], track.confidence[f]) << "frame " << f;
+    EXPECT_EQ(one_thread.state[f], track.state[f]) << "frame " << f;
+  }
   fs::remove_all(dir);
 }
 
