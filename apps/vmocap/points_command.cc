@@ -49,8 +49,8 @@ void RunPoints(const PointsArguments& args) {
   if (args.tracker == "appearance" && mode != MotionMode::kPlanar) {
     throw InputError("--mode",
                      args.mode,
-                     "the appearance tracker has no body model (expected --tracker model, or no "
-                     "--mode)");
+                     "the appearance tracker has no body model whose motion --mode could choose "
+                     "(expected --tracker model with --mode 3d)");
   }
   for (const std::string* input : {&args.video, &args.keys}) {
     CheckNotSameFile(*input, args.out);

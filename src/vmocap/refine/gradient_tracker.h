@@ -373,7 +373,7 @@ struct RefinedTrajectory {
       disagreement_px;  // per frame: forward vs backward pass, mean landmark distance, px
   int steps = 0, steps_not_converged = 0;
   double mean_residual = 0, mean_confidence = 0;
-  TrackerTimes times;
+  TrackerTimes times;  // CPU time summed over both passes' threads (can exceed the wall time)
 };
 
 // Blends one frame's forward-pass pose `f` and backward-pass pose `b` (camera frame) at share `t`
@@ -397,7 +397,8 @@ using RefineProgress = std::function<void(int done, int total)>;
 // exact) against `video`: each interval between consecutive `keyframes` is tracked forward and
 // backward (each step predicted as options.constant_velocity_weight says) and blended; frames
 // before the first or after the last keyframe are tracked from the nearest keyframe only. The two
-// passes of an interval run on two threads; the result does not depend on it. Frames are read
+// passes of an interval run on two threads (options.parallel_passes); the result does not depend
+// on it. Frames are read
 // once, in order; only the current interval's gray frames are held. With fewer than one
 // keyframe in range the initial trajectory is returned.
 RefinedTrajectory RefineTrajectory(VideoReader& video,

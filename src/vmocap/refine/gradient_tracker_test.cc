@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include "vmocap/refine/testing/textured_body.h"
 #include "vmocap/video/video_io.h"
@@ -355,6 +356,12 @@ TEST_F(GradientTrackerTest, RefineTrajectoryCorrectsALinearInitialTrajectory) {
                }),
                Cancel);
   EXPECT_EQ(calls, 5);  // the other pass stopped at its next step
+  // Thrown on the backward pass's own thread, it still comes out of RefineTrajectory.
+  const std::thread::id caller = std::this_thread::get_id();
+  EXPECT_THROW(refine([&](int, int) {
+                 if (std::this_thread::get_id() != caller) throw Cancel();
+               }),
+               Cancel);
   std::filesystem::remove(path);
 }
 

@@ -7,6 +7,7 @@
 #include <future>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <utility>
 
 #include "vmocap/core/error.h"
@@ -38,11 +39,17 @@ double LandmarkDistancePx(const BodyModel& model,
   return sum / kNumLandmarks;
 }
 
-// Counts the frame steps of the passes, which run on two threads, and reports them to the caller's
-// progress callback one at a time. A callback that throws (a cancelled job) stops both passes:
-// the other pass stops at its next step, and error() is what the callback threw.
+// Counts the frame steps of the passes, which may run on two threads, and reports them to the
+// caller's progress callback one at a time. A callback that throws (a cancelled job) stops both
+// passes: the other pass throws Stopped at its next step, and error() is what the callback threw.
+// A pass that fails otherwise calls Stop() so that the other does not run on for nothing.
 class StepCounter {
  public:
+  // Thrown in a pass that another pass's failure (or the callback, called there) stopped.
+  struct Stopped : std::exception {
+    const char* what() const noexcept override { return "refinement stopped"; }
+  };
+
   StepCounter(const RefineProgress& progress, int total) : progress_(progress), total_(total) {}
 
   // Called by a pass after each frame step.
@@ -60,14 +67,12 @@ class StepCounter {
       throw;
     }
   }
+  // Makes the other pass throw Stopped at its next step.
+  void Stop() { stopped_ = true; }
   // What the progress callback threw, or null. Read once both passes have ended.
   std::exception_ptr error() const { return error_; }
 
  private:
-  // Thrown in the pass the callback did not stop.
-  struct Stopped : std::exception {
-    const char* what() const noexcept override { return "refinement stopped"; }
-  };
   const RefineProgress& progress_;
   const int total_;
   int done_ = 0;
@@ -150,12 +155,13 @@ class IntervalRefiner {
 };
 
 // Returns the two passes of an interval, `forward` and `backward`, each run when asked for; both
-// at once on two threads when `parallel` (they share only the read-only frames, model and initial
-// trajectory, so the result is the same as one after the other). Rethrows what either throws,
-// after both ended.
+// at once on two threads when `parallel`. They share the frames, model and initial trajectory
+// (read only) and `steps` (locked), so the result is the same as one after the other. When a pass
+// fails, the other is stopped, and once both have ended this throws what the progress callback
+// threw, else the failing pass's exception (never the other pass's Stopped).
 std::pair<Pass, Pass> TrackBothWays(IntervalRefiner& forward_refiner,
                                     IntervalRefiner& backward_refiner,
-                                    const StepCounter& steps,
+                                    StepCounter& steps,
                                     const std::vector<cv::Mat>& frames,
                                     int first,
                                     bool forward,
@@ -167,21 +173,27 @@ std::pair<Pass, Pass> TrackBothWays(IntervalRefiner& forward_refiner,
     if (backward) passes.second = backward_refiner.Track(frames, first, false);
     return passes;
   }
-  std::future<Pass> backward_pass =
-      std::async(std::launch::async, [&] { return backward_refiner.Track(frames, first, false); });
-  std::exception_ptr error;
-  try {
-    passes.first = forward_refiner.Track(frames, first, true);
-  } catch (...) {
-    error = std::current_exception();
-  }
-  try {
-    passes.second = backward_pass.get();  // waits for the pass
-  } catch (...) {
-    if (!error) error = std::current_exception();
-  }
-  if (steps.error()) std::rethrow_exception(steps.error());  // the callback's, not a Stopped
-  if (error) std::rethrow_exception(error);
+  // Runs one pass into `pass`; returns its failure, or null (also when another failure stopped it).
+  const auto track = [&](bool forward_pass, Pass* pass) {
+    try {
+      *pass =
+          (forward_pass ? forward_refiner : backward_refiner).Track(frames, first, forward_pass);
+      return std::exception_ptr();
+    } catch (const StepCounter::Stopped&) {
+      return std::exception_ptr();  // the other pass's failure is the one to report
+    } catch (...) {
+      steps.Stop();
+      return std::current_exception();
+    }
+  };
+  // The future is waited for on every path below: the lambda refers to this frame's locals.
+  std::future<std::exception_ptr> backward_pass =
+      std::async(std::launch::async, track, false, &passes.second);
+  const std::exception_ptr forward_error = track(true, &passes.first);
+  const std::exception_ptr backward_error = backward_pass.get();
+  if (steps.error()) std::rethrow_exception(steps.error());  // the callback's
+  if (forward_error) std::rethrow_exception(forward_error);
+  if (backward_error) std::rethrow_exception(backward_error);
   return passes;
 }
 
@@ -264,10 +276,14 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
   const double agreement_scale_px = std::max(
       1e-6, options.agreement_scale_body_fraction * model.height() * camera.fy / root_depth_m);
 
-  // One refiner per direction: the forward and backward passes of an interval run at once.
+  // One refiner per direction when the forward and backward passes of an interval run at once
+  // (each holds its pyramids and raster buffers); one for both otherwise.
   StepCounter step_counter(progress, total_steps);
   IntervalRefiner forward_refiner(model, camera, mask, initial, options, &step_counter);
-  IntervalRefiner backward_refiner(model, camera, mask, initial, options, &step_counter);
+  std::optional<IntervalRefiner> second_refiner;
+  if (options.parallel_passes)
+    second_refiner.emplace(model, camera, mask, initial, options, &step_counter);
+  IntervalRefiner& backward_refiner = second_refiner ? *second_refiner : forward_refiner;
   std::vector<cv::Mat> frames;  // gray frames of the current segment only
   cv::Mat bgr;
   int next_to_read = first;
@@ -336,7 +352,7 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
     }
   }
   out.times = forward_refiner.times();
-  out.times += backward_refiner.times();
+  if (second_refiner) out.times += second_refiner->times();
   out.mean_residual = std::accumulate(out.residual.begin(), out.residual.end(), 0.0) / num_frames;
   out.mean_confidence =
       std::accumulate(out.confidence.begin(), out.confidence.end(), 0.0) / num_frames;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <future>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -1140,12 +1141,24 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
         // options: the backward ones run on a second thread, with the same result as one after
         // the other.
         std::future<void> backward_passes = std::async(std::launch::async, step_backward);
-        for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
-          StepPasses(
-              gray[f - chunk_begin], levels, f - first, f - first - 1, head, &ahead, &forward);
-          progress.Update(f - first + 1);
+        std::exception_ptr forward_error;
+        try {
+          for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
+            StepPasses(
+                gray[f - chunk_begin], levels, f - first, f - first - 1, head, &ahead, &forward);
+            progress.Update(f - first + 1);
+          }
+        } catch (...) {
+          forward_error = std::current_exception();
         }
-        backward_passes.get();
+        // Waited for on every path (the backward passes use this frame's locals); the forward
+        // passes' failure is reported first.
+        try {
+          backward_passes.get();
+        } catch (...) {
+          if (!forward_error) forward_error = std::current_exception();
+        }
+        if (forward_error) std::rethrow_exception(forward_error);
       }
     }
     std::vector<std::vector<char>> redetected(points.size(), std::vector<char>(num_frames, 0));

@@ -244,7 +244,12 @@ struct TemplateTrackerOptions {
   // / 28.9% -> 2.70 / 22.0% (all five: 2.67 / 21.3%); at 1.0 / 0.9 and 1.0 / 1.0 the jacks' points
   // came to 2.73 / 20.0% and 3.06 / 16.2%, but the walk had a hand 26 px off again (1.68
   // / 1.0%, 1.72 / 0.6%).
-  //
+  double head_wide_search_fraction = 1.0;
+  double hand_wide_search_fraction = 1.0;
+  double foot_wide_search_fraction = 0.0;
+  double guided_wide_lost_residual_ratio = 0.8;
+  // Returns the wide search's fraction F of `point`.
+  double WideSearchFractionOf(TrackedPoint point) const;
   // Tried and not kept: a further centre at the previous frame's match plus its motion (radius 1 L
   // + velocity_allowance * |v|), for where the guide is a limb's length off (the jumping jacks'
   // refined model puts a lost hand 14 px, 1 L, from truth on average). Searched with the guide's
@@ -253,12 +258,7 @@ struct TemplateTrackerOptions {
   // followed); kept within 1 L of the guide: jacks 2.20 / 17.2%, walk 3.96; only where the guide's
   // windows have no match, accepted below 0.8 / 1.0 / 1.2: jacks 2.99 / 19.8%, 2.90 / 16.6%, 3.51 /
   // 8.4% (max 45 px), walk 1.16, 1.91, 1.94.
-  double head_wide_search_fraction = 1.0;
-  double hand_wide_search_fraction = 1.0;
-  double foot_wide_search_fraction = 0.0;
-  double guided_wide_lost_residual_ratio = 0.8;
-  // Returns the wide search's fraction F of `point`.
-  double WideSearchFractionOf(TrackedPoint point) const;
+  //
   // Tried and not kept: where the guide gives no match, searching the circle the wrist (ankle) can
   // be on around the guide's elbow (knee), with the hand (foot) turned as the guide has it and
   // straight on. On the jumping jacks, whose refined model keeps the upper arms but folds a forearm
