@@ -8,10 +8,13 @@
 //
 // BM_RefineInterval640x480Planar: RefineTrajectory over the same clip, written to a video, from a
 // linear initial trajectory between its first and last frames (keyframes): decoding, both passes
-// and their blend. Argument 0: the passes one after the other; 1: on two threads (the default).
+// and their blend. BM_TrackPointsInterval640x480: TrackPoints of the head, hands and feet over it,
+// keyed at its first and last frames. Argument 0: the forward and backward passes one after the
+// other; 1: on two threads (the default).
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
@@ -20,6 +23,7 @@
 #include "vmocap/image/pyramid.h"
 #include "vmocap/refine/gradient_tracker.h"
 #include "vmocap/refine/testing/textured_body.h"
+#include "vmocap/track/template_tracker.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap {
@@ -157,6 +161,40 @@ void BM_RefineInterval640x480Planar(benchmark::State& state) {
   state.counters["mean_residual"] = residual;
 }
 BENCHMARK(BM_RefineInterval640x480Planar)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
+
+void BM_TrackPointsInterval640x480(benchmark::State& state) {
+  const Clip& clip = TheClip();
+  const std::filesystem::path& path = TheClipVideo();
+  KeysFile keys;
+  for (int f : {0, kFrames - 1}) {
+    BodyKinematics k;
+    ForwardKinematics(clip.model, clip.poses[f], &k);
+    const Landmarks3d landmarks = LandmarkPositions(clip.model, k);
+    Keyframe key;
+    key.frame = f;
+    for (int l = 0; l < kNumLandmarks; ++l) key.joints[l] = clip.camera.Project(landmarks[l]);
+    keys.keyframes.push_back(key);
+  }
+  const std::vector<TrackedPoint> points = DefaultPoints(keys);
+  TemplateTrackerOptions options;
+  options.parallel_passes = state.range(0) == 1;
+  int tracked = 0;
+  for (auto _ : state) {
+    VideoReader video(path);
+    const PointTracks tracks = TrackPoints(video, keys, points, options);
+    tracked = 0;
+    for (const PointTrack& t : tracks.tracks)
+      tracked += std::count(t.state.begin(), t.state.end(), TrackState::kTracked);
+  }
+  state.SetItemsProcessed(state.iterations() * kFrames);
+  state.counters["tracked"] = tracked;  // point-frames tracked (the same for both arguments)
+}
+BENCHMARK(BM_TrackPointsInterval640x480)
     ->Arg(0)
     ->Arg(1)
     ->Unit(benchmark::kMillisecond)
