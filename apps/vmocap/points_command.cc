@@ -26,6 +26,7 @@ namespace fs = std::filesystem;
 struct PointsArguments {
   std::string video, keys, out, points, overlay, truth, refresh = "keyframe", tracker = "model",
                                                         mode = "planar";
+  int threads = kMaxTrackThreads;
 };
 
 std::vector<TrackedPoint> ParsePoints(const std::string& list) {
@@ -90,11 +91,13 @@ void RunPoints(const PointsArguments& args) {
     throw InputError("--refresh", args.refresh, "expected keyframe, drift-check or every-frame");
   }
   if (args.tracker == "appearance") {
+    options.parallel_passes = args.threads > 1;
     file.tracks = TrackPoints(video, keys, points, options, args.keys);
   } else if (args.tracker == "model") {
     TrackOptions track_options;
     track_options.tracker = options;
     track_options.mode = mode;
+    UseThreads(args.threads, &track_options);
     StageProgress progress;
     TrackResult result = RunTrack(args.video, keys, args.keys, track_options, progress.Callback());
     progress.Finish();
@@ -169,6 +172,7 @@ void SetupPoints(CLI::App& app) {
                       "3d, as `vmocap track --mode`");
   // Measured (`--truth`, mean px where tracked / wrongly lost, planar -> 3d): jumping jacks 2.70 /
   // 22.0% -> 2.81 / 29.7%, bench paper's walk 1.16 / 3.7% -> 4.21 / 7.8%, shelf 1.24 -> 1.25 px.
+  AddThreadsOption(command, &args->threads);
   command->callback([args] { RunPoints(*args); });
 }
 

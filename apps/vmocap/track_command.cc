@@ -23,6 +23,7 @@ void SetupTrack(CLI::App& app) {
   struct Args {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
     bool no_refine = false, suggest_keyframes = false, limb_search = false;
+    int threads = kMaxTrackThreads;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -46,11 +47,13 @@ void SetupTrack(CLI::App& app) {
                 "confident stretches)");
   cmd->add_option(
       "--overlay", args->overlay, "also write the video with the model drawn over it (mp4)");
+  AddThreadsOption(cmd, &args->threads);
   cmd->callback([args] {
     TrackOptions options;
     options.init = ParseInitialTrajectory(args->init, "--init");
     options.refine = !args->no_refine;
     options.mode = ParseMotionMode(args->mode, "--mode");
+    UseThreads(args->threads, &options);
     if (args->limb_search) {
       // The search turns limbs about the optical axis; 3D mode was measured worse with it.
       if (options.mode != MotionMode::kPlanar) {

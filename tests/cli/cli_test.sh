@@ -42,6 +42,11 @@ expect 2 "refusing to overwrite" -- "$VMOCAP" eval "$TMP/truth.json" "$TMP/truth
 expect 2 "--limb-search: planar mode only" -- "$VMOCAP" track "$TMP/none.mp4" --keys "$TMP/none.json" \
   --out "$TMP/out.json" --mode 3d --limb-search
 [[ ! -e $TMP/out.json ]] || { echo "FAIL: track --limb-search --mode 3d wrote out.json"; failures=$((failures + 1)); }
+expect 2 "--threads: Value 3 not in range 1 to 2" -- "$VMOCAP" track "$TMP/none.mp4" --keys "$TMP/none.json" \
+  --out "$TMP/out.json" --threads 3
+expect 2 "--threads: Value 0 not in range 1 to 2" -- "$VMOCAP" points "$TMP/none.mp4" --keys "$TMP/none.json" \
+  --out "$TMP/out.json" --threads 0
+[[ ! -e $TMP/out.json ]] || { echo "FAIL: --threads out of range wrote out.json"; failures=$((failures + 1)); }
 expect 2 "" -- "$VMOCAP" no-such-command
 expect 0 "Usage" -- "$VMOCAP" --help
 

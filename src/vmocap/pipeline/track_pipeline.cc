@@ -106,6 +106,12 @@ InitialTrajectoryKind ParseInitialTrajectory(const std::string& name, const std:
   throw InputError("command line", place, "expected linear or template-ik, got \"" + name + "\"");
 }
 
+void UseThreads(int threads, TrackOptions* options) {
+  VMOCAP_CHECK(threads >= 1 && threads <= kMaxTrackThreads) << threads;
+  options->tracker.parallel_passes = threads > 1;
+  options->refinement.parallel_passes = threads > 1;
+}
+
 MotionMode ParseMotionMode(const std::string& name, const std::string& place) {
   if (name == "planar") return MotionMode::kPlanar;
   if (name == "3d") return MotionMode::k3d;

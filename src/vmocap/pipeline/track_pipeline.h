@@ -70,6 +70,13 @@ struct TrackOptions {
   bool retrack = true;
 };
 
+// The most threads the track job uses: the forward and backward passes of the template matching and
+// of the refinement run at once.
+inline constexpr int kMaxTrackThreads = 2;
+// Sets `options` to use `threads` threads (1: every pass one after the other; the results are the
+// same either way). `threads` is 1..kMaxTrackThreads (VMOCAP_CHECK).
+void UseThreads(int threads, TrackOptions* options);
+
 // The pyramid levels the gradient refinement solves on.
 struct RefinementPyramid {
   int levels = 1;        // GradientTrackerOptions::pyramid_levels (level 0 is full resolution)
