@@ -80,7 +80,9 @@ void RunPoints(const PointsArguments& args) {
   file.width = video.width();
   file.height = video.height();
   file.fps = video.fps();
-  TemplateTrackerOptions options;
+  // The track job's options; the appearance tracker uses only its template tracker's.
+  TrackOptions track_options;
+  TemplateTrackerOptions& options = track_options.tracker;
   if (args.refresh == "keyframe") {
     options.refresh = TemplateRefresh::kKeyframeOnly;
   } else if (args.refresh == "drift-check") {
@@ -90,14 +92,11 @@ void RunPoints(const PointsArguments& args) {
   } else {
     throw InputError("--refresh", args.refresh, "expected keyframe, drift-check or every-frame");
   }
+  track_options.mode = mode;
+  UseThreads(args.threads, &track_options);
   if (args.tracker == "appearance") {
-    options.parallel_passes = args.threads > 1;
     file.tracks = TrackPoints(video, keys, points, options, args.keys);
   } else if (args.tracker == "model") {
-    TrackOptions track_options;
-    track_options.tracker = options;
-    track_options.mode = mode;
-    UseThreads(args.threads, &track_options);
     StageProgress progress;
     TrackResult result = RunTrack(args.video, keys, args.keys, track_options, progress.Callback());
     progress.Finish();
@@ -172,7 +171,7 @@ void SetupPoints(CLI::App& app) {
                       "3d, as `vmocap track --mode`");
   // Measured (`--truth`, mean px where tracked / wrongly lost, planar -> 3d): jumping jacks 2.70 /
   // 22.0% -> 2.81 / 29.7%, bench paper's walk 1.16 / 3.7% -> 4.21 / 7.8%, shelf 1.24 -> 1.25 px.
-  AddThreadsOption(command, &args->threads);
+  AddThreadsOption(command, &args->threads, kMaxTrackThreads);
   command->callback([args] { RunPoints(*args); });
 }
 

@@ -1,8 +1,7 @@
-// What the commands that run the track job share: progress of its stages on stderr (a
-// ProgressReporter per stage: shown on a terminal, quiet otherwise) and the --threads option.
+// Progress of the track job's stages on stderr (a ProgressReporter per stage: shown on a terminal,
+// quiet otherwise), for the commands that run it.
 #pragma once
 
-#include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
 
@@ -10,17 +9,6 @@
 #include "vmocap/pipeline/track_pipeline.h"
 
 namespace vmocap::cli {
-
-// Adds --threads N (1..kMaxTrackThreads, default the most) to `command`, stored in `threads`.
-inline void AddThreadsOption(CLI::App* command, int* threads) {
-  command
-      ->add_option("--threads",
-                   *threads,
-                   "threads: " + std::to_string(kMaxTrackThreads) +
-                       " (default) runs the forward and backward passes at once, 1 one after the "
-                       "other (less memory; the same result)")
-      ->check(CLI::Range(1, kMaxTrackThreads));
-}
 
 // Reports RunTrack's stages as they come; a new stage name starts a new progress line.
 class StageProgress {

@@ -47,7 +47,7 @@ void SetupTrack(CLI::App& app) {
                 "confident stretches)");
   cmd->add_option(
       "--overlay", args->overlay, "also write the video with the model drawn over it (mp4)");
-  AddThreadsOption(cmd, &args->threads);
+  AddThreadsOption(cmd, &args->threads, kMaxTrackThreads);
   cmd->callback([args] {
     TrackOptions options;
     options.init = ParseInitialTrajectory(args->init, "--init");

@@ -1,6 +1,7 @@
 vmocap_module(core
-  SOURCES camera.cc error.cc files.cc json_fields.cc landmarks.cc motion_files.cc progress.cc
-  DEPS Eigen3::Eigen nlohmann_json::nlohmann_json)
+  SOURCES camera.cc error.cc files.cc json_fields.cc landmarks.cc motion_files.cc parallel.cc
+          progress.cc
+  DEPS Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 vmocap_test(core_test
-  SOURCES camera_test.cc landmarks_test.cc motion_files_test.cc
+  SOURCES camera_test.cc landmarks_test.cc motion_files_test.cc parallel_test.cc
   DEPS vmocap_core)

@@ -1,7 +1,6 @@
 vmocap_module(refine
   SOURCES gradient_tracker.cc refine_trajectory.cc
-  DEPS vmocap_body vmocap_image vmocap_render vmocap_video Eigen3::Eigen opencv::core
-       Threads::Threads)
+  DEPS vmocap_body vmocap_image vmocap_render vmocap_video Eigen3::Eigen opencv::core)
 vmocap_test(refine_test
   SOURCES gradient_tracker_test.cc
   DEPS vmocap_refine opencv::imgproc)

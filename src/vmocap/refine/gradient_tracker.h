@@ -398,9 +398,8 @@ using RefineProgress = std::function<void(int done, int total)>;
 // backward (each step predicted as options.constant_velocity_weight says) and blended; frames
 // before the first or after the last keyframe are tracked from the nearest keyframe only. The two
 // passes of an interval run on two threads (options.parallel_passes); the result does not depend
-// on it. Frames are read
-// once, in order; only the current interval's gray frames are held. With fewer than one
-// keyframe in range the initial trajectory is returned.
+// on it. Frames are read once, in order; only the current interval's gray frames are held. With
+// fewer than one keyframe in range the initial trajectory is returned.
 RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const BodyModel& model,
                                    const PinholeCamera& camera,

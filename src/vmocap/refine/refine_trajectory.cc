@@ -1,16 +1,15 @@
 // RefineTrajectory and SuggestKeyframes: drift correction over keyframe intervals (METHOD.md "Drift
 // correction with keyframes") on top of GradientTracker's frame steps.
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
-#include <future>
 #include <mutex>
 #include <numeric>
 #include <optional>
 #include <utility>
 
 #include "vmocap/core/error.h"
+#include "vmocap/core/parallel.h"
 #include "vmocap/image/gray.h"
 #include "vmocap/refine/gradient_tracker.h"
 #include "vmocap/video/video_io.h"
@@ -40,12 +39,11 @@ double LandmarkDistancePx(const BodyModel& model,
 }
 
 // Counts the frame steps of the passes, which may run on two threads, and reports them to the
-// caller's progress callback one at a time. A callback that throws (a cancelled job) stops both
-// passes: the other pass throws Stopped at its next step, and error() is what the callback threw.
-// A pass that fails otherwise calls Stop() so that the other does not run on for nothing.
+// caller's progress callback one at a time. Once a pass has failed (the callback threw in it, e.g.
+// a cancelled job, or Stop() was called), the other pass throws Stopped at its next step.
 class StepCounter {
  public:
-  // Thrown in a pass that another pass's failure (or the callback, called there) stopped.
+  // Thrown in a pass that the other pass's failure stopped.
   struct Stopped : std::exception {
     const char* what() const noexcept override { return "refinement stopped"; }
   };
@@ -54,31 +52,29 @@ class StepCounter {
 
   // Called by a pass after each frame step.
   void StepDone() {
-    if (stopped_) throw Stopped();
     std::lock_guard<std::mutex> lock(mutex_);
-    if (stopped_) throw Stopped();  // stopped while this pass waited for the lock
+    if (stopped_) throw Stopped();
     ++done_;
     if (!progress_) return;
     try {
       progress_(done_, total_);
     } catch (...) {
-      error_ = std::current_exception();
-      stopped_ = true;
+      stopped_ = true;  // before the other pass can report another step
       throw;
     }
   }
   // Makes the other pass throw Stopped at its next step.
-  void Stop() { stopped_ = true; }
-  // What the progress callback threw, or null. Read once both passes have ended.
-  std::exception_ptr error() const { return error_; }
+  void Stop() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stopped_ = true;
+  }
 
  private:
   const RefineProgress& progress_;
   const int total_;
   int done_ = 0;
+  bool stopped_ = false;
   std::mutex mutex_;
-  std::atomic<bool> stopped_{false};
-  std::exception_ptr error_;
 };
 
 class IntervalRefiner {
@@ -154,46 +150,35 @@ class IntervalRefiner {
   StepCounter* steps_;
 };
 
-// Returns the two passes of an interval, `forward` and `backward`, each run when asked for; both
-// at once on two threads when `parallel`. They share the frames, model and initial trajectory
-// (read only) and `steps` (locked), so the result is the same as one after the other. When a pass
-// fails, the other is stopped, and once both have ended this throws what the progress callback
-// threw, else the failing pass's exception (never the other pass's Stopped).
+// Returns the two passes of an interval, `forward` and `backward`, each run when asked for. With
+// two distinct refiners both run at once on two threads; they share the frames, model and initial
+// trajectory (read only) and `steps` (locked), so the result is the same as one after the other.
+// A failing pass stops the other, and its own exception is the one thrown.
 std::pair<Pass, Pass> TrackBothWays(IntervalRefiner& forward_refiner,
                                     IntervalRefiner& backward_refiner,
                                     StepCounter& steps,
                                     const std::vector<cv::Mat>& frames,
                                     int first,
                                     bool forward,
-                                    bool backward,
-                                    bool parallel) {
+                                    bool backward) {
   std::pair<Pass, Pass> passes;
-  if (!(forward && backward && parallel)) {
+  if (!(forward && backward) || &forward_refiner == &backward_refiner) {
     if (forward) passes.first = forward_refiner.Track(frames, first, true);
     if (backward) passes.second = backward_refiner.Track(frames, first, false);
     return passes;
   }
-  // Runs one pass into `pass`; returns its failure, or null (also when another failure stopped it).
-  const auto track = [&](bool forward_pass, Pass* pass) {
+  // Runs one pass into `pass`; a pass the other's failure stopped ends quietly.
+  const auto track = [&](IntervalRefiner& refiner, bool forward_pass, Pass* pass) {
     try {
-      *pass =
-          (forward_pass ? forward_refiner : backward_refiner).Track(frames, first, forward_pass);
-      return std::exception_ptr();
+      *pass = refiner.Track(frames, first, forward_pass);
     } catch (const StepCounter::Stopped&) {
-      return std::exception_ptr();  // the other pass's failure is the one to report
     } catch (...) {
       steps.Stop();
-      return std::current_exception();
+      throw;
     }
   };
-  // The future is waited for on every path below: the lambda refers to this frame's locals.
-  std::future<std::exception_ptr> backward_pass =
-      std::async(std::launch::async, track, false, &passes.second);
-  const std::exception_ptr forward_error = track(true, &passes.first);
-  const std::exception_ptr backward_error = backward_pass.get();
-  if (steps.error()) std::rethrow_exception(steps.error());  // the callback's
-  if (forward_error) std::rethrow_exception(forward_error);
-  if (backward_error) std::rethrow_exception(backward_error);
+  RunAtOnce([&] { track(forward_refiner, true, &passes.first); },
+            [&] { track(backward_refiner, false, &passes.second); });
   return passes;
 }
 
@@ -304,14 +289,8 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
       ++next_to_read;
     }
     const int n = s.end - s.begin + 1;
-    const auto [forward, backward] = TrackBothWays(forward_refiner,
-                                                   backward_refiner,
-                                                   step_counter,
-                                                   frames,
-                                                   s.begin,
-                                                   s.forward,
-                                                   s.backward,
-                                                   options.parallel_passes);
+    const auto [forward, backward] = TrackBothWays(
+        forward_refiner, backward_refiner, step_counter, frames, s.begin, s.forward, s.backward);
     for (int i = 0; i < n; ++i) {
       const int frame = s.begin + i;
       const bool is_key = std::binary_search(keys.begin(), keys.end(), frame);

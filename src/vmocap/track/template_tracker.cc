@@ -4,12 +4,11 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <exception>
-#include <future>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "vmocap/core/error.h"
+#include "vmocap/core/parallel.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/image/gray.h"
 
@@ -1111,13 +1110,14 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
     // With a backward pass and two threads, the chunk is decoded first and the passes then run at
     // once; otherwise the forward passes step as the frames are decoded.
     const bool at_once = keep_frames && options.parallel_passes;
+    const auto step_forward = [&](int f, const std::vector<cv::Mat>& frame) {
+      StepPasses(frame, levels, f - first, f - first - 1, head, &ahead, &forward);
+      progress.Update(f - first + 1);
+    };
     for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
       video.Read(f, &bgr);
       DecodePyramid8(bgr, num_levels, &pyramid);
-      if (!at_once) {
-        StepPasses(pyramid, levels, f - first, f - first - 1, head, &ahead, &forward);
-        progress.Update(f - first + 1);
-      }
+      if (!at_once) step_forward(f, pyramid);
       if (keep_frames || f == chunk_end) {
         gray.push_back(pyramid);
         pyramid = {};  // the kept frame owns those buffers now
@@ -1140,25 +1140,12 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
         // The forward and backward passes share only the kept frames (read-only) and the
         // options: the backward ones run on a second thread, with the same result as one after
         // the other.
-        std::future<void> backward_passes = std::async(std::launch::async, step_backward);
-        std::exception_ptr forward_error;
-        try {
-          for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
-            StepPasses(
-                gray[f - chunk_begin], levels, f - first, f - first - 1, head, &ahead, &forward);
-            progress.Update(f - first + 1);
-          }
-        } catch (...) {
-          forward_error = std::current_exception();
-        }
-        // Waited for on every path (the backward passes use this frame's locals); the forward
-        // passes' failure is reported first.
-        try {
-          backward_passes.get();
-        } catch (...) {
-          if (!forward_error) forward_error = std::current_exception();
-        }
-        if (forward_error) std::rethrow_exception(forward_error);
+        RunAtOnce(
+            [&] {
+              for (int f = chunk_begin + 1; f <= chunk_end; ++f)
+                step_forward(f, gray[f - chunk_begin]);
+            },
+            step_backward);
       }
     }
     std::vector<std::vector<char>> redetected(points.size(), std::vector<char>(num_frames, 0));
