@@ -1,4 +1,7 @@
 cmake_minimum_required(VERSION 3.20)
+# Release flags as a cache default (set before project() so the user's -D value wins): -O2 is what the
+# outputs and benchmarks were measured with.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "Flags used by the compiler in Release builds")
 project(vmocap VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -8,13 +11,17 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-# -O2 plus the host's vector units: SSDA and the gradient solver's per-pixel loops rely on
-# auto-vectorisation. VMOCAP_NATIVE=OFF gives a portable binary.
-option(VMOCAP_NATIVE "Tune for the build machine (-march=native)" ON)
+# Off by default: a binary tuned for the build machine (-march=native) may not run on another
+# x86-64, and GCC 12 prints false-positive AVX-512 warnings through Eigen with it.
+option(VMOCAP_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(VMOCAP_WERROR "Treat warnings in vmocap's own code as errors (CI)" OFF)
 option(VMOCAP_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VMOCAP_BUILD_BENCH "Build the Google Benchmark binaries" ON)
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+# Applies to the project's own targets only; system headers (Eigen, OpenCV) are -isystem.
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(VMOCAP_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(VMOCAP_NATIVE)
   add_compile_options(-march=native)
 endif()
@@ -39,6 +46,7 @@ foreach(module core video image body render bvh synth track ik trajectory refine
   endif()
 endforeach()
 add_subdirectory(apps/vmocap)
+install(TARGETS vmocap RUNTIME DESTINATION bin)
 if(VMOCAP_BUILD_TESTS)
   add_subdirectory(tests/cli)
 endif()

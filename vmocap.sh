@@ -28,7 +28,9 @@ install_dependencies() {
 
 build() {
   install_dependencies
-  cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  # VMOCAP_CMAKE_ARGS: extra configure options (CI sets -DVMOCAP_WERROR=ON).
+  # shellcheck disable=SC2086
+  cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release ${VMOCAP_CMAKE_ARGS:-} >/dev/null
   cmake --build "$BUILD" -j"$(nproc)"
 }
 
