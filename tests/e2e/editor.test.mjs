@@ -121,6 +121,37 @@ try {
   assert.ok(!fs.existsSync(autosave), 'autosave removed after saving');
   log(`saved ${keys.keyframes.length} keyframes; wrist at ${key.joints.l_wrist.map((v) => v.toFixed(1))}`);
 
+  // A frame step redraws the overlay and the frame's readouts and rebuilds no panel: the panels' nodes
+  // survive it (only the "current" highlight moves) and the store's render counts show which views ran.
+  const renders = () => page.evaluate(async () => Object.fromEntries((await import('/js/main.js')).store.renders));
+  const panelNodes = '#keyframe-list li, #key-ticks .key-tick, #landmark-list label, #part-list label, #suggest button';
+  const marked = await page.evaluate((sel) => {
+    const nodes = [...document.querySelectorAll(sel)];
+    for (const n of nodes) n.e2eMark = true;
+    for (const n of document.querySelectorAll('#overlay circle')) n.e2eMark = true;
+    return nodes.length;
+  }, panelNodes);
+  assert.ok(marked > info.landmarks.length + info.parts.length, `panel nodes: ${marked}`);
+  const countsBefore = await renders();
+  await page.locator('body').click({ position: { x: 5, y: 60 } });
+  await page.keyboard.press('ArrowRight');
+  assert.equal(await page.locator(byTestId('scrubber')).inputValue(), String(target + 1));
+  const countsAfter = await renders();
+  const ran = Object.keys(countsAfter).filter((v) => countsAfter[v] !== countsBefore[v]).sort();
+  assert.deepEqual(ran, ['frame-kind', 'frame-panel', 'keyframe-list', 'landmark-list', 'overlay', 'strip', 'transport'],
+                   'views redrawn by a frame step');
+  assert.ok(ran.every((v) => countsAfter[v] === countsBefore[v] + 1), 'each once');
+  const kept = await page.evaluate((sel) => ({
+    panels: [...document.querySelectorAll(sel)].filter((n) => !n.e2eMark).length,
+    overlayRedrawn: [...document.querySelectorAll('#overlay circle')].every((n) => !n.e2eMark),
+    currentKey: document.querySelector(`[data-testid="keyframe-${document.querySelector('#scrubber').value - 1}"]`).classList.contains('current'),
+  }), panelNodes);
+  assert.deepEqual(kept, { panels: 0, overlayRedrawn: true, currentKey: false }, 'panel nodes kept, overlay redrawn');
+  await page.keyboard.press('ArrowLeft');
+  assert.ok(await page.locator(byTestId(`keyframe-${target}`)).evaluate((li) => li.classList.contains('current')),
+            'the current keyframe highlighted again');
+  assert.equal(await page.locator(byTestId('frame-kind')).textContent(), 'keyframe');
+
   if (withTrack) {
     await page.locator(byTestId('track')).click();
     const progress = page.locator(byTestId('progress'));

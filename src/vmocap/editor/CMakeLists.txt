@@ -5,7 +5,8 @@ find_package(PkgConfig REQUIRED)
 # (CPPHTTPLIB_OPENSSL_SUPPORT, ...) that the header's class layout must agree on.
 pkg_check_modules(CPPHTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
-file(GLOB VMOCAP_WEB_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/*)
+file(GLOB VMOCAP_WEB_FILES LIST_DIRECTORIES false CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/web/*
+     ${PROJECT_SOURCE_DIR}/web/js/*)
 set(VMOCAP_WEB_ASSETS_CC ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 add_custom_command(
   OUTPUT ${VMOCAP_WEB_ASSETS_CC}
@@ -31,4 +32,13 @@ if(VMOCAP_BUILD_TESTS)
   add_test(NAME editor_e2e
     COMMAND ${PROJECT_SOURCE_DIR}/tests/e2e/run_e2e.sh $<TARGET_FILE:vmocap> ${CMAKE_CURRENT_BINARY_DIR}/e2e)
   set_tests_properties(editor_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS e2e)
+  # Unit tests of the page's DOM-free modules (web/js: trajectory, keys, geometry, state store) with
+  # node's own test runner, no npm packages; skipped when node is absent.
+  find_program(VMOCAP_NODE node)
+  if(VMOCAP_NODE)
+    add_test(NAME editor_web_unit COMMAND ${VMOCAP_NODE} --test ${PROJECT_SOURCE_DIR}/tests/web)
+  else()
+    add_test(NAME editor_web_unit COMMAND sh -c "echo 'SKIP: node is not installed'; exit 77")
+  endif()
+  set_tests_properties(editor_web_unit PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 endif()

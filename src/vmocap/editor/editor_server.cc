@@ -198,8 +198,9 @@ void EditorServer::Impl::Routes() {
     SendError(res, 500, message);
   });
 
-  // The page: only the embedded files, looked up by exact name (no file system access at all).
-  server.Get(R"(/[A-Za-z0-9_.\-]*)", [](const Request& req, Response& res) {
+  // The page: only the embedded files (web/ and its ES modules in web/js/), looked up by exact
+  // name (no file system access at all).
+  server.Get(R"(/(?:js/)?[A-Za-z0-9_.\-]*)", [](const Request& req, Response& res) {
     const WebAsset* asset = FindWebAsset(req.path);
     if (!asset) return SendError(res, 404, "not found");
     res.set_header("Cache-Control", "no-cache");

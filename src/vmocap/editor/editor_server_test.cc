@@ -21,6 +21,7 @@
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/editor/web_assets.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap::editor {
@@ -177,7 +178,23 @@ TEST_F(EditorServerTest, ServesThePageAndVideoInfo) {
     EXPECT_NE(page->body.find(std::string("data-testid=\"") + hook + "\""), std::string::npos)
         << hook;
   }
-  auto script = Client().Get("/app.js");
+  EXPECT_NE(page->body.find(R"(<script type="module" src="js/main.js">)"), std::string::npos);
+  // Every embedded file, the ES modules in js/ included, is served at its path with its MIME type
+  // (browsers refuse a module script served as anything but JavaScript).
+  int modules = 0;
+  for (const WebAsset& asset : WebAssets()) {
+    auto r = Client().Get(std::string(asset.path).c_str());
+    ASSERT_TRUE(r) << asset.path;
+    EXPECT_EQ(r->status, 200) << asset.path;
+    EXPECT_EQ(r->get_header_value("Content-Type"), asset.content_type) << asset.path;
+    EXPECT_EQ(r->body, asset.content) << asset.path;
+    if (asset.path.starts_with("/js/")) {
+      EXPECT_EQ(asset.content_type, "text/javascript; charset=utf-8") << asset.path;
+      ++modules;
+    }
+  }
+  EXPECT_GE(modules, 6);
+  auto script = Client().Get("/js/overlay.js");
   ASSERT_TRUE(script);
   EXPECT_EQ(script->status, 200);
   EXPECT_NE(script->body.find("landmark-${name}"), std::string::npos);
@@ -225,6 +242,8 @@ TEST_F(EditorServerTest, RefusesPathTraversal) {
                                   std::string("/..%2f..%2fetc%2fpasswd"),
                                   std::string("/%2e%2e%2f%2e%2e%2fetc%2fpasswd"),
                                   std::string("/index.html/../../etc/passwd"),
+                                  std::string("/js/../../etc/passwd"),
+                                  std::string("/js/%2e%2e/%2e%2e/etc/passwd"),
                                   std::string("/api/frame/../../../etc/passwd"),
                                   std::string("/clip.mp4"),
                                   std::string("/keys.json"),

@@ -1,7 +1,8 @@
-# cmake -DWEB_DIR=<dir> -DOUTPUT=<file.cc> -P embed_web.cmake
-# Writes a C++ file holding every file of WEB_DIR (not recursive) as a byte array, with its MIME type, so
-# the editor binary serves its page without the source tree.
-file(GLOB web_files RELATIVE ${WEB_DIR} ${WEB_DIR}/*)
+# Embeds the editor's page into the binary, so that it serves the page without the source tree.
+# Writes a C++ file holding every file of WEB_DIR and of WEB_DIR/js (the page's ES modules; the two
+# folders the editor server routes) as a byte array with its MIME type.
+#   cmake -DWEB_DIR=<dir> -DOUTPUT=<file.cc> -P embed_web.cmake
+file(GLOB web_files RELATIVE ${WEB_DIR} ${WEB_DIR}/* ${WEB_DIR}/js/*)
 list(SORT web_files)
 set(arrays "")
 set(entries "")
