@@ -1,6 +1,14 @@
 # The vmocap CLI: one file per subcommand (*_command.cc), each registering itself.
+# The option parsers the commands share are a small library of their own, so tests can link them.
+add_library(vmocap_cli_options STATIC options_parse.cc)
+target_link_libraries(vmocap_cli_options PUBLIC vmocap_pipeline)
+vmocap_test(cli_options_test
+  SOURCES options_parse_test.cc
+  DEPS vmocap_cli_options)
+
 file(GLOB VMOCAP_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc)
 add_executable(vmocap main.cc experiment.cc ${VMOCAP_COMMAND_SOURCES})
+target_link_libraries(vmocap PRIVATE vmocap_cli_options)
 # Every module library the commands use; a module that is not there yet is skipped.
 foreach(module core video image body render bvh synth track ik trajectory refine pipeline eval editor)
   if(TARGET vmocap_${module})

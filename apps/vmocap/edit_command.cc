@@ -19,35 +19,12 @@ namespace vmocap::cli {
 namespace {
 namespace fs = std::filesystem;
 
-// Returns the share of the whole job done when `stage` has done `done` of `total` steps. The
-// weights are the stages' typical shares of the run time (refinement dominates).
-double OverallProgress(const std::string& stage, int done, int total) {
-  static const std::vector<std::pair<std::string, double>> kStages = {
-      {"fit", 0.05}, {"track", 0.25}, {"initial", 0.05}, {"refine", 0.60}, {"output", 0.05}};
-  double before = 0;
-  for (const auto& [name, weight] : kStages) {
-    if (name == stage)
-      return before + weight * (total > 0 ? static_cast<double>(done) / total : 0.0);
-    before += weight;
-  }
-  return -1;  // a stage this table does not know: keep the last figure
-}
-
 // Tracks with the library behind `vmocap track` (default options: template matching + IK initial
 // trajectory, gradient refinement, planar motion) and exports the BVH from the same result.
 editor::TrackOutput TrackWithPipeline(const fs::path& video,
                                       const KeysFile& keys,
-                                      const editor::TrackProgress& progress) {
-  double last = 0;
-  const TrackResult result = RunTrack(video,
-                                      keys,
-                                      "keys (editor)",
-                                      TrackOptions{},
-                                      [&](const std::string& stage, int done, int total) {
-                                        const double overall = OverallProgress(stage, done, total);
-                                        if (overall >= 0) last = overall;
-                                        progress(last, stage);
-                                      });
+                                      const TrackProgress& progress) {
+  const TrackResult result = RunTrack(video, keys, "keys (editor)", TrackOptions{}, progress);
   editor::TrackOutput output;
   output.result = result.motion;
   output.bvh = ExportBvh(result.model, result.trajectory.poses, result.motion.fps);

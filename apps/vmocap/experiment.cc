@@ -1,3 +1,4 @@
+// The synthetic-clip experiments shared by `vmocap demo` and `vmocap bench paper` (experiment.h).
 #include "experiment.h"
 
 #include <chrono>

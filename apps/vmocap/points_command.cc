@@ -7,14 +7,15 @@
 #include <sstream>
 
 #include "command.h"
+#include "options_parse.h"
 #include "stage_progress.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
+#include "vmocap/eval/track_accuracy.h"
 #include "vmocap/pipeline/track_pipeline.h"
 #include "vmocap/track/template_tracker.h"
-#include "vmocap/track/track_accuracy.h"
 #include "vmocap/track/track_overlay.h"
 #include "vmocap/track/tracks_file.h"
 #include "vmocap/video/video_io.h"
@@ -169,8 +170,7 @@ void SetupPoints(CLI::App& app) {
                       args->mode,
                       "model tracker: the body model's motion, planar (default, the paper's) or "
                       "3d, as `vmocap track --mode`");
-  // Measured (`--truth`, mean px where tracked / wrongly lost, planar -> 3d): jumping jacks 2.70 /
-  // 22.0% -> 2.81 / 29.7%, bench paper's walk 1.16 / 3.7% -> 4.21 / 7.8%, shelf 1.24 -> 1.25 px.
+  // Planar stays the default here too: 3D tracks were no better (docs/experiments/pipeline.md#P11).
   AddThreadsOption(command, &args->threads, kMaxTrackThreads);
   command->callback([args] { RunPoints(*args); });
 }

@@ -3,23 +3,24 @@
 #pragma once
 
 #include <memory>
-#include <string>
+#include <optional>
 
 #include "vmocap/core/progress.h"
-#include "vmocap/pipeline/track_pipeline.h"
+#include "vmocap/pipeline/track_stage.h"
 
 namespace vmocap::cli {
 
-// Reports RunTrack's stages as they come; a new stage name starts a new progress line.
+// Reports RunTrack's stages as they come, each line labelled with TrackStageName; a change of
+// stage starts a new progress line.
 class StageProgress {
  public:
   // Returns the callback to pass to RunTrack (it refers to this object).
   TrackProgress Callback() {
-    return [this](const std::string& stage, int done, int total) {
+    return [this](TrackStage stage, int done, int total) {
       if (stage != stage_) {
         stage_ = stage;
         // A stage can resume (the refinement after the re-tracking): its rate counts from here.
-        reporter_ = std::make_unique<ProgressReporter>(stage, total, done);
+        reporter_ = std::make_unique<ProgressReporter>(TrackStageName(stage), total, done);
       }
       reporter_->Update(done);
     };
@@ -29,7 +30,7 @@ class StageProgress {
 
  private:
   std::unique_ptr<ProgressReporter> reporter_;
-  std::string stage_;
+  std::optional<TrackStage> stage_;
 };
 
 }  // namespace vmocap::cli

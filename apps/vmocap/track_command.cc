@@ -6,13 +6,14 @@
 #include <string>
 
 #include "command.h"
+#include "options_parse.h"
 #include "stage_progress.h"
 #include "vmocap/bvh/bvh_io.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
-#include "vmocap/editor/suggest.h"
+#include "vmocap/eval/suggest.h"
 #include "vmocap/pipeline/overlay.h"
 #include "vmocap/pipeline/track_pipeline.h"
 
@@ -93,8 +94,7 @@ void SetupTrack(CLI::App& app) {
       std::vector<int> keyframes;
       for (const Keyframe& k : keys.keyframes) keyframes.push_back(k.frame);
       std::cout << "suggested keyframes:";
-      for (int frame : editor::SuggestKeyframes(result.motion, keyframes, 3, 10))
-        std::cout << " " << frame;
+      for (int frame : SuggestKeyframes(result.motion, keyframes, 3, 10)) std::cout << " " << frame;
       std::cout << "\n";
     }
   });

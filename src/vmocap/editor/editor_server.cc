@@ -1,3 +1,4 @@
+// The editor's HTTP server (editor_server.h): routes, request checks and the JSON API.
 #include "vmocap/editor/editor_server.h"
 
 #include <httplib.h>
@@ -16,8 +17,8 @@
 #include "vmocap/editor/frame_cache.h"
 #include "vmocap/editor/keys_store.h"
 #include "vmocap/editor/model_overlay.h"
-#include "vmocap/editor/suggest.h"
 #include "vmocap/editor/web_assets.h"
+#include "vmocap/eval/suggest.h"
 
 namespace vmocap::editor {
 namespace fs = std::filesystem;

@@ -74,7 +74,7 @@ struct FakeRunner {
       while (!*open) {
         released->wait_for(lock, std::chrono::milliseconds(20));
         lock.unlock();
-        progress(0.5, "refine");  // lets the job cancel a held run
+        progress(TrackStage::kRefine, 1, 2);  // lets the job cancel a held run
         lock.lock();
       }
     }
@@ -90,7 +90,7 @@ struct FakeRunner {
       frame.confidence = 1.0 - 0.1 * (5 - std::abs(f - 6));
       frame.residual = 2.0;
       out.result.frames.push_back(frame);
-      progress(static_cast<double>(f) / kFrames, "refine");
+      progress(TrackStage::kRefine, f, kFrames);
     }
     out.bvh = "HIERARCHY\nROOT Hips\n";
     out.summary = "fake run";

@@ -1,3 +1,4 @@
+// The editor's JPEG frame cache (frame_cache.h).
 #include "vmocap/editor/frame_cache.h"
 
 #include <opencv2/imgcodecs.hpp>

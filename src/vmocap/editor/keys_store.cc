@@ -1,3 +1,4 @@
+// keys.json on disk for the editor (keys_store.h): validated atomic saves, backup and autosave.
 #include "vmocap/editor/keys_store.h"
 
 #include <system_error>

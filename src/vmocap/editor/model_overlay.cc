@@ -1,3 +1,4 @@
+// The body model's skeleton, outlines and default pose for the editor's page (model_overlay.h).
 #include "vmocap/editor/model_overlay.h"
 
 #include <Eigen/Geometry>

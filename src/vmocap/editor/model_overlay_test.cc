@@ -1,3 +1,4 @@
+// The editor's model overlay: skeleton lines, outlines and the default pose.
 #include "vmocap/editor/model_overlay.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,8 @@
+// The editor's background tracking job (track_job.h).
 #include "vmocap/editor/track_job.h"
 
 #include <algorithm>
+#include <array>
 #include <exception>
 
 #include "vmocap/core/error.h"
@@ -11,6 +13,16 @@ namespace {
 // Thrown through the runner from a progress report when the editor shuts down mid-run.
 struct Cancelled {};
 }  // namespace
+
+std::optional<double> OverallProgress(TrackStage stage, int done, int total) {
+  // Per stage in TrackStage's order; kRematch holds (nullopt).
+  static constexpr std::array<double, kNumTrackStages> kWeights = {0.05, 0.25, 0.05, 0.60, 0, 0.05};
+  if (stage == TrackStage::kRematch) return std::nullopt;
+  double before = 0;
+  for (int s = 0; s < static_cast<int>(stage); ++s) before += kWeights[s];
+  return before +
+         kWeights[static_cast<int>(stage)] * (total > 0 ? static_cast<double>(done) / total : 0.0);
+}
 
 const char* StateName(TrackJob::State state) {
   switch (state) {
@@ -47,11 +59,12 @@ bool TrackJob::Start(const std::filesystem::path& video, const KeysFile& keys) {
 }
 
 void TrackJob::Run(std::filesystem::path video, KeysFile keys) {
-  const TrackProgress progress = [this](double fraction, const std::string& stage) {
+  const TrackProgress progress = [this](TrackStage stage, int done, int total) {
     if (cancel_) throw Cancelled{};
+    const std::optional<double> fraction = OverallProgress(stage, done, total);
     std::lock_guard lock(mutex_);
-    status_.progress = std::clamp(fraction, 0.0, 1.0);
-    status_.stage = stage;
+    if (fraction) status_.progress = std::clamp(*fraction, 0.0, 1.0);
+    status_.stage = TrackStageName(stage);
   };
   std::shared_ptr<const TrackOutput> output;
   std::string error;

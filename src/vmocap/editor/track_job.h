@@ -8,15 +8,14 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
 #include "vmocap/core/motion_files.h"
+#include "vmocap/pipeline/track_stage.h"
 
 namespace vmocap::editor {
-
-// Progress callback of a track run: `fraction` in 0..1 of the whole job, `stage` says what runs.
-using TrackProgress = std::function<void(double fraction, const std::string& stage)>;
 
 // What a track run produces for the editor.
 struct TrackOutput {
@@ -25,8 +24,8 @@ struct TrackOutput {
   std::string summary;  // one line for the user ("refined 120 frames, mean residual 3.1")
 };
 
-// Runs tracking of `video` from `keys`; calls `progress` now and then; throws on failure
-// (InputError for bad input). Injected so tests can run the server without the pipeline.
+// Runs tracking of `video` from `keys`, reporting its stages to `progress` as RunTrack does; throws
+// on failure (InputError for bad input). Injected so tests can run the server without the pipeline.
 using TrackRunner = std::function<TrackOutput(
     const std::filesystem::path& video, const KeysFile& keys, const TrackProgress& progress)>;
 
@@ -39,8 +38,8 @@ class TrackJob {
   struct Status {
     State state = State::kIdle;
     int run = 0;          // increments with every Start()
-    double progress = 0;  // 0..1
-    std::string stage;    // what is running
+    double progress = 0;  // 0..1 (OverallProgress)
+    std::string stage;    // "starting", a TrackStageName, "done" or "failed"
     std::string message;  // summary when done, the error when failed
   };
 
@@ -67,6 +66,12 @@ class TrackJob {
   std::atomic<bool> cancel_{false};
   std::thread thread_;
 };
+
+// Returns the share (0..1) of the whole job done when `stage` has done `done` of `total` steps,
+// weighting the stages by their typical share of the run time (the refinement dominates); nullopt
+// for kRematch, which runs between and after the refinement's passes (whose steps count both): the
+// last figure holds there.
+std::optional<double> OverallProgress(TrackStage stage, int done, int total);
 
 // Returns the name of `state` as the API gives it ("idle", "running", "done", "failed").
 const char* StateName(TrackJob::State state);

@@ -1,3 +1,4 @@
+// Accuracy of a result.json against a truth.json (evaluation.h): 2D/3D errors, PCK, the report.
 #include "vmocap/eval/evaluation.h"
 
 #include <algorithm>

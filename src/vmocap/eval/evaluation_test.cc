@@ -1,3 +1,4 @@
+// Evaluate and its report on small hand-made motions with known errors.
 #include "vmocap/eval/evaluation.h"
 
 #include <gtest/gtest.h>

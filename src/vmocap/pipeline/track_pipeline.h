@@ -1,8 +1,15 @@
-// The whole track job as a library function (the `vmocap track` command and the web editor use it):
-// fit the body model to the keyframes, build the initial trajectory (linear interpolation, or
-// template matching + IK), refine it with the spatio-temporal gradient method, and express the
-// result as the contract's result.json (../shared/docs/CONTRACT.md). The video is streamed, never
-// held whole.
+// The whole track job as one library function, RunTrack (used by `vmocap track`, `vmocap points`,
+// the benches and the web editor), its options and its result.
+//
+// RunTrack fits the body model to the keyframes, builds the initial trajectory (linear
+// interpolation, or template matching + IK), refines it with the spatio-temporal gradient method
+// and expresses the result as the contract's result.json (../shared/docs/CONTRACT.md). Its stages,
+// each a function of explicit inputs, are declared in track_stages.h; their names and the progress
+// callback in track_stage.h. The video is streamed, never held whole.
+//
+// Options: every field RunTrack would derive from the clip is a std::optional here; unset, it is
+// derived as its comment says, set, it is used as given. RunTrack never changes a field its caller
+// set. History of the choices: docs/experiments/pipeline.md.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,6 +22,7 @@
 #include "vmocap/body/motion.h"
 #include "vmocap/core/camera.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/pipeline/track_stage.h"
 #include "vmocap/refine/gradient_tracker.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/trajectory/keyframe_fit.h"
@@ -34,71 +42,67 @@ struct GivenTrackSample {
   double angle_rad = 0;      // image angle of the anchor segment, atan2(dy, dx), y down
 };
 
-// Returns the kind named "linear" or "template-ik"; throws InputError (place `place`) otherwise.
-InitialTrajectoryKind ParseInitialTrajectory(const std::string& name,
-                                             const std::string& place = "--init");
-// Returns the motion mode named "planar" or "3d"; throws InputError (place `place`) otherwise.
-MotionMode ParseMotionMode(const std::string& name, const std::string& place = "--mode");
+// Where `point`'s anchor is in `frame` and its segment's image angle, or nullopt where unknown.
+using GivenTracks = std::function<std::optional<GivenTrackSample>(TrackedPoint point, int frame)>;
+
+// The most threads the track job uses: the forward and backward passes of the template matching and
+// of the refinement run at once (their parallel_passes; the results are the same either way).
+inline constexpr int kMaxTrackThreads = 2;
+
+// The derived refinement pyramid (RefinementLevels) solves at least this many levels from the
+// finest one: the 640x480 clips' 145-310 px bodies get exactly these.
+inline constexpr int kMinRefinementLevels = 4;
+// The body (its largest extent over the fitted keyframes) is at most this tall on the coarsest
+// derived level, pixels: the refinement reaches a few pixels there
+// (docs/experiments/pipeline.md#P3).
+inline constexpr double kCoarsestLevelBodyPx = 64;
+// The derived finest level is the coarsest on which the body is still at least this tall, pixels:
+// finer levels of a large body add time and memory, not accuracy (docs/experiments/pipeline.md#P4).
+inline constexpr double kFinestLevelBodyPx = 400;
 
 // Options of RunTrack.
 struct TrackOptions {
   InitialTrajectoryKind init = InitialTrajectoryKind::kTemplateIk;
   bool refine = true;                     // run the gradient refinement
   MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D (IK and
-                                          // refinement; keyframes are fitted planar either way)
+                                          // refinement; the fit: out_of_plane_above_px)
+  // The keyframe fit, used as given; its out_of_plane_above_px must keep its default (set the
+  // optional below instead).
   KeyframeFitOptions fit;
-  TemplateTrackerOptions tracker;  // template matching of head, hands and feet (template-ik)
-  // The gradient refinement; with the linear initial trajectory its constant_velocity_weight is
-  // always 1.
+  // Template matching of head, hands and feet (template-ik). Before a rematch the first matching
+  // runs with redetect_agreement_fraction 0 (docs/experiments/pipeline.md#P7).
+  TemplateTrackerOptions tracker;
+  // The gradient refinement, used as given; its pyramid_levels, finest_level and
+  // constant_velocity_weight must keep their defaults (set the optionals below instead).
   GradientTrackerOptions refinement;
-  // The refinement's pyramid gets more levels than refinement.pyramid_levels where needed for the
-  // body (its largest extent over the fitted keyframes) to be at most this tall on the coarsest
-  // level, pixels: a large image moves the body by more pixels a frame (RefinementLevels).
-  double coarsest_level_body_px = 64;
-  // The refinement stops at the coarsest level where the body is still at least this tall, pixels
-  // (level 0, full resolution, for a smaller body): finer levels of a large body add pixels, time
-  // and memory but no accuracy (RefinementLevels; measured in track_pipeline.cc).
-  double finest_level_body_px = 400;
+
+  // KeyframeFitOptions::out_of_plane_above_px, pixels. Unset: 0 in 3D mode (3D motion starts from
+  // keyframes fitted in 3D), the fit's default in planar mode (docs/experiments/pipeline.md#P1).
+  std::optional<double> out_of_plane_above_px;
+  // GradientTrackerOptions::pyramid_levels, 1..kMaxPyramidLevels. Unset: the body at most
+  // kCoarsestLevelBodyPx tall on the coarsest level, at least kMinRefinementLevels solved
+  // (RefinementLevels; pipeline.md#P3).
+  std::optional<int> pyramid_levels;
+  // GradientTrackerOptions::finest_level, below pyramid_levels. Unset: the coarsest level where the
+  // body is still at least kFinestLevelBodyPx tall, 0 for a smaller body (pipeline.md#P4).
+  std::optional<int> finest_level;
+  // GradientTrackerOptions::constant_velocity_weight, 0..1. Unset: 1 with the linear initial
+  // trajectory (its motion says nothing of the limbs' swing), else the refinement's
+  // (pipeline.md#P5).
+  std::optional<double> constant_velocity_weight;
+
   // Replaces template matching (template-ik only) when set: where `point`'s anchor is in `frame`
   // (pixels) and its segment's image angle (radians, as PointTrack::angle_rad), or nullopt where
-  // unknown. For reference experiments with a perfect tracker (e.g. the ground truth's anchors);
-  // empty: the video is tracked.
-  std::function<std::optional<GivenTrackSample>(TrackedPoint point, int frame)> given_tracks;
-  // template-ik with refinement: match the templates again along the refined model
-  // (TrackPointsAlongGuide: near where the model puts each point, lost where the model says other
-  // parts cover it) and rebuild the initial trajectory and the refinement from those tracks.
-  bool retrack = true;
+  // unknown. For reference runs with a perfect tracker (bench paper's oracle rows read the ground
+  // truth's anchors); nothing is then matched again along the refined model. Empty: the video is
+  // tracked.
+  GivenTracks given_tracks;
+
+  // Checks the options (VMOCAP_CHECK: a caller's mistake): the ranges above, the fields of `fit`
+  // and `refinement` that the optionals stand for at their defaults, given_tracks only with
+  // template-ik.
+  void Check() const;
 };
-
-// The most threads the track job uses: the forward and backward passes of the template matching and
-// of the refinement run at once.
-inline constexpr int kMaxTrackThreads = 2;
-// Sets `options` to use `threads` threads (1: every pass one after the other; the results are the
-// same either way). `threads` is 1..kMaxTrackThreads (VMOCAP_CHECK).
-void UseThreads(int threads, TrackOptions* options);
-
-// The pyramid levels the gradient refinement solves on.
-struct RefinementPyramid {
-  int levels = 1;        // GradientTrackerOptions::pyramid_levels (level 0 is full resolution)
-  int finest_level = 0;  // GradientTrackerOptions::finest_level
-};
-
-// Returns the refinement's levels for a body `body_px` pixels tall (its largest extent): the finest
-// is the coarsest level on which the body is still at least `finest_body_px` tall (0 when it is
-// smaller at full resolution), never finer than `min_finest_level`; at least `min_levels` levels
-// are solved from there, and enough halvings are made that the body is at most `coarsest_body_px`
-// tall on the coarsest level (all within kMaxPyramidLevels).
-RefinementPyramid RefinementLevels(double body_px,
-                                   double coarsest_body_px,
-                                   double finest_body_px,
-                                   int min_levels,
-                                   int min_finest_level = 0);
-
-// Progress of RunTrack: `stage` ("fit", "track", "initial", "refine", "output"; "retrack" between
-// the two refinement passes of template-ik with TrackOptions::retrack, whose frames "refine"
-// counts as one run) and its steps done
-// of total (frames for the per-frame stages). A callback may throw to cancel the job.
-using TrackProgress = std::function<void(const std::string& stage, int done, int total)>;
 
 // What RunTrack produces.
 struct TrackResult {
@@ -108,21 +112,41 @@ struct TrackResult {
   PinholeCamera camera;                             // CameraFor(keys, video size)
   KeyframeFit fit;       // per-keyframe fit (facing, measured landmarks, reprojection error)
   bool refined = false;  // the gradient refinement ran
-  // The template tracks (template-ik, video tracked): with TrackOptions::retrack, matched along
-  // the final refined model (the second refinement started from those along the first); else the
+  // The template tracks (template-ik, video tracked): with the refinement, matched along the final
+  // refined model (the second refinement started from those along the first); without it, the
   // appearance-only tracks the initial trajectory was built from.
   std::optional<PointTracks> tracks;
   std::string summary;  // one line for the user
 };
 
-// Runs the track job on `video` with keyframes `keys` (read from `keys_path`, named in errors).
-// Throws InputError: unreadable video, a keyframe at or beyond the video's end, a keyframe with too
-// few landmarks to fit, a tracked point whose landmarks no keyframe gives.
+// Runs the track job on `video` with keyframes `keys` (read from `keys_path`, named in errors),
+// reporting each stage to `progress` when given. Calls options.Check(). Throws InputError:
+// unreadable video, a keyframe at or beyond the video's end, a keyframe with too few landmarks to
+// fit, a tracked point whose landmarks no keyframe gives.
 TrackResult RunTrack(const std::filesystem::path& video,
                      const KeysFile& keys,
                      const std::string& keys_path,
                      const TrackOptions& options = {},
                      const TrackProgress& progress = {});
+
+// The pyramid levels the gradient refinement solves on.
+struct RefinementPyramid {
+  int levels = 1;        // GradientTrackerOptions::pyramid_levels (level 0 is full resolution)
+  int finest_level = 0;  // GradientTrackerOptions::finest_level
+};
+
+// Returns the refinement's levels for a body `body_px` pixels tall (its largest extent). The finest
+// is `finest_level` when given, else the coarsest level on which the body is still at least
+// `finest_body_px` tall (0 when it is smaller at full resolution), below `levels` when that is
+// given. The levels are `levels` when given, else enough halvings that the body is at most
+// `coarsest_body_px` tall on the coarsest level and at least `min_levels` solved from the finest.
+// All within kMaxPyramidLevels.
+RefinementPyramid RefinementLevels(double body_px,
+                                   double coarsest_body_px,
+                                   double finest_body_px,
+                                   int min_levels,
+                                   std::optional<int> levels = std::nullopt,
+                                   std::optional<int> finest_level = std::nullopt);
 
 // Returns the result.json content for `trajectory` of `model` seen by `camera`: all 20 landmarks in
 // pixels and in the camera frame per frame, with `residual` and `confidence` per frame where given

@@ -1,10 +1,14 @@
+// The track job: result.json's frames, the refinement's pyramid, the options' derived fields and
+// checks, and RunTrack end to end on a tiny clip (its frames and stages).
 #include "vmocap/pipeline/track_pipeline.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <limits>
 
 #include "vmocap/core/error.h"
+#include "vmocap/pipeline/track_stages.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/video/video_io.h"
 
@@ -76,16 +80,103 @@ TEST(RefinementLevels, StopsWhereTheBodyIsStillLargeEnough) {
   const RefinementPyramid p = RefinementLevels(1600, 64, 400, 4);
   EXPECT_EQ(p.levels - p.finest_level, 4);
   EXPECT_EQ(p.levels, 6);
-  // A finest level asked for stays where the body would allow a finer one.
-  const RefinementPyramid asked = RefinementLevels(310, 64, 400, 2, 2);
-  EXPECT_EQ(asked.finest_level, 2);
-  EXPECT_EQ(asked.levels, 4);
 }
 
-TEST(ParseInitialTrajectory, NamesAndErrors) {
-  EXPECT_EQ(ParseInitialTrajectory("linear"), InitialTrajectoryKind::kLinear);
-  EXPECT_EQ(ParseInitialTrajectory("template-ik"), InitialTrajectoryKind::kTemplateIk);
-  EXPECT_THROW(ParseInitialTrajectory("spline"), InputError);
+TEST(RefinementLevels, KeepsWhatTheCallerGives) {
+  // A finest level given stays where the body would allow a finer or a coarser one.
+  const RefinementPyramid finest = RefinementLevels(310, 64, 400, 2, std::nullopt, 2);
+  EXPECT_EQ(finest.finest_level, 2);
+  EXPECT_EQ(finest.levels, 4);
+  EXPECT_EQ(RefinementLevels(1600, 64, 400, 4, std::nullopt, 0).finest_level, 0);
+  // Levels given: kept, and the derived finest level stays below them.
+  const RefinementPyramid levels = RefinementLevels(1600, 64, 400, 4, 2);
+  EXPECT_EQ(levels.levels, 2);
+  EXPECT_EQ(levels.finest_level, 1);
+  const RefinementPyramid both = RefinementLevels(1600, 64, 400, 4, 7, 3);
+  EXPECT_EQ(both.levels, 7);
+  EXPECT_EQ(both.finest_level, 3);
+}
+
+// A fitted body whose keyframe landmarks span `extent_px` pixels.
+FittedBody BodyOfExtent(double extent_px) {
+  KeyframeFit fit;
+  FittedKeyframe kf;
+  for (auto& p : kf.pixel) p = Eigen::Vector2d(10, 10);
+  kf.pixel[0].y() += extent_px;
+  fit.keyframes.push_back(kf);
+  return FittedBody{fit, BodyModel(BodyDimensions::ForHeight(1.7)), 0};
+}
+
+TEST(SetupRefinement, DerivesWhatTheCallerLeftUnset) {
+  TrackOptions options;
+  RefinementSetup setup = SetupRefinement(BodyOfExtent(870), {}, options);
+  EXPECT_EQ(setup.options.pyramid_levels, 5);  // the shelf reach at 1920x1440
+  EXPECT_EQ(setup.options.finest_level, 1);
+  EXPECT_EQ(setup.options.constant_velocity_weight,
+            GradientTrackerOptions{}.constant_velocity_weight);
+  options.init = InitialTrajectoryKind::kLinear;
+  EXPECT_EQ(SetupRefinement(BodyOfExtent(870), {}, options).options.constant_velocity_weight, 1.0);
+}
+
+TEST(SetupRefinement, KeepsWhatTheCallerSet) {
+  TrackOptions options;
+  options.init = InitialTrajectoryKind::kLinear;
+  options.pyramid_levels = 3;
+  options.finest_level = 0;
+  options.constant_velocity_weight = 0.25;
+  const RefinementSetup setup = SetupRefinement(BodyOfExtent(870), {}, options);
+  EXPECT_EQ(setup.options.pyramid_levels, 3);
+  EXPECT_EQ(setup.options.finest_level, 0);
+  EXPECT_EQ(setup.options.constant_velocity_weight, 0.25);
+}
+
+TEST(FitOptionsFor, FitsIn3dFor3dMotionUnlessTheCallerSaysOtherwise) {
+  TrackOptions options;
+  EXPECT_EQ(FitOptionsFor(options).out_of_plane_above_px,
+            KeyframeFitOptions{}.out_of_plane_above_px);
+  options.mode = MotionMode::k3d;
+  EXPECT_EQ(FitOptionsFor(options).out_of_plane_above_px, 0);
+  options.out_of_plane_above_px = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(FitOptionsFor(options).out_of_plane_above_px, std::numeric_limits<double>::infinity());
+}
+
+TEST(TrackOptions, CheckRejectsFieldsTheOptionalsStandFor) {
+  TrackOptions{}.Check();
+  TrackOptions options;
+  options.refinement.pyramid_levels = 6;  // would be replaced: set options.pyramid_levels
+  EXPECT_THROW(options.Check(), std::logic_error);
+  options = {};
+  options.refinement.constant_velocity_weight = 1;
+  EXPECT_THROW(options.Check(), std::logic_error);
+  options = {};
+  options.fit.out_of_plane_above_px = 0;
+  EXPECT_THROW(options.Check(), std::logic_error);
+}
+
+TEST(TrackOptions, CheckRejectsValuesOutOfRange) {
+  TrackOptions options;
+  options.pyramid_levels = 0;
+  EXPECT_THROW(options.Check(), std::logic_error);
+  options = {};
+  options.pyramid_levels = 3;
+  options.finest_level = 3;
+  EXPECT_THROW(options.Check(), std::logic_error);
+  options = {};
+  options.constant_velocity_weight = 1.5;
+  EXPECT_THROW(options.Check(), std::logic_error);
+  options = {};
+  options.init = InitialTrajectoryKind::kLinear;
+  options.given_tracks = [](TrackedPoint, int) { return std::optional<GivenTrackSample>(); };
+  EXPECT_THROW(options.Check(), std::logic_error);
+}
+
+TEST(TrackStageName, NamesTheProgressLines) {
+  EXPECT_STREQ(TrackStageName(TrackStage::kFit), "fit");
+  EXPECT_STREQ(TrackStageName(TrackStage::kMatch), "track");
+  EXPECT_STREQ(TrackStageName(TrackStage::kInitial), "initial");
+  EXPECT_STREQ(TrackStageName(TrackStage::kRefine), "refine");
+  EXPECT_STREQ(TrackStageName(TrackStage::kRematch), "retrack");
+  EXPECT_STREQ(TrackStageName(TrackStage::kOutput), "output");
 }
 
 // A grey 160x120 clip of `frames` frames and keys with the landmarks of a standing body at
@@ -127,6 +218,37 @@ TEST(RunTrack, OneKeyframeCoversTheRestOfTheVideo) {
   EXPECT_EQ(result.motion.frames.back().frame, 7);
   EXPECT_LT(result.fit.rms_px, 0.5);
   EXPECT_EQ(result.motion.width, 160);
+}
+
+// The stages `options` runs on `clip`, each once per run of consecutive reports.
+std::vector<TrackStage> StagesRun(const TinyClip& clip, const TrackOptions& options) {
+  std::vector<TrackStage> stages;
+  RunTrack(clip.video, clip.keys, "keys.json", options, [&](TrackStage stage, int, int) {
+    if (stages.empty() || stages.back() != stage) stages.push_back(stage);
+  });
+  return stages;
+}
+
+TEST(RunTrack, ReportsItsStagesInOrder) {
+  using S = TrackStage;
+  const TinyClip clip("vmocap_pipeline_stages", 6, {0, 5});
+  TrackOptions options;
+  options.init = InitialTrajectoryKind::kLinear;
+  options.refine = false;
+  EXPECT_EQ(StagesRun(clip, options), (std::vector<S>{S::kFit, S::kInitial, S::kOutput}));
+  options.refine = true;
+  EXPECT_EQ(StagesRun(clip, options),
+            (std::vector<S>{S::kFit, S::kInitial, S::kRefine, S::kOutput}));
+  options.init = InitialTrajectoryKind::kTemplateIk;
+  EXPECT_EQ(StagesRun(clip, options),
+            (std::vector<S>{S::kFit,
+                            S::kMatch,
+                            S::kInitial,
+                            S::kRefine,
+                            S::kRematch,
+                            S::kRefine,
+                            S::kRematch,
+                            S::kOutput}));
 }
 
 TEST(RunTrack, KeyframeBeyondTheVideoIsAnInputErrorNamingTheKeys) {

@@ -1,15 +1,9 @@
 vmocap_module(track
-  SOURCES sad_match.cc template_tracker.cc tracks_file.cc track_overlay.cc track_accuracy.cc
+  SOURCES sad_match.cc template_tracker.cc tracks_file.cc track_overlay.cc
   DEPS vmocap_core vmocap_image vmocap_video opencv::core opencv::imgproc nlohmann_json::nlohmann_json)
 vmocap_test(track_test
   SOURCES sad_match_test.cc template_tracker_test.cc
   DEPS vmocap_track)
-# The accuracy test renders its clip with the synth module (a test-only dependency).
-if(TARGET vmocap_synth)
-  vmocap_test(track_accuracy_test
-    SOURCES track_accuracy_test.cc
-    DEPS vmocap_track vmocap_synth)
-endif()
 # `vmocap points` end to end (the CLI target is defined after the modules; both references resolve late).
 vmocap_test(points_cli_test
   SOURCES points_cli_test.cc

@@ -1,7 +1,7 @@
 // Tracking accuracy on a small synthetic clip with exact truth (vmocap synth's renderer): the
 // thresholds are the measured figures with a margin, so a regression in matching, blending or the
 // lost test fails.
-#include "vmocap/track/track_accuracy.h"
+#include "vmocap/eval/track_accuracy.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -6,7 +6,7 @@
 
 #include "vmocap/core/motion_files.h"
 
-namespace vmocap::editor {
+namespace vmocap {
 
 // Returns up to `count` frames of `result` to key next, most useful first: each maximises the sum
 // over frames of their badness (1 - confidence, or for frames without one the residual relative to
@@ -18,4 +18,4 @@ std::vector<int> SuggestKeyframes(const MotionFile& result,
                                   int count,
                                   int min_spacing);
 
-}  // namespace vmocap::editor
+}  // namespace vmocap

@@ -1,4 +1,5 @@
-#include "vmocap/track/track_accuracy.h"
+// Point tracks against a synthetic clip's truth (track_accuracy.h): errors, lost-state agreement.
+#include "vmocap/eval/track_accuracy.h"
 
 #include <algorithm>
 #include <cstdio>

@@ -1,8 +1,9 @@
-#include "vmocap/editor/suggest.h"
+// SuggestKeyframes on hand-made confidence and residual profiles.
+#include "vmocap/eval/suggest.h"
 
 #include <gtest/gtest.h>
 
-namespace vmocap::editor {
+namespace vmocap {
 namespace {
 
 MotionFile WithConfidence(const std::vector<double>& confidence) {
@@ -52,4 +53,4 @@ TEST(SuggestKeyframes, NothingToSuggestWithoutFigures) {
 }
 
 }  // namespace
-}  // namespace vmocap::editor
+}  // namespace vmocap

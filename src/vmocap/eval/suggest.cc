@@ -1,9 +1,10 @@
-#include "vmocap/editor/suggest.h"
+// SuggestKeyframes (suggest.h): the frames where another keyframe takes away the most badness.
+#include "vmocap/eval/suggest.h"
 
 #include <algorithm>
 #include <cstdlib>
 
-namespace vmocap::editor {
+namespace vmocap {
 
 std::vector<int> SuggestKeyframes(const MotionFile& result,
                                   const std::vector<int>& keyframes,
@@ -31,13 +32,7 @@ std::vector<int> SuggestKeyframes(const MotionFile& result,
   // A keyframe fixes the frames around it, up to the neighbouring keyframes. A candidate is worth
   // the error it would take away, modelled as each frame's badness times how much nearer a
   // keyframe the candidate brings it (frames): the middle of the longest poorly fitted stretch
-  // wins. Measured by keying the first suggestion each round (vmocap synth clips, template-ik +
-  // refine, mean px with 3 / 4 / 5 / 6 / 8 keys): jumping jacks 4.81 / 3.71 / 3.72 / 3.53 / 3.41,
-  // evenly spaced keys 5.46 / 4.47 / 4.11 / 4.21 / 3.88; CMU 131_01 walk 17.50 / 16.95 / 13.87 /
-  // 12.14, evenly spaced 17.38 / 14.05 / 13.08 / 14.41. Ranking frames by their own badness
-  // clustered the suggestions (jacks 7.62 / 5.16 / 4.66 / 4.58 / 4.00, walk 22.42 / 18.60 /
-  // 16.84 / 15.65), and dividing the gain by the frame's distance (a relative reduction) made the
-  // ranking too flat (jacks 4.77 / 4.32 / 4.15 / 3.96 / 3.75, walk 17.64 / 31.06 / 22.57 / 23.03).
+  // wins (docs/experiments/pipeline.md#P12).
   if (n == 0) return {};
   const auto [first, last] = std::minmax_element(
       result.frames.begin(), result.frames.end(), [](const MotionFrame& a, const MotionFrame& b) {
@@ -98,4 +93,4 @@ std::vector<int> SuggestKeyframes(const MotionFile& result,
   return chosen;
 }
 
-}  // namespace vmocap::editor
+}  // namespace vmocap

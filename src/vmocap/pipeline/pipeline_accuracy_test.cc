@@ -38,15 +38,20 @@ ErrorStats Compare(const MotionFile& result, const MotionFile& truth) {
   return s;
 }
 
-TEST(TrackAccuracy, EndToEndOnASyntheticWalk) {
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::TempDir()) / "vmocap_track_accuracy_walk";
+// Renders the built-in walk's frames 0..44 at 320x240 into `dir`.
+SynthResult RenderWalk(const std::filesystem::path& dir) {
   SynthOptions synth;
   synth.width = 320;
   synth.height = 240;
   synth.frames = std::make_pair(0, 44);
   synth.source = "builtin:walk";
-  const SynthResult clip = SynthesizeClip(BuiltinMotion("walk"), synth, dir);
+  return SynthesizeClip(BuiltinMotion("walk"), synth, dir);
+}
+
+TEST(PipelineAccuracy, EndToEndOnASyntheticWalk) {
+  const std::filesystem::path dir =
+      std::filesystem::path(testing::TempDir()) / "vmocap_track_accuracy_walk";
+  const SynthResult clip = RenderWalk(dir);
 
   TrackOptions options;
   options.refine = false;
@@ -75,15 +80,10 @@ TEST(TrackAccuracy, EndToEndOnASyntheticWalk) {
 
 // The IK stage alone: the same clip with the tracked points taken from the ground truth (a perfect
 // tracker). What remains is the planar model's error against the 3D motion.
-TEST(TrackAccuracy, TemplateIkFromExactTracksIsCloseToTheTruth) {
+TEST(PipelineAccuracy, TemplateIkFromExactTracksIsCloseToTheTruth) {
   const std::filesystem::path dir =
       std::filesystem::path(testing::TempDir()) / "vmocap_track_accuracy_exact";
-  SynthOptions synth;
-  synth.width = 320;
-  synth.height = 240;
-  synth.frames = std::make_pair(0, 44);
-  synth.source = "builtin:walk";
-  const SynthResult clip = SynthesizeClip(BuiltinMotion("walk"), synth, dir);
+  const SynthResult clip = RenderWalk(dir);
   const PinholeCamera camera = CameraFor(clip.keys, 320, 240);
   const KeyframeFit fit = FitKeyframes(clip.keys, camera, "keys.json");
   const BodyModel model(fit.dimensions);

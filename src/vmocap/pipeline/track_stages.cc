@@ -1,0 +1,304 @@
+// The track job's stages (track_stages.h): fit, match, initial trajectory, refine, match along the
+// refined model, output.
+#include "vmocap/pipeline/track_stages.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+
+#include "vmocap/core/error.h"
+#include "vmocap/render/rasterizer.h"
+#include "vmocap/trajectory/interpolation.h"
+
+namespace vmocap {
+namespace {
+
+// The template tracks as IK targets: lost samples become gaps.
+TrackedTarget TargetFromTrack(const PointTracks& tracks, const PointTrack& track) {
+  const PointAnchor anchor = AnchorOf(track.point);
+  TrackedTarget target{anchor.from, anchor.to, anchor.fraction, tracks.first_frame, {}, {}};
+  for (size_t i = 0; i < track.position.size(); ++i) {
+    if (track.state[i] == TrackState::kLost) {
+      target.pixel.push_back(std::nullopt);
+      target.angle_rad.push_back(std::nullopt);
+    } else {
+      target.pixel.push_back(track.position[i]);
+      target.angle_rad.push_back(track.angle_rad[i]);
+    }
+  }
+  return target;
+}
+
+// Splits tracks into the head target and the limb-end targets of template-ik.
+IkTargets TargetsFromTracks(const PointTracks& tracks) {
+  IkTargets targets;
+  for (const PointTrack& track : tracks.tracks) {
+    if (track.point == TrackedPoint::kHead) {
+      targets.head = TargetFromTrack(tracks, track);
+    } else {
+      targets.limb_ends.push_back(TargetFromTrack(tracks, track));
+    }
+  }
+  return targets;
+}
+
+// The IK targets of `points` read from `given` for frames first_frame..last_frame.
+IkTargets TargetsFromGiven(const GivenTracks& given,
+                           const std::vector<TrackedPoint>& points,
+                           int first_frame,
+                           int last_frame) {
+  IkTargets targets;
+  for (TrackedPoint point : points) {
+    const PointAnchor anchor = AnchorOf(point);
+    TrackedTarget target{anchor.from, anchor.to, anchor.fraction, first_frame, {}, {}};
+    for (int f = first_frame; f <= last_frame; ++f) {
+      const std::optional<GivenTrackSample> sample = given(point, f);
+      target.pixel.push_back(sample ? std::optional(sample->position) : std::nullopt);
+      target.angle_rad.push_back(sample ? std::optional(sample->angle_rad) : std::nullopt);
+    }
+    (point == TrackedPoint::kHead ? targets.head.emplace() : targets.limb_ends.emplace_back()) =
+        std::move(target);
+  }
+  return targets;
+}
+
+// DefaultPoints(keys) less the points that no keyframe gives.
+std::vector<TrackedPoint> PointsWithATemplate(const KeysFile& keys) {
+  std::vector<TrackedPoint> points;
+  for (TrackedPoint point : DefaultPoints(keys)) {
+    for (const Keyframe& kf : keys.keyframes) {
+      if (AnchorPosition(point, kf.joints)) {
+        points.push_back(point);
+        break;
+      }
+    }
+  }
+  return points;
+}
+
+// Where `trajectory` puts each of `points` in every frame: the anchor and the segment's angle from
+// the projected landmarks, and the share of the part's pixels that the other parts leave
+// uncovered (the part rasterised alone against the whole model).
+std::vector<std::array<PointGuide, kNumTrackedPoints>> GuidesFromTrajectory(
+    const BodyModel& model,
+    const PinholeCamera& camera,
+    const Trajectory& trajectory,
+    const std::vector<TrackedPoint>& points) {
+  std::vector<std::array<PointGuide, kNumTrackedPoints>> guides(trajectory.poses.size());
+  BodyKinematics k;
+  Rasterizer rasterizer;
+  PartRaster whole, alone;
+  // Pixels per part id of `raster` (only its bounds hold parts).
+  const auto count = [](const PartRaster& raster) {
+    std::array<int, kNumParts> n{};
+    for (int y = raster.bounds.y; y < raster.bounds.y + raster.bounds.height; ++y) {
+      const signed char* row = raster.part.ptr<signed char>(y);
+      for (int x = raster.bounds.x; x < raster.bounds.x + raster.bounds.width; ++x)
+        if (row[x] >= 0) ++n[row[x]];
+    }
+    return n;
+  };
+  for (size_t i = 0; i < trajectory.poses.size(); ++i) {
+    ForwardKinematics(model, trajectory.poses[i], &k);
+    std::array<Eigen::Vector2d, kNumLandmarks> pixels;
+    const Landmarks3d p = LandmarkPositions(model, k);
+    for (int l = 0; l < kNumLandmarks; ++l) pixels[l] = camera.Project(p[l]);
+    rasterizer.Render(model, k, camera, &whole);
+    const std::array<int, kNumParts> visible = count(whole);
+    for (TrackedPoint point : points) {
+      PointGuide& guide = guides[i][static_cast<int>(point)];
+      guide.position = AnchorPosition(point, pixels);
+      guide.angle_rad = AnchorAngle(point, pixels);
+      const Part part = PartOf(point);
+      rasterizer.Render(model, k, camera, &alone, 1u << Index(part));
+      const int total = count(alone)[Index(part)];
+      guide.visible_fraction = total > 0 ? double(visible[Index(part)]) / total : 0.0;
+    }
+  }
+  return guides;
+}
+
+// The largest width or height (pixels) of the fitted body's landmarks over all keyframes.
+double LargestKeyframeExtentPx(const KeyframeFit& fit) {
+  double extent = 0;
+  for (const FittedKeyframe& kf : fit.keyframes) {
+    Eigen::Vector2d low = kf.pixel[0], high = kf.pixel[0];
+    for (const Eigen::Vector2d& p : kf.pixel) low = low.cwiseMin(p), high = high.cwiseMax(p);
+    extent = std::max(extent, (high - low).maxCoeff());
+  }
+  return extent;
+}
+
+}  // namespace
+
+KeyframeFitOptions FitOptionsFor(const TrackOptions& options) {
+  KeyframeFitOptions fit = options.fit;
+  if (options.out_of_plane_above_px) {
+    fit.out_of_plane_above_px = *options.out_of_plane_above_px;
+  } else if (options.mode == MotionMode::k3d) {
+    fit.out_of_plane_above_px = 0;
+  }
+  return fit;
+}
+
+FittedBody FitBody(const KeysFile& keys,
+                   const PinholeCamera& camera,
+                   const std::string& keys_path,
+                   int num_frames,
+                   const KeyframeFitOptions& options) {
+  KeyframeFit fit = FitKeyframes(keys, camera, keys_path, options);
+  const BodyModel model(fit.dimensions);
+  // One keyframe: track forward from it to the end of the video.
+  const int last_frame = keys.keyframes.size() == 1 ? num_frames - 1 : keys.keyframes.back().frame;
+  return FittedBody{std::move(fit), model, last_frame};
+}
+
+MatchedPoints MatchPoints(VideoReader& video,
+                          const KeysFile& keys,
+                          const std::string& keys_path,
+                          const FittedBody& body,
+                          const TrackOptions& options,
+                          bool rematch_follows) {
+  MatchedPoints matched;
+  matched.points = PointsWithATemplate(keys);
+  if (options.given_tracks) {
+    matched.targets = TargetsFromGiven(
+        options.given_tracks, matched.points, keys.keyframes.front().frame, body.last_frame);
+    return matched;
+  }
+  TemplateTrackerOptions tracker = options.tracker;
+  if (rematch_follows) tracker.redetect_agreement_fraction = 0;
+  matched.tracks = TrackPoints(video, keys, matched.points, tracker, keys_path);
+  matched.targets = TargetsFromTracks(*matched.tracks);
+  return matched;
+}
+
+MatchedPoints MatchAlongModel(VideoReader& video,
+                              const KeysFile& keys,
+                              const std::string& keys_path,
+                              const FittedBody& body,
+                              const PinholeCamera& camera,
+                              const MatchedPoints& appearance,
+                              const Trajectory& refined,
+                              const TemplateTrackerOptions& tracker) {
+  VMOCAP_CHECK(appearance.tracks.has_value());
+  const PointTracks& tracks = *appearance.tracks;
+  auto guides = GuidesFromTrajectory(body.model, camera, refined, appearance.points);
+  for (const PointTrack& track : tracks.tracks) {
+    for (size_t i = 0; i < track.state.size(); ++i) {
+      if (track.state[i] != TrackState::kTracked) continue;
+      PointGuide& g =
+          guides[tracks.first_frame + i - refined.first_frame][static_cast<int>(track.point)];
+      g.alternative_position = track.position[i];
+      g.alternative_angle_rad = track.angle_rad[i];
+    }
+  }
+  const PointGuideFunction guide = [&](TrackedPoint point, int frame) {
+    return guides.at(frame - refined.first_frame)[static_cast<int>(point)];
+  };
+  MatchedPoints matched;
+  matched.points = appearance.points;
+  matched.tracks = TrackPointsAlongGuide(video, keys, matched.points, guide, tracker, keys_path);
+  matched.targets = TargetsFromTracks(*matched.tracks);
+  return matched;
+}
+
+InitialTrajectory LinearInitialTrajectory(const FittedBody& body) {
+  return InitialTrajectory{InterpolateKeyframes(body.fit.keyframes, body.last_frame), {}};
+}
+
+InitialTrajectory TemplateIkInitialTrajectory(const FittedBody& body,
+                                              const PinholeCamera& camera,
+                                              const IkTargets& targets,
+                                              const std::vector<Part>& exclude,
+                                              MotionMode mode) {
+  TemplateIkOptions ik_options;
+  ik_options.mode = mode;
+  InitialTrajectory initial;
+  initial.trajectory = TemplateIkTrajectory(body.model,
+                                            camera,
+                                            body.fit.keyframes,
+                                            body.last_frame,
+                                            targets.head,
+                                            targets.limb_ends,
+                                            exclude,
+                                            ik_options,
+                                            &initial.twin_followers);
+  return initial;
+}
+
+RefinementSetup SetupRefinement(const FittedBody& body,
+                                const std::vector<Part>& exclude,
+                                const TrackOptions& options) {
+  // 3D motion is refined with every rotation free from the start (docs/experiments/pipeline.md#P2).
+  RefinementSetup setup{
+      options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d(), {}, {}};
+  for (Part part : exclude) setup.mask.Freeze(part);
+  for (const FittedKeyframe& kf : body.fit.keyframes) setup.keyframes.push_back(kf.frame);
+  setup.options = options.refinement;
+  const RefinementPyramid pyramid = RefinementLevels(LargestKeyframeExtentPx(body.fit),
+                                                     kCoarsestLevelBodyPx,
+                                                     kFinestLevelBodyPx,
+                                                     kMinRefinementLevels,
+                                                     options.pyramid_levels,
+                                                     options.finest_level);
+  setup.options.pyramid_levels = pyramid.levels;
+  setup.options.finest_level = pyramid.finest_level;
+  if (options.constant_velocity_weight) {
+    setup.options.constant_velocity_weight = *options.constant_velocity_weight;
+  } else if (options.init == InitialTrajectoryKind::kLinear) {
+    setup.options.constant_velocity_weight = 1.0;
+  }
+  return setup;
+}
+
+TrackedMotion Refine(VideoReader& video,
+                     const FittedBody& body,
+                     const PinholeCamera& camera,
+                     const RefinementSetup& setup,
+                     const InitialTrajectory& start,
+                     const RefineProgress& progress) {
+  RefinedTrajectory result = RefineTrajectory(video,
+                                              body.model,
+                                              camera,
+                                              setup.mask,
+                                              start.trajectory,
+                                              setup.keyframes,
+                                              setup.options,
+                                              progress);
+  FollowTwinsAfterRefinement(
+      body.fit.keyframes, start.twin_followers, start.trajectory, &result.trajectory);
+  return TrackedMotion{
+      std::move(result.trajectory), std::move(result.residual), std::move(result.confidence), true};
+}
+
+TrackResult MakeTrackResult(const std::string& video_name,
+                            double fps,
+                            FittedBody body,
+                            const PinholeCamera& camera,
+                            TrackedMotion motion,
+                            std::optional<PointTracks> tracks,
+                            InitialTrajectoryKind init) {
+  MotionFile file = MotionFromTrajectory(
+      body.model, camera, motion.trajectory, video_name, fps, motion.residual, motion.confidence);
+  char summary[256];
+  std::snprintf(summary,
+                sizeof summary,
+                "frames %d..%d, %zu keyframes fitted to %.2f px RMS, initial %s, %s",
+                motion.trajectory.first_frame,
+                motion.trajectory.last_frame(),
+                body.fit.keyframes.size(),
+                body.fit.rms_px,
+                init == InitialTrajectoryKind::kLinear ? "linear" : "template-ik",
+                motion.refined ? "refined" : "not refined");
+  return TrackResult{std::move(file),
+                     std::move(motion.trajectory),
+                     std::move(body.model),
+                     camera,
+                     std::move(body.fit),
+                     motion.refined,
+                     std::move(tracks),
+                     summary};
+}
+
+}  // namespace vmocap
