@@ -1,7 +1,10 @@
+// Damped least squares IK: Levenberg-Marquardt steps on a DofMask's pose parameters.
 #include "vmocap/ik/dls_ik.h"
 
 #include <Eigen/Cholesky>
 #include <cmath>
+
+#include "vmocap/core/error.h"
 
 namespace vmocap {
 namespace {
@@ -24,6 +27,12 @@ double SquaredError(const BodyModel& model,
 
 }  // namespace
 
+void DlsIkOptions::Check() const {
+  VMOCAP_CHECK(max_iterations >= 0) << "DlsIkOptions::max_iterations = " << max_iterations;
+  VMOCAP_CHECK(damping > 0) << "DlsIkOptions::damping = " << damping;
+  VMOCAP_CHECK(tolerance_px >= 0) << "DlsIkOptions::tolerance_px = " << tolerance_px;
+}
+
 BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
                                    const PinholeCamera& camera,
                                    const BodyPose& pose,
@@ -31,6 +40,7 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
                                    const std::vector<PixelTarget>& targets,
                                    const DlsIkOptions& options,
                                    DlsIkSummary* summary) {
+  options.Check();
   const PoseParameterization parameterization(mask);
   const int n = parameterization.num_parameters();
   const int num_targets = static_cast<int>(targets.size());

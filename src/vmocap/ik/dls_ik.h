@@ -1,6 +1,11 @@
+// Damped least squares IK in 3D: moves chosen points of the body onto target pixels.
+//
 // General inverse kinematics of the body model by damped least squares (Levenberg-Marquardt on the
 // pose parameters of a DofMask): moves chosen points of the body so that they project onto target
 // pixels. This is the 3D-mode counterpart of the analytic image-plane IK in two_link_ik.h.
+//
+// Units and frames: pixels (x right, y down), metres and radians; poses and points in the camera
+// frame (core/camera.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -21,12 +26,15 @@ struct PixelTarget {
 
 // Options of SolveDampedLeastSquaresIk.
 struct DlsIkOptions {
-  int max_iterations = 100;
+  int max_iterations = 100;  // Levenberg-Marquardt iterations at most (>= 0)
   // Initial damping lambda^2 of (J^T J + lambda^2 I) dx = J^T r, in px^2 per squared parameter unit
-  // (radians, metres); raised when a step fails, lowered when it succeeds.
+  // (radians, metres; > 0); raised when a step fails, lowered when it succeeds.
   double damping = 1.0;
-  double tolerance_px =
-      1e-9;  // stop when the RMS pixel error is below this (or no step improves it)
+  // Stop when the RMS pixel error is below this (px, >= 0), or when no step improves it.
+  double tolerance_px = 1e-9;
+
+  // Throws through VMOCAP_CHECK naming the first field out of range and its value.
+  void Check() const;
 };
 
 // Outcome of SolveDampedLeastSquaresIk (an algorithm outcome, not an error).
@@ -39,7 +47,7 @@ struct DlsIkSummary {
 // `targets` seen by `camera`. Parameters the targets do not constrain stay near `pose` (the damping
 // penalises every step). Converges locally: from 2D targets a link lying in the image plane is a
 // stationary point (the fold of its projection), so start from a nearby pose that is not folded
-// (e.g. interpolated between keyframes). Fills `summary` when not null.
+// (e.g. interpolated between keyframes). Fills `summary` when not null. Calls options.Check().
 BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
                                    const PinholeCamera& camera,
                                    const BodyPose& pose,

@@ -1,8 +1,11 @@
+// Tests of the damped least squares IK.
 #include "vmocap/ik/dls_ik.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <random>
+#include <stdexcept>
 
 namespace vmocap {
 namespace {
@@ -60,6 +63,14 @@ TEST(SolveDampedLeastSquaresIk, WithoutTargetsReturnsThePose) {
   const BodyPose solved = SolveDampedLeastSquaresIk(
       model, PinholeCamera::Default(640, 480), pose, DofMask::Full3d(), {});
   EXPECT_TRUE(solved.root_position.isApprox(pose.root_position));
+}
+
+TEST(DlsIkOptions, CheckNamesTheFieldOutOfRange) {
+  DlsIkOptions options;
+  EXPECT_NO_THROW(options.Check());
+  options.damping = 0;
+  EXPECT_THAT([&] { options.Check(); },
+              testing::ThrowsMessage<std::logic_error>(testing::HasSubstr("damping = 0")));
 }
 
 }  // namespace

@@ -1,20 +1,15 @@
+// The analytic two-link IK (METHOD.md eqs. 5-9) and its use on a body limb in the image plane.
 #include "vmocap/ik/two_link_ik.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
+#include "vmocap/core/angles.h"
 #include "vmocap/core/error.h"
 
 namespace vmocap {
 namespace {
-
-// Returns `angle` wrapped into (-pi, pi].
-double WrapAngle(double angle) {
-  angle = std::remainder(angle, 2 * std::numbers::pi);
-  return angle <= -std::numbers::pi ? angle + 2 * std::numbers::pi : angle;
-}
 
 // The limb's vectors in the camera frame: shoulder->elbow (u), elbow->point (v), elbow->wrist (w).
 struct LimbVectors {

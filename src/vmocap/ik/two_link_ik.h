@@ -1,13 +1,17 @@
-// Inverse kinematics of the body's limbs (METHOD.md section "inverse kinematics", equations 5-9).
+// The paper's analytic 2-DOF inverse kinematics, and its use on a body limb in the image plane.
+//
+// METHOD.md section "inverse kinematics", equations 5-9.
 //
 //  - SolveTwoLink: the paper's analytic 2-DOF solution of a planar two-link chain.
-//  - SolveLimbInImagePlane: that solution applied to a limb of the body model (upper arm + forearm
-//  or
-//    thigh + shin) so that a point fixed on its distal part (hand or foot) projects onto a target
-//    pixel, by rotating the two proximal parts about the camera's optical axis through their
-//    joints. The distal part keeps its rotation relative to the middle part, so the elbow-to-point
-//    (knee-to-point) vector is a rigid second link: the hand/foot is not solved for separately (its
-//    angle comes from the caller, e.g. interpolated from keyframes).
+//  - SolveLimbInImagePlane: that solution applied to a limb of the body model (upper arm +
+//    forearm or thigh + shin) so that a point fixed on its distal part (hand or foot) projects
+//    onto a target pixel, by rotating the two proximal parts about the camera's optical axis
+//    through their joints. The distal part keeps its rotation relative to the middle part, so the
+//    elbow-to-point (knee-to-point) vector is a rigid second link: the hand/foot is not solved for
+//    separately (its angle comes from the caller, e.g. interpolated from keyframes).
+//
+// Units and frames: metres and radians; poses and points in the camera frame (core/camera.h),
+// pixels x right, y down.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,3 +1,4 @@
+// Tests of the analytic two-link IK and its image-plane limb solve.
 #include "vmocap/ik/two_link_ik.h"
 
 #include <gtest/gtest.h>
@@ -9,11 +10,10 @@
 namespace vmocap {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 TEST(SolveTwoLink, RoundTripsRandomReachableTargetsOnBothBranches) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> length(0.1, 0.5), angle(-kPi, kPi), bend(0.05, kPi - 0.05);
+  std::uniform_real_distribution<double> length(0.1, 0.5),
+      angle(-std::numbers::pi, std::numbers::pi), bend(0.05, std::numbers::pi - 0.05);
   for (int trial = 0; trial < 2000; ++trial) {
     const double l1 = length(rng), l2 = length(rng);
     const double sign = trial % 2 ? 1.0 : -1.0;
@@ -23,7 +23,7 @@ TEST(SolveTwoLink, RoundTripsRandomReachableTargetsOnBothBranches) {
     ASSERT_TRUE(solved.reachable);
     EXPECT_LT((TwoLinkEnd(l1, l2, solved) - target).norm(), 1e-9);
     EXPECT_NEAR(solved.theta2, truth.theta2, 1e-6);  // same branch: the same angles
-    EXPECT_NEAR(std::remainder(solved.theta1 - truth.theta1, 2 * kPi), 0, 1e-6);
+    EXPECT_NEAR(std::remainder(solved.theta1 - truth.theta1, 2 * std::numbers::pi), 0, 1e-6);
     EXPECT_EQ(solved.theta2 > 0, sign > 0);
   }
 }
@@ -47,7 +47,7 @@ TEST(SolveTwoLink, UnreachableTargetsStretchOrFoldTowardsThem) {
   // Too near (inside |l1 - l2|): folded, the end on the target's side.
   const TwoLinkSolution near = SolveTwoLink(0.3, 0.2, Eigen::Vector2d(0.0, 0.05));
   EXPECT_FALSE(near.reachable);
-  EXPECT_NEAR(std::abs(near.theta2), kPi, 1e-12);
+  EXPECT_NEAR(std::abs(near.theta2), std::numbers::pi, 1e-12);
   EXPECT_LT((TwoLinkEnd(0.3, 0.2, near) - Eigen::Vector2d(0.0, 0.1)).norm(), 1e-12);
   // Degenerate: equal links and the target at the base. Finite angles.
   const TwoLinkSolution zero = SolveTwoLink(0.3, 0.3, Eigen::Vector2d::Zero());
@@ -80,7 +80,7 @@ TEST(SolveLimbInImagePlane, RoundTripsPlanarPosesThroughForwardKinematics) {
   std::uniform_real_distribution<double> u(-1, 1);
   int tested = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    const BodyPose truth = RandomPlanarPose(rng, trial % 4 * kPi / 2);
+    const BodyPose truth = RandomPlanarPose(rng, trial % 4 * std::numbers::pi / 2);
     for (Part distal : {Part::kLHand, Part::kRHand, Part::kLFoot, Part::kRFoot}) {
       const Eigen::Vector3d point = 0.4 * model.end_in_part(distal);
       const LimbChain limb = LimbEndingIn(distal, point);
@@ -112,7 +112,7 @@ TEST(SolveLimbInImagePlane, OtherBranchBendsTheOtherWayToTheSamePixel) {
   const BodyModel model(BodyDimensions::ForHeight(1.7));
   const PinholeCamera camera = PinholeCamera::Default(640, 480);
   std::mt19937 rng(11);
-  const BodyPose pose = RandomPlanarPose(rng, kPi / 2);
+  const BodyPose pose = RandomPlanarPose(rng, std::numbers::pi / 2);
   const LimbChain leg = LimbEndingIn(Part::kLFoot, Eigen::Vector3d::Zero());  // the ankle
   const double bend = LimbBend(model, pose, leg);
   ASSERT_GT(std::abs(bend), 0.05);

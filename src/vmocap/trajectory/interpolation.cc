@@ -1,3 +1,4 @@
+// Linear interpolation between fitted keyframes, and the keyframe interval of a frame.
 #include "vmocap/trajectory/interpolation.h"
 
 #include "vmocap/core/error.h"

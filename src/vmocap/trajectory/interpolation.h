@@ -1,7 +1,8 @@
-// The linear initial trajectory (METHOD.md "drift correction with keyframes"): between consecutive
-// keyframes each part's rotation from the start pose to the end pose turns about one axis with its
-// angle divided evenly over the frames, and the root moves along a straight line (body
-// InterpolatePoses).
+// The linear initial trajectory: the fitted keyframe poses interpolated frame by frame.
+//
+// METHOD.md "drift correction with keyframes": between consecutive keyframes each part's rotation
+// from the start pose to the end pose turns about one axis with its angle divided evenly over the
+// frames, and the root moves along a straight line (body InterpolatePoses).
 #pragma once
 
 #include <vector>

@@ -1,17 +1,21 @@
-// Keyframe fitting (issue 4, METHOD.md "drift correction with keyframes"): fits the body model to
-// the 2D landmarks the user placed in keyframes (keys.json). The segment lengths are shared by all
-// keyframes (least squares where keyframes disagree); each keyframe gets its own pose.
+// Fitting the body model to the user's keyframes (keys.json): shared lengths, one pose per
+// keyframe.
+//
+// METHOD.md "drift correction with keyframes". The segment lengths are shared by all keyframes
+// (least squares where keyframes disagree); each keyframe gets its own pose and facing.
 //
 // Configuration (the paper's): the figure moves in a plane parallel to the image. Every part
-// rotates about the optical axis; the body as a whole faces one of four directions (towards the
-// camera, away from it, image left or image right), chosen per keyframe from the landmarks
-// (left/right order, which way the toes, knees and elbows point). Scale and depth are ambiguous in
-// a single view: the fit solves lengths and per-keyframe depth together, then scales the person and
-// the depths so that the standing height is `nominal_height_m` (the image is unchanged by that
-// scaling). Keyframes are fitted in this planar configuration in 3D mode too: 2D landmarks alone do
-// not determine out-of-plane rotations (3D mode changes the IK between keyframes and the
-// refinement). A three-quarter view is fitted as the nearest of the four facings, not as a
-// continuous turn.
+// rotates about the optical axis; the body as a whole faces one of four directions (Facing),
+// chosen per keyframe from the landmarks (left/right order, which way the toes, knees and elbows
+// point). A three-quarter view is fitted as the nearest of the four facings, not as a continuous
+// turn. Scale and depth are ambiguous in a single view: the fit solves lengths and per-keyframe
+// depth together, then scales the person and every depth so that the standing height is
+// KeyframeFitOptions::nominal_height_m (the image is unchanged by that scaling). 2D landmarks alone
+// do not determine out-of-plane rotations: keyframes stay planar unless
+// KeyframeFitOptions::out_of_plane_above_px asks for a 3D fit.
+//
+// Units and frames: pixels (x right, y down, as keys.json), metres, radians; poses are in the
+// camera frame (core/camera.h: x right, y down, z forward along the optical axis).
 #pragma once
 
 #include <array>
@@ -41,21 +45,26 @@ Eigen::Matrix3d FacingRotation(Facing facing);
 
 // Options of FitKeyframes.
 struct KeyframeFitOptions {
-  double nominal_height_m =
-      1.7;  // the fitted person's standing height (fixes the scale/depth ambiguity)
-  int max_iterations = 200;  // Levenberg-Marquardt iterations per solve
-  // After the planar fit, a keyframe it leaves more than this far off (RMS px) is fitted again in
-  // 3D (every part turns about all three axes), so that foreshortened limbs reproject where they
-  // were keyed: 0 fits every keyframe in 3D, infinity none (the paper's planar fit). Which side
-  // of the image plane a foreshortened part turns to, the landmarks cannot say: the fit starts
-  // each limb turned slightly the anatomical way, which is not always the right one.
+  // The fitted person's standing height, metres: fixes the scale/depth ambiguity of one view.
+  double nominal_height_m = 1.7;
+  // Levenberg-Marquardt iterations per Ceres solve (>= 0): a cap; a solve also stops at its 1e-14
+  // tolerances (SolverOptions in keyframe_costs.cc).
+  int max_iterations = 200;
+  // A keyframe the planar fit leaves more than this far off (RMS px, >= 0) is fitted again in 3D
+  // (every part turns about all three axes): 0 fits every keyframe in 3D, infinity none (the
+  // paper's planar fit; the pipeline uses 0 for --mode 3d). Which side of the image plane a
+  // foreshortened part turns to the landmarks cannot say: each limb starts turned slightly the
+  // anatomical way, not always the right one (docs/experiments/keyframes.md#K5).
   double out_of_plane_above_px = std::numeric_limits<double>::infinity();
+
+  // Throws through VMOCAP_CHECK naming the first field out of range and its value.
+  void Check() const;
 };
 
 // One fitted keyframe.
 struct FittedKeyframe {
   int frame = 0;
-  BodyPose pose;  // camera frame
+  BodyPose pose;  // camera frame, metres, of the person KeyframeFit::dimensions describes
   Facing facing = Facing::kCamera;
   std::array<bool, kNumLandmarks> measured{};        // given in keys.json and its part not excluded
   std::array<Eigen::Vector2d, kNumLandmarks> pixel;  // all 20 landmarks of the fitted model, pixels
@@ -69,47 +78,18 @@ struct KeyframeFit {
   double rms_px = 0;                      // over all measured landmarks of all keyframes
 };
 
-// Returns whether a landmark at the end of one of the three parts of the limb (arm or leg) whose
-// upper part is `upper` (l_upper_arm, r_upper_arm, l_thigh, r_thigh) is set in `seen`: the elbow,
-// wrist or hand tip; the knee, ankle or toe.
-bool LimbSeen(Part upper, const std::array<bool, kNumLandmarks>& seen);
-
-// Sets the rotations of the twin of the limb whose upper part is `upper` to the limb's own,
-// mirrored across the body's sagittal plane. For a far limb that neither a keyframe nor a track
-// says anything about (in a side view: hidden behind the body): the symmetric pose is a better
-// guess than the model's rest pose (measured on vmocap bench paper's shelf reach, whose far arm and
-// leg are never seen).
-void CopyToTwinLimb(Part upper, BodyPose* pose);
-
-// Returns the other side's upper part of the limb whose upper part is `upper` (l_upper_arm <->
-// r_upper_arm, l_thigh <-> r_thigh; checked).
-Part TwinLimb(Part upper);
-
-// Returns rotation `q` mirrored across the body's sagittal plane (the body's x, the subject's left,
-// negated): rotations about x stay, those about y and z turn back. Mirror(a * b) = Mirror(a) *
-// Mirror(b), so a limb's deviation mirrors onto its twin.
-Eigen::Quaterniond MirrorRotation(const Eigen::Quaterniond& q);
-
-// Returns whether one of the three parts of the limb whose upper part is `upper` is in `exclude`.
-bool LimbExcluded(Part upper, const std::vector<Part>& exclude);
-
-// Returns the upper parts of the limbs that are seen (`seen`, LimbSeen) while their twin is neither
-// seen nor has a part in `exclude` (an excluded part is not guessed: it keeps what it has): the
-// limbs to pass to CopyToTwinLimb.
-std::vector<Part> LimbsWithUnseenTwins(const std::array<bool, kNumLandmarks>& seen,
-                                       const std::vector<Part>& exclude);
-
 // Returns which landmarks of `keyframe` are measured: placed by the user and not on a part in
 // `exclude` (a landmark belongs to the part its model anchor is on, e.g. r_shoulder to
 // r_upper_arm).
 std::array<bool, kNumLandmarks> MeasuredLandmarks(const Keyframe& keyframe,
                                                   const std::vector<Part>& exclude);
 
-// Fits the body model to every keyframe of `keys` seen by `camera`. A limb a keyframe shows none
-// of (LimbSeen) takes its twin's pose there, mirrored (CopyToTwinLimb), also where another
-// keyframe shows it (measured in keyframe_fit.cc). Throws InputError naming
-// `keys_path` and the keyframe when a keyframe has too few measured landmarks to fit (at least 3,
-// two of them on the trunk - head_top, neck, chest, pelvis, shoulders, hips - and apart).
+// Fits the body model to every keyframe of `keys` seen by `camera` (VMOCAP_CHECK: a valid camera,
+// options.Check()). A limb a keyframe shows none of (LimbSeen) takes its twin's pose there,
+// mirrored (CopyToTwinLimb), also where another keyframe shows it
+// (docs/experiments/keyframes.md#K8). Throws InputError naming `keys_path` and the keyframe when a
+// keyframe has too few measured landmarks to fit (at least 3, two of them on the trunk - head_top,
+// neck, chest, pelvis, shoulders, hips - and at least 2 px apart).
 KeyframeFit FitKeyframes(const KeysFile& keys,
                          const PinholeCamera& camera,
                          const std::string& keys_path,

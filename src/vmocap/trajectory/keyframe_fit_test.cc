@@ -1,8 +1,13 @@
+// Tests of FitKeyframes: facings, shared lengths, the 3D refit, excluded and unseen limbs.
 #include "vmocap/trajectory/keyframe_fit.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <stdexcept>
+
 #include "vmocap/core/error.h"
+#include "vmocap/trajectory/limb_symmetry.h"
 
 namespace vmocap {
 namespace {
@@ -304,6 +309,17 @@ TEST(FitKeyframes, SharedLengthsAreALeastSquaresCompromise) {
   EXPECT_GT(ratio, short_shins.shin / short_shins.thigh);
   EXPECT_LT(ratio, long_shins.shin / long_shins.thigh);
   EXPECT_GT(fit.rms_px, 0.5);  // the disagreement cannot be fitted away
+}
+
+TEST(KeyframeFitOptions, CheckNamesTheFieldOutOfRange) {
+  KeyframeFitOptions options;
+  EXPECT_NO_THROW(options.Check());
+  options.out_of_plane_above_px = -1;
+  EXPECT_THROW(options.Check(), std::logic_error);
+  options = {};
+  options.nominal_height_m = 0;
+  EXPECT_THAT([&] { options.Check(); },
+              testing::ThrowsMessage<std::logic_error>(testing::HasSubstr("nominal_height_m = 0")));
 }
 
 TEST(FitKeyframes, TooFewLandmarksIsAnInputErrorNamingTheKeyframe) {

@@ -1,33 +1,28 @@
+// TemplateIkTrajectory in named steps: interpolate, follow the head, solve each tracked limb.
 #include "vmocap/trajectory/template_ik.h"
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <numbers>
 
 #include "vmocap/core/error.h"
+#include "vmocap/core/gaps.h"
 #include "vmocap/ik/dls_ik.h"
 #include "vmocap/ik/two_link_ik.h"
 #include "vmocap/trajectory/interpolation.h"
+#include "vmocap/trajectory/limb_symmetry.h"
+#include "vmocap/trajectory/template_ik_internal.h"
 
 namespace vmocap {
 namespace {
 
+using template_ik_internal::AngleAt;
+using template_ik_internal::FollowTwinLimb;
+using template_ik_internal::PixelAt;
+
 // The camera-frame position of a tracked target's model point.
 Eigen::Vector3d TargetPoint(const Landmarks3d& landmarks, const TrackedTarget& t) {
   return (1 - t.fraction) * landmarks[Index(t.from)] + t.fraction * landmarks[Index(t.to)];
-}
-
-std::optional<Eigen::Vector2d> PixelAt(const TrackedTarget& t, int frame) {
-  const int i = frame - t.first_frame;
-  if (i < 0 || i >= static_cast<int>(t.pixel.size())) return std::nullopt;
-  return t.pixel[i];
-}
-
-std::optional<double> AngleAt(const TrackedTarget& t, int frame) {
-  const int i = frame - t.first_frame;
-  if (i < 0 || i >= static_cast<int>(t.angle_rad.size())) return std::nullopt;
-  return t.angle_rad[i];
 }
 
 // A mask with only the listed (part, camera axis) rotations active.
@@ -91,9 +86,8 @@ void TurnDistalTo(const BodyModel& model,
 
 // Solves a limb in the image plane for a tracked point whose part's image angle was measured too:
 // the distal joint's landmark (wrist, ankle: `target.from`) goes where the angle and the point put
-// it, then the distal part turns about the optical axis through its joint to that angle. Keeping
-// the interpolated hand/foot angle instead misplaces the ankle by the angle error times half the
-// foot (walk, bench paper: the feet tracked to 0.5 px, the ankles 3.8 px off).
+// it, then the distal part turns about the optical axis through its joint to that angle (keeping
+// the interpolated angle instead misplaces that joint: docs/experiments/initial-trajectory.md#I1).
 BodyPose SolveLimbInImagePlaneWithAngle(const BodyModel& model,
                                         const PinholeCamera& camera,
                                         const BodyPose& pose,
@@ -182,87 +176,274 @@ BodyPose SolveLimb(const BodyModel& model,
       model, camera, pose, mask, {{limb.distal, limb.point_in_distal, pixel}});
 }
 
-// The upper part of the limb a tracked hand or foot point is on (checked: both landmarks on one
-// part).
-Part UpperPartOf(const BodyModel& model, const TrackedTarget& t) {
-  const Part from = model.anchor(t.from).part, to = model.anchor(t.to).part;
-  VMOCAP_CHECK(from == to) << LandmarkName(t.from) << " and " << LandmarkName(t.to)
-                           << " are not on one part";
-  return LimbEndingIn(to, Eigen::Vector3d::Zero()).upper;
+// Whether `frame` is one of `keyframes`' frames.
+bool IsKeyframe(const std::vector<FittedKeyframe>& keyframes, int frame) {
+  return std::any_of(keyframes.begin(), keyframes.end(), [&](const FittedKeyframe& kf) {
+    return kf.frame == frame;
+  });
 }
 
-// The landmarks at the ends of the three parts of the limb whose upper part is `upper` (elbow,
-// wrist, hand tip; knee, ankle, toe).
-std::array<Landmark, 3> LimbEndLandmarks(Part upper) {
-  std::array<Landmark, 3> ends;
-  for (int k = 0; k < 3; ++k) ends[k] = *LandmarkAtPartEnd(PartAt(Index(upper) + k));
-  return ends;
-}
+// A run of frames without a track sample, between the frames `before` and `after` that have one (or
+// are keyframes).
+struct TrackGap {
+  int before = 0, after = 0;
+  bool Contains(int frame) const { return frame > before && frame < after; }
+};
 
-// How far the limb's landmarks measured in keyframe `kf` are from where its twin's pose, mirrored,
-// would put them: the largest distance in the image, metres at the landmark's depth; nullopt when
-// the keyframe measures none of them (no evidence either way). Compares what the user placed rather
-// than joint angles: a far limb keyed by one landmark (a side view's far toe) has a well-fitted end
-// but an arbitrary split of the angles between its parts.
-std::optional<double> MirroredTwinMissM(const BodyModel& model,
-                                        const PinholeCamera& camera,
-                                        const FittedKeyframe& kf,
-                                        Part upper) {
-  BodyPose mirrored = kf.pose;
-  CopyToTwinLimb(TwinLimb(upper), &mirrored);
-  BodyKinematics k;
-  ForwardKinematics(model, mirrored, &k);
-  const Landmarks3d p = LandmarkPositions(model, k);
-  std::optional<double> largest;
-  for (Landmark l : LimbEndLandmarks(upper)) {
-    if (!kf.measured[Index(l)]) continue;
-    const double miss_px = (camera.Project(p[Index(l)]) - kf.pixel[Index(l)]).norm();
-    largest = std::max(largest.value_or(0.0), miss_px * p[Index(l)].z() / camera.fx);
+// Returns the gaps of at least `min_frames` frames (none when min_frames <= 0) in `pixel`
+// (indexed from `first_frame`) over frames first..last; keyframes count as samples.
+std::vector<TrackGap> LongTrackGaps(const std::vector<std::optional<Eigen::Vector2d>>& pixel,
+                                    int first_frame,
+                                    int first,
+                                    int last,
+                                    const std::vector<FittedKeyframe>& keyframes,
+                                    int min_frames) {
+  std::vector<TrackGap> gaps;
+  if (min_frames <= 0) return gaps;
+  const auto sampled = [&](int frame) {
+    const int i = frame - first_frame;
+    return IsKeyframe(keyframes, frame) ||
+           (i >= 0 && i < static_cast<int>(pixel.size()) && pixel[i].has_value());
+  };
+  int before = first;
+  while (before <= last && !sampled(before)) ++before;
+  for (int after = before + 1; after <= last; ++after) {
+    if (!sampled(after)) continue;
+    if (after - before - 1 >= min_frames) gaps.push_back({before, after});
+    before = after;
   }
-  return largest;
+  return gaps;
 }
 
-// Turns the limb whose upper part is `upper` by its twin's deviation from `reference` (the pose
-// before the limbs were solved), mirrored, each part in its own frame: a far leg follows the near
-// leg's squat.
-void FollowTwinLimb(Part upper, const BodyPose& reference, BodyPose* pose) {
-  const Part twin = TwinLimb(upper);
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Quaterniond twin_deviation =
-        reference.rotation[Index(twin) + k].conjugate() * pose->rotation[Index(twin) + k];
-    pose->rotation[Index(upper) + k] =
-        (reference.rotation[Index(upper) + k] * MirrorRotation(twin_deviation)).normalized();
-  }
-}
-
-}  // namespace
-
-namespace {
-
-// Fills the nullopt samples of `samples` between two present ones by `lerp(a, b, t)` and holds the
-// first / last present sample before / after them.
-template <typename T, typename Lerp>
-std::vector<std::optional<T>> FillGaps(const std::vector<std::optional<T>>& samples, Lerp lerp) {
-  std::vector<std::optional<T>> out = samples;
-  const int n = static_cast<int>(samples.size());
-  int previous = -1;
-  for (int i = 0; i < n; ++i) {
-    if (!samples[i]) continue;
-    for (int j = previous + 1; j < i; ++j) {
-      out[j] = previous < 0 ? *samples[i]
-                            : lerp(*samples[previous],
-                                   *samples[i],
-                                   static_cast<double>(j - previous) / (i - previous));
+// Slerps the local rotations of `chain`'s three parts across `gap` between the poses at its ends.
+void InterpolateLimbAcross(const LimbChain& chain, const TrackGap& gap, Trajectory* trajectory) {
+  const BodyPose& from = trajectory->at(gap.before);
+  const BodyPose& to = trajectory->at(gap.after);
+  for (int f = gap.before + 1; f < gap.after; ++f) {
+    const double w = double(f - gap.before) / (gap.after - gap.before);
+    for (Part part : {chain.upper, chain.middle, chain.distal}) {
+      trajectory->at(f).rotation[Index(part)] =
+          from.rotation[Index(part)].slerp(w, to.rotation[Index(part)]);
     }
-    previous = i;
   }
-  if (previous >= 0) {
-    for (int j = previous + 1; j < n; ++j) out[j] = samples[previous];
+}
+
+// The head's track with its lost samples filled, and per keyframe interval the share of its
+// deviation the root's translation takes up (TranslationShare; 1 without a head track).
+struct HeadTrack {
+  std::optional<TrackedTarget> target;
+  std::vector<double> translation_share;
+};
+
+HeadTrack FilledHeadTrack(const BodyModel& model,
+                          const std::vector<FittedKeyframe>& keyframes,
+                          const std::optional<TrackedTarget>& head) {
+  HeadTrack out{head, std::vector<double>(keyframes.size(), 1.0)};
+  if (out.target) out.target->pixel = FillTrackGaps(head->pixel);
+  if (out.target) {
+    for (size_t i = 0; i + 1 < keyframes.size(); ++i) {
+      out.translation_share[i] =
+          TranslationShare(model, keyframes[i], keyframes[i + 1], *out.target);
+    }
   }
   return out;
 }
 
+// A tracked limb to solve.
+struct Limb {
+  LimbChain chain;
+  TrackedTarget target;  // lost samples filled
+  double bend_sign;
+  // Gaps of at least TemplateIkOptions::joint_interpolation_min_gap_frames: the joint angles are
+  // interpolated across them instead of solving for the filled target.
+  std::vector<TrackGap> long_gaps;
+};
+
+// Returns the limbs of `limb_ends` without a part in `exclude`, for frames first_frame..last_frame.
+std::vector<Limb> LimbsToSolve(const BodyModel& model,
+                               const std::vector<FittedKeyframe>& keyframes,
+                               const std::vector<TrackedTarget>& limb_ends,
+                               const std::vector<Part>& exclude,
+                               int first_frame,
+                               int last_frame,
+                               int min_gap_frames) {
+  std::vector<Limb> limbs;
+  for (const TrackedTarget& t : limb_ends) {
+    const LandmarkAnchor &from = model.anchor(t.from), &to = model.anchor(t.to);
+    VMOCAP_CHECK(from.part == to.part)
+        << LandmarkName(t.from) << " and " << LandmarkName(t.to) << " are not on one part";
+    const LimbChain chain = LimbEndingIn(
+        to.part, (1 - t.fraction) * from.point_in_part + t.fraction * to.point_in_part);
+    if (LimbExcluded(chain.upper, exclude)) {
+      continue;
+    }
+    TrackedTarget filled = t;
+    filled.pixel = FillTrackGaps(t.pixel);
+    limbs.push_back(
+        {chain,
+         std::move(filled),
+         LimbBendSign(model, keyframes, chain.distal),
+         LongTrackGaps(
+             t.pixel, t.first_frame, first_frame, last_frame, keyframes, min_gap_frames)});
+  }
+  return limbs;
+}
+
+// Returns the limbs whose twin copies their solved pose: neither a keyframe measures a landmark of
+// the twin nor a track follows it (LimbsWithUnseenTwins), as the keyframe fit does.
+std::vector<Part> LimbsCopiedToTwins(const std::vector<FittedKeyframe>& keyframes,
+                                     const std::vector<Limb>& limbs,
+                                     const std::vector<Part>& exclude) {
+  std::array<bool, kNumLandmarks> seen{};
+  for (const FittedKeyframe& kf : keyframes) {
+    for (int l = 0; l < kNumLandmarks; ++l) seen[l] = seen[l] || kf.measured[l];
+  }
+  for (const Limb& limb : limbs) {
+    seen[Index(limb.target.from)] = true;
+    seen[Index(limb.target.to)] = true;
+  }
+  return LimbsWithUnseenTwins(seen, exclude);
+}
+
+// Moves each frame of `trajectory` between the keyframes by the head's track (FollowHead) and
+// returns those poses by frame (default poses at the keyframes): what followers deviate from
+// (FollowTwinLimb).
+std::vector<BodyPose> FollowHeadInEveryFrame(const BodyModel& model,
+                                             const PinholeCamera& camera,
+                                             const std::vector<FittedKeyframe>& keyframes,
+                                             const HeadTrack& head,
+                                             Trajectory* trajectory) {
+  std::vector<BodyPose> before_limbs(trajectory->poses.size());
+  for (int frame = trajectory->first_frame; frame <= trajectory->last_frame(); ++frame) {
+    if (IsKeyframe(keyframes, frame)) continue;  // fitted
+    BodyPose& pose = trajectory->at(frame);
+    if (head.target) {
+      if (const auto pixel = PixelAt(*head.target, frame)) {
+        pose = FollowHead(model,
+                          camera,
+                          pose,
+                          *head.target,
+                          *pixel,
+                          head.translation_share[KeyframeIntervalOf(keyframes, frame)]);
+      }
+    }
+    before_limbs[frame - trajectory->first_frame] = pose;
+  }
+  return before_limbs;
+}
+
+// Planar mode: where a hand's or foot's image angle was measured, solves the limb in `trajectory`
+// for it (limb by limb: the limbs are independent chains) and returns, per limb and sample, the
+// part's angle relative to the forearm/shin, gaps filled between the nearest frames that measured
+// it (the keyframes count); empty for a limb without a measured angle. The foot's absolute angle
+// swings through 40 degrees in a walk's 15-frame gap, its angle to the shin much less.
+std::vector<std::vector<std::optional<double>>> SolveMeasuredAngles(
+    const BodyModel& model,
+    const PinholeCamera& camera,
+    const std::vector<FittedKeyframe>& keyframes,
+    const std::vector<Limb>& limbs,
+    Trajectory* trajectory) {
+  std::vector<std::vector<std::optional<double>>> relative_angle(limbs.size());
+  for (size_t li = 0; li < limbs.size(); ++li) {
+    const Limb& limb = limbs[li];
+    if (std::none_of(limb.target.angle_rad.begin(),
+                     limb.target.angle_rad.end(),
+                     [](const std::optional<double>& a) { return a.has_value(); }))
+      continue;  // no angle measured: the interpolated poses' own angles stand
+    std::vector<std::optional<double>>& relative = relative_angle[li];
+    relative.resize(limb.target.pixel.size());
+    for (size_t i = 0; i < relative.size(); ++i) {
+      const int frame = limb.target.first_frame + static_cast<int>(i);
+      if (frame < trajectory->first_frame || frame > trajectory->last_frame()) continue;
+      BodyPose& pose = trajectory->at(frame);
+      if (!IsKeyframe(keyframes, frame)) {
+        const std::optional<double> angle = AngleAt(limb.target, frame);
+        if (!angle) continue;
+        pose = SolveLimbInImagePlaneWithAngle(model,
+                                              camera,
+                                              pose,
+                                              limb.chain,
+                                              limb.target,
+                                              *limb.target.pixel[i],
+                                              *angle,
+                                              limb.bend_sign);
+      }
+      relative[i] =
+          DistalImageAngle(model, camera, pose, limb.chain, limb.target, /*relative=*/true);
+    }
+    relative = FillAngleGaps(relative);
+  }
+  return relative_angle;
+}
+
+// Solves every limb in every frame between the keyframes for its tracked point, except where its
+// angle was solved already (`relative_angle`, SolveMeasuredAngles), across its long gaps and where
+// it follows its twin (`followers`, per keyframe interval): a follower's track is lost in the whole
+// interval, its filled samples only a guess. Between angle measurements the part first turns to
+// its interpolated relative angle. 3D mode starts each limb from the frame's interpolated pose
+// (docs/experiments/initial-trajectory.md#I5).
+void SolveLimbsInEveryFrame(const BodyModel& model,
+                            const PinholeCamera& camera,
+                            const std::vector<FittedKeyframe>& keyframes,
+                            const std::vector<Limb>& limbs,
+                            const std::vector<std::vector<std::optional<double>>>& relative_angle,
+                            const std::vector<std::vector<Part>>& followers,
+                            MotionMode mode,
+                            Trajectory* trajectory) {
+  for (int frame = trajectory->first_frame; frame <= trajectory->last_frame(); ++frame) {
+    if (IsKeyframe(keyframes, frame)) continue;  // fitted
+    BodyPose& pose = trajectory->at(frame);
+    const std::vector<Part>& following = followers[KeyframeIntervalOf(keyframes, frame)];
+    for (size_t li = 0; li < limbs.size(); ++li) {
+      const Limb& limb = limbs[li];
+      if (std::find(following.begin(), following.end(), limb.chain.upper) != following.end())
+        continue;
+      if (std::any_of(limb.long_gaps.begin(), limb.long_gaps.end(), [&](const TrackGap& gap) {
+            return gap.Contains(frame);
+          }))
+        continue;  // interpolated afterwards
+      const auto pixel = PixelAt(limb.target, frame);
+      if (!pixel) continue;
+      const std::vector<std::optional<double>>& relative = relative_angle[li];
+      const int i = frame - limb.target.first_frame;
+      if (!relative.empty() && AngleAt(limb.target, frame)) continue;  // solved already
+      if (!relative.empty() && relative[i]) {
+        TurnDistalTo(
+            model, camera, limb.chain, limb.target, *relative[i], /*relative=*/true, &pose);
+      }
+      pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, mode);
+    }
+  }
+}
+
+// Last, as they take their twin's final pose: turns each follower (per keyframe interval) by its
+// twin's deviation from `before_limbs`, then copies each limb of `copied_to_twins` to its twin.
+void FollowAndCopyTwins(const std::vector<FittedKeyframe>& keyframes,
+                        const std::vector<std::vector<Part>>& followers,
+                        const std::vector<Part>& copied_to_twins,
+                        const std::vector<BodyPose>& before_limbs,
+                        Trajectory* trajectory) {
+  for (int frame = trajectory->first_frame; frame <= trajectory->last_frame(); ++frame) {
+    if (IsKeyframe(keyframes, frame)) continue;
+    BodyPose& pose = trajectory->at(frame);
+    const std::vector<Part>& following = followers[KeyframeIntervalOf(keyframes, frame)];
+    for (Part upper : following)
+      FollowTwinLimb(upper, before_limbs[frame - trajectory->first_frame], &pose);
+    for (Part upper : copied_to_twins) CopyToTwinLimb(upper, &pose);
+  }
+}
+
 }  // namespace
+
+void TemplateIkOptions::Check() const {
+  VMOCAP_CHECK(mode == MotionMode::kPlanar || mode == MotionMode::k3d)
+      << "TemplateIkOptions::mode = " << static_cast<int>(mode);
+  VMOCAP_CHECK(twin_follow_max_miss_m >= 0)
+      << "TemplateIkOptions::twin_follow_max_miss_m = " << twin_follow_max_miss_m;
+  VMOCAP_CHECK(joint_interpolation_min_gap_frames >= 0)
+      << "TemplateIkOptions::joint_interpolation_min_gap_frames = "
+      << joint_interpolation_min_gap_frames;
+}
 
 std::vector<std::optional<Eigen::Vector2d>> FillTrackGaps(
     const std::vector<std::optional<Eigen::Vector2d>>& pixel) {
@@ -300,115 +481,6 @@ double LimbBendSign(const BodyModel& model,
   return 1;  // the paper's default, theta2 > 0
 }
 
-std::vector<std::vector<Part>> TwinFollowers(const BodyModel& model,
-                                             const PinholeCamera& camera,
-                                             const std::vector<FittedKeyframe>& keyframes,
-                                             int last_frame,
-                                             const std::vector<TrackedTarget>& limb_ends,
-                                             const std::vector<Part>& exclude,
-                                             const TemplateIkOptions& options) {
-  const int num_intervals = static_cast<int>(keyframes.size());
-  // Whether the limb whose upper part is `upper` has a track sample inside interval i. The
-  // keyframes' own frames do not count: a track's sample there is the keyframe's landmark.
-  auto tracked_in = [&](Part upper, int i) {
-    const int begin = keyframes[i].frame + 1;
-    const int end = i + 1 < num_intervals ? keyframes[i + 1].frame - 1 : last_frame;
-    for (const TrackedTarget& t : limb_ends) {
-      if (UpperPartOf(model, t) != upper) continue;
-      for (int f = begin; f <= end; ++f) {
-        if (PixelAt(t, f)) return true;
-      }
-    }
-    return false;
-  };
-  std::vector<std::vector<Part>> followers(num_intervals);
-  // Planar mode only, by measurement (bench paper's shelf, template-ik + refine, --mode 3d): 5.29
-  // px mean without following, 6.42 px with it (the near leg's 3D solve is poorer than the planar
-  // one and the far leg took its errors up).
-  if (options.mode != MotionMode::kPlanar) return followers;
-
-  for (int i = 0; i < num_intervals; ++i) {
-    for (Part upper : {Part::kLUpperArm, Part::kRUpperArm, Part::kLThigh, Part::kRThigh}) {
-      const Part twin = TwinLimb(upper);
-      if (LimbExcluded(upper, exclude) || LimbExcluded(twin, exclude) || tracked_in(upper, i) ||
-          !tracked_in(twin, i))
-        continue;
-      bool plausible = true;
-      for (int end = i; end <= std::min(i + 1, num_intervals - 1); ++end) {
-        const std::optional<double> miss = MirroredTwinMissM(model, camera, keyframes[end], upper);
-        plausible = plausible && miss && *miss <= options.twin_follow_max_miss_m;
-      }
-      if (plausible) followers[i].push_back(upper);
-    }
-  }
-  return followers;
-}
-
-void FollowTwinsAfterRefinement(const std::vector<FittedKeyframe>& keyframes,
-                                const std::vector<std::vector<Part>>& followers,
-                                const Trajectory& initial,
-                                Trajectory* refined) {
-  if (followers.empty()) return;  // no template-ik trajectory, nothing follows
-  VMOCAP_CHECK(followers.size() == keyframes.size())
-      << followers.size() << " vs " << keyframes.size();
-  VMOCAP_CHECK(initial.first_frame == refined->first_frame &&
-               initial.poses.size() == refined->poses.size())
-      << "the trajectories cover different frames";
-  for (int frame = refined->first_frame; frame <= refined->last_frame(); ++frame) {
-    for (Part upper : followers[KeyframeIntervalOf(keyframes, frame)])
-      FollowTwinLimb(upper, initial.at(frame), &refined->at(frame));
-  }
-}
-
-namespace {
-
-// A run of frames without a track sample, between the frames `before` and `after` that have one (or
-// are keyframes).
-struct TrackGap {
-  int before = 0, after = 0;
-  bool Contains(int frame) const { return frame > before && frame < after; }
-};
-
-// Returns the gaps of at least `min_frames` frames (none when min_frames <= 0) in `pixel`
-// (indexed from `first_frame`) over frames first..last.
-std::vector<TrackGap> LongTrackGaps(const std::vector<std::optional<Eigen::Vector2d>>& pixel,
-                                    int first_frame,
-                                    int first,
-                                    int last,
-                                    const std::function<bool(int)>& is_keyframe,
-                                    int min_frames) {
-  std::vector<TrackGap> gaps;
-  if (min_frames <= 0) return gaps;
-  const auto sampled = [&](int frame) {
-    const int i = frame - first_frame;
-    return is_keyframe(frame) ||
-           (i >= 0 && i < static_cast<int>(pixel.size()) && pixel[i].has_value());
-  };
-  int before = first;
-  while (before <= last && !sampled(before)) ++before;
-  for (int after = before + 1; after <= last; ++after) {
-    if (!sampled(after)) continue;
-    if (after - before - 1 >= min_frames) gaps.push_back({before, after});
-    before = after;
-  }
-  return gaps;
-}
-
-// Slerps the local rotations of `chain`'s three parts across `gap` between the poses at its ends.
-void InterpolateLimbAcross(const LimbChain& chain, const TrackGap& gap, Trajectory* trajectory) {
-  const BodyPose& from = trajectory->at(gap.before);
-  const BodyPose& to = trajectory->at(gap.after);
-  for (int f = gap.before + 1; f < gap.after; ++f) {
-    const double w = double(f - gap.before) / (gap.after - gap.before);
-    for (Part part : {chain.upper, chain.middle, chain.distal}) {
-      trajectory->at(f).rotation[Index(part)] =
-          from.rotation[Index(part)].slerp(w, to.rotation[Index(part)]);
-    }
-  }
-}
-
-}  // namespace
-
 Trajectory TemplateIkTrajectory(const BodyModel& model,
                                 const PinholeCamera& camera,
                                 const std::vector<FittedKeyframe>& keyframes,
@@ -418,169 +490,32 @@ Trajectory TemplateIkTrajectory(const BodyModel& model,
                                 const std::vector<Part>& exclude,
                                 const TemplateIkOptions& options,
                                 std::vector<std::vector<Part>>* followers_out) {
+  options.Check();
   Trajectory trajectory = InterpolateKeyframes(keyframes, last_frame);
-
-  std::optional<TrackedTarget> head_filled = head;
-  if (head_filled) head_filled->pixel = FillTrackGaps(head->pixel);
-  std::vector<double> translation_share(keyframes.size(), 1.0);
-  if (head_filled) {
-    for (size_t i = 0; i + 1 < keyframes.size(); ++i) {
-      translation_share[i] = TranslationShare(model, keyframes[i], keyframes[i + 1], *head_filled);
-    }
-  }
-  const auto is_keyframe = [&](int frame) {
-    return std::any_of(keyframes.begin(), keyframes.end(), [&](const FittedKeyframe& kf) {
-      return kf.frame == frame;
-    });
-  };
-  struct Limb {
-    LimbChain chain;
-    TrackedTarget target;  // lost samples filled
-    double bend_sign;
-    // Gaps of at least options.joint_interpolation_min_gap_frames: the joint angles are
-    // interpolated across them instead of solving for the filled target.
-    std::vector<TrackGap> long_gaps;
-  };
-  std::vector<Limb> limbs;
-  for (const TrackedTarget& t : limb_ends) {
-    const LandmarkAnchor &from = model.anchor(t.from), &to = model.anchor(t.to);
-    VMOCAP_CHECK(from.part == to.part)
-        << LandmarkName(t.from) << " and " << LandmarkName(t.to) << " are not on one part";
-    const LimbChain chain = LimbEndingIn(
-        to.part, (1 - t.fraction) * from.point_in_part + t.fraction * to.point_in_part);
-    if (LimbExcluded(chain.upper, exclude)) {
-      continue;
-    }
-    TrackedTarget filled = t;
-    filled.pixel = FillTrackGaps(t.pixel);
-    limbs.push_back({chain,
-                     std::move(filled),
-                     LimbBendSign(model, keyframes, chain.distal),
-                     LongTrackGaps(t.pixel,
-                                   t.first_frame,
-                                   trajectory.first_frame,
-                                   last_frame,
-                                   is_keyframe,
-                                   options.joint_interpolation_min_gap_frames)});
-  }
-
-  // Landmarks any keyframe measured, and the limbs a track follows: a limb with neither copies its
-  // twin's solved pose, as the keyframe fit does.
-  std::array<bool, kNumLandmarks> seen{};
-  for (const FittedKeyframe& kf : keyframes) {
-    for (int l = 0; l < kNumLandmarks; ++l) seen[l] = seen[l] || kf.measured[l];
-  }
-  for (const Limb& limb : limbs) {
-    seen[Index(limb.target.from)] = true;
-    seen[Index(limb.target.to)] = true;
-  }
-  const std::vector<Part> copied_to_twins = LimbsWithUnseenTwins(seen, exclude);
+  const HeadTrack head_track = FilledHeadTrack(model, keyframes, head);
+  const std::vector<Limb> limbs = LimbsToSolve(model,
+                                               keyframes,
+                                               limb_ends,
+                                               exclude,
+                                               trajectory.first_frame,
+                                               last_frame,
+                                               options.joint_interpolation_min_gap_frames);
+  const std::vector<Part> copied_to_twins = LimbsCopiedToTwins(keyframes, limbs, exclude);
   const std::vector<std::vector<Part>> followers =
       TwinFollowers(model, camera, keyframes, last_frame, limb_ends, exclude, options);
   if (followers_out) *followers_out = followers;
 
-  // Each frame between the keyframes starts from the interpolated pose moved by the head's track;
-  // that pose is what followers deviate from (FollowTwinLimb).
-  std::vector<BodyPose> before_limbs(trajectory.poses.size());
-  for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
-    if (is_keyframe(frame)) continue;  // fitted
-    BodyPose& pose = trajectory.at(frame);
-    if (head_filled) {
-      if (const auto pixel = PixelAt(*head_filled, frame)) {
-        pose = FollowHead(model,
-                          camera,
-                          pose,
-                          *head_filled,
-                          *pixel,
-                          translation_share[KeyframeIntervalOf(keyframes, frame)]);
-      }
-    }
-    before_limbs[frame - trajectory.first_frame] = pose;
-  }
-  // Planar mode: where a hand's or foot's image angle was measured, the limb is solved for it too
-  // (first, limb by limb: the limbs are independent chains); across the frames where it was not,
-  // the part's angle relative to the forearm/shin is interpolated between the nearest frames that
-  // measured it (the keyframes count). The foot's absolute angle swings through 40 degrees in a
-  // walk's 15-frame gap, its angle to the shin much less. A follower has no angle in its interval
-  // (it has no track sample there).
+  const std::vector<BodyPose> before_limbs =
+      FollowHeadInEveryFrame(model, camera, keyframes, head_track, &trajectory);
   std::vector<std::vector<std::optional<double>>> relative_angle(limbs.size());
-  for (size_t li = 0; li < limbs.size() && options.mode == MotionMode::kPlanar; ++li) {
-    const Limb& limb = limbs[li];
-    if (std::none_of(limb.target.angle_rad.begin(),
-                     limb.target.angle_rad.end(),
-                     [](const std::optional<double>& a) { return a.has_value(); }))
-      continue;  // no angle measured: the interpolated poses' own angles stand
-    std::vector<std::optional<double>>& relative = relative_angle[li];
-    relative.resize(limb.target.pixel.size());
-    for (size_t i = 0; i < relative.size(); ++i) {
-      const int frame = limb.target.first_frame + static_cast<int>(i);
-      if (frame < trajectory.first_frame || frame > last_frame) continue;
-      BodyPose& pose = trajectory.at(frame);
-      if (!is_keyframe(frame)) {
-        const std::optional<double> angle = AngleAt(limb.target, frame);
-        if (!angle) continue;
-        pose = SolveLimbInImagePlaneWithAngle(model,
-                                              camera,
-                                              pose,
-                                              limb.chain,
-                                              limb.target,
-                                              *limb.target.pixel[i],
-                                              *angle,
-                                              limb.bend_sign);
-      }
-      relative[i] =
-          DistalImageAngle(model, camera, pose, limb.chain, limb.target, /*relative=*/true);
-    }
-    relative = FillAngleGaps(relative);
-  }
-
-  for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
-    if (is_keyframe(frame)) continue;  // fitted
-    BodyPose& pose = trajectory.at(frame);
-    const std::vector<Part>& following = followers[KeyframeIntervalOf(keyframes, frame)];
-    for (size_t li = 0; li < limbs.size(); ++li) {
-      const Limb& limb = limbs[li];
-      // A follower's track is lost in the whole interval: its filled samples are only a guess.
-      if (std::find(following.begin(), following.end(), limb.chain.upper) != following.end())
-        continue;
-      if (std::any_of(limb.long_gaps.begin(), limb.long_gaps.end(), [&](const TrackGap& gap) {
-            return gap.Contains(frame);
-          }))
-        continue;  // interpolated below
-      const auto pixel = PixelAt(limb.target, frame);
-      if (!pixel) continue;
-      const std::vector<std::optional<double>>& relative = relative_angle[li];
-      const int i = frame - limb.target.first_frame;
-      if (!relative.empty() && AngleAt(limb.target, frame)) continue;  // solved above
-      if (!relative.empty() && relative[i]) {
-        TurnDistalTo(
-            model, camera, limb.chain, limb.target, *relative[i], /*relative=*/true, &pose);
-      }
-      // 3D mode starts each limb from the frame's interpolated pose. Tried and not kept: starting
-      // from the previous frame's solved limb (upper and middle rotations), which follows an arm
-      // that leaves the keyframes' pose far behind. `vmocap track --mode 3d`, template-ik +
-      // refine, mean px (now: jumping jacks 8.55, builtin:wave 3.37, bench paper's shelf 4.62 and
-      // walk 3.43, CMU 131_01 walk 13.74): always 5.63, 0.20, 7.87, 5.03, 14.73 (a wrong swivel
-      // is carried on instead of reset each frame); only where the interpolated start's solution
-      // is more than 0.2 / 0.3 / 0.45 rad from the previous frame's and the other is nearer:
-      // 8.08 / 5.78 / 8.54, 0.26 / 0.38 / 0.20, 4.68 / 4.68 / 4.65, 6.02 / 3.26 / 4.53, 18.01 /
-      // 13.95 / 12.98, too irregular in the threshold to choose one. With truth's anchors as the
-      // tracks (an oracle) the jacks went 7.22 -> 5.14 px (6.77 -> 5.22 unrefined).
-      pose = SolveLimb(model, camera, pose, limb.chain, *pixel, limb.bend_sign, options.mode);
-    }
-  }
+  if (options.mode == MotionMode::kPlanar)
+    relative_angle = SolveMeasuredAngles(model, camera, keyframes, limbs, &trajectory);
+  SolveLimbsInEveryFrame(
+      model, camera, keyframes, limbs, relative_angle, followers, options.mode, &trajectory);
   for (const Limb& limb : limbs) {
     for (const TrackGap& gap : limb.long_gaps) InterpolateLimbAcross(limb.chain, gap, &trajectory);
   }
-  // Followers and copies last: they take their twin's final pose.
-  for (int frame = trajectory.first_frame; frame <= last_frame; ++frame) {
-    if (is_keyframe(frame)) continue;
-    BodyPose& pose = trajectory.at(frame);
-    const std::vector<Part>& following = followers[KeyframeIntervalOf(keyframes, frame)];
-    for (Part upper : following)
-      FollowTwinLimb(upper, before_limbs[frame - trajectory.first_frame], &pose);
-    for (Part upper : copied_to_twins) CopyToTwinLimb(upper, &pose);
-  }
+  FollowAndCopyTwins(keyframes, followers, copied_to_twins, before_limbs, &trajectory);
   return trajectory;
 }
 

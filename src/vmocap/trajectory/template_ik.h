@@ -1,6 +1,7 @@
-// The template-matching + inverse-kinematics initial trajectory (METHOD.md, "the paper's
-// contribution"): the linear trajectory between keyframes, corrected in every frame by image points
-// tracked through the video (head, hands, feet):
+// The template-ik initial trajectory: keyframe interpolation corrected by tracked points and IK.
+//
+// METHOD.md, "the paper's contribution": the linear trajectory between keyframes, corrected in
+// every frame by image points tracked through the video (head, hands, feet):
 //  - the head: its deviation from the interpolated head is taken up by the root's translation
 //    and the trunk's lean (waist and chest), in the proportion the keyframes show: a body that
 //    moved between the keyframes translates, one that bent over leans;
@@ -14,7 +15,11 @@
 //    anatomical flexion direction where the keyframes show it (side views), else the keyframes'
 //    own bend, else theta2 > 0.
 // In 3D mode the limbs are solved by damped least squares over all three rotation axes instead.
-// Lost track samples are filled by linear interpolation between the nearest tracked samples.
+// Lost track samples are filled by linear interpolation between the nearest tracked samples;
+// across a long gap the limb's joint angles are interpolated instead (TemplateIkOptions).
+//
+// Units and frames: pixels (x right, y down), image angles in radians (atan2(dy, dx)), poses in the
+// camera frame (core/camera.h), metres. Frames are video frame numbers.
 #pragma once
 
 #include <Eigen/Core>
@@ -45,27 +50,23 @@ struct TrackedTarget {
 
 // Options of TemplateIkTrajectory.
 struct TemplateIkOptions {
+  // kPlanar: limbs solved in the image plane (the paper's analytic IK); k3d: by damped least
+  // squares over all three rotation axes. The pipeline sets it from --mode.
   MotionMode mode = MotionMode::kPlanar;
   // A limb without a track of its own in a keyframe interval follows its tracked twin's motion
   // there when, in both keyframes, its measured landmarks lie within this distance (metres, in the
-  // image at the landmark's depth) of where the twin's mirrored pose puts them (TwinFollowers).
-  // Measured on vmocap bench paper's keyframes: the shelf reach's legs (a squat) 0.027 m at both
-  // (the synthetic hips abduct 3 degrees out of the image plane, which the planar fit cannot
-  // mirror); the walk's legs (anti-phase) 0.58 m at both, its arms 0.31 and 0.07 m. 0.1 m couples
-  // the first with a 4x margin and none of the others.
+  // image at the landmark's depth, >= 0) of where the twin's mirrored pose puts them
+  // (TwinFollowers). 0.1 m couples a squat's legs and not a walk's
+  // (docs/experiments/initial-trajectory.md#I2).
   double twin_follow_max_miss_m = 0.1;
-  // Across a track gap of at least this many frames the limb's joint angles are interpolated
-  // between the solved poses at its ends instead of solving the limb for the gap-filled (linearly
-  // interpolated) target: a hand lost for most of a swing is not where the straight line between
-  // its last and next sightings puts it, and the limb that reaches for that line folds away from
-  // the real one, out of the refinement's reach. 0 turns it off. Template-ik + refine, start and
-  // end keys, mean px, for 0 (off) / 5 / 10 / 15 / 20 frames: jumping jacks 9.07 / 5.99 / 6.01 /
-  // 5.98 / 5.96 (l_wrist 45.4 -> 10.9 px at 20), CMU 131_01 walk 21.54 / 16.10 / 16.06 / 16.46 /
-  // 15.58, bench paper's walk 0.81 / 0.87 / 0.79 / 0.79 / 0.79 and shelf 2.40 throughout,
-  // builtin:wave 0.34 / 0.56 (its waving hand) at every length; rendered at 1920x1440 the shelf
-  // 7.51 at 0, 20 and 30 but 7.89 at 10, the walk (far arm excluded) 2.65 at 0, 20 and 30 but 3.11
-  // at 10; in 3D mode at 20 jacks 10.09 -> 9.88, CMU walk 17.59 -> 14.19, wave 2.81 -> 3.37.
+  // Across a track gap of at least this many frames (>= 0; 0 turns it off) the limb's joint angles
+  // are interpolated between the solved poses at its ends instead of solving the limb for the
+  // straight-line gap fill, which a hand lost for most of a swing is far from
+  // (docs/experiments/initial-trajectory.md#I4).
   int joint_interpolation_min_gap_frames = 20;
+
+  // Throws through VMOCAP_CHECK naming the first field out of range and its value.
+  void Check() const;
 };
 
 // Returns a copy of `pixel` with every lost sample (nullopt) between two tracked ones filled
@@ -87,7 +88,8 @@ double LimbBendSign(const BodyModel& model,
 // the limb has no track sample inside the interval (no tracked point, or lost throughout) while its
 // twin has, neither has an excluded part, and both keyframes of the interval measure the limb's
 // landmarks within options.twin_follow_max_miss_m of where the twin's mirrored pose puts them (a
-// squat's legs, not a walk's). Planar mode only (options.mode; measured in template_ik.cc).
+// squat's legs, not a walk's). Planar mode only (options.mode;
+// docs/experiments/initial-trajectory.md#I3). Calls options.Check().
 std::vector<std::vector<Part>> TwinFollowers(const BodyModel& model,
                                              const PinholeCamera& camera,
                                              const std::vector<FittedKeyframe>& keyframes,
@@ -110,7 +112,8 @@ void FollowTwinsAfterRefinement(const std::vector<FittedKeyframe>& keyframes,
 // in `exclude` keep the interpolated pose. A limb TwinFollowers names for an interval takes its
 // interpolated pose there turned by its twin's deviation from the twin's (after following the
 // head), mirrored; those limbs per interval go to `followers` when given (for
-// FollowTwinsAfterRefinement). Keyframe frames keep their fitted poses.
+// FollowTwinsAfterRefinement). Keyframe frames keep their fitted poses. VMOCAP_CHECK: `keyframes`
+// as InterpolateKeyframes requires them, hand and foot targets on one part; calls options.Check().
 Trajectory TemplateIkTrajectory(const BodyModel& model,
                                 const PinholeCamera& camera,
                                 const std::vector<FittedKeyframe>& keyframes,

@@ -1,9 +1,12 @@
+// Tests of the template-ik trajectory: gap filling, head and limb following, twin following.
 #include "vmocap/trajectory/template_ik.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "vmocap/ik/two_link_ik.h"
 #include "vmocap/trajectory/interpolation.h"
@@ -11,15 +14,13 @@
 namespace vmocap {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // A planar side-view walk: the body faces image left and swings its legs and arms about the body's
 // x axis (flexion), knees and elbows bending anatomically, moving right to left with a small bob.
 // Knees stay bent by at least ~0.15 rad: with the tracked foot point ahead of the shin's line, a
 // nearly straight knee has two anatomical IK solutions (SolveLimbInImagePlane picks the one nearer
 // the interpolated bend).
 BodyPose WalkPose(int frame, int num_frames) {
-  const double phase = 2 * kPi * 1.5 * frame / (num_frames - 1);
+  const double phase = 2 * std::numbers::pi * 1.5 * frame / (num_frames - 1);
   BodyPose pose;
   pose.root_position =
       Eigen::Vector3d(0.6 - 1.2 * frame / (num_frames - 1), 0.1 + 0.02 * std::cos(2 * phase), 4.0);
@@ -44,7 +45,8 @@ BodyPose WalkPose(int frame, int num_frames) {
 // track says nothing about how much of its motion is lean. Knees stay bent by at least 0.4 rad (see
 // WalkPose).
 BodyPose SquatPose(int frame, int num_frames) {
-  const double depth = std::sin(kPi * frame / (num_frames - 1));  // 0 standing, 1 lowest
+  const double depth =
+      std::sin(std::numbers::pi * frame / (num_frames - 1));  // 0 standing, 1 lowest
   BodyPose pose;
   pose.root_position = Eigen::Vector3d(0.1, 0.1 + 0.25 * depth, 3.0);
   pose.rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kImageLeft));
@@ -64,7 +66,7 @@ BodyPose SquatPose(int frame, int num_frames) {
 // the interpolated foot angle misses the truth.
 BodyPose AnkleWalkPose(int frame, int num_frames) {
   BodyPose pose = WalkPose(frame, num_frames);
-  const double phase = 2 * kPi * 1.5 * frame / (num_frames - 1);
+  const double phase = 2 * std::numbers::pi * 1.5 * frame / (num_frames - 1);
   pose.rotation[Index(Part::kLFoot)] =
       Eigen::AngleAxisd(0.35 * std::sin(phase + 0.8), Eigen::Vector3d::UnitX());
   pose.rotation[Index(Part::kRFoot)] =
@@ -190,7 +192,7 @@ TEST(FillAngleGaps, TurnsTheShorterWayAcrossPi) {
   using A = std::optional<double>;
   const std::vector<A> out = FillAngleGaps({A(3.0), A(), A(-3.0), A()});
   // 3.0 -> -3.0 is 0.283 rad through pi, not 6 rad through 0.
-  EXPECT_NEAR(std::remainder(*out[1] - kPi, 2 * kPi), 0.0, 1e-12);
+  EXPECT_NEAR(std::remainder(*out[1] - std::numbers::pi, 2 * std::numbers::pi), 0.0, 1e-12);
   EXPECT_NEAR(*out[3], -3.0, 1e-12);
   EXPECT_FALSE(FillAngleGaps({A()})[0].has_value());
 }
@@ -250,13 +252,14 @@ TEST(TemplateIkTrajectory, AcrossAnAngleGapTheFootKeepsTurningWithTheShin) {
     return std::remainder(
         angle(l[Index(Landmark::kLAnkle)], l[Index(Landmark::kLToe)]) -
             angle(k.joint_position[Index(chain.middle)], k.joint_position[Index(chain.distal)]),
-        2 * kPi);
+        2 * std::numbers::pi);
   };
   const double before = relative_angle(tracked, 9), after = relative_angle(tracked, 21);
   for (int f = 10; f <= 20; ++f) {
     const double t = (f - 9) / 12.0;
-    EXPECT_NEAR(
-        relative_angle(tracked, f), before + t * std::remainder(after - before, 2 * kPi), 1e-6)
+    EXPECT_NEAR(relative_angle(tracked, f),
+                before + t * std::remainder(after - before, 2 * std::numbers::pi),
+                1e-6)
         << "frame " << f;
   }
   // Outside the gap the measured angles hold exactly.
@@ -419,6 +422,18 @@ TEST(TemplateIkTrajectory, ATwinWithAnExcludedPartIsNotFollowed) {
     EXPECT_TRUE(tracked.at(f).rotation[Index(Part::kRShin)].isApprox(
         linear.at(f).rotation[Index(Part::kRShin)]));
   }
+}
+
+TEST(TemplateIkOptions, CheckNamesTheFieldOutOfRange) {
+  TemplateIkOptions options;
+  EXPECT_NO_THROW(options.Check());
+  options.joint_interpolation_min_gap_frames = -1;
+  EXPECT_THAT([&] { options.Check(); },
+              testing::ThrowsMessage<std::logic_error>(
+                  testing::HasSubstr("joint_interpolation_min_gap_frames = -1")));
+  options = {};
+  options.twin_follow_max_miss_m = -0.1;
+  EXPECT_THROW(options.Check(), std::logic_error);
 }
 
 TEST(FollowTwinsAfterRefinement, TheFollowerTakesUpItsTwinsRefinement) {
