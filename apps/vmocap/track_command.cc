@@ -1,8 +1,9 @@
 // vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik] [--no-refine]
-//   [--mode planar|3d] [--bvh out.bvh] [--overlay out.mp4] [--limb-search]: the whole measurement
-//   (CONTRACT.md).
+//   [--mode planar|3d] [--height M] [--fov DEG] [--bvh out.bvh] [--overlay out.mp4]
+//   [--limb-search]: the whole measurement (CONTRACT.md).
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "command.h"
@@ -25,6 +26,8 @@ void SetupTrack(CLI::App& app) {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
     bool no_refine = false, suggest_keyframes = false, limb_search = false;
     int threads = kMaxTrackThreads;
+    double height_m = KeyframeFitOptions{}.nominal_height_m;
+    std::optional<double> fov_deg;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -35,6 +38,14 @@ void SetupTrack(CLI::App& app) {
   cmd->add_option("--init", args->init, "initial trajectory: linear or template-ik (default)");
   cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
   cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
+  cmd->add_option("--height",
+                  args->height_m,
+                  "the person's standing height in metres (default 1.7): the scale of every 3D "
+                  "position and of the BVH");
+  cmd->add_option("--fov",
+                  args->fov_deg,
+                  "the camera's horizontal field of view in degrees where keys.json gives no "
+                  "camera (default 60)");
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH");
   cmd->add_flag("--limb-search",
                 args->limb_search,
@@ -55,6 +66,14 @@ void SetupTrack(CLI::App& app) {
     options.refine = !args->no_refine;
     options.mode = ParseMotionMode(args->mode, "--mode");
     UseThreads(args->threads, &options);
+    if (!(args->height_m >= 0.5 && args->height_m <= 2.5)) {
+      throw InputError("command line", "--height", "expected metres in 0.5..2.5");
+    }
+    options.fit.nominal_height_m = args->height_m;
+    if (args->fov_deg && !(*args->fov_deg >= 10 && *args->fov_deg <= 170)) {
+      throw InputError("command line", "--fov", "expected degrees in 10..170");
+    }
+    options.horizontal_fov_deg = args->fov_deg;
     if (args->limb_search) {
       // The search turns limbs about the optical axis; 3D mode was measured worse with it.
       if (options.mode != MotionMode::kPlanar) {

@@ -74,6 +74,27 @@ double BodyDimensions::Height() const {
   return waist + chest + neck + head + thigh + shin + foot_drop;
 }
 
+std::vector<std::pair<std::string, double>> BodyDimensions::Named() const {
+  return {{"waist", waist},
+          {"chest", chest},
+          {"neck", neck},
+          {"head", head},
+          {"shoulder_half_width", shoulder_half_width},
+          {"shoulder_drop", shoulder_drop},
+          {"shoulder_back", shoulder_back},
+          {"hip_half_width", hip_half_width},
+          {"pelvis_rise", pelvis_rise},
+          {"pelvis_back", pelvis_back},
+          {"upper_arm", upper_arm},
+          {"forearm", forearm},
+          {"hand", hand},
+          {"thigh", thigh},
+          {"shin", shin},
+          {"foot_length", foot_length},
+          {"foot_drop", foot_drop},
+          {"height", Height()}};
+}
+
 BodyModel::BodyModel(const BodyDimensions& d) : dimensions_(d) {
   for (double length : {d.waist,
                         d.chest,
@@ -98,7 +119,9 @@ BodyModel::BodyModel(const BodyDimensions& d) : dimensions_(d) {
   for (Part upper : {Part::kLUpperArm, Part::kRUpperArm}) {
     const double side = IsLeft(upper) ? 1.0 : -1.0;
     const int i = Index(upper);
-    set(upper, {side * d.shoulder_half_width, -d.chest + d.shoulder_drop, 0}, {0, d.upper_arm, 0});
+    set(upper,
+        {side * d.shoulder_half_width, -d.chest + d.shoulder_drop, d.shoulder_back},
+        {0, d.upper_arm, 0});
     set(PartAt(i + 1), {0, d.upper_arm, 0}, {0, d.forearm, 0});
     set(PartAt(i + 2), {0, d.forearm, 0}, {0, d.hand, 0});
   }
@@ -118,6 +141,10 @@ BodyModel::BodyModel(const BodyDimensions& d) : dimensions_(d) {
     const Part part = PartAt(i);
     if (auto l = LandmarkAtPartJoint(part)) anchors_[Index(*l)] = {part, Eigen::Vector3d::Zero()};
   }
+  // The pelvis mark, offset from the Waist's origin (+0.0 when the offsets are 0).
+  Eigen::Vector3d& pelvis = anchors_[Index(Landmark::kPelvis)].point_in_part;
+  pelvis.y() -= d.pelvis_rise;
+  pelvis.z() += d.pelvis_back;
   for (Part tip : {Part::kHead, Part::kLHand, Part::kRHand, Part::kLFoot, Part::kRFoot}) {
     anchors_[Index(*LandmarkAtPartEnd(tip))] = {tip, end_in_part_[Index(tip)]};
   }

@@ -13,6 +13,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "vmocap/core/landmarks.h"
@@ -25,8 +27,12 @@ struct BodyDimensions {
   double waist = 0, chest = 0, neck = 0,
          head = 0;                 // pelvis->chest, chest->neck base, neck, neck->crown
   double shoulder_half_width = 0;  // spine axis to the shoulder joint (x)
-  double shoulder_drop = 0;        // shoulder joint below the neck base (y)
+  double shoulder_drop = 0;        // shoulder joint below the neck base (y; < 0: above it)
+  double shoulder_back = 0;        // shoulder joint behind the neck base (z; < 0: in front)
   double hip_half_width = 0;       // pelvis to a hip joint (x)
+  // Where the pelvis landmark sits relative to the hip joints' midpoint (the Waist's origin): above
+  // it (-y) and behind it (+z). 0 in the contract's definition; a rig or a user may mark it higher.
+  double pelvis_rise = 0, pelvis_back = 0;
   double upper_arm = 0, forearm = 0, hand = 0;  // shoulder->elbow, elbow->wrist, wrist->hand tip
   double thigh = 0, shin = 0;                   // hip->knee, knee->ankle
   double foot_length = 0;                       // ankle to toe, forward (-z)
@@ -39,6 +45,9 @@ struct BodyDimensions {
   static BodyDimensions ForHeight(double height_m);
   // Returns the standing height (floor to crown) in metres.
   double Height() const;
+  // Returns every length above by its field name ("waist", ..., "pelvis_back"), metres, and
+  // "height" (Height()): result.json's `dimensions`.
+  std::vector<std::pair<std::string, double>> Named() const;
 };
 
 // Where a landmark sits on the model: a point fixed in a part's frame.

@@ -67,7 +67,34 @@ json IntrinsicsToJson(const CameraIntrinsics& c) {
   return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}};
 }
 
+// keys.json's keyframes[i].depth: {part: "toward" | "away"}; `where` names the keyframe.
+void ReadDepthHints(const json& depth, const fs::path& path, const std::string& where, Keyframe* key) {
+  if (!depth.is_object()) {
+    throw InputError(path.string(),
+                     where + ".depth",
+                     "expected an object {part: \"toward\" | \"away\"}, got " + depth.dump());
+  }
+  for (const auto& [name, value] : depth.items()) {
+    const auto part = PartFromName(name);
+    if (!part) {
+      throw InputError(path.string(),
+                       where + ".depth." + name,
+                       "unknown part (expected waist, chest, neck, head, or l_/r_ upper_arm, "
+                       "forearm, hand, thigh, shin, foot)");
+    }
+    const std::string text = value.is_string() ? value.get<std::string>() : "";
+    if (text != "toward" && text != "away") {
+      throw InputError(path.string(),
+                       where + ".depth." + name,
+                       "expected \"toward\" or \"away\", got " + value.dump());
+    }
+    key->depth[Index(*part)] = text == "toward" ? DepthHint::kToward : DepthHint::kAway;
+  }
+}
+
 }  // namespace
+
+const char* DepthHintName(DepthHint hint) { return hint == DepthHint::kToward ? "toward" : "away"; }
 
 KeysFile ReadKeysFile(const fs::path& path) { return KeysFromJson(ReadTextFile(path), path); }
 
@@ -108,6 +135,7 @@ KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_
       const Landmark landmark = LandmarkKey(name, path, where + ".joints");
       key.joints[Index(landmark)] = Point2(value, path, where + ".joints." + name);
     }
+    if (frames[i].contains("depth")) ReadDepthHints(frames[i]["depth"], path, where, &key);
     keys.keyframes.push_back(key);
   }
   std::sort(keys.keyframes.begin(), keys.keyframes.end(), [](const Keyframe& a, const Keyframe& b) {
@@ -149,7 +177,13 @@ std::string KeysToJson(const KeysFile& keys) {
       if (key.joints[i])
         joints[LandmarkName(LandmarkAt(i))] = {key.joints[i]->x(), key.joints[i]->y()};
     }
-    frames.push_back({{"frame", key.frame}, {"joints", joints}});
+    json frame = {{"frame", key.frame}, {"joints", joints}};
+    json depth = json::object();
+    for (int p = 0; p < kNumParts; ++p) {
+      if (key.depth[p]) depth[PartName(PartAt(p))] = DepthHintName(*key.depth[p]);
+    }
+    if (!depth.empty()) frame["depth"] = depth;
+    frames.push_back(frame);
   }
   j["keyframes"] = frames;
   if (!keys.exclude.empty()) {
@@ -281,6 +315,11 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     frames.push_back(f);
   }
   j["frames"] = frames;
+  if (!motion.dimensions.empty()) {
+    json dimensions = json::object();
+    for (const auto& [name, metres] : motion.dimensions) dimensions[name] = metres;
+    j["dimensions"] = dimensions;
+  }
   return j.dump(1) + "\n";
 }
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "vmocap/core/camera.h"
@@ -20,11 +21,21 @@ using Landmarks2d = std::array<std::optional<Eigen::Vector2d>, kNumLandmarks>;
 // Per-landmark 3D positions in the camera frame, metres.
 using Landmarks3d = std::array<Eigen::Vector3d, kNumLandmarks>;
 
+// Which way a part's segment points in depth (keys.json `depth`): its end (the child joint or the
+// tip) nearer to or farther from the camera than its joint; for the waist and the chest, the
+// subject's left side (l_hip, l_shoulder) nearer or farther than the right.
+enum class DepthHint { kToward, kAway };
+
 // One keyframe: the landmarks the user placed at a video frame.
 struct Keyframe {
   int frame = 0;       // 0-based video frame index
   Landmarks2d joints;  // pixels; nullopt where not visible / not placed
+  // keys.json `depth` [vmocap]: per part (by Part index), the user's depth hint, nullopt for none.
+  std::array<std::optional<DepthHint>, kNumParts> depth;
 };
+
+// Returns "toward" or "away".
+const char* DepthHintName(DepthHint hint);
 
 // Intrinsics as keys.json and truth.json give them (image size comes from the video).
 struct CameraIntrinsics {
@@ -77,6 +88,9 @@ struct MotionFile {
   double fps = 30.0;
   std::optional<CameraIntrinsics> camera;  // truth.json carries it
   std::vector<MotionFrame> frames;
+  // result.json `dimensions` [vmocap, CONTRACT.md's addition]: the fitted lengths by name, metres;
+  // written when not empty, not read.
+  std::vector<std::pair<std::string, double>> dimensions;
 };
 
 // Returns the motion in `path`; reads "joints" or, for truth.json, "joints2d". Throws InputError.

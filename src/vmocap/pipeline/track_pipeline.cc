@@ -3,6 +3,8 @@
 #include "vmocap/pipeline/track_pipeline.h"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 #include "vmocap/core/error.h"
 #include "vmocap/pipeline/track_stages.h"
@@ -13,9 +15,8 @@ namespace vmocap {
 
 void TrackOptions::Check() const {
   // The fields the optionals below stand for: RunTrack sets them, so a value here would be lost.
-  VMOCAP_CHECK(fit.out_of_plane_above_px == KeyframeFitOptions{}.out_of_plane_above_px)
-      << "fit.out_of_plane_above_px " << fit.out_of_plane_above_px
-      << ": set TrackOptions::out_of_plane_above_px instead";
+  VMOCAP_CHECK(fit.mode == KeyframeFitOptions{}.mode)
+      << "fit.mode " << static_cast<int>(fit.mode) << ": set TrackOptions::mode instead";
   VMOCAP_CHECK(refinement.pyramid_levels == GradientTrackerOptions{}.pyramid_levels)
       << "refinement.pyramid_levels " << refinement.pyramid_levels
       << ": set TrackOptions::pyramid_levels instead";
@@ -26,8 +27,8 @@ void TrackOptions::Check() const {
                GradientTrackerOptions{}.constant_velocity_weight)
       << "refinement.constant_velocity_weight " << refinement.constant_velocity_weight
       << ": set TrackOptions::constant_velocity_weight instead";
-  VMOCAP_CHECK(!out_of_plane_above_px || *out_of_plane_above_px >= 0)
-      << "out_of_plane_above_px " << *out_of_plane_above_px;
+  VMOCAP_CHECK(!horizontal_fov_deg || (*horizontal_fov_deg > 0 && *horizontal_fov_deg < 180))
+      << "horizontal_fov_deg " << *horizontal_fov_deg;
   VMOCAP_CHECK(!pyramid_levels || (*pyramid_levels >= 1 && *pyramid_levels <= kMaxPyramidLevels))
       << "pyramid_levels " << *pyramid_levels;
   VMOCAP_CHECK(!finest_level ||
@@ -108,6 +109,17 @@ RefinementPyramid RefinementLevels(double body_px,
   return pyramid;
 }
 
+PinholeCamera CameraFor(const KeysFile& keys,
+                        int width,
+                        int height,
+                        std::optional<double> horizontal_fov_deg) {
+  PinholeCamera camera = CameraFor(keys, width, height);
+  if (!keys.camera && horizontal_fov_deg) {
+    camera.fx = camera.fy = 0.5 * width / std::tan(0.5 * *horizontal_fov_deg * std::numbers::pi / 180);
+  }
+  return camera;
+}
+
 TrackResult RunTrack(const std::filesystem::path& video_path,
                      const KeysFile& keys,
                      const std::string& keys_path,
@@ -119,7 +131,8 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   };
   VideoReader video(video_path);
   CheckKeyframesInVideo(keys, video.num_frames(), keys_path);
-  const PinholeCamera camera = CameraFor(keys, video.width(), video.height());
+  const PinholeCamera camera =
+      CameraFor(keys, video.width(), video.height(), options.horizontal_fov_deg);
   const bool template_ik = options.init == InitialTrajectoryKind::kTemplateIk;
   // Template-ik with the refinement matches again along the refined model when the video's points
   // were tracked, and then refines twice (docs/experiments/pipeline.md#P8).
@@ -186,7 +199,8 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
                                        camera,
                                        std::move(motion),
                                        std::move(tracks),
-                                       options.init);
+                                       options.init,
+                                       options.mode);
   report(TrackStage::kOutput, 1, 1);
   return result;
 }

@@ -64,10 +64,10 @@ inline constexpr double kFinestLevelBodyPx = 400;
 struct TrackOptions {
   InitialTrajectoryKind init = InitialTrajectoryKind::kTemplateIk;
   bool refine = true;                     // run the gradient refinement
-  MotionMode mode = MotionMode::kPlanar;  // the paper's planar motion, or general 3D (IK and
-                                          // refinement; the fit: out_of_plane_above_px)
-  // The keyframe fit, used as given; its out_of_plane_above_px must keep its default (set the
-  // optional below instead).
+  // The paper's planar motion, or general 3D (the keyframe fit, IK and refinement).
+  MotionMode mode = MotionMode::kPlanar;
+  // The keyframe fit, used as given (its nominal_height_m is --height); its mode must keep its
+  // default (RunTrack sets it from `mode`).
   KeyframeFitOptions fit;
   // Template matching of head, hands and feet (template-ik). Before a rematch the first matching
   // runs with redetect_agreement_fraction 0 (docs/experiments/pipeline.md#P7).
@@ -76,9 +76,9 @@ struct TrackOptions {
   // constant_velocity_weight must keep their defaults (set the optionals below instead).
   GradientTrackerOptions refinement;
 
-  // KeyframeFitOptions::out_of_plane_above_px, pixels. Unset: 0 in 3D mode (3D motion starts from
-  // keyframes fitted in 3D), the fit's default in planar mode (docs/experiments/pipeline.md#P1).
-  std::optional<double> out_of_plane_above_px;
+  // The camera's horizontal field of view, degrees (0..180), where keys.json gives no camera
+  // (--fov). Unset: the contract's 60 degrees (CameraFor).
+  std::optional<double> horizontal_fov_deg;
   // GradientTrackerOptions::pyramid_levels, 1..kMaxPyramidLevels. Unset: the body at most
   // kCoarsestLevelBodyPx tall on the coarsest level, at least kMinRefinementLevels solved
   // (RefinementLevels; pipeline.md#P3).
@@ -147,6 +147,13 @@ RefinementPyramid RefinementLevels(double body_px,
                                    int min_levels,
                                    std::optional<int> levels = std::nullopt,
                                    std::optional<int> finest_level = std::nullopt);
+
+// Returns CameraFor(keys, width, height), with a focal length for `horizontal_fov_deg` (degrees)
+// where keys.json gives no camera and it is set.
+PinholeCamera CameraFor(const KeysFile& keys,
+                        int width,
+                        int height,
+                        std::optional<double> horizontal_fov_deg);
 
 // Returns the result.json content for `trajectory` of `model` seen by `camera`: all 20 landmarks in
 // pixels and in the camera frame per frame, with `residual` and `confidence` per frame where given

@@ -130,14 +130,19 @@ TEST(SetupRefinement, KeepsWhatTheCallerSet) {
   EXPECT_EQ(setup.options.constant_velocity_weight, 0.25);
 }
 
-TEST(FitOptionsFor, FitsIn3dFor3dMotionUnlessTheCallerSaysOtherwise) {
+TEST(FitOptionsFor, FitsIn3dFor3dMotion) {
   TrackOptions options;
-  EXPECT_EQ(FitOptionsFor(options).out_of_plane_above_px,
-            KeyframeFitOptions{}.out_of_plane_above_px);
+  EXPECT_EQ(FitOptionsFor(options).mode, MotionMode::kPlanar);
   options.mode = MotionMode::k3d;
-  EXPECT_EQ(FitOptionsFor(options).out_of_plane_above_px, 0);
-  options.out_of_plane_above_px = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(FitOptionsFor(options).out_of_plane_above_px, std::numeric_limits<double>::infinity());
+  EXPECT_EQ(FitOptionsFor(options).mode, MotionMode::k3d);
+}
+
+TEST(CameraFor, TheFieldOfViewSetsTheFocalLengthWhereTheKeysGiveNoCamera) {
+  KeysFile keys;
+  EXPECT_EQ(CameraFor(keys, 640, 480, std::nullopt).fx, PinholeCamera::Default(640, 480).fx);
+  EXPECT_NEAR(CameraFor(keys, 640, 480, 90.0).fx, 320.0, 1e-9);
+  keys.camera = CameraIntrinsics{500, 500, 300, 200};
+  EXPECT_EQ(CameraFor(keys, 640, 480, 90.0).fx, 500);
 }
 
 TEST(TrackOptions, CheckRejectsFieldsTheOptionalsStandFor) {
@@ -149,7 +154,7 @@ TEST(TrackOptions, CheckRejectsFieldsTheOptionalsStandFor) {
   options.refinement.constant_velocity_weight = 1;
   EXPECT_THROW(options.Check(), std::logic_error);
   options = {};
-  options.fit.out_of_plane_above_px = 0;
+  options.fit.mode = MotionMode::k3d;  // set options.mode
   EXPECT_THROW(options.Check(), std::logic_error);
 }
 

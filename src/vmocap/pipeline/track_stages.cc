@@ -133,11 +133,7 @@ double LargestKeyframeExtentPx(const KeyframeFit& fit) {
 
 KeyframeFitOptions FitOptionsFor(const TrackOptions& options) {
   KeyframeFitOptions fit = options.fit;
-  if (options.out_of_plane_above_px) {
-    fit.out_of_plane_above_px = *options.out_of_plane_above_px;
-  } else if (options.mode == MotionMode::k3d) {
-    fit.out_of_plane_above_px = 0;
-  }
+  fit.mode = options.mode;
   return fit;
 }
 
@@ -278,9 +274,12 @@ TrackResult MakeTrackResult(const std::string& video_name,
                             const PinholeCamera& camera,
                             TrackedMotion motion,
                             std::optional<PointTracks> tracks,
-                            InitialTrajectoryKind init) {
+                            InitialTrajectoryKind init,
+                            MotionMode mode) {
   MotionFile file = MotionFromTrajectory(
       body.model, camera, motion.trajectory, video_name, fps, motion.residual, motion.confidence);
+  // The fitted lengths; in 3D mode only, so that planar results stay as they were.
+  if (mode == MotionMode::k3d) file.dimensions = body.fit.dimensions.Named();
   char summary[256];
   std::snprintf(summary,
                 sizeof summary,

@@ -31,8 +31,7 @@ struct FittedBody {
   int last_frame = 0;
 };
 
-// Returns KeyframeFitOptions for RunTrack: options.fit with out_of_plane_above_px as
-// TrackOptions::out_of_plane_above_px says.
+// Returns KeyframeFitOptions for RunTrack: options.fit in options.mode.
 KeyframeFitOptions FitOptionsFor(const TrackOptions& options);
 
 // Fits the body model to `keys` seen by `camera` (FitKeyframes; errors name `keys_path`), for a
@@ -134,13 +133,14 @@ TrackedMotion Refine(VideoReader& video,
                      const RefineProgress& progress = {});
 
 // Stage kOutput: the track job's result from its stages' outputs; `video_name` and `fps` go into
-// result.json.
+// result.json, and in 3D `mode` the fitted dimensions.
 TrackResult MakeTrackResult(const std::string& video_name,
                             double fps,
                             FittedBody body,
                             const PinholeCamera& camera,
                             TrackedMotion motion,
                             std::optional<PointTracks> tracks,
-                            InitialTrajectoryKind init);
+                            InitialTrajectoryKind init,
+                            MotionMode mode);
 
 }  // namespace vmocap

@@ -117,6 +117,10 @@ class MirroredLimbsPrior : public ceres::CostFunction {
 
 }  // namespace
 
+ceres::CostFunction* NewWeightedDifference(std::vector<double> x0, double weight) {
+  return new WeightedDifference(std::move(x0), weight);
+}
+
 BodyDimensions DimensionsFromFactors(const BodyDimensions& nominal, const double* log_factor) {
   BodyDimensions d = nominal;
   auto f = [&](int i) { return std::exp(log_factor[i]); };

@@ -74,6 +74,9 @@ void AddKeyframe(ceres::Problem* problem,
 // Adds the prior holding `log_factors` (kNumLengthFactors values) near 0 (the nominal proportions).
 void AddLengthPrior(ceres::Problem* problem, double* log_factors);
 
+// Returns the cost weight * (x - x0) over one parameter block of x0.size() values (priors).
+ceres::CostFunction* NewWeightedDifference(std::vector<double> x0, double weight);
+
 // The solver settings of every keyframe solve: dense QR, tight tolerances, one thread
 // (deterministic), silent.
 ceres::Solver::Options SolverOptions(int max_iterations);

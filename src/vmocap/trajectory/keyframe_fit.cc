@@ -1,4 +1,5 @@
-// FitKeyframes in named steps: check the landmarks, choose facings, fit together, go 3D, scale.
+// FitKeyframes in named steps: check the landmarks, choose facings, fit together, scale (the 3D
+// fit's own steps: keyframe_fit3d.cc).
 #include "vmocap/trajectory/keyframe_fit.h"
 
 #include <algorithm>
@@ -9,21 +10,13 @@
 
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/keyframe_costs_internal.h"
+#include "vmocap/trajectory/keyframe_fit_internal.h"
 #include "vmocap/trajectory/limb_symmetry.h"
 
 namespace vmocap {
+namespace keyframe_internal {
 namespace {
 
-using keyframe_internal::AddKeyframe;
-using keyframe_internal::AddLengthPrior;
-using keyframe_internal::DimensionsFromFactors;
-using keyframe_internal::KeyframeState;
-using keyframe_internal::kNumLengthFactors;
-using keyframe_internal::PoseFromParameters;
-using keyframe_internal::SolverOptions;
-
-using LogFactors = std::array<double, kNumLengthFactors>;
-using Measured = std::array<bool, kNumLandmarks>;
 
 // Landmarks that mark each part's segment in the image: joint landmark -> end landmark, used to
 // initialise the in-plane angles. The neck has no end landmark; neck -> head_top stands for the
@@ -159,14 +152,8 @@ double AnatomicalViolation(const BodyPose& pose) {
   return violation;
 }
 
-// The landmarks of `pose` projected by `camera`, and their squared distances to the measured
-// landmarks of `keyframe`, summed.
-struct Reprojection {
-  std::array<Eigen::Vector2d, kNumLandmarks> pixel;
-  double sum_sq_px2 = 0;
-  int count = 0;
-  double rms_px() const { return std::sqrt(sum_sq_px2 / count); }
-};
+}  // namespace
+
 Reprojection Reproject(const BodyModel& model,
                        const PinholeCamera& camera,
                        const BodyPose& pose,
@@ -185,8 +172,6 @@ Reprojection Reproject(const BodyModel& model,
   return out;
 }
 
-// Returns which landmarks of each keyframe are measured (MeasuredLandmarks); throws InputError
-// naming `keys_path` and the keyframe when one has too few to fit (FitKeyframes).
 std::vector<Measured> CheckedMeasuredLandmarks(const KeysFile& keys, const std::string& keys_path) {
   const int n = static_cast<int>(keys.keyframes.size());
   std::vector<Measured> measured(n);
@@ -218,10 +203,6 @@ std::vector<Measured> CheckedMeasuredLandmarks(const KeysFile& keys, const std::
   return measured;
 }
 
-// Step 1: fits `keyframe` alone with the nominal proportions for each of the four facings and
-// returns the best: the lowest RMS reprojection, anatomical plausibility (AnatomicalViolation)
-// breaking near-ties only, as mirror facings of a side view reproject alike
-// (docs/experiments/keyframes.md#K3).
 KeyframeState FitFacing(const BodyDimensions& nominal,
                         const BodyModel& nominal_model,
                         const PinholeCamera& camera,
@@ -274,15 +255,15 @@ KeyframeState FitFacing(const BodyDimensions& nominal,
   return best;
 }
 
-// Steps 2 and 4: fits all keyframes together from `states`, with the shared `log_factors` and the
-// length prior; the keyframes `in_3d` names with every rotation free, the others in the image
-// plane. Sharing the lengths is what foreshortening breaks in a planar fit
-// (docs/experiments/keyframes.md#K4).
+namespace {
+
+// Step 2: fits all keyframes together in the image plane from `states`, with the shared
+// `log_factors` and the length prior. Sharing the lengths is what foreshortening breaks in a planar
+// fit (docs/experiments/keyframes.md#K4).
 void FitTogether(const BodyDimensions& nominal,
                  const PinholeCamera& camera,
                  const KeysFile& keys,
                  const std::vector<Measured>& measured,
-                 const std::vector<char>& in_3d,
                  int max_iterations,
                  LogFactors* log_factors,
                  std::vector<KeyframeState>* states) {
@@ -296,64 +277,15 @@ void FitTogether(const BodyDimensions& nominal,
                 keys.exclude,
                 log_factors->data(),
                 &(*states)[i],
-                /*planar=*/!in_3d[i]);
+                /*planar=*/true);
   }
   AddLengthPrior(&problem, log_factors->data());
   ceres::Solver::Summary summary;
   ceres::Solve(SolverOptions(max_iterations), &problem, &summary);
 }
 
-// Step 3: returns, per keyframe, whether the planar fit (`states`, lengths of `planar_model`)
-// leaves its measured landmarks more than `above_px` off (RMS px): those are fitted again in 3D.
-std::vector<char> KeyframesOffThePlane(const BodyModel& planar_model,
-                                       const PinholeCamera& camera,
-                                       const KeysFile& keys,
-                                       const std::vector<Measured>& measured,
-                                       const std::vector<KeyframeState>& states,
-                                       double above_px) {
-  std::vector<char> in_3d(states.size(), 0);
-  for (size_t i = 0; i < states.size(); ++i) {
-    const BodyPose pose = PoseFromParameters(
-        states[i].root.data(), states[i].rotation.data(), FacingRotation(states[i].facing));
-    in_3d[i] =
-        Reproject(planar_model, camera, pose, keys.keyframes[i], measured[i]).rms_px() > above_px;
-  }
-  return in_3d;
-}
+}  // namespace
 
-// Step 3, continued: at a planar pose the reprojection does not change to first order with an
-// out-of-plane turn, so each limb part of the keyframes `in_3d` names (and not in `exclude`)
-// starts turned kNudgeRad about the body's x axis the anatomical way (arms and thighs forward,
-// elbows and knees flexing). That also picks the side of the image plane a foreshortened part
-// turns to, which is the weak point: a forearm keyed pointing at the camera can end up pointing
-// away (keyframe_fit_test). Alternatives measured and not kept:
-// docs/experiments/keyframes.md#K6, #K7.
-void NudgeOutOfThePlane(const std::vector<char>& in_3d,
-                        const std::vector<Part>& exclude,
-                        std::vector<KeyframeState>* states) {
-  constexpr double kNudgeRad = 0.05;
-  const std::pair<Part, double> nudges[] = {{Part::kLUpperArm, -kNudgeRad},
-                                            {Part::kRUpperArm, -kNudgeRad},
-                                            {Part::kLForearm, -kNudgeRad},
-                                            {Part::kRForearm, -kNudgeRad},
-                                            {Part::kLThigh, -kNudgeRad},
-                                            {Part::kRThigh, -kNudgeRad},
-                                            {Part::kLShin, kNudgeRad},
-                                            {Part::kRShin, kNudgeRad}};
-  for (size_t i = 0; i < states->size(); ++i) {
-    if (!in_3d[i]) continue;
-    KeyframeState& state = (*states)[i];
-    const Eigen::Matrix3d F = FacingRotation(state.facing);
-    for (const auto& [part, angle] : nudges) {
-      if (std::find(exclude.begin(), exclude.end(), part) != exclude.end()) continue;
-      const Eigen::Vector3d v = F * Eigen::Vector3d(angle, 0, 0);  // about the body's x axis
-      for (int c = 0; c < 3; ++c) state.rotation[3 * Index(part) + c] += v[c];
-    }
-  }
-}
-
-// Step 5: returns `d` scaled to standing `height_m` tall, and the scale in `scale` (every depth
-// scales with it: the projection is unchanged).
 BodyDimensions ScaledToHeight(BodyDimensions d, double height_m, double* scale) {
   *scale = height_m / d.Height();
   for (double* length : {&d.waist,
@@ -362,7 +294,10 @@ BodyDimensions ScaledToHeight(BodyDimensions d, double height_m, double* scale) 
                          &d.head,
                          &d.shoulder_half_width,
                          &d.shoulder_drop,
+                         &d.shoulder_back,
                          &d.hip_half_width,
+                         &d.pelvis_rise,
+                         &d.pelvis_back,
                          &d.upper_arm,
                          &d.forearm,
                          &d.hand,
@@ -375,10 +310,6 @@ BodyDimensions ScaledToHeight(BodyDimensions d, double height_m, double* scale) 
   return d;
 }
 
-// Step 6: the fitted keyframe of `state`, its root scaled by `scale`, reprojected through `model`
-// (the scaled person) into `reprojection`. A limb this keyframe shows none of takes its twin's
-// pose here, mirrored, even where another keyframe shows the limb itself
-// (docs/experiments/keyframes.md#K8, #K9).
 FittedKeyframe FittedKeyframeOf(const BodyModel& model,
                                 const PinholeCamera& camera,
                                 const Keyframe& keyframe,
@@ -401,14 +332,23 @@ FittedKeyframe FittedKeyframeOf(const BodyModel& model,
   return out;
 }
 
-}  // namespace
+}  // namespace keyframe_internal
+
+using keyframe_internal::CheckedMeasuredLandmarks;
+using keyframe_internal::DimensionsFromFactors;
+using keyframe_internal::FitFacing;
+using keyframe_internal::FittedKeyframeOf;
+using keyframe_internal::KeyframeState;
+using keyframe_internal::Measured;
+using keyframe_internal::Reprojection;
+using keyframe_internal::ScaledToHeight;
 
 void KeyframeFitOptions::Check() const {
   VMOCAP_CHECK(nominal_height_m > 0)
       << "KeyframeFitOptions::nominal_height_m = " << nominal_height_m;
   VMOCAP_CHECK(max_iterations >= 0) << "KeyframeFitOptions::max_iterations = " << max_iterations;
-  VMOCAP_CHECK(out_of_plane_above_px >= 0)
-      << "KeyframeFitOptions::out_of_plane_above_px = " << out_of_plane_above_px;
+  VMOCAP_CHECK(mode == MotionMode::kPlanar || mode == MotionMode::k3d)
+      << "KeyframeFitOptions::mode = " << static_cast<int>(mode);
 }
 
 const char* FacingName(Facing facing) {
@@ -468,27 +408,12 @@ KeyframeFit FitKeyframes(const KeysFile& keys,
                           keys.exclude,
                           options.max_iterations);
   }
-  LogFactors log_factors{};
-  FitTogether(nominal,
-              camera,
-              keys,
-              measured,
-              std::vector<char>(n, 0),
-              options.max_iterations,
-              &log_factors,
-              &states);
-  const std::vector<char> in_3d =
-      KeyframesOffThePlane(BodyModel(DimensionsFromFactors(nominal, log_factors.data())),
-                           camera,
-                           keys,
-                           measured,
-                           states,
-                           options.out_of_plane_above_px);
-  if (std::find(in_3d.begin(), in_3d.end(), 1) != in_3d.end()) {
-    NudgeOutOfThePlane(in_3d, keys.exclude, &states);
-    FitTogether(
-        nominal, camera, keys, measured, in_3d, options.max_iterations, &log_factors, &states);
+  if (options.mode == MotionMode::k3d) {
+    return keyframe_internal::FitKeyframes3d(keys, camera, measured, states, options);
   }
+  keyframe_internal::LogFactors log_factors{};
+  keyframe_internal::FitTogether(
+      nominal, camera, keys, measured, options.max_iterations, &log_factors, &states);
 
   KeyframeFit fit;
   double scale = 1;

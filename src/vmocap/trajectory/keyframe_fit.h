@@ -4,15 +4,24 @@
 // METHOD.md "drift correction with keyframes". The segment lengths are shared by all keyframes
 // (least squares where keyframes disagree); each keyframe gets its own pose and facing.
 //
-// Configuration (the paper's): the figure moves in a plane parallel to the image. Every part
-// rotates about the optical axis; the body as a whole faces one of four directions (Facing),
-// chosen per keyframe from the landmarks (left/right order, which way the toes, knees and elbows
-// point). A three-quarter view is fitted as the nearest of the four facings, not as a continuous
-// turn. Scale and depth are ambiguous in a single view: the fit solves lengths and per-keyframe
-// depth together, then scales the person and every depth so that the standing height is
-// KeyframeFitOptions::nominal_height_m (the image is unchanged by that scaling). 2D landmarks alone
-// do not determine out-of-plane rotations: keyframes stay planar unless
-// KeyframeFitOptions::out_of_plane_above_px asks for a 3D fit.
+// Planar (MotionMode::kPlanar, the paper's configuration): the figure moves in a plane parallel to
+// the image. Every part rotates about the optical axis; the body as a whole faces one of four
+// directions (Facing), chosen per keyframe from the landmarks (left/right order, which way the toes,
+// knees and elbows point). A three-quarter view is fitted as the nearest of the four facings.
+//
+// 3D (MotionMode::k3d): every part turns about all three axes within joint limits (knees and
+// elbows bend one way, the head turns at most ~90 degrees), and the person's proportions are held
+// by an anthropometric prior: each length a plausible proportion of the height, hard ranges for the
+// widths, so that what a view cannot see (the hip width of a side view) stays human. Where the
+// landmarks leave a segment's depth open (a forearm toward or away from the camera), the fit tries
+// both and keeps the more plausible (joint limits, the pose's plausibility, continuity with the
+// neighbouring keyframes), unless the keyframe's `depth` hint (keys.json) names the side. Lengths a
+// keyframe shows in the image plane are kept at least as long as it shows them, and no longer than
+// the least foreshortened keyframe needs (docs/experiments/keyframes.md#K10-#K13).
+//
+// Scale and depth are ambiguous in a single view: the fit scales the person and every depth so that
+// the standing height is KeyframeFitOptions::nominal_height_m (the image is unchanged by that
+// scaling).
 //
 // Units and frames: pixels (x right, y down, as keys.json), metres, radians; poses are in the
 // camera frame (core/camera.h: x right, y down, z forward along the optical axis).
@@ -20,6 +29,7 @@
 
 #include <array>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,20 +53,19 @@ const char* FacingName(Facing facing);
 // Returns camera_from_body of a body facing `facing` (a rotation about the camera's y axis).
 Eigen::Matrix3d FacingRotation(Facing facing);
 
+// Whether motion is restricted to the image plane (the paper's configuration) or general 3D.
+enum class MotionMode { kPlanar, k3d };
+
 // Options of FitKeyframes.
 struct KeyframeFitOptions {
-  // The fitted person's standing height, metres: fixes the scale/depth ambiguity of one view.
+  // The paper's planar fit, or the 3D fit (header comment). The pipeline sets it from --mode.
+  MotionMode mode = MotionMode::kPlanar;
+  // The fitted person's standing height, metres (--height): fixes the scale/depth ambiguity of one
+  // view.
   double nominal_height_m = 1.7;
   // Levenberg-Marquardt iterations per Ceres solve (>= 0): a cap; a solve also stops at its 1e-14
   // tolerances (SolverOptions in keyframe_costs.cc).
   int max_iterations = 200;
-  // A keyframe the planar fit leaves more than this far off (RMS px, >= 0) is fitted again in 3D
-  // (every part turns about all three axes): 0 fits every keyframe in 3D, infinity none (the
-  // paper's planar fit; the pipeline uses 0 for --mode 3d). Which side of the image plane a
-  // foreshortened part turns to the landmarks cannot say: each limb starts turned slightly the
-  // anatomical way, not always the right one (docs/experiments/keyframes.md#K5).
-  double out_of_plane_above_px = std::numeric_limits<double>::infinity();
-
   // Throws through VMOCAP_CHECK naming the first field out of range and its value.
   void Check() const;
 };
@@ -69,7 +78,14 @@ struct FittedKeyframe {
   std::array<bool, kNumLandmarks> measured{};        // given in keys.json and its part not excluded
   std::array<Eigen::Vector2d, kNumLandmarks> pixel;  // all 20 landmarks of the fitted model, pixels
   double rms_px = 0;  // RMS reprojection error over measured landmarks
+  // 3D fit: which way each part's segment points in depth (as DepthHint says: joint to end; the
+  // trunk's left side), where it leaves the image plane by more than kDepthShownRad; nullopt where
+  // it does not, and in the planar fit.
+  std::array<std::optional<DepthHint>, kNumParts> depth;
 };
+
+// A segment within this angle of the image plane (radians) has no depth side worth showing.
+inline constexpr double kDepthShownRad = 0.1;
 
 // The fit of all keyframes of one person.
 struct KeyframeFit {
@@ -85,7 +101,7 @@ std::array<bool, kNumLandmarks> MeasuredLandmarks(const Keyframe& keyframe,
                                                   const std::vector<Part>& exclude);
 
 // Fits the body model to every keyframe of `keys` seen by `camera` (VMOCAP_CHECK: a valid camera,
-// options.Check()). A limb a keyframe shows none of (LimbSeen) takes its twin's pose there,
+// options.Check()), in the image plane or in 3D (options.mode). A limb a keyframe shows none of (LimbSeen) takes its twin's pose there,
 // mirrored (CopyToTwinLimb), also where another keyframe shows it
 // (docs/experiments/keyframes.md#K8). Throws InputError naming `keys_path` and the keyframe when a
 // keyframe has too few measured landmarks to fit (at least 3, two of them on the trunk - head_top,

@@ -164,10 +164,11 @@ TEST(FitKeyframes, ArmsOverheadInAFrontViewFaceTheCamera) {
   EXPECT_NEAR((px[Index(Landmark::kLHip)] - px[Index(Landmark::kRHip)]).norm(), 36.4, 4.0);
 }
 
-TEST(FitKeyframes, AForeshortenedForearmTurnsOutOfThePlaneWhereThePlaneMisses) {
+TEST(FitKeyframes, AForeshortenedForearmTurnsOutOfThePlaneIn3d) {
   // Front view; in the second keyframe the left elbow flexes 70 degrees, the hand toward the
   // camera: in the image plane only a shorter forearm could reach the keyed wrist, and the first
-  // keyframe shows the forearm's full length. Fitted in 3D, both reproject exactly.
+  // keyframe shows the forearm's full length. Fitted in 3D, both reproject exactly, and the
+  // elbow's limit puts the hand in front of the elbow.
   const BodyModel model(TestPerson());
   const PinholeCamera camera = PinholeCamera::Default(640, 480);
   BodyPose flexed = FrontViewPose(Facing::kCamera, 0.1);
@@ -176,15 +177,10 @@ TEST(FitKeyframes, AForeshortenedForearmTurnsOutOfThePlaneWhereThePlaneMisses) {
   const KeyframeFit planar = FitKeyframes(keys, camera, "keys.json");
   EXPECT_GT(planar.keyframes[1].rms_px, 1.0);
   KeyframeFitOptions options;
-  options.out_of_plane_above_px = 1.0;
+  options.mode = MotionMode::k3d;
   const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json", options);
   ExpectReproduces(keys, fit, 0.5);
-  // Which side of the image plane the forearm turns to the landmarks cannot say; the fit's
-  // anatomical start does not always get it (here the hand ends behind the elbow): see
-  // KeyframeFitOptions. Keyframes within the threshold are not turned.
-  options.out_of_plane_above_px = 6.0;  // above both keyframes' planar RMS (1.3 and 5.4 px)
-  const KeyframeFit within = FitKeyframes(keys, camera, "keys.json", options);
-  EXPECT_EQ(within.rms_px, planar.rms_px);
+  EXPECT_EQ(fit.keyframes[1].depth[Index(Part::kLForearm)], DepthHint::kToward);
 }
 
 TEST(FitKeyframes, MissingAndExcludedLandmarksAreFilledFromTheModel) {
@@ -314,7 +310,7 @@ TEST(FitKeyframes, SharedLengthsAreALeastSquaresCompromise) {
 TEST(KeyframeFitOptions, CheckNamesTheFieldOutOfRange) {
   KeyframeFitOptions options;
   EXPECT_NO_THROW(options.Check());
-  options.out_of_plane_above_px = -1;
+  options.max_iterations = -1;
   EXPECT_THROW(options.Check(), std::logic_error);
   options = {};
   options.nominal_height_m = 0;

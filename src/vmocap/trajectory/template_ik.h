@@ -32,9 +32,6 @@
 
 namespace vmocap {
 
-// Whether motion is restricted to the image plane (the paper's configuration) or general 3D.
-enum class MotionMode { kPlanar, k3d };
-
 // An image point on the body tracked through the video (template matching gives these).
 struct TrackedTarget {
   // The point on the model: from + fraction * (to - from) between two landmarks. For hands and feet

@@ -1,0 +1,298 @@
+// Tests of the 3D keyframe fit: the renders' keyframes (lengths, reprojection, 3D), human widths
+// from side views, depth hints.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <nlohmann/json.hpp>
+
+#include "vmocap/core/error.h"
+#include "vmocap/trajectory/keyframe_fit.h"
+
+namespace vmocap {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kRenders = fs::path(VMOCAP_SHARED_DIR) / "data" / "renders";
+const char* const kClips[] = {"hop_turn", "jacks_front", "jumps_3q", "walk131_3q"};
+
+// The 12 limb joints PA-MPJPE is measured over.
+const Landmark kLimbJoints[] = {Landmark::kLShoulder,
+                                Landmark::kRShoulder,
+                                Landmark::kLElbow,
+                                Landmark::kRElbow,
+                                Landmark::kLWrist,
+                                Landmark::kRWrist,
+                                Landmark::kLHip,
+                                Landmark::kRHip,
+                                Landmark::kLKnee,
+                                Landmark::kRKnee,
+                                Landmark::kLAnkle,
+                                Landmark::kRAnkle};
+
+// Mean distance (metres) between `a` and `b` over the 12 limb joints after the similarity transform
+// that takes a closest to b (Umeyama).
+double PaMpjpe(const Landmarks3d& a, const Landmarks3d& b) {
+  Eigen::Matrix<double, 3, 12> x, y;
+  for (int i = 0; i < 12; ++i) {
+    x.col(i) = a[Index(kLimbJoints[i])];
+    y.col(i) = b[Index(kLimbJoints[i])];
+  }
+  const Eigen::Matrix4d t = Eigen::umeyama(x, y, true);
+  const Eigen::Matrix<double, 3, 12> aligned =
+      (t.topLeftCorner<3, 3>() * x).colwise() + t.topRightCorner<3, 1>();
+  return (aligned - y).colwise().norm().mean();
+}
+
+// The segment lengths compared with the truth: landmark distances, left and right averaged.
+struct NamedLength {
+  const char* name;
+  std::vector<std::pair<Landmark, Landmark>> pairs;  // kPelvis stands for the hips' midpoint
+};
+const std::vector<NamedLength>& Lengths() {
+  using L = Landmark;
+  static const std::vector<NamedLength> lengths = {
+      {"waist", {{L::kPelvis, L::kChest}}},
+      {"chest", {{L::kChest, L::kNeck}}},
+      {"neck_head", {{L::kNeck, L::kHeadTop}}},
+      {"shoulder_width", {{L::kLShoulder, L::kRShoulder}}},
+      {"hip_width", {{L::kLHip, L::kRHip}}},
+      {"upper_arm", {{L::kLShoulder, L::kLElbow}, {L::kRShoulder, L::kRElbow}}},
+      {"forearm", {{L::kLElbow, L::kLWrist}, {L::kRElbow, L::kRWrist}}},
+      {"hand", {{L::kLWrist, L::kLHandTip}, {L::kRWrist, L::kRHandTip}}},
+      {"thigh", {{L::kLHip, L::kLKnee}, {L::kRHip, L::kRKnee}}},
+      {"shin", {{L::kLKnee, L::kLAnkle}, {L::kRKnee, L::kRAnkle}}},
+      {"foot", {{L::kLAnkle, L::kLToe}, {L::kRAnkle, L::kRToe}}},
+  };
+  return lengths;
+}
+double LengthOf(const NamedLength& length, const Landmarks3d& p) {
+  auto point = [&](Landmark l) {
+    return l == Landmark::kPelvis
+               ? Eigen::Vector3d(0.5 * (p[Index(Landmark::kLHip)] + p[Index(Landmark::kRHip)]))
+               : p[Index(l)];
+  };
+  double sum = 0;
+  for (const auto& [a, b] : length.pairs) sum += (point(a) - point(b)).norm();
+  return sum / length.pairs.size();
+}
+
+// A rendered clip: its keys, its truth and the fitted keyframes.
+struct Clip {
+  std::string name;
+  KeysFile keys;
+  std::map<int, Landmarks3d> truth;  // joints3d_cam by frame
+  std::map<std::string, double> truth_lengths;  // over all frames
+  double truth_height = 0;  // BodyDimensions::Height of the truth's lengths (the fit's foot angle)
+  PinholeCamera camera;
+};
+
+Clip LoadClip(const std::string& name) {
+  Clip c;
+  c.name = name;
+  c.keys = ReadKeysFile(kRenders / name / "keys.json");
+  std::ifstream in(kRenders / name / "truth.json");
+  const nlohmann::json truth = nlohmann::json::parse(in);
+  for (const nlohmann::json& f : truth["frames"]) {
+    Landmarks3d& p = c.truth[f["frame"].get<int>()];
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      const auto& v = f["joints3d_cam"][LandmarkName(LandmarkAt(l))];
+      p[l] = Eigen::Vector3d(v[0].get<double>(), v[1].get<double>(), v[2].get<double>());
+    }
+  }
+  c.camera = CameraFor(c.keys, 640, 480);
+  for (const NamedLength& length : Lengths()) {
+    double sum = 0;
+    for (const auto& [frame, p] : c.truth) sum += LengthOf(length, p);
+    c.truth_lengths[length.name] = sum / c.truth.size();
+  }
+  auto& t = c.truth_lengths;
+  const double foot_drop = t["foot"] * std::sin(std::atan2(0.039, 0.130));
+  c.truth_height = t["waist"] + t["chest"] + t["neck_head"] + t["thigh"] + t["shin"] + foot_drop;
+  return c;
+}
+
+const Landmarks3d& TruthAt(const Clip& clip, int frame) { return clip.truth.at(frame); }
+
+// The depth hints a careful user would give: the trunk's left side and each limb part whose truth
+// segment leaves the image plane by more than 0.15 rad, on its side.
+KeysFile WithTruthHints(const Clip& clip) {
+  KeysFile keys = clip.keys;
+  for (Keyframe& kf : keys.keyframes) {
+    const Landmarks3d& p = TruthAt(clip, kf.frame);
+    // The trunk: its left side toward or away.
+    const std::pair<Part, std::pair<Landmark, Landmark>> trunk[] = {
+        {Part::kWaist, {Landmark::kRHip, Landmark::kLHip}},
+        {Part::kChest, {Landmark::kRShoulder, Landmark::kLShoulder}}};
+    for (const auto& [part, ends] : trunk) {
+      const Eigen::Vector3d a = p[Index(ends.first)], b = p[Index(ends.second)];
+      const double sine = (b - a).normalized().dot((a + b).normalized());
+      if (std::abs(sine) > std::sin(0.15))
+        kf.depth[Index(part)] = sine > 0 ? DepthHint::kAway : DepthHint::kToward;
+    }
+    for (int i = Index(Part::kLUpperArm); i < kNumParts; ++i) {
+      const Part part = PartAt(i);
+      const Eigen::Vector3d a = p[Index(*LandmarkAtPartJoint(part))];
+      const Eigen::Vector3d b = p[Index(*LandmarkAtPartEnd(part))];
+      const double sine = (b - a).normalized().dot((a + b).normalized());
+      if (std::abs(sine) > std::sin(0.15)) kf.depth[i] = sine > 0 ? DepthHint::kAway : DepthHint::kToward;
+    }
+  }
+  return keys;
+}
+
+KeyframeFit Fit3d(const KeysFile& keys, const PinholeCamera& camera, double height_m) {
+  KeyframeFitOptions options;
+  options.mode = MotionMode::k3d;
+  options.nominal_height_m = height_m;
+  return FitKeyframes(keys, camera, "keys.json", options);
+}
+
+Landmarks3d FittedLandmarks(const KeyframeFit& fit, int i) {
+  const BodyModel model(fit.dimensions);
+  BodyKinematics k;
+  ForwardKinematics(model, fit.keyframes[i].pose, &k);
+  return LandmarkPositions(model, k);
+}
+
+// Per clip: the automatic fit and the fit with the truth's hints, at the truth's height.
+struct RenderFits {
+  Clip clip;
+  KeyframeFit automatic, hinted;
+};
+const std::vector<RenderFits>& Renders() {
+  static const std::vector<RenderFits> fits = [] {
+    std::vector<RenderFits> out;
+    if (!fs::is_directory(kRenders)) return out;
+    for (const char* name : kClips) {
+      if (const char* only = std::getenv("VMOCAP_CLIPS"); only && !std::strstr(only, name)) continue;
+      RenderFits r;
+      r.clip = LoadClip(name);
+      if (std::getenv("VMOCAP_ORACLE")) {
+        std::string v;
+        const auto& t = r.clip.truth_lengths;
+        for (const char* n : {"waist", "chest", "neck_head", "shoulder_width", "hip_width", "upper_arm",
+                              "forearm", "hand", "thigh", "shin", "foot"}) {
+          const double m = t.at(n) * (std::string(n).find("width") != std::string::npos ? 0.5 : 1);
+          v += std::to_string(m) + ",";
+        }
+        setenv("VMOCAP_FIT3D_TRUTH_LENGTHS", v.c_str(), 1);
+      }
+      r.automatic = Fit3d(r.clip.keys, r.clip.camera, r.clip.truth_height);
+      r.hinted = Fit3d(WithTruthHints(r.clip), r.clip.camera, r.clip.truth_height);
+      out.push_back(std::move(r));
+    }
+    return out;
+  }();
+  return fits;
+}
+
+#define SKIP_WITHOUT_RENDERS()                                   \
+  if (Renders().empty())                                         \
+  GTEST_SKIP() << "no rendered clips in " << kRenders << " (../shared/data absent)"
+
+TEST(Fit3dOnRenders, ReproducesEveryKeyedLandmarkWithinAPixelRmsAndTwoWorst) {
+  SKIP_WITHOUT_RENDERS();
+  for (const RenderFits& r : Renders()) {
+    for (const KeyframeFit* fit : {&r.automatic, &r.hinted}) {
+      for (size_t i = 0; i < fit->keyframes.size(); ++i) {
+        const FittedKeyframe& kf = fit->keyframes[i];
+        double worst = 0;
+        for (int l = 0; l < kNumLandmarks; ++l) {
+          if (kf.measured[l])
+            worst = std::max(worst, (kf.pixel[l] - *r.clip.keys.keyframes[i].joints[l]).norm());
+        }
+        std::cout << r.clip.name << (fit == &r.hinted ? " hinted" : " auto") << " frame "
+                  << kf.frame << ": rms " << kf.rms_px << " px, worst " << worst << " px\n";
+        EXPECT_LE(kf.rms_px, 1.0) << r.clip.name << " frame " << kf.frame;
+        EXPECT_LE(worst, 2.0) << r.clip.name << " frame " << kf.frame;
+      }
+    }
+  }
+}
+
+TEST(Fit3dOnRenders, EverySegmentLengthIsWithinTenPercentOfTheTruth) {
+  SKIP_WITHOUT_RENDERS();
+  for (const RenderFits& r : Renders()) {
+    const Landmarks3d fitted = FittedLandmarks(r.automatic, 0);
+    std::ostringstream line;
+    line << r.clip.name << " (height " << r.clip.truth_height << " m):";
+    std::vector<std::pair<std::string, double>> errors;
+    for (const NamedLength& length : Lengths()) {
+      const double truth = r.clip.truth_lengths.at(length.name);
+      errors.emplace_back(length.name, LengthOf(length, fitted) / truth - 1);
+      line << " " << length.name << " " << std::lround(100 * errors.back().second) << "%";
+    }
+    std::cout << line.str() << "\n";
+    for (const auto& [name, error] : errors) {
+      EXPECT_LE(std::abs(error), 0.10) << r.clip.name << " " << name;
+    }
+  }
+}
+
+TEST(Fit3dOnRenders, PaMpjpeAtTheKeyframes) {
+  SKIP_WITHOUT_RENDERS();
+  for (const RenderFits& r : Renders()) {
+    for (size_t i = 0; i < r.automatic.keyframes.size(); ++i) {
+      const Landmarks3d& truth = TruthAt(r.clip, r.automatic.keyframes[i].frame);
+      const double automatic = 1000 * PaMpjpe(FittedLandmarks(r.automatic, i), truth);
+      const double hinted = 1000 * PaMpjpe(FittedLandmarks(r.hinted, i), truth);
+      std::cout << r.clip.name << " frame " << r.automatic.keyframes[i].frame
+                << ": PA-MPJPE auto " << automatic << " mm, hinted " << hinted << " mm\n";
+      if (std::getenv("VMOCAP_DEBUG_FIT3D")) {
+        for (const KeyframeFit* fit : {&r.automatic, &r.hinted}) {
+          const Landmarks3d a = FittedLandmarks(*fit, i);
+          Eigen::Matrix<double, 3, 12> x, y;
+          for (int j = 0; j < 12; ++j) {
+            x.col(j) = a[Index(kLimbJoints[j])];
+            y.col(j) = truth[Index(kLimbJoints[j])];
+          }
+          const Eigen::Matrix4d t = Eigen::umeyama(x, y, true);
+          const Eigen::Matrix<double, 3, 12> al =
+              (t.topLeftCorner<3, 3>() * x).colwise() + t.topRightCorner<3, 1>();
+          std::cout << "   " << (fit == &r.hinted ? "hinted" : "auto  ") << " per joint mm:";
+          for (int j = 0; j < 12; ++j)
+            std::cout << " " << LandmarkName(kLimbJoints[j]) << " "
+                      << std::lround(1000 * (al.col(j) - y.col(j)).norm());
+          auto forward = [](const Landmarks3d& q) {
+            const Eigen::Vector3d x = q[Index(Landmark::kLHip)] - q[Index(Landmark::kRHip)];
+            const Eigen::Vector3d up = q[Index(Landmark::kNeck)] -
+                                       0.5 * (q[Index(Landmark::kLHip)] + q[Index(Landmark::kRHip)]);
+            return Eigen::Vector3d(x.cross(up).normalized());  // x left, up: forward = x × up
+          };
+          const Eigen::Vector3d ff = forward(a), tf = forward(truth);
+          std::cout << "\n      facing " << FacingName(fit->keyframes[i].facing) << " forward fit ("
+                    << ff.transpose() << ") truth (" << tf.transpose() << ")";
+          std::cout << "\n      depth sides fit/truth:";
+          const BodyModel model(fit->dimensions);
+          BodyKinematics k;
+          ForwardKinematics(model, fit->keyframes[i].pose, &k);
+          for (int p = Index(Part::kLUpperArm); p < kNumParts; ++p) {
+            const Part part = PartAt(p);
+            const Eigen::Vector3d ta = truth[Index(*LandmarkAtPartJoint(part))];
+            const Eigen::Vector3d tb = truth[Index(*LandmarkAtPartEnd(part))];
+            const Eigen::Vector3d fa = a[Index(*LandmarkAtPartJoint(part))];
+            const Eigen::Vector3d fb = a[Index(*LandmarkAtPartEnd(part))];
+            std::cout << " " << PartName(part) << " "
+                      << std::lround(100 * (fb - fa).normalized().dot((fa + fb).normalized()))
+                      << "/" << std::lround(100 * (tb - ta).normalized().dot((ta + tb).normalized()));
+          }
+          std::cout << "\n";
+        }
+      }
+      EXPECT_LE(automatic, 40) << r.clip.name << " frame " << r.automatic.keyframes[i].frame;
+      EXPECT_LE(hinted, 25) << r.clip.name << " frame " << r.automatic.keyframes[i].frame;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vmocap
