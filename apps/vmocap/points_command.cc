@@ -84,11 +84,11 @@ void RunPoints(const PointsArguments& args) {
   TrackOptions track_options;
   TemplateTrackerOptions& options = track_options.tracker;
   if (args.refresh == "keyframe") {
-    options.refresh = TemplateRefresh::kKeyframeOnly;
+    options.refresh.policy = TemplateRefresh::kKeyframeOnly;
   } else if (args.refresh == "drift-check") {
-    options.refresh = TemplateRefresh::kUpdateWithDriftCheck;
+    options.refresh.policy = TemplateRefresh::kUpdateWithDriftCheck;
   } else if (args.refresh == "every-frame") {
-    options.refresh = TemplateRefresh::kUpdateEveryFrame;
+    options.refresh.policy = TemplateRefresh::kUpdateEveryFrame;
   } else {
     throw InputError("--refresh", args.refresh, "expected keyframe, drift-check or every-frame");
   }

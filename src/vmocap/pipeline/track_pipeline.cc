@@ -317,7 +317,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
       // with them (re-detection ratios 0.8-0.9, agreement 0.05-0.25 L); the model-guided matching
       // re-detects instead.
       TemplateTrackerOptions first_tracker = options.tracker;
-      if (retrack) first_tracker.redetect_agreement_fraction = 0;
+      if (retrack) first_tracker.fusion.redetect_agreement_fraction = 0;
       tracks = TrackPoints(video, keys, points, first_tracker, keys_path);
       TargetsFromTracks(*tracks, &head, &limb_ends);
     }

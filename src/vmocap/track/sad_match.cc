@@ -1,3 +1,4 @@
+// SAD template matching: row sums, the exhaustive reference, and SSDA over nearest-first rings.
 #include "vmocap/track/sad_match.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Tests of SAD and SSDA matching: same minimum as the exhaustive search, masks, penalty, fits.
 #include "vmocap/track/sad_match.h"
 
 #include <gtest/gtest.h>

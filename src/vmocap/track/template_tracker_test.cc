@@ -1,3 +1,4 @@
+// Tests of the template tracker on generated clips: passes, fusion, loss, guided matching.
 #include "vmocap/track/template_tracker.h"
 
 #include <gtest/gtest.h>
@@ -183,7 +184,7 @@ TEST(TemplateTracker, MatchesOnACoarserPyramidLevelInFullResolutionPixels) {
   VideoReader video(clip.video);
   // The 12 px anchor segment is still 6 px at level 1 (and 3 px at level 2): matched at level 1.
   TemplateTrackerOptions options;
-  options.match_segment_px = 6;
+  options.templates.match_segment_px = 6;
   const PointTracks tracks = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, options);
   const PointTrack& track = tracks.tracks[0];
   EXPECT_EQ(track.template_size, 31);  // the full-resolution window, as tracks.json states it
@@ -225,15 +226,15 @@ TEST(TemplateTracker, PassesRunOnThroughAKeyframeThatDoesNotGiveThePoint) {
 TEST(TemplateTracker, BothPassesLostButFindingTheSamePlaceIsTracked) {
   const fs::path dir = TempDir("redetect");
   // Covered briefly twice: the forward pass is lost from frame 6 on, the backward pass from 23
-  // down, each unable to recover (recover_residual_ratio near 0): in between, only their agreeing
+  // down, each unable to recover (residual.recover_ratio near 0): in between, only their agreeing
   // re-detections can say where the hand is.
   const SlideClip clip =
       MakeSlideClip(dir, 30, {40.3, 50.6}, {1.1, 0.4}, std::nullopt, {6, 7, 22, 23});
   VideoReader video(clip.video);
   TemplateTrackerOptions options;
-  options.recover_residual_ratio = 1e-6;
+  options.residual.recover_ratio = 1e-6;
   const PointTracks agreeing = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, options);
-  options.redetect_agreement_fraction = 0;
+  options.fusion.redetect_agreement_fraction = 0;
   const PointTracks alone = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, options);
   for (int f = 9; f <= 20; ++f) {
     ExpectTrackedNear(agreeing.tracks[0], clip, f, 1.0);
@@ -257,7 +258,7 @@ TEST(TemplateTracker, OfTwoDisagreeingPassesAClearlyBetterMatchIsKept) {
     const PointTracks tracks =
         TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, TemplateTrackerOptions{});
     TemplateTrackerOptions off;
-    off.clearly_better_fraction = 0;
+    off.fusion.clearly_better_fraction = 0;
     const PointTracks without = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, off);
     int kept = 0;
     for (int f = 2; f < 18; ++f) {
@@ -288,9 +289,9 @@ TEST(TemplateTracker, AgreeingReDetectionsOnTheTwinsTrackAreLost) {
       MakeSlideClip(dir, 30, {60.2, 70.4}, {0.5, 0.0}, std::nullopt, covered, twin);
   VideoReader video(clip.video);
   TemplateTrackerOptions options;
-  options.recover_residual_ratio = 1e-6;
-  options.lost_search_growth_fraction = 1.0;
-  options.lost_search_max_fraction = 3.0;
+  options.residual.recover_ratio = 1e-6;
+  options.search.lost_growth_fraction = 1.0;
+  options.search.lost_max_fraction = 3.0;
   // Tracked alone, the left hand's agreeing re-detections land on the right hand...
   const PointTracks alone = TrackPoints(video, clip.keys, {TrackedPoint::kLHand}, options);
   int on_twin = 0;
@@ -411,7 +412,7 @@ TEST(TemplateTracker, AlongAGuideAPoorMatchIsLost) {
   // 0.2-0.5: a threshold between them (the default 1.2 admits some such matches as IK targets, as
   // measured best for the refined result) must reject the background.
   TemplateTrackerOptions options;
-  options.guided_lost_residual_ratio = 0.9;
+  options.guided.lost_residual_ratio = 0.9;
   const PointTracks tracks =
       TrackPointsAlongGuide(video, clip.keys, {TrackedPoint::kLHand}, guide, options);
   const PointTrack& track = tracks.tracks[0];
@@ -436,9 +437,9 @@ TEST(TemplateTracker, AlongAGuideAGoodMatchBeyondTheWindowIsFoundByTheWideSearch
     TemplateTrackerOptions options;
     // Around the offset guide the background matches the hand above 0.75 (one frame at 0.9 or
     // below): both thresholds under that, and the hand itself well under both.
-    options.guided_lost_residual_ratio = 0.75;
-    options.guided_wide_lost_residual_ratio = 0.6;
-    options.hand_wide_search_fraction = wide;
+    options.guided.lost_residual_ratio = 0.75;
+    options.guided.wide.lost_residual_ratio = 0.6;
+    options.guided.wide.hand = wide;
     const PointTracks tracks =
         TrackPointsAlongGuide(video, clip.keys, {TrackedPoint::kLHand}, guide, options);
     const PointTrack& track = tracks.tracks[0];
