@@ -44,7 +44,7 @@ enum class TemplateRefresh {
                      // template
 };
 
-// Options of TrackPoints and TrackPointsAlongGuide; Check() before use.
+// Options of TrackPoints and TrackPointsAlongGuide (both call Check() first).
 struct TemplateTrackerOptions {
   // The part templates.
   struct Templates {
@@ -59,10 +59,9 @@ struct TemplateTrackerOptions {
     double angle_step_deg = 7.5;
   } templates;
 
-  // The search of one frame of a pass: positions within R = radius_fraction * L +
-  // velocity_allowance * |v| pixels (v: the last frame-to-frame motion; 0 at the keyframe:
-  // matching.md#M4), at least min_radius_px, and angle_steps steps either side of the predicted
-  // angle.
+  // One frame's search in a pass: within R = radius_fraction * L + velocity_allowance * |v| pixels
+  // (v: the last frame-to-frame motion, 0 at the keyframe: matching.md#M4), at least
+  // min_radius_px, and angle_steps rotation steps either side of the predicted angle.
   struct Search {
     double radius_fraction = 0.5;
     double velocity_allowance = 0.5;
