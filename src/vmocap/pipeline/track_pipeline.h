@@ -70,7 +70,7 @@ struct TrackOptions {
   // optional below instead).
   KeyframeFitOptions fit;
   // Template matching of head, hands and feet (template-ik). Before a rematch the first matching
-  // runs with redetect_agreement_fraction 0 (docs/experiments/pipeline.md#P7).
+  // runs with fusion.redetect_agreement_fraction 0 (docs/experiments/pipeline.md#P7).
   TemplateTrackerOptions tracker;
   // The gradient refinement, used as given; its pyramid_levels, finest_level and
   // constant_velocity_weight must keep their defaults (set the optionals below instead).

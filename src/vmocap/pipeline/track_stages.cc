@@ -167,7 +167,7 @@ MatchedPoints MatchPoints(VideoReader& video,
     return matched;
   }
   TemplateTrackerOptions tracker = options.tracker;
-  if (rematch_follows) tracker.redetect_agreement_fraction = 0;
+  if (rematch_follows) tracker.fusion.redetect_agreement_fraction = 0;
   matched.tracks = TrackPoints(video, keys, matched.points, tracker, keys_path);
   matched.targets = TargetsFromTracks(*matched.tracks);
   return matched;
