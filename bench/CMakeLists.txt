@@ -3,7 +3,7 @@
 # exists is linked.
 file(GLOB VMOCAP_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
 add_executable(vmocap_bench ${VMOCAP_BENCH_SOURCES})
-foreach(module core video image body render bvh synth track ik trajectory refine pipeline eval editor)
+foreach(module core video image body render bvh synth track ik trajectory refine export pipeline eval editor)
   if(TARGET vmocap_${module})
     target_link_libraries(vmocap_bench PRIVATE vmocap_${module})
   endif()

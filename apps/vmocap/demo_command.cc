@@ -6,9 +6,9 @@
 
 #include "command.h"
 #include "experiment.h"
-#include "vmocap/bvh/bvh_io.h"
+#include "vmocap/bvh/bvh_import.h"
 #include "vmocap/core/files.h"
-#include "vmocap/pipeline/overlay.h"
+#include "vmocap/export/model_overlay.h"
 
 namespace vmocap::cli {
 namespace {

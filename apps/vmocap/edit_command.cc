@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "command.h"
-#include "vmocap/bvh/bvh_io.h"
+#include "vmocap/bvh/bvh_import.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"

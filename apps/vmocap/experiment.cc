@@ -8,7 +8,7 @@
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
-#include "vmocap/pipeline/overlay.h"
+#include "vmocap/export/model_overlay.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap::cli {

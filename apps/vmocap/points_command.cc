@@ -12,11 +12,11 @@
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
+#include "vmocap/export/track_overlay.h"
+#include "vmocap/export/tracks_file.h"
 #include "vmocap/pipeline/track_pipeline.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/track/track_accuracy.h"
-#include "vmocap/track/track_overlay.h"
-#include "vmocap/track/tracks_file.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap::cli {

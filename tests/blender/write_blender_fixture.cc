@@ -7,7 +7,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "vmocap/bvh/bvh_io.h"
+#include "vmocap/bvh/bvh_import.h"
 #include "vmocap/core/files.h"
 
 namespace vmocap {

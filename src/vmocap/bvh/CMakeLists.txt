@@ -1,8 +1,8 @@
 vmocap_module(bvh
-  SOURCES bvh_file.cc bvh_io.cc
+  SOURCES bvh_file.cc bvh_import.cc
   DEPS vmocap_body)
 vmocap_test(bvh_test
-  SOURCES bvh_file_test.cc bvh_io_test.cc
+  SOURCES bvh_file_test.cc bvh_import_test.cc
   DEPS vmocap_bvh)
 # The optional Blender cross-check (skips where /usr/bin/blender is absent).
 if(VMOCAP_BUILD_TESTS)

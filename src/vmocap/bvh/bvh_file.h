@@ -1,6 +1,6 @@
 // The BVH file format itself (Biovision hierarchy): a parsed file (joint tree, channels, frame
 // values), its reader with line-numbered errors, its writer, and plain forward kinematics in the
-// file's own units and axes. bvh_io.h maps BVH onto the 16-part body model; this layer knows
+// file's own units and axes. bvh_import.h maps BVH onto the 16-part body model; this layer knows
 // nothing of the body model.
 //
 // Conventions (those of Blender's importer and the CMU, MotionBuilder and FAIR files): a joint's

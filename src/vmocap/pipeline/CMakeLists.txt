@@ -1,9 +1,9 @@
 vmocap_module(pipeline
-  SOURCES track_pipeline.cc overlay.cc
+  SOURCES track_pipeline.cc
   DEPS vmocap_trajectory vmocap_track vmocap_refine vmocap_render vmocap_video opencv::core opencv::imgproc)
 vmocap_test(pipeline_test
-  SOURCES track_pipeline_test.cc overlay_test.cc
-  DEPS vmocap_pipeline opencv::imgcodecs)
+  SOURCES track_pipeline_test.cc
+  DEPS vmocap_pipeline)
 # Accuracy on a rendered clip with exact ground truth.
 vmocap_test(pipeline_accuracy_test
   SOURCES track_accuracy_test.cc

@@ -6,7 +6,7 @@
 #include <limits>
 #include <system_error>
 
-#include "vmocap/bvh/bvh_io.h"
+#include "vmocap/bvh/bvh_import.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/progress.h"

@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "vmocap/core/files.h"
-#include "vmocap/track/tracks_file.h"
+#include "vmocap/export/tracks_file.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap {

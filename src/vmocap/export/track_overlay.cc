@@ -1,4 +1,4 @@
-#include "vmocap/track/track_overlay.h"
+#include "vmocap/export/track_overlay.h"
 
 #include <cstdio>
 #include <opencv2/imgproc.hpp>

@@ -1,4 +1,4 @@
-#include "vmocap/pipeline/overlay.h"
+#include "vmocap/export/model_overlay.h"
 
 #include <algorithm>
 #include <cmath>

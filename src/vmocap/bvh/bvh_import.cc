@@ -1,4 +1,4 @@
-#include "vmocap/bvh/bvh_io.h"
+#include "vmocap/bvh/bvh_import.h"
 
 #include <algorithm>
 #include <cctype>

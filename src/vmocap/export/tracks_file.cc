@@ -1,4 +1,4 @@
-#include "vmocap/track/tracks_file.h"
+#include "vmocap/export/tracks_file.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
