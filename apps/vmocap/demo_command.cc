@@ -6,8 +6,8 @@
 
 #include "command.h"
 #include "experiment.h"
-#include "vmocap/bvh/bvh_import.h"
 #include "vmocap/core/files.h"
+#include "vmocap/export/bvh_export.h"
 #include "vmocap/export/model_overlay.h"
 
 namespace vmocap::cli {

@@ -8,11 +8,11 @@
 #include <thread>
 
 #include "command.h"
-#include "vmocap/bvh/bvh_import.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/editor/editor_server.h"
+#include "vmocap/export/bvh_export.h"
 #include "vmocap/pipeline/track_pipeline.h"
 
 namespace vmocap::cli {

@@ -7,12 +7,12 @@
 
 #include "command.h"
 #include "stage_progress.h"
-#include "vmocap/bvh/bvh_import.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/editor/suggest.h"
+#include "vmocap/export/bvh_export.h"
 #include "vmocap/export/model_overlay.h"
 #include "vmocap/pipeline/track_pipeline.h"
 

@@ -1,7 +1,7 @@
 # blender_import_test: Blender's BVH importer must read vmocap's export with vmocap's joint positions.
 # Optional: skipped (exit 77) where /usr/bin/blender is absent; CI does not install Blender.
 add_executable(bvh_blender_fixture write_blender_fixture.cc)
-target_link_libraries(bvh_blender_fixture PRIVATE vmocap_bvh nlohmann_json::nlohmann_json)
+target_link_libraries(bvh_blender_fixture PRIVATE vmocap_export nlohmann_json::nlohmann_json)
 add_test(NAME blender_import_test
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_blender_test.sh $<TARGET_FILE:bvh_blender_fixture>
           ${CMAKE_CURRENT_SOURCE_DIR}/check_bvh.py ${CMAKE_CURRENT_BINARY_DIR})

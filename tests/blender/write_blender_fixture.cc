@@ -7,8 +7,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "vmocap/bvh/bvh_import.h"
 #include "vmocap/core/files.h"
+#include "vmocap/export/bvh_export.h"
 
 namespace vmocap {
 namespace {

@@ -1,9 +1,12 @@
+// The BVH file format: tokenizer and parser with line-numbered errors, the writer, and plain
+// forward kinematics in the file's units and axes.
 #include "vmocap/bvh/bvh_file.h"
 
 #include <Eigen/Geometry>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <string_view>
@@ -14,7 +17,7 @@
 namespace vmocap {
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
+constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 struct Token {
   std::string_view text;

@@ -1,7 +1,8 @@
 // The BVH file format itself (Biovision hierarchy): a parsed file (joint tree, channels, frame
 // values), its reader with line-numbered errors, its writer, and plain forward kinematics in the
-// file's own units and axes. bvh_import.h maps BVH onto the 16-part body model; this layer knows
-// nothing of the body model.
+// file's own units and axes. bvh_import.h maps BVH onto the 16-part body model and
+// export/bvh_export.h writes the model's motion through FormatBvh; this layer knows nothing of the
+// body model.
 //
 // Conventions (those of Blender's importer and the CMU, MotionBuilder and FAIR files): a joint's
 // local transform is translation then rotation; the rotation channels compose in the order listed,

@@ -1,3 +1,4 @@
+// The BVH file format: parsing, line-numbered errors, writing and forward kinematics.
 #include "vmocap/bvh/bvh_file.h"
 
 #include <gmock/gmock.h>

@@ -1,3 +1,4 @@
+// Drawing the body model over video frames and writing the overlay video.
 #include "vmocap/export/model_overlay.h"
 
 #include <algorithm>

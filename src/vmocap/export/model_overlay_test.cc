@@ -1,3 +1,4 @@
+// The model overlay draws over the body only and marks keyframes.
 #include "vmocap/export/model_overlay.h"
 
 #include <gtest/gtest.h>

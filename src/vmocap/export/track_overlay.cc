@@ -1,3 +1,4 @@
+// Drawing tracked points (template square, trail, name, confidence) on a video frame.
 #include "vmocap/export/track_overlay.h"
 
 #include <cstdio>

@@ -1,3 +1,4 @@
+// tracks.json: the writer and the validating reader.
 #include "vmocap/export/tracks_file.h"
 
 #include <cmath>

@@ -13,15 +13,10 @@ namespace vmocap {
 namespace {
 namespace fs = std::filesystem;
 
-fs::path TempDir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("vmocap_export_test_" + name + "_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-
 TEST(TracksFile, RoundTripsAndRejectsBadFields) {
-  const fs::path dir = TempDir("file");
+  const fs::path dir =
+      fs::temp_directory_path() / ("vmocap_tracks_file_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
   TracksFile file;
   file.video = "clip.mp4";
   file.width = 320;
