@@ -1,4 +1,5 @@
-#include "vmocap/pipeline/overlay.h"
+// The model overlay draws over the body only and marks keyframes.
+#include "vmocap/export/model_overlay.h"
 
 #include <gtest/gtest.h>
 

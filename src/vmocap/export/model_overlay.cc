@@ -1,4 +1,5 @@
-#include "vmocap/pipeline/overlay.h"
+// Drawing the body model over video frames and writing the overlay video.
+#include "vmocap/export/model_overlay.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,5 @@
-#include "vmocap/track/tracks_file.h"
+// tracks.json: the writer and the validating reader.
+#include "vmocap/export/tracks_file.h"
 
 #include <cmath>
 #include <nlohmann/json.hpp>
