@@ -22,6 +22,7 @@
 
 #include "vmocap/image/pyramid.h"
 #include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/refine/refine_trajectory.h"
 #include "vmocap/refine/testing/textured_body.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/video/video_io.h"
@@ -70,13 +71,14 @@ const Clip& TheClip() {
 
 void BM_RefineFrame640x480Planar(benchmark::State& state) {
   const Clip& clip = TheClip();
-  GradientTrackerOptions options;
-  if (state.range(0) == 1) options.limb_search_deg = kLimbSearchDeg;  // /1: with the limb search
+  RefineOptions options;
+  if (state.range(0) == 1)
+    options.limb_search.range_deg = kLimbSearchDeg;  // /1: with the limb search
   GradientTracker tracker(clip.model, clip.camera, DofMask::Planar(), options);
   ImagePyramid reference, target, anchor;
-  reference.Build(clip.frames[0], options.pyramid_levels);
+  reference.Build(clip.frames[0], options.pyramid.levels);
   tracker.SetReference(reference, clip.poses[0]);
-  anchor.Build(clip.frames[0], options.pyramid_levels);  // the pass's keyframe, as RefineTrajectory
+  anchor.Build(clip.frames[0], options.pyramid.levels);  // the pass's keyframe, as RefineTrajectory
   tracker.SetAnchor(anchor, clip.poses[0]);
   int i = 0, frames = 0;
   BodyPose pose = clip.poses[0];
@@ -85,7 +87,7 @@ void BM_RefineFrame640x480Planar(benchmark::State& state) {
   for (auto _ : state) {
     const int next = i + 1;
     const double start = ThreadCpuSeconds();
-    target.Build(clip.frames[next], options.pyramid_levels);
+    target.Build(clip.frames[next], options.pyramid.levels);
     tracker.mutable_times()->pyramid_s += ThreadCpuSeconds() - start;
     // Predicted by the true motion's first half only: the solver has to find the rest.
     BodyPose prior = InterpolatePoses(clip.poses[i], clip.poses[next], 0.5);
@@ -104,7 +106,7 @@ void BM_RefineFrame640x480Planar(benchmark::State& state) {
     if (i == kFrames - 1) {  // restart the clip from the truth
       i = 0;
       pose = clip.poses[0];
-      reference.Build(clip.frames[0], options.pyramid_levels);
+      reference.Build(clip.frames[0], options.pyramid.levels);
       tracker.SetReference(reference, pose);
     }
   }
@@ -142,7 +144,7 @@ const std::filesystem::path& TheClipVideo() {
 void BM_RefineInterval640x480Planar(benchmark::State& state) {
   const Clip& clip = TheClip();
   const std::filesystem::path& path = TheClipVideo();
-  GradientTrackerOptions options;
+  RefineOptions options;
   options.parallel_passes = state.range(0) == 1;
   Trajectory initial;
   initial.first_frame = 0;

@@ -59,7 +59,7 @@ void SetupTrack(CLI::App& app) {
       if (options.mode != MotionMode::kPlanar) {
         throw InputError("command line", "--limb-search", "planar mode only, not with --mode 3d");
       }
-      options.refinement.limb_search_deg = kLimbSearchDeg;
+      options.refinement.limb_search.range_deg = kLimbSearchDeg;
     }
     for (const std::string* output : {&args->out, &args->bvh, &args->overlay}) {
       if (output->empty()) continue;

@@ -1,3 +1,4 @@
+// ToGray8: the 8-bit luma of a video frame.
 #include "vmocap/image/gray.h"
 
 #include <opencv2/imgproc.hpp>

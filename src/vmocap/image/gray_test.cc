@@ -1,3 +1,4 @@
+// Tests of ToGray8.
 #include "vmocap/image/gray.h"
 
 #include <gtest/gtest.h>

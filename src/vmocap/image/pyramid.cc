@@ -1,7 +1,8 @@
+// ImagePyramid: the 2x2 box-average levels and their central-difference gradients; LevelCamera;
+// bilinear sampling.
 #include "vmocap/image/pyramid.h"
 
 #include <algorithm>
-#include <opencv2/imgproc.hpp>
 
 #include "vmocap/core/error.h"
 #include "vmocap/image/gray.h"
@@ -47,7 +48,7 @@ void ComputeGradients(const cv::Mat& image, cv::Mat* gradient_x, cv::Mat* gradie
   }
 }
 
-void ImagePyramid::Build(const cv::Mat& image, int num_levels, double smoothing_sigma_px) {
+void ImagePyramid::Build(const cv::Mat& image, int num_levels) {
   VMOCAP_CHECK(num_levels >= 1) << "num_levels " << num_levels;
   VMOCAP_CHECK(image.cols >= kMinLevelSize && image.rows >= kMinLevelSize)
       << "image " << image.cols << "x" << image.rows;
@@ -72,10 +73,6 @@ void ImagePyramid::Build(const cv::Mat& image, int num_levels, double smoothing_
       break;
     default:
       VMOCAP_CHECK(false) << "unsupported image type " << image.type();
-  }
-  if (smoothing_sigma_px > 0) {
-    cv::GaussianBlur(
-        base, base, cv::Size(0, 0), smoothing_sigma_px, smoothing_sigma_px, cv::BORDER_REPLICATE);
   }
   for (int l = 0; l < count; ++l) {
     if (l > 0) Downsample(levels_[l - 1].image, &levels_[l].image);

@@ -22,9 +22,9 @@ namespace vmocap {
 class ImagePyramid {
  public:
   // Builds `num_levels` (>= 1) levels from `image`: CV_8UC3 (BGR), CV_8UC1 or CV_32FC1 (gray
-  // levels). `smoothing_sigma_px` > 0 blurs level 0 with a Gaussian of that standard deviation
-  // first (pixels). Levels stop early when an image would become smaller than 8 pixels on a side.
-  void Build(const cv::Mat& image, int num_levels, double smoothing_sigma_px = 0.0);
+  // levels), level 0 unblurred (docs/experiments/refinement.md#R4). Levels stop early when an image
+  // would become smaller than 8 pixels on a side.
+  void Build(const cv::Mat& image, int num_levels);
 
   int num_levels() const { return static_cast<int>(levels_.size()); }
   // Returns level `level`'s gray image (CV_32F, gray levels 0..255).

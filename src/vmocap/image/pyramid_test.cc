@@ -1,3 +1,4 @@
+// Tests of ImagePyramid: gradients, level cameras, colour input, bilinear sampling.
 #include "vmocap/image/pyramid.h"
 
 #include <gtest/gtest.h>

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "vmocap/core/error.h"
-#include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/refine/refine_trajectory.h"
 #include "vmocap/render/rasterizer.h"
 #include "vmocap/trajectory/interpolation.h"
 #include "vmocap/video/video_io.h"
@@ -236,7 +236,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   for (Part part : keys.exclude) mask.Freeze(part);
   std::vector<int> keyframe_frames;
   for (const FittedKeyframe& kf : fit.keyframes) keyframe_frames.push_back(kf.frame);
-  GradientTrackerOptions refinement = options.refinement;
+  RefineOptions refinement = options.refinement;
   // The refinement's reach is a few pixels on its coarsest level, so the pyramid deepens with the
   // body's size in the image (the 640x480 clips' 145-310 px bodies keep 4 levels). Rendered at
   // 1920x1440, template-ik + refine with 4 / 5 / 6 levels: the shelf reach (an 870 px body)
@@ -253,10 +253,10 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
       RefinementLevels(LargestKeyframeExtentPx(fit),
                        options.coarsest_level_body_px,
                        options.finest_level_body_px,
-                       std::max(1, refinement.pyramid_levels - refinement.finest_level),
-                       refinement.finest_level);
-  refinement.pyramid_levels = pyramid.levels;
-  refinement.finest_level = pyramid.finest_level;
+                       std::max(1, refinement.pyramid.levels - refinement.pyramid.finest_level),
+                       refinement.pyramid.finest_level);
+  refinement.pyramid.levels = pyramid.levels;
+  refinement.pyramid.finest_level = pyramid.finest_level;
   // A linear trajectory's motion says nothing of the limbs' swing: predict each step from the
   // tracked motion instead (bench paper, walk linear + refine: 5.59 -> 1.72 px mean).
   if (options.init == InitialTrajectoryKind::kLinear) refinement.constant_velocity_weight = 1.0;

@@ -15,7 +15,7 @@
 #include "vmocap/body/motion.h"
 #include "vmocap/core/camera.h"
 #include "vmocap/core/motion_files.h"
-#include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/refine/refine_trajectory.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
@@ -50,8 +50,8 @@ struct TrackOptions {
   TemplateTrackerOptions tracker;  // template matching of head, hands and feet (template-ik)
   // The gradient refinement; with the linear initial trajectory its constant_velocity_weight is
   // always 1.
-  GradientTrackerOptions refinement;
-  // The refinement's pyramid gets more levels than refinement.pyramid_levels where needed for the
+  RefineOptions refinement;
+  // The refinement's pyramid gets more levels than refinement.pyramid.levels where needed for the
   // body (its largest extent over the fitted keyframes) to be at most this tall on the coarsest
   // level, pixels: a large image moves the body by more pixels a frame (RefinementLevels).
   double coarsest_level_body_px = 64;
@@ -79,8 +79,8 @@ void UseThreads(int threads, TrackOptions* options);
 
 // The pyramid levels the gradient refinement solves on.
 struct RefinementPyramid {
-  int levels = 1;        // GradientTrackerOptions::pyramid_levels (level 0 is full resolution)
-  int finest_level = 0;  // GradientTrackerOptions::finest_level
+  int levels = 1;        // RefineOptions::Pyramid::levels (level 0 is full resolution)
+  int finest_level = 0;  // RefineOptions::Pyramid::finest_level
 };
 
 // Returns the refinement's levels for a body `body_px` pixels tall (its largest extent): the finest

@@ -1,5 +1,7 @@
-// RefineTrajectory and SuggestKeyframes: drift correction over keyframe intervals (METHOD.md "Drift
-// correction with keyframes") on top of GradientTracker's frame steps.
+// RefineTrajectory: drift correction over keyframe intervals (METHOD.md "Drift correction with
+// keyframes") on top of GradientTracker's frame steps; BlendPasses and RefineOptions::Check.
+#include "vmocap/refine/refine_trajectory.h"
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -83,7 +85,7 @@ class IntervalRefiner {
                   const PinholeCamera& camera,
                   const DofMask& mask,
                   const Trajectory& initial,
-                  const GradientTrackerOptions& options,
+                  const RefineOptions& options,
                   StepCounter* steps)
       : model_(model),
         camera_(camera),
@@ -104,7 +106,7 @@ class IntervalRefiner {
     pass.steps.emplace_back();
     BuildPyramid(image_at(0), &reference_);
     tracker_.SetReference(reference_, pass.poses[0]);
-    if (options_.anchor_levels > 0 && options_.appearance == AppearanceSource::kPreviousFrame) {
+    if (options_.anchor.levels > 0) {
       BuildPyramid(image_at(0), &anchor_);  // its own buffers: reference_ and target_ are rebuilt
       tracker_.SetAnchor(anchor_, pass.poses[0]);
     }
@@ -123,10 +125,9 @@ class IntervalRefiner {
       BodyPose pose = param.Apply(pass.poses.back(), motion);
       pass.steps.push_back(tracker_.Track(target_, initial_here, &pose));
       pass.poses.push_back(pose);
-      if (options_.appearance == AppearanceSource::kPreviousFrame) {
-        std::swap(reference_, target_);
-        tracker_.SetReference(reference_, pose);
-      }
+      // The appearance is the frame just tracked (R2).
+      std::swap(reference_, target_);
+      tracker_.SetReference(reference_, pose);
       steps_->StepDone();
     }
     return pass;
@@ -137,14 +138,14 @@ class IntervalRefiner {
  private:
   void BuildPyramid(const cv::Mat& gray, ImagePyramid* pyramid) {
     const double start = ThreadCpuSeconds();
-    pyramid->Build(gray, options_.pyramid_levels, options_.smoothing_sigma_px);
+    pyramid->Build(gray, options_.pyramid.levels);
     tracker_.mutable_times()->pyramid_s += ThreadCpuSeconds() - start;
   }
 
   const BodyModel& model_;
   const PinholeCamera& camera_;
   const Trajectory& initial_;
-  GradientTrackerOptions options_;
+  RefineOptions options_;
   GradientTracker tracker_;
   ImagePyramid reference_, target_, anchor_;
   StepCounter* steps_;
@@ -184,23 +185,74 @@ std::pair<Pass, Pass> TrackBothWays(IntervalRefiner& forward_refiner,
 
 }  // namespace
 
+void RefineOptions::Pyramid::Check() const {
+  VMOCAP_CHECK(levels >= 1 && levels <= kMaxPyramidLevels)
+      << "pyramid.levels " << levels << " (expected 1.." << kMaxPyramidLevels << ")";
+  VMOCAP_CHECK(finest_level >= 0 && finest_level < levels)
+      << "pyramid.finest_level " << finest_level
+      << " (expected 0..pyramid.levels-1 = " << levels - 1 << ")";
+}
+
+void RefineOptions::Solve::Check() const {
+  VMOCAP_CHECK(max_iterations >= 1) << "solve.max_iterations " << max_iterations;
+  VMOCAP_CHECK(convergence_px > 0) << "solve.convergence_px " << convergence_px;
+  VMOCAP_CHECK(min_robust_scale > 0) << "solve.min_robust_scale " << min_robust_scale;
+  VMOCAP_CHECK(prior_weight >= 0) << "solve.prior_weight " << prior_weight;
+  VMOCAP_CHECK(min_part_pixels >= 0) << "solve.min_part_pixels " << min_part_pixels;
+  VMOCAP_CHECK(visibility_tolerance_m > 0)
+      << "solve.visibility_tolerance_m " << visibility_tolerance_m;
+}
+
+void RefineOptions::Anchor::Check() const {
+  VMOCAP_CHECK(levels >= 0) << "anchor.levels " << levels;
+  VMOCAP_CHECK(min_inlier_ratio >= 0) << "anchor.min_inlier_ratio " << min_inlier_ratio;
+}
+
+void RefineOptions::LimbSearch::Check() const {
+  VMOCAP_CHECK(range_deg >= 0) << "limb_search.range_deg " << range_deg;
+  VMOCAP_CHECK(step_deg > 0) << "limb_search.step_deg " << step_deg;
+  VMOCAP_CHECK(min_gain >= 0 && min_gain < 1) << "limb_search.min_gain " << min_gain;
+  VMOCAP_CHECK(min_scale >= 0) << "limb_search.min_scale " << min_scale;
+  VMOCAP_CHECK(level_offset >= 0) << "limb_search.level_offset " << level_offset;
+}
+
+void RefineOptions::Blend::Check() const {
+  VMOCAP_CHECK(residual_power >= 0) << "blend.residual_power " << residual_power;
+  VMOCAP_CHECK(min_subtree_fraction >= 0 && min_subtree_fraction <= 1)
+      << "blend.min_subtree_fraction " << min_subtree_fraction;
+}
+
+void RefineOptions::Check() const {
+  pyramid.Check();
+  solve.Check();
+  anchor.Check();
+  VMOCAP_CHECK(anchor.levels <= pyramid.levels)
+      << "anchor.levels " << anchor.levels
+      << " (expected at most pyramid.levels = " << pyramid.levels << ")";
+  limb_search.Check();
+  blend.Check();
+  VMOCAP_CHECK(constant_velocity_weight >= 0 && constant_velocity_weight <= 1)
+      << "constant_velocity_weight " << constant_velocity_weight;
+  VMOCAP_CHECK(agreement_scale_body_fraction > 0)
+      << "agreement_scale_body_fraction " << agreement_scale_body_fraction;
+}
+
 BodyPose BlendPasses(const BodyPose& f,
                      const BodyPose& b,
                      const StepSummary& f_step,
                      const StepSummary& b_step,
                      double t,
-                     const GradientTrackerOptions& options) {
-  if (options.blend_residual_power <= 0 || t <= 0 || t >= 1) return InterpolatePoses(f, b, t);
+                     const RefineOptions::Blend& blend) {
+  blend.Check();
+  if (blend.residual_power <= 0 || t <= 0 || t >= 1) return InterpolatePoses(f, b, t);
   const SubtreeFit ff = SubtreeFitOf(f_step), bf = SubtreeFitOf(b_step);
-  const double min_pixels =
-      options.blend_min_subtree_fraction * std::min(ff.pixels[0], bf.pixels[0]);
+  const double min_pixels = blend.min_subtree_fraction * std::min(ff.pixels[0], bf.pixels[0]);
   std::array<double, kNumParts> share;
   for (int p = 0; p < kNumParts; ++p) {
     share[p] = t;
     if (ff.pixels[p] < min_pixels || bf.pixels[p] < min_pixels) continue;
-    const double wf =
-        (1 - t) * std::pow(std::max(ff.residual[p], 1e-6), -options.blend_residual_power);
-    const double wb = t * std::pow(std::max(bf.residual[p], 1e-6), -options.blend_residual_power);
+    const double wf = (1 - t) * std::pow(std::max(ff.residual[p], 1e-6), -blend.residual_power);
+    const double wb = t * std::pow(std::max(bf.residual[p], 1e-6), -blend.residual_power);
     share[p] = wb / (wf + wb);
   }
   return InterpolatePoses(f, b, share);
@@ -212,10 +264,9 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const DofMask& mask,
                                    const Trajectory& initial,
                                    const std::vector<int>& keyframes,
-                                   const GradientTrackerOptions& options,
+                                   const RefineOptions& options,
                                    const RefineProgress& progress) {
-  std::string why;
-  VMOCAP_CHECK(options.Check(&why)) << why;
+  options.Check();
   VMOCAP_CHECK(!initial.poses.empty());
   VMOCAP_CHECK(initial.first_frame >= 0 && initial.last_frame() < video.num_frames())
       << "frames " << initial.first_frame << ".." << initial.last_frame() << " of "
@@ -304,15 +355,10 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
         // Blend weight: linear in the distance to the two keyframes. Each pass drifts roughly in
         // proportion to the steps taken since its keyframe, so weighting by the distance to the
         // other keyframe gives the pass that has drifted less the larger share and reaches each
-        // keyframe pose exactly. Measured on the synthetic 640x480 side views with a
-        // perturbed-truth initial trajectory (mean landmark error 1.95 px walk / 3.84 px shelf):
-        // forward only 1.28 / 0.96 px, backward only 0.97 / 0.75 px, this blend 0.79 / 0.45 px.
-        // Where one pass loses a limb (the walk's forward pass put the near foot 55 px off in
-        // frames 76-93 while the backward pass held it) the distance weights carry a third of
-        // that into the result; BlendPasses gives such a limb to the pass that fits the keyframe
-        // appearance better (GradientTrackerOptions::blend_residual_power).
+        // keyframe pose exactly (R18); BlendPasses gives a limb that one pass lost to the pass
+        // that fits the keyframe appearance better (RefineOptions::Blend).
         const double t = static_cast<double>(i) / (n - 1);
-        out.trajectory.at(frame) = BlendPasses(f, b, fs, bs, t, options);
+        out.trajectory.at(frame) = BlendPasses(f, b, fs, bs, t, options.blend);
         out.residual[index] = (1 - t) * fs.residual + t * bs.residual;
         const double inliers = (1 - t) * fs.inlier_fraction + t * bs.inlier_fraction;
         out.disagreement_px[index] = LandmarkDistancePx(model, camera, f, b);

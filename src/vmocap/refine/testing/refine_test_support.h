@@ -1,0 +1,73 @@
+// Test support of the refinement's tests (not part of the library): a standing pose, landmark
+// distances and a fixture with a 1.7 m body seen by a 320x240 camera.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <utility>
+
+#include "vmocap/body/body_model.h"
+#include "vmocap/core/camera.h"
+#include "vmocap/core/landmarks.h"
+
+namespace vmocap::testing {
+
+inline constexpr int kWidth = 320, kHeight = 240;
+
+// A pose 3 m in front of the camera with the limbs turned in the image plane.
+inline BodyPose StandingPose() {
+  BodyPose pose;
+  pose.root_position = Eigen::Vector3d(0.05, -0.02, 3.0);
+  auto rot_z = [](double a) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()));
+  };
+  pose.rotation[Index(Part::kLUpperArm)] = rot_z(-0.45);
+  pose.rotation[Index(Part::kRUpperArm)] = rot_z(0.5);
+  pose.rotation[Index(Part::kLForearm)] = rot_z(-0.3);
+  pose.rotation[Index(Part::kRForearm)] = rot_z(0.35);
+  pose.rotation[Index(Part::kLThigh)] = rot_z(-0.12);
+  pose.rotation[Index(Part::kRThigh)] = rot_z(0.1);
+  pose.rotation[Index(Part::kLShin)] = rot_z(0.08);
+  return pose;
+}
+
+// Returns the image positions of the landmarks of `model` posed as `pose`, pixels.
+inline std::array<Eigen::Vector2d, kNumLandmarks> LandmarkPixels(const BodyModel& model,
+                                                                 const PinholeCamera& camera,
+                                                                 const BodyPose& pose) {
+  BodyKinematics k;
+  ForwardKinematics(model, pose, &k);
+  const Landmarks3d l = LandmarkPositions(model, k);
+  std::array<Eigen::Vector2d, kNumLandmarks> out;
+  for (int i = 0; i < kNumLandmarks; ++i) out[i] = camera.Project(l[i]);
+  return out;
+}
+
+// Returns the mean and max landmark distance between two poses, pixels.
+inline std::pair<double, double> LandmarkError(const BodyModel& model,
+                                               const PinholeCamera& camera,
+                                               const BodyPose& a,
+                                               const BodyPose& b) {
+  const auto pa = LandmarkPixels(model, camera, a), pb = LandmarkPixels(model, camera, b);
+  double sum = 0, max = 0;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    const double d = (pa[i] - pb[i]).norm();
+    sum += d;
+    max = std::max(max, d);
+  }
+  return {sum / kNumLandmarks, max};
+}
+
+// A 1.7 m body model seen by the default kWidth x kHeight camera.
+class RefineTest : public ::testing::Test {
+ protected:
+  RefineTest()
+      : model_(BodyDimensions::ForHeight(1.7)), camera_(PinholeCamera::Default(kWidth, kHeight)) {}
+  BodyModel model_;
+  PinholeCamera camera_;
+};
+
+}  // namespace vmocap::testing
