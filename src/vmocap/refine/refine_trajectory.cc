@@ -1,19 +1,18 @@
 // RefineTrajectory: drift correction over keyframe intervals (METHOD.md "Drift correction with
-// keyframes") on top of GradientTracker's frame steps; BlendPasses and RefineOptions::Check.
+// keyframes") with GradientTracker's frame steps on the keyframe-interval sweep; BlendPasses and
+// RefineOptions::Check.
 #include "vmocap/refine/refine_trajectory.h"
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <numeric>
 #include <optional>
 #include <utility>
 
 #include "vmocap/core/error.h"
-#include "vmocap/core/parallel.h"
 #include "vmocap/image/gray.h"
 #include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/video/keyframe_sweep.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap {
@@ -40,97 +39,56 @@ double LandmarkDistancePx(const BodyModel& model,
   return sum / kNumLandmarks;
 }
 
-// Counts the frame steps of the passes, which may run on two threads, and reports them to the
-// caller's progress callback one at a time. Once a pass has failed (the callback threw in it, e.g.
-// a cancelled job, or Stop() was called), the other pass throws Stopped at its next step.
-class StepCounter {
- public:
-  // Thrown in a pass that the other pass's failure stopped.
-  struct Stopped : std::exception {
-    const char* what() const noexcept override { return "refinement stopped"; }
-  };
-
-  StepCounter(const RefineProgress& progress, int total) : progress_(progress), total_(total) {}
-
-  // Called by a pass after each frame step.
-  void StepDone() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (stopped_) throw Stopped();
-    ++done_;
-    if (!progress_) return;
-    try {
-      progress_(done_, total_);
-    } catch (...) {
-      stopped_ = true;  // before the other pass can report another step
-      throw;
-    }
-  }
-  // Makes the other pass throw Stopped at its next step.
-  void Stop() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    stopped_ = true;
-  }
-
- private:
-  const RefineProgress& progress_;
-  const int total_;
-  int done_ = 0;
-  bool stopped_ = false;
-  std::mutex mutex_;
-};
-
+// Tracks one pass at a time from a keyframe, frame step by frame step, into a Pass.
 class IntervalRefiner {
  public:
   IntervalRefiner(const BodyModel& model,
                   const PinholeCamera& camera,
                   const DofMask& mask,
                   const Trajectory& initial,
-                  const RefineOptions& options,
-                  StepCounter* steps)
+                  const RefineOptions& options)
       : model_(model),
-        camera_(camera),
         initial_(initial),
         options_(options),
-        tracker_(model, camera, mask, options),
-        steps_(steps) {}
+        tracker_(model, camera, mask, options) {}
 
-  // Tracks from `frames[0]` (frame `first`) over frames[order...]: `forward` runs first -> last,
-  // otherwise last -> first. `frames` holds the gray images of frames first .. first +
-  // frames.size() - 1.
-  Pass Track(const std::vector<cv::Mat>& frames, int first, bool forward) {
-    const int n = static_cast<int>(frames.size());
-    auto frame_at = [&](int i) { return forward ? first + i : first + n - 1 - i; };
-    auto image_at = [&](int i) -> const cv::Mat& { return frames[forward ? i : n - 1 - i]; };
-    Pass pass;
-    pass.poses.push_back(initial_.at(frame_at(0)));
-    pass.steps.emplace_back();
-    BuildPyramid(image_at(0), &reference_);
-    tracker_.SetReference(reference_, pass.poses[0]);
+  // Starts a pass into `*pass` at keyframe `frame` (gray image `image`), from its initial pose.
+  void Start(int frame, const cv::Mat& image, Pass* pass) {
+    pass_ = pass;
+    *pass = Pass();
+    pass->poses.push_back(initial_.at(frame));
+    pass->steps.emplace_back();
+    BuildPyramid(image, &reference_);
+    tracker_.SetReference(reference_, pass->poses[0]);
     if (options_.anchor.levels > 0) {
-      BuildPyramid(image_at(0), &anchor_);  // its own buffers: reference_ and target_ are rebuilt
-      tracker_.SetAnchor(anchor_, pass.poses[0]);
+      BuildPyramid(image, &anchor_);  // its own buffers: reference_ and target_ are rebuilt
+      tracker_.SetAnchor(anchor_, pass->poses[0]);
     }
-    for (int i = 1; i < n; ++i) {
-      BuildPyramid(image_at(i), &target_);
-      const BodyPose& initial_previous = initial_.at(frame_at(i - 1));
-      const BodyPose& initial_here = initial_.at(frame_at(i));
-      // Predict: the initial trajectory's motion and the last tracked step's, weighted.
-      const PoseParameterization& param = tracker_.parameterization();
-      Eigen::VectorXd motion = PoseOffset(param, model_, initial_previous, initial_here);
-      const double w = options_.constant_velocity_weight;
-      if (i >= 2 && w > 0) {
-        motion =
-            w * PoseOffset(param, model_, pass.poses[i - 2], pass.poses[i - 1]) + (1 - w) * motion;
-      }
-      BodyPose pose = param.Apply(pass.poses.back(), motion);
-      pass.steps.push_back(tracker_.Track(target_, initial_here, &pose));
-      pass.poses.push_back(pose);
-      // The appearance is the frame just tracked (R2).
-      std::swap(reference_, target_);
-      tracker_.SetReference(reference_, pose);
-      steps_->StepDone();
+    previous_frame_ = frame;
+  }
+
+  // Tracks the pass into frame `frame` (gray image `image`), the next in the pass's order.
+  void Step(int frame, const cv::Mat& image) {
+    Pass& pass = *pass_;
+    const size_t i = pass.poses.size();
+    BuildPyramid(image, &target_);
+    const BodyPose& initial_previous = initial_.at(previous_frame_);
+    const BodyPose& initial_here = initial_.at(frame);
+    // Predict: the initial trajectory's motion and the last tracked step's, weighted.
+    const PoseParameterization& param = tracker_.parameterization();
+    Eigen::VectorXd motion = PoseOffset(param, model_, initial_previous, initial_here);
+    const double w = options_.constant_velocity_weight;
+    if (i >= 2 && w > 0) {
+      motion =
+          w * PoseOffset(param, model_, pass.poses[i - 2], pass.poses[i - 1]) + (1 - w) * motion;
     }
-    return pass;
+    BodyPose pose = param.Apply(pass.poses.back(), motion);
+    pass.steps.push_back(tracker_.Track(target_, initial_here, &pose));
+    pass.poses.push_back(pose);
+    // The appearance is the frame just tracked (R2).
+    std::swap(reference_, target_);
+    tracker_.SetReference(reference_, pose);
+    previous_frame_ = frame;
   }
 
   const TrackerTimes& times() const { return tracker_.times(); }
@@ -143,45 +101,13 @@ class IntervalRefiner {
   }
 
   const BodyModel& model_;
-  const PinholeCamera& camera_;
   const Trajectory& initial_;
   RefineOptions options_;
   GradientTracker tracker_;
   ImagePyramid reference_, target_, anchor_;
-  StepCounter* steps_;
+  Pass* pass_ = nullptr;
+  int previous_frame_ = 0;
 };
-
-// Returns the two passes of an interval, `forward` and `backward`, each run when asked for. With
-// two distinct refiners both run at once on two threads; they share the frames, model and initial
-// trajectory (read only) and `steps` (locked), so the result is the same as one after the other.
-// A failing pass stops the other, and its own exception is the one thrown.
-std::pair<Pass, Pass> TrackBothWays(IntervalRefiner& forward_refiner,
-                                    IntervalRefiner& backward_refiner,
-                                    StepCounter& steps,
-                                    const std::vector<cv::Mat>& frames,
-                                    int first,
-                                    bool forward,
-                                    bool backward) {
-  std::pair<Pass, Pass> passes;
-  if (!(forward && backward) || &forward_refiner == &backward_refiner) {
-    if (forward) passes.first = forward_refiner.Track(frames, first, true);
-    if (backward) passes.second = backward_refiner.Track(frames, first, false);
-    return passes;
-  }
-  // Runs one pass into `pass`; a pass the other's failure stopped ends quietly.
-  const auto track = [&](IntervalRefiner& refiner, bool forward_pass, Pass* pass) {
-    try {
-      *pass = refiner.Track(frames, first, forward_pass);
-    } catch (const StepCounter::Stopped&) {
-    } catch (...) {
-      steps.Stop();
-      throw;
-    }
-  };
-  RunAtOnce([&] { track(forward_refiner, true, &passes.first); },
-            [&] { track(backward_refiner, false, &passes.second); });
-  return passes;
-}
 
 }  // namespace
 
@@ -280,31 +206,15 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
   out.confidence.assign(num_frames, 1.0);
   out.disagreement_px.assign(num_frames, 0.0);
 
-  std::vector<int> keys;
-  for (int k : keyframes) {
-    if (k >= first && k <= last) keys.push_back(k);
-  }
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  const std::vector<int> keys = KeyframesInRange(first, last, keyframes);
   if (keys.empty()) {
     out.confidence.assign(num_frames, 0.0);
     out.mean_confidence = 0;
     return out;
   }
-
-  // Segments: [first, k0] backward only, [k_i, k_i+1] both ways, [k_last, last] forward only.
-  struct Segment {
-    int begin, end;
-    bool forward, backward;
-  };
-  std::vector<Segment> segments;
-  if (keys.front() > first) segments.push_back({first, keys.front(), false, true});
-  for (size_t i = 0; i + 1 < keys.size(); ++i) {
-    if (keys[i + 1] > keys[i] + 1) segments.push_back({keys[i], keys[i + 1], true, true});
-  }
-  if (keys.back() < last) segments.push_back({keys.back(), last, true, false});
-  int total_steps = 0;
-  for (const Segment& s : segments) total_steps += (s.end - s.begin) * (s.forward + s.backward);
+  // Runs of adjacent keyframes leave nothing to track between them.
+  const std::vector<SweepInterval> intervals =
+      KeyframeIntervals(first, last, keys, /*skip_adjacent=*/true);
   // The disagreement that halves a frame's confidence, in pixels: a share of the body's standing
   // height as seen at the first keyframe, so the same motion gets the same confidence at any
   // resolution or distance.
@@ -314,34 +224,28 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
 
   // One refiner per direction when the forward and backward passes of an interval run at once
   // (each holds its pyramids and raster buffers); one for both otherwise.
-  StepCounter step_counter(progress, total_steps);
-  IntervalRefiner forward_refiner(model, camera, mask, initial, options, &step_counter);
+  IntervalRefiner forward_refiner(model, camera, mask, initial, options);
   std::optional<IntervalRefiner> second_refiner;
-  if (options.parallel_passes)
-    second_refiner.emplace(model, camera, mask, initial, options, &step_counter);
+  if (options.parallel_passes) second_refiner.emplace(model, camera, mask, initial, options);
   IntervalRefiner& backward_refiner = second_refiner ? *second_refiner : forward_refiner;
-  std::vector<cv::Mat> frames;  // gray frames of the current segment only
-  cv::Mat bgr;
-  int next_to_read = first;
-  for (const Segment& s : segments) {
-    // Keep the shared end frame of the previous segment, read the rest in order.
-    std::vector<cv::Mat> kept;
-    if (!frames.empty() && next_to_read - 1 == s.begin) kept.push_back(frames.back());
-    frames = std::move(kept);
-    // Frames between segments (runs of adjacent keyframes) are decoded and dropped: reading stays
-    // sequential, which is the video reader's fast path.
-    for (; next_to_read < s.begin; ++next_to_read) video.Read(next_to_read, &bgr);
-    for (int f = s.begin + static_cast<int>(frames.size()); f <= s.end; ++f) {
-      VMOCAP_CHECK(f == next_to_read) << "frame " << f << " expected " << next_to_read;
-      video.Read(f, &bgr);
-      cv::Mat gray;
-      ToGray8(bgr, &gray);
-      frames.push_back(std::move(gray));
-      ++next_to_read;
-    }
+  Pass forward, backward;
+
+  SweepPasses<cv::Mat> passes;
+  passes.decode = [](const cv::Mat& bgr, cv::Mat* gray) { ToGray8(bgr, gray); };
+  passes.start_forward = [&](const SweepInterval& s, const cv::Mat& image) {
+    forward_refiner.Start(s.begin, image, &forward);
+  };
+  passes.step_forward = [&](int frame, const cv::Mat& image) {
+    forward_refiner.Step(frame, image);
+  };
+  passes.start_backward = [&](const SweepInterval& s, const cv::Mat& image) {
+    backward_refiner.Start(s.end, image, &backward);
+  };
+  passes.step_backward = [&](int frame, const cv::Mat& image) {
+    backward_refiner.Step(frame, image);
+  };
+  passes.finish = [&](const SweepInterval& s) {
     const int n = s.end - s.begin + 1;
-    const auto [forward, backward] = TrackBothWays(
-        forward_refiner, backward_refiner, step_counter, frames, s.begin, s.forward, s.backward);
     for (int i = 0; i < n; ++i) {
       const int frame = s.begin + i;
       const bool is_key = std::binary_search(keys.begin(), keys.end(), frame);
@@ -375,7 +279,9 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
         out.steps_not_converged += !pass.steps[k].converged;
       }
     }
-  }
+  };
+  SweepIntervals(video, intervals, passes, options.parallel_passes, progress);
+
   out.times = forward_refiner.times();
   if (second_refiner) out.times += second_refiner->times();
   out.mean_residual = std::accumulate(out.residual.begin(), out.residual.end(), 0.0) / num_frames;

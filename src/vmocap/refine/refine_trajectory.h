@@ -165,8 +165,9 @@ using RefineProgress = std::function<void(int done, int total)>;
 // exact) against `video` for `model` seen by `camera`, moving only the DOFs `mask` leaves free:
 // each interval between consecutive `keyframes` is tracked forward and backward and blended;
 // frames before the first or after the last keyframe are tracked from the nearest keyframe only.
-// The result does not depend on options.parallel_passes. Frames are read once, in order; only the
-// current interval's gray frames are held. With no keyframe in range the initial trajectory is
+// The result does not depend on options.parallel_passes. Frames are read once, in order, by the
+// keyframe-interval sweep (video/keyframe_sweep.h): only the current interval's gray frames are
+// held (one frame after the last keyframe). With no keyframe in range the initial trajectory is
 // returned with confidence 0. Throws what `video` throws for an undecodable frame.
 RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const BodyModel& model,
