@@ -16,14 +16,13 @@ void TrackOptions::Check() const {
   VMOCAP_CHECK(fit.out_of_plane_above_px == KeyframeFitOptions{}.out_of_plane_above_px)
       << "fit.out_of_plane_above_px " << fit.out_of_plane_above_px
       << ": set TrackOptions::out_of_plane_above_px instead";
-  VMOCAP_CHECK(refinement.pyramid_levels == GradientTrackerOptions{}.pyramid_levels)
-      << "refinement.pyramid_levels " << refinement.pyramid_levels
+  VMOCAP_CHECK(refinement.pyramid.levels == RefineOptions{}.pyramid.levels)
+      << "refinement.pyramid.levels " << refinement.pyramid.levels
       << ": set TrackOptions::pyramid_levels instead";
-  VMOCAP_CHECK(refinement.finest_level == GradientTrackerOptions{}.finest_level)
-      << "refinement.finest_level " << refinement.finest_level
+  VMOCAP_CHECK(refinement.pyramid.finest_level == RefineOptions{}.pyramid.finest_level)
+      << "refinement.pyramid.finest_level " << refinement.pyramid.finest_level
       << ": set TrackOptions::finest_level instead";
-  VMOCAP_CHECK(refinement.constant_velocity_weight ==
-               GradientTrackerOptions{}.constant_velocity_weight)
+  VMOCAP_CHECK(refinement.constant_velocity_weight == RefineOptions{}.constant_velocity_weight)
       << "refinement.constant_velocity_weight " << refinement.constant_velocity_weight
       << ": set TrackOptions::constant_velocity_weight instead";
   VMOCAP_CHECK(!out_of_plane_above_px || *out_of_plane_above_px >= 0)

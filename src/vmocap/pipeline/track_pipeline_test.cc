@@ -112,8 +112,7 @@ TEST(SetupRefinement, DerivesWhatTheCallerLeftUnset) {
   RefinementSetup setup = SetupRefinement(BodyOfExtent(870), {}, options);
   EXPECT_EQ(setup.options.pyramid_levels, 5);  // the shelf reach at 1920x1440
   EXPECT_EQ(setup.options.finest_level, 1);
-  EXPECT_EQ(setup.options.constant_velocity_weight,
-            GradientTrackerOptions{}.constant_velocity_weight);
+  EXPECT_EQ(setup.options.constant_velocity_weight, RefineOptions{}.constant_velocity_weight);
   options.init = InitialTrajectoryKind::kLinear;
   EXPECT_EQ(SetupRefinement(BodyOfExtent(870), {}, options).options.constant_velocity_weight, 1.0);
 }
