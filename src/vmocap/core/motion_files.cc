@@ -200,30 +200,39 @@ MotionFile ReadMotionFile(const fs::path& path) {
     const json& f = frames[i];
     MotionFrame frame;
     frame.frame = FrameIndex(Field(f, "frame", path, where), path, where + ".frame");
-    const char* key2d = f.contains("joints") ? "joints" : "joints2d";
+    // result.json's "joints" has all 20 landmarks; the truth layout's "joints2d" may have fewer
+    // (a detector's reference lacks head_top, chest and the hand tips).
+    const bool result_layout = f.contains("joints");
+    const char* key2d = result_layout ? "joints" : "joints2d";
     const json& joints = Field(f, key2d, path, where);
-    std::array<bool, kNumLandmarks> have{};
+    if (!joints.is_object())
+      throw InputError(path.string(), where + "." + key2d, "expected an object {landmark: [x, y]}");
+    frame.has_joint.fill(false);
     for (const auto& [name, value] : joints.items()) {
       const Landmark l = LandmarkKey(name, path, where + "." + key2d);
       frame.joints[Index(l)] = Point2(value, path, where + "." + key2d + "." + name);
-      have[Index(l)] = true;
+      frame.has_joint[Index(l)] = true;
     }
-    for (int l = 0; l < kNumLandmarks; ++l) {
-      if (!have[l]) {
+    for (int l = 0; result_layout && l < kNumLandmarks; ++l) {
+      if (!frame.has_joint[l]) {
         throw InputError(path.string(),
                          where + "." + key2d,
                          "landmark " + LandmarkName(LandmarkAt(l)) + " missing (all 20 expected)");
       }
     }
-    if (f.contains("joints3d")) {
+    const char* key3d = f.contains("joints3d")       ? "joints3d"
+                        : f.contains("joints3d_cam") ? "joints3d_cam"
+                                                     : nullptr;
+    if (key3d && f[key3d].is_object() && !f[key3d].empty()) {
       Landmarks3d p3;
-      std::array<bool, kNumLandmarks> have3{};
-      for (const auto& [name, value] : f["joints3d"].items()) {
-        const Landmark l = LandmarkKey(name, path, where + ".joints3d");
-        p3[Index(l)] = Point3(value, path, where + ".joints3d." + name);
-        have3[Index(l)] = true;
+      for (Eigen::Vector3d& p : p3) p.setZero();
+      frame.has_joint3d.fill(false);
+      for (const auto& [name, value] : f[key3d].items()) {
+        const Landmark l = LandmarkKey(name, path, where + "." + key3d);
+        p3[Index(l)] = Point3(value, path, where + "." + key3d + "." + name);
+        frame.has_joint3d[Index(l)] = true;
       }
-      if (std::all_of(have3.begin(), have3.end(), [](bool b) { return b; })) frame.joints3d = p3;
+      frame.joints3d = p3;
     }
     if (f.contains("visible")) {
       std::array<bool, kNumLandmarks> visible;
@@ -259,13 +268,15 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     f["frame"] = frame.frame;
     json joints = json::object();
     for (int l = 0; l < kNumLandmarks; ++l) {
-      joints[LandmarkName(LandmarkAt(l))] = {frame.joints[l].x(), frame.joints[l].y()};
+      if (frame.has_joint[l])
+        joints[LandmarkName(LandmarkAt(l))] = {frame.joints[l].x(), frame.joints[l].y()};
     }
     f["joints"] = joints;
     if (as_truth) f["joints2d"] = joints;
     if (frame.joints3d) {
       json j3 = json::object();
       for (int l = 0; l < kNumLandmarks; ++l) {
+        if (!frame.has_joint3d[l]) continue;
         const Eigen::Vector3d& p = (*frame.joints3d)[l];
         j3[LandmarkName(LandmarkAt(l))] = {p.x(), p.y(), p.z()};
       }

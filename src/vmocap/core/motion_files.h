@@ -58,11 +58,22 @@ void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const std::file
 // default.
 PinholeCamera CameraFor(const KeysFile& keys, int width, int height);
 
+// Returns a per-landmark mask with every landmark set.
+inline std::array<bool, kNumLandmarks> AllLandmarks() {
+  std::array<bool, kNumLandmarks> all;
+  all.fill(true);
+  return all;
+}
+
 // One frame of measured (or true) motion.
 struct MotionFrame {
   int frame = 0;
-  std::array<Eigen::Vector2d, kNumLandmarks> joints;  // pixels, all 20
-  std::optional<Landmarks3d> joints3d;                // camera frame, metres
+  std::array<Eigen::Vector2d, kNumLandmarks> joints;  // pixels; those in has_joint
+  // Which landmarks `joints` gives: all 20 in result.json; a truth-layout file ("joints2d", e.g. a
+  // learned detector's reference) may give fewer. Entries not set hold no value.
+  std::array<bool, kNumLandmarks> has_joint = AllLandmarks();
+  std::optional<Landmarks3d> joints3d;  // camera frame, metres; those in has_joint3d
+  std::array<bool, kNumLandmarks> has_joint3d = AllLandmarks();
   // false where hidden: truth.json by the rendered figure, result.json by the fitted model
   std::optional<std::array<bool, kNumLandmarks>> visible;
   std::optional<double> residual;    // refinement residual (intensity units, 0-255 scale)
@@ -79,7 +90,9 @@ struct MotionFile {
   std::vector<MotionFrame> frames;
 };
 
-// Returns the motion in `path`; reads "joints" or, for truth.json, "joints2d". Throws InputError.
+// Returns the motion in `path`. 2D: "joints" (all 20 landmarks required) or, in the truth layout,
+// "joints2d" (any subset). 3D: "joints3d" or, in rendered clips' truth, "joints3d_cam" (camera
+// frame; any subset). Throws InputError.
 MotionFile ReadMotionFile(const std::filesystem::path& path);
 // Returns result.json text; with `as_truth`, also writes "joints2d" (truth.json layout).
 std::string MotionToJson(const MotionFile& motion, bool as_truth = false);

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+
 #include "vmocap/core/error.h"
 
 namespace vmocap {
@@ -104,6 +107,79 @@ TEST(ComputeStats, OddAndEvenMedians) {
   EXPECT_EQ(ComputeStats({3, 1, 2}).median, 2);
   EXPECT_EQ(ComputeStats({4, 1, 2, 3}).median, 2.5);
   EXPECT_EQ(ComputeStats({}).count, 0);
+}
+
+// A 3D figure with distinct limb joints (not collinear), so that the similarity alignment is
+// unique.
+MotionFile Figure3d(int frames) {
+  MotionFile m = Figure(frames);
+  for (MotionFrame& f : m.frames) {
+    for (int l = 0; l < kNumLandmarks; ++l)
+      (*f.joints3d)[l] = Eigen::Vector3d(0.1 * std::sin(l), 0.08 * l, 3 + 0.05 * std::cos(3 * l));
+  }
+  return m;
+}
+
+TEST(Evaluate, PaMpjpeIgnoresASimilarityTransformAndMpjpeOnlyTheRootShift) {
+  const MotionFile truth = Figure3d(3);
+  MotionFile result = truth;
+  const Eigen::Matrix3d rotation =
+      Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  for (MotionFrame& f : result.frames) {
+    for (Eigen::Vector3d& p : *f.joints3d) p = 1.3 * rotation * p + Eigen::Vector3d(0.2, -0.1, 1);
+  }
+  Evaluation ev = Evaluate(result, truth, {}, "r.json");
+  ASSERT_TRUE(ev.pa_mpjpe_m && ev.mpjpe_root_m);
+  EXPECT_EQ(ev.pa_mpjpe_m->count, 3);
+  EXPECT_LT(ev.pa_mpjpe_m->max, 1e-9);
+  EXPECT_GT(ev.mpjpe_root_m->mean, 0.01);  // rotated and scaled: not undone by a root shift
+
+  // A pure translation is undone by the root alignment; one wrist 0.1 m off adds 0.1 / 12 m.
+  result = truth;
+  for (MotionFrame& f : result.frames) {
+    for (Eigen::Vector3d& p : *f.joints3d) p += Eigen::Vector3d(0.5, 0, 0);
+    (*f.joints3d)[Index(Landmark::kLWrist)] += Eigen::Vector3d(0, 0.1, 0);
+  }
+  ev = Evaluate(result, truth, {}, "r.json");
+  ASSERT_TRUE(ev.mpjpe_root_m);
+  EXPECT_NEAR(ev.mpjpe_root_m->mean, 0.1 / 12, 1e-12);
+  // The least-squares alignment spreads the outlier over the joints.
+  EXPECT_GT(ev.pa_mpjpe_m->mean, 0.0);
+  EXPECT_LT(ev.pa_mpjpe_m->max, 0.1);
+}
+
+TEST(Evaluate, PartialReferenceComparesOnlyWhatBothGive) {
+  const MotionFile result = Figure3d(4);
+  MotionFile reference = result;
+  for (MotionFrame& f : reference.frames) {
+    f.has_joint[Index(Landmark::kHeadTop)] = false;
+    f.has_joint[Index(Landmark::kLHandTip)] = false;
+    f.joints[Index(Landmark::kHeadTop)] = Eigen::Vector2d(1e6, 1e6);  // never read
+    f.joints[Index(Landmark::kRKnee)] += Eigen::Vector2d(0, 6);
+    f.has_joint3d.fill(false);
+    f.has_joint3d[Index(Landmark::kLHip)] = f.has_joint3d[Index(Landmark::kRHip)] = true;
+    f.has_joint3d[Index(Landmark::kLKnee)] = f.has_joint3d[Index(Landmark::kRKnee)] = true;
+  }
+  const Evaluation ev = Evaluate(result, reference, {}, "r.json", {1, 3});
+  EXPECT_EQ(ev.frames_compared, 2);
+  EXPECT_EQ(ev.frames, (std::vector<int>{0, 2}));
+  EXPECT_EQ(ev.error2d_px.count, 2 * 18);
+  EXPECT_NEAR(ev.error2d_px.mean, 6.0 / 18, 1e-12);
+  EXPECT_TRUE(std::isnan(ev.landmark_mean_px[Index(Landmark::kHeadTop)]));
+  // Body height: the reference's extent without its head top, landmarks 1..19: 180 px.
+  EXPECT_NEAR(ev.body_height_px, 180.0, 1e-9);
+  ASSERT_TRUE(ev.mpjpe_root_m && ev.pa_mpjpe_m);  // 4 limb joints, root from the hips
+  EXPECT_LT(ev.mpjpe_root_m->max, 1e-12);
+  EXPECT_THROW(Evaluate(result, reference, {}, "r.json", {0, 1, 2, 3}), InputError);
+}
+
+TEST(ParseFrameList, FramesAndRanges) {
+  EXPECT_EQ(ParseFrameList("0,45:47,99", "--skip-frames"), (std::vector<int>{0, 45, 46, 47, 99}));
+  EXPECT_TRUE(ParseFrameList("", "--skip-frames").empty());
+  EXPECT_THROW(ParseFrameList("3:1", "--skip-frames"), InputError);
+  EXPECT_THROW(ParseFrameList("x", "--skip-frames"), InputError);
+  EXPECT_THROW(ParseFrameList("-2", "--skip-frames"), InputError);
+  EXPECT_THROW(ParseFrameList("4294967316", "--skip-frames"), InputError);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // renders a walk seen from the side with exact ground truth): the template + IK trajectory must be
 // much closer to the truth than linear interpolation between the start and end keyframes (issue 4).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -49,8 +50,8 @@ SynthResult RenderWalk(const std::filesystem::path& dir) {
 }
 
 TEST(PipelineAccuracy, EndToEndOnASyntheticWalk) {
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::TempDir()) / "vmocap_track_accuracy_walk";
+  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) /
+                                    ("vmocap_track_accuracy_walk_" + std::to_string(::getpid()));
   const SynthResult clip = RenderWalk(dir);
 
   TrackOptions options;
@@ -81,8 +82,8 @@ TEST(PipelineAccuracy, EndToEndOnASyntheticWalk) {
 // The IK stage alone: the same clip with the tracked points taken from the ground truth (a perfect
 // tracker). What remains is the planar model's error against the 3D motion.
 TEST(PipelineAccuracy, TemplateIkFromExactTracksIsCloseToTheTruth) {
-  const std::filesystem::path dir =
-      std::filesystem::path(testing::TempDir()) / "vmocap_track_accuracy_exact";
+  const std::filesystem::path dir = std::filesystem::path(testing::TempDir()) /
+                                    ("vmocap_track_accuracy_exact_" + std::to_string(::getpid()));
   const SynthResult clip = RenderWalk(dir);
   const PinholeCamera camera = CameraFor(clip.keys, 320, 240);
   const KeyframeFit fit = FitKeyframes(clip.keys, camera, "keys.json");

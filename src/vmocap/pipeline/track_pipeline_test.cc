@@ -3,6 +3,7 @@
 #include "vmocap/pipeline/track_pipeline.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <limits>
@@ -110,8 +111,8 @@ FittedBody BodyOfExtent(double extent_px) {
 TEST(SetupRefinement, DerivesWhatTheCallerLeftUnset) {
   TrackOptions options;
   RefinementSetup setup = SetupRefinement(BodyOfExtent(870), {}, options);
-  EXPECT_EQ(setup.options.pyramid_levels, 5);  // the shelf reach at 1920x1440
-  EXPECT_EQ(setup.options.finest_level, 1);
+  EXPECT_EQ(setup.options.pyramid.levels, 5);  // the shelf reach at 1920x1440
+  EXPECT_EQ(setup.options.pyramid.finest_level, 1);
   EXPECT_EQ(setup.options.constant_velocity_weight, RefineOptions{}.constant_velocity_weight);
   options.init = InitialTrajectoryKind::kLinear;
   EXPECT_EQ(SetupRefinement(BodyOfExtent(870), {}, options).options.constant_velocity_weight, 1.0);
@@ -124,8 +125,8 @@ TEST(SetupRefinement, KeepsWhatTheCallerSet) {
   options.finest_level = 0;
   options.constant_velocity_weight = 0.25;
   const RefinementSetup setup = SetupRefinement(BodyOfExtent(870), {}, options);
-  EXPECT_EQ(setup.options.pyramid_levels, 3);
-  EXPECT_EQ(setup.options.finest_level, 0);
+  EXPECT_EQ(setup.options.pyramid.levels, 3);
+  EXPECT_EQ(setup.options.pyramid.finest_level, 0);
   EXPECT_EQ(setup.options.constant_velocity_weight, 0.25);
 }
 
@@ -142,7 +143,7 @@ TEST(FitOptionsFor, FitsIn3dFor3dMotionUnlessTheCallerSaysOtherwise) {
 TEST(TrackOptions, CheckRejectsFieldsTheOptionalsStandFor) {
   TrackOptions{}.Check();
   TrackOptions options;
-  options.refinement.pyramid_levels = 6;  // would be replaced: set options.pyramid_levels
+  options.refinement.pyramid.levels = 6;  // would be replaced: set options.pyramid_levels
   EXPECT_THROW(options.Check(), std::logic_error);
   options = {};
   options.refinement.constant_velocity_weight = 1;
@@ -184,7 +185,8 @@ struct TinyClip {
   std::filesystem::path video;
   KeysFile keys;
   TinyClip(const std::string& name, int frames, const std::vector<int>& keyframes) {
-    video = std::filesystem::path(testing::TempDir()) / (name + ".mp4");
+    video = std::filesystem::path(testing::TempDir()) /
+            (name + "_" + std::to_string(::getpid()) + ".mp4");
     VideoWriter writer(video, 160, 120, 25);
     for (int i = 0; i < frames; ++i)
       writer.Write(cv::Mat(120, 160, CV_8UC3, cv::Scalar(90, 100, 110)));
