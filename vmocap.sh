@@ -18,6 +18,9 @@ install_dependencies() {
   for p in "${PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
+  # npm installs the detector's npm package (detect/package-lock.json); checked as a command, since
+  # another Node.js build (NodeSource's) may provide it instead of Debian's packages.
+  command -v npm >/dev/null || missing+=(nodejs npm)
   ((${#missing[@]} == 0)) && return 0
   echo "vmocap.sh: installing ${missing[*]}" >&2
   local sudo=""
@@ -32,6 +35,17 @@ build() {
   # shellcheck disable=SC2086
   cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release ${VMOCAP_CMAKE_ARGS:-} >/dev/null
   cmake --build "$BUILD" -j"$(nproc)"
+  install_detector
+}
+
+# vmocap detect's npm package (MediaPipe Pose, pinned by detect/package-lock.json) into
+# detect/node_modules. Not fatal: everything else works without it, and vmocap detect says what is
+# missing.
+install_detector() {
+  [[ -f $ROOT/detect/node_modules/@mediapipe/pose/pose.js ]] && return 0
+  echo "vmocap.sh: installing the detector's npm package into detect/node_modules" >&2
+  (cd "$ROOT/detect" && npm ci --no-audit --no-fund --loglevel=error) ||
+    echo "vmocap.sh: warning: npm ci failed in detect/; vmocap detect will not run" >&2
 }
 
 case "${1:-}" in

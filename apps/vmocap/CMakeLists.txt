@@ -10,7 +10,7 @@ file(GLOB VMOCAP_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 add_executable(vmocap main.cc experiment.cc ${VMOCAP_COMMAND_SOURCES})
 target_link_libraries(vmocap PRIVATE vmocap_cli_options)
 # Every module library the commands use; a module that is not there yet is skipped.
-foreach(module core video image body render bvh synth track ik trajectory refine pipeline eval editor)
+foreach(module core video image body render bvh synth track ik trajectory refine pipeline eval detect editor)
   if(TARGET vmocap_${module})
     target_link_libraries(vmocap PRIVATE vmocap_${module})
   endif()

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# `vmocap detect`'s bad input (registered with CTest as detect_cli): exit 2 with a message naming the
+# option or the file, checked before any browser starts (so no chromium or npm package is needed), and
+# nothing written. Usage: detect_cli_test.sh VMOCAP_BINARY WORK_DIR
+set -uo pipefail
+VMOCAP=$1
+TMP=$2
+rm -rf "$TMP"
+mkdir -p "$TMP"
+failures=0
+passes=0
+
+# expect CODE PATTERN -- command...: runs the command, checks its exit code and that its output
+# matches PATTERN (grep -E).
+expect() {
+  local code=$1 pattern=$2
+  shift 3
+  "$@" >"$TMP/stdout" 2>"$TMP/stderr"
+  local got=$?
+  if [[ $got -ne $code ]] || ! grep -qE -- "$pattern" "$TMP/stderr" "$TMP/stdout"; then
+    echo "FAIL: $* -> exit $got (expected $code, output matching '$pattern'), output:"
+    sed 's/^/    /' "$TMP/stderr" "$TMP/stdout" | head -5
+    failures=$((failures + 1))
+  else
+    passes=$((passes + 1))
+  fi
+}
+
+"$VMOCAP" synth --motion builtin:walk --out "$TMP/clip" --frames 0:2 --size 64x48 >/dev/null || {
+  echo "FAIL: vmocap synth"; exit 1; }
+V=$TMP/clip/video.mp4
+OUT=$TMP/out.json
+echo "not a video" >"$TMP/text.mp4"
+
+expect 0 "--model" -- "$VMOCAP" detect --help
+expect 2 "missing.mp4: no such video file" -- "$VMOCAP" detect "$TMP/missing.mp4" --out "$OUT"
+expect 2 "text.mp4: cannot be read as a video" -- "$VMOCAP" detect "$TMP/text.mp4" --out "$OUT"
+expect 2 "--out is required" -- "$VMOCAP" detect "$V"
+expect 2 "--model: got 'medium', expected lite, full or heavy" -- "$VMOCAP" detect "$V" --out "$OUT" --model medium
+expect 2 "--frames: got '5:2', expected A:B" -- "$VMOCAP" detect "$V" --out "$OUT" --frames 5:2
+expect 2 "--frames: got 'x', expected A:B" -- "$VMOCAP" detect "$V" --out "$OUT" --frames x
+expect 2 "--frames: got '0:3', but .*video.mp4 has 3 frames \(0..2\)" -- "$VMOCAP" detect "$V" --out "$OUT" --frames 0:3
+expect 2 "--out: its folder .*/no_such_folder does not exist" -- "$VMOCAP" detect "$V" --out "$TMP/no_such_folder/d.json"
+expect 2 "refusing to overwrite" -- "$VMOCAP" detect "$V" --out "$V"
+# What to install, when the environment lacks it (bad input too: nothing vmocap can fix).
+expect 2 "/nonexistent/chromium: chromium is not installed there: .*apt-get install chromium" -- \
+  env VMOCAP_CHROMIUM=/nonexistent/chromium "$VMOCAP" detect "$V" --out "$OUT"
+mkdir -p "$TMP/assets_without_page" "$TMP/assets_without_package"
+expect 2 "detect.html: the detector's page is missing" -- \
+  env VMOCAP_CHROMIUM=/bin/true VMOCAP_DETECT_DIR="$TMP/assets_without_page" "$VMOCAP" detect "$V" --out "$OUT"
+touch "$TMP/assets_without_package/"{detect.html,detect.js,pose_detector.js}
+expect 2 "pose.js: the npm package @mediapipe/pose is not installed: .*npm ci" -- \
+  env VMOCAP_CHROMIUM=/bin/true VMOCAP_DETECT_DIR="$TMP/assets_without_package" "$VMOCAP" detect "$V" --out "$OUT"
+[[ ! -e $OUT ]] || { echo "FAIL: a failed run wrote $OUT"; failures=$((failures + 1)); }
+
+echo "detect_cli: $passes passed, $failures failed"
+[[ $failures -eq 0 ]]

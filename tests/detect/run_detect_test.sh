@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# End-to-end test of `vmocap detect` (registered with CTest as detect_e2e).
+#   run_detect_test.sh VMOCAP_BINARY WORK_DIR
+# Runs the lite model on a short clip: ../shared/data/renders/jacks_front frames 0:4 when present
+# (checked against its truth.json), else a synthetic walk of 10 frames (vmocap synth). Checks the
+# landmarks (inside the image, on the figure: compare_detections.mjs) and that a second run writes the
+# same bytes. Exits 77 (CTest: skipped) when chromium, node or the npm package cannot be had.
+set -euo pipefail
+SKIP=77
+VMOCAP=$(realpath "$1")
+WORK=$2
+HERE=$(cd "$(dirname "$0")" && pwd)
+DETECT_DIR=$(cd "$HERE/../../detect" && pwd)
+SHARED=${VMOCAP_SHARED_DIR:-$HERE/../../../shared}
+
+CHROMIUM=${VMOCAP_CHROMIUM:-/usr/bin/chromium}
+[[ -x $CHROMIUM ]] || { echo "SKIP: $CHROMIUM is not installed (apt-get install chromium)"; exit $SKIP; }
+command -v node >/dev/null || { echo "SKIP: node is not installed (apt-get install nodejs npm)"; exit $SKIP; }
+if [[ ! -f $DETECT_DIR/node_modules/@mediapipe/pose/pose.js ]]; then
+  echo "installing @mediapipe/pose into $DETECT_DIR/node_modules"
+  if ! (cd "$DETECT_DIR" && npm ci --no-audit --no-fund --loglevel=error); then
+    echo "SKIP: npm could not install @mediapipe/pose (offline? no npm?)"
+    exit $SKIP
+  fi
+fi
+
+rm -rf "$WORK"
+mkdir -p "$WORK"
+RENDER=$SHARED/data/renders/jacks_front
+if [[ -f $RENDER/video.mp4 && -f $RENDER/truth.json ]]; then
+  VIDEO=$RENDER/video.mp4
+  TRUTH=$RENDER/truth.json
+  FRAMES=0:4
+  # MediaPipe lite is 2-3% of the body height off on these frames; the bound leaves room, and still
+  # fails a detection off the figure or with a wrong pixel convention or landmark mapping.
+  LIMITS=(--max-mean-percent 6 --max-median-percent 5)
+else
+  echo "(../shared/data absent: a synthetic walk instead of the render)"
+  "$VMOCAP" synth --motion builtin:walk --out "$WORK/clip" --frames 0:9 >/dev/null
+  VIDEO=$WORK/clip/video.mp4
+  TRUTH=$WORK/clip/truth.json
+  FRAMES=0:9
+  LIMITS=(--max-mean-percent 8 --max-median-percent 6)
+fi
+
+echo "vmocap detect $VIDEO --frames $FRAMES --model lite"
+"$VMOCAP" detect "$VIDEO" --out "$WORK/detections.json" --model lite --frames "$FRAMES" 2>"$WORK/stderr1.txt" || {
+  cat "$WORK/stderr1.txt"; echo "FAIL: vmocap detect failed"; exit 1; }
+cat "$WORK/stderr1.txt"
+# Progress reaches stderr even though it is not a terminal here.
+grep -q "detecting: .* frames, .* fps, ETA" "$WORK/stderr1.txt" || { echo "FAIL: no progress on stderr"; exit 1; }
+node "$HERE/compare_detections.mjs" "$WORK/detections.json" "$TRUTH" --min-found 1 "${LIMITS[@]}"
+node -e '
+  const d = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+  const [a, b] = process.argv[2].split(":").map(Number);
+  const fail = (m) => { console.error("FAIL: " + m); process.exit(1); };
+  if (d.version !== 1 || d.model !== "lite" || d.detector !== "mediapipe-pose") fail("header " + JSON.stringify(d).slice(0, 200));
+  if (!/^@mediapipe\/pose@0\.5\./.test(d.package)) fail("package " + d.package);
+  if (d.frames.length !== b - a + 1 || d.frames[0].frame !== a) fail("frames " + d.frames.map((f) => f.frame));
+  const expected = ["l_ankle", "l_elbow", "l_hip", "l_knee", "l_shoulder", "l_toe", "l_wrist", "neck", "pelvis",
+    "r_ankle", "r_elbow", "r_hip", "r_knee", "r_shoulder", "r_toe", "r_wrist"].join();
+  for (const f of d.frames) {
+    if (Object.keys(f.joints).sort().join() !== expected) fail(`frame ${f.frame} joints ${Object.keys(f.joints)}`);
+    if (Object.keys(f.joints3d_world).sort().join() !== expected) fail(`frame ${f.frame} joints3d_world`);
+    // World landmarks: metres, hip-centred, y down: the shoulders above the hips, within a body size.
+    const w = f.joints3d_world;
+    if (!(Math.abs(w.pelvis[0]) < 0.05 && Math.abs(w.pelvis[1]) < 0.05)) fail(`frame ${f.frame} pelvis ${w.pelvis}`);
+    if (!(w.neck[1] < -0.3 && w.neck[1] > -0.8)) fail(`frame ${f.frame} neck height ${w.neck}`);
+    if (!f.extra_joints.nose || !f.extra_joints.left_heel) fail(`frame ${f.frame} extra_joints`);
+  }
+  console.log("format: OK");
+' "$WORK/detections.json" "$FRAMES"
+
+# The same input gives the same bytes.
+"$VMOCAP" detect "$VIDEO" --out "$WORK/detections2.json" --model lite --frames "$FRAMES" 2>/dev/null >/dev/null
+cmp "$WORK/detections.json" "$WORK/detections2.json" || { echo "FAIL: a second run wrote different output"; exit 1; }
+echo "deterministic: OK"
+echo "PASS"
