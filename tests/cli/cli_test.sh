@@ -8,20 +8,8 @@ trap 'rm -rf "$TMP"' EXIT
 failures=0
 passes=0
 
-# expect CODE PATTERN -- command...: runs the command, checks its exit code and that stderr matches PATTERN.
-expect() {
-  local code=$1 pattern=$2
-  shift 3
-  "$@" >"$TMP/stdout" 2>"$TMP/stderr"
-  local got=$?
-  if [[ $got -ne $code ]] || ! grep -qE -- "$pattern" "$TMP/stderr" "$TMP/stdout"; then
-    echo "FAIL: $* -> exit $got (expected $code), output:"
-    sed 's/^/    /' "$TMP/stderr" | head -5
-    failures=$((failures + 1))
-  else
-    passes=$((passes + 1))
-  fi
-}
+# shellcheck source=../cli/expect.sh
+source "$(dirname "${BASH_SOURCE[0]}")/expect.sh"
 
 # A tiny valid result/truth pair.
 python3 - "$TMP" <<'PY'

@@ -10,21 +10,8 @@ mkdir -p "$TMP"
 failures=0
 passes=0
 
-# expect CODE PATTERN -- command...: runs the command, checks its exit code and that its output
-# matches PATTERN (grep -E).
-expect() {
-  local code=$1 pattern=$2
-  shift 3
-  "$@" >"$TMP/stdout" 2>"$TMP/stderr"
-  local got=$?
-  if [[ $got -ne $code ]] || ! grep -qE -- "$pattern" "$TMP/stderr" "$TMP/stdout"; then
-    echo "FAIL: $* -> exit $got (expected $code, output matching '$pattern'), output:"
-    sed 's/^/    /' "$TMP/stderr" "$TMP/stdout" | head -5
-    failures=$((failures + 1))
-  else
-    passes=$((passes + 1))
-  fi
-}
+# shellcheck source=../cli/expect.sh
+source "$(dirname "${BASH_SOURCE[0]}")/../cli/expect.sh"
 
 "$VMOCAP" synth --motion builtin:walk --out "$TMP/clip" --frames 0:2 --size 64x48 >/dev/null || {
   echo "FAIL: vmocap synth"; exit 1; }

@@ -34,10 +34,11 @@ struct BvhImportInfo {
 // 0, the first frame's pelvis is at x = z = 0 and the subject faces -z at the first frame (its left
 // along +x). fps = 1 / the file's Frame Time. Dimensions: segment lengths are the BVH joint
 // distances averaged over the frames, widths are BodyDimensions::ForHeight proportions. Unit: the
-// known unit giving the rest pose a height nearest 1.5 m; outside 0.8-2.5 m the figure is scaled to
-// 1.7 m ("fitted"). Throws InputError (file, line or joint, expectation) for a missing, unreadable,
-// truncated or non-BVH file, NaN or infinite values, a frame with the wrong number of values, no
-// frames, and a hierarchy without a recognisable human joint (it names which one).
+// known unit that gives the rest pose the most adult-like height; where none is plausible the
+// figure is scaled to the default height ("fitted"; the bounds are in docs/FORMATS.md, BVH import).
+// Throws InputError (file, line or joint, expectation) for a missing, unreadable, truncated or
+// non-BVH file, NaN or infinite values, a frame with the wrong number of values, no frames, and a
+// hierarchy without a recognisable human joint (it names which one).
 MotionClip ImportBvh(const std::filesystem::path& path, BvhImportInfo* info = nullptr);
 
 }  // namespace vmocap
