@@ -56,7 +56,7 @@ void Blend(const Pass& forward,
       // one is kept. Otherwise which one is right cannot be told from here (the wrong one has
       // usually locked onto a look-alike: the other foot, the other hand): lost, so the positions
       // are interpolated from frames where the passes agree. (Explicitly: a keyframe that does not
-      // give the point is blended by both chunks it ends and begins.)
+      // give the point is blended by both intervals it ends and begins.)
       const bool forward_better = forward.residual_ratio[i] <= backward.residual_ratio[i];
       const double better = (forward_better ? forward : backward).residual_ratio[i];
       const double worse = (forward_better ? backward : forward).residual_ratio[i];

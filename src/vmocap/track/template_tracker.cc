@@ -5,9 +5,9 @@
 #include <optional>
 
 #include "vmocap/core/error.h"
-#include "vmocap/core/parallel.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/track/template_tracker_internal.h"
+#include "vmocap/video/keyframe_sweep.h"
 
 namespace vmocap {
 namespace {
@@ -39,9 +39,7 @@ double ByKind(TrackedPoint point, double head, double hand, double foot) {
   return 0;
 }
 
-// TrackPoints for exactly `points`. The whole keyframe-interval sweep (chunks, pass start and
-// stepping, one or two threads, frame holding, blending per chunk) is this one function, so that a
-// sweep shared with the refinement can take its place.
+// TrackPoints for exactly `points`, swept over the keyframe intervals (video/keyframe_sweep.h).
 PointTracks TrackPointsAsAsked(VideoReader& video,
                                const KeysFile& keys,
                                const std::vector<TrackedPoint>& points,
@@ -55,116 +53,96 @@ PointTracks TrackPointsAsAsked(VideoReader& video,
   const std::vector<int>& levels = setup.levels;
   const int num_levels = setup.num_levels;
 
-  // One chunk per keyframe interval (with one keyframe: the whole range). Forward passes need no
-  // old frames: they step as frames are decoded and run on across a keyframe that does not give
-  // their point. A backward pass starts at the chunk's end keyframe when that gives its point, so
-  // only a chunk ending in a keyframe keeps its frames: memory grows with the interval between
-  // keyframes, not with the video.
   const auto seed_at = [&](size_t p, int frame) -> const Seed* {
     for (const Seed& seed : seeds[p]) {
       if (seed.frame == frame) return &seed;
     }
     return nullptr;
   };
-  std::vector<int> boundaries;
-  for (const Keyframe& k : keys.keyframes) boundaries.push_back(k.frame);
-  const bool ends_on_keyframe = boundaries.back() == result.last_frame;
-  if (!ends_on_keyframe) boundaries.push_back(result.last_frame);
+  // Each direction's observations over the whole range. A point's forward pass starts at each
+  // keyframe that gives the point and otherwise runs on across it; a backward pass starts at an
+  // interval's end keyframe when that gives its point and ends with the interval.
   std::vector<Pass> forward(points.size(), Pass(num_frames)),
       backward(points.size(), Pass(num_frames));
-  std::vector<std::optional<PointPass>> ahead(points.size());
+  std::vector<std::optional<PointPass>> ahead(points.size()), behind(points.size());
   // The head, when tracked, tells how the body moves: lost points are carried along with it.
   const auto head_it = std::find(points.begin(), points.end(), TrackedPoint::kHead);
   const int head = head_it == points.end() ? -1 : static_cast<int>(head_it - points.begin());
-  // Starts point p's pass of one direction at its keyframe `seed` (image `keyframe_gray`).
-  const auto start_pass = [&](size_t p,
-                              const Seed& seed,
-                              const cv::Mat& keyframe_gray,
-                              std::vector<std::optional<PointPass>>* running,
-                              std::vector<Pass>* passes) {
-    (*running)[p].emplace(
-        points[p],
-        CutTemplates(keyframe_gray, seed.point, seed.angle, seed.outline, options),
-        seed.outline,
-        seed.point,
-        seed.angle,
-        seed.length,
-        options);
+  const auto record_seed = [&](size_t p, const Seed& seed, std::vector<Pass>* passes) {
     (*passes)[p].Record(seed.frame - first, {true, seed.point, seed.angle, 0.0}, seed.frame);
   };
-  ProgressReporter progress("points", num_frames);
-  cv::Mat bgr;
-  std::vector<cv::Mat> pyramid;
-  video.Read(first, &bgr);
-  DecodePyramid8(bgr, num_levels, &pyramid);
-  // The current chunk's frames (pyramids), when it keeps them.
-  std::vector<std::vector<cv::Mat>> gray = {pyramid};
-  pyramid = {};  // the kept frame owns those buffers now
-  for (size_t c = 0; c + 1 < boundaries.size() || c == 0; ++c) {
-    const int chunk_begin = boundaries[c];
-    const int chunk_end = c + 1 < boundaries.size() ? boundaries[c + 1] : chunk_begin;
-    const bool keep_frames = c + 1 < boundaries.size() - (ends_on_keyframe ? 0 : 1);
+  // Starts the pass of one direction of each point seeded at keyframe `frame` (pyramid
+  // `keyframe`).
+  const auto start_passes = [&](int frame,
+                                const std::vector<cv::Mat>& keyframe,
+                                std::vector<std::optional<PointPass>>* running,
+                                std::vector<Pass>* passes) {
     for (size_t p = 0; p < points.size(); ++p) {
-      if (const Seed* seed = seed_at(p, chunk_begin))
-        start_pass(p, *seed, gray.front()[levels[p]], &ahead, &forward);
+      const Seed* seed = seed_at(p, frame);
+      if (!seed) continue;
+      (*running)[p].emplace(
+          points[p],
+          CutTemplates(keyframe[levels[p]], seed->point, seed->angle, seed->outline, options),
+          seed->outline,
+          seed->point,
+          seed->angle,
+          seed->length,
+          options);
+      record_seed(p, *seed, passes);
     }
-    // With a backward pass and two threads, the chunk is decoded first and the passes then run at
-    // once; otherwise the forward passes step as the frames are decoded.
-    const bool at_once = keep_frames && options.parallel_passes;
-    const auto step_forward = [&](int f, const std::vector<cv::Mat>& frame) {
-      StepPasses(frame, levels, f - first, f - first - 1, head, &ahead, &forward);
-      progress.Update(f - first + 1);
-    };
-    for (int f = chunk_begin + 1; f <= chunk_end; ++f) {
-      video.Read(f, &bgr);
-      DecodePyramid8(bgr, num_levels, &pyramid);
-      if (!at_once) step_forward(f, pyramid);
-      if (keep_frames || f == chunk_end) {
-        gray.push_back(pyramid);
-        pyramid = {};  // the kept frame owns those buffers now
-      }
-    }
-    if (keep_frames) {
-      std::vector<std::optional<PointPass>> behind(points.size());
-      for (size_t p = 0; p < points.size(); ++p) {
-        if (const Seed* seed = seed_at(p, chunk_end))
-          start_pass(p, *seed, gray.back()[levels[p]], &behind, &backward);
-      }
-      const auto step_backward = [&] {
-        for (int f = chunk_end - 1; f >= chunk_begin; --f)
-          StepPasses(
-              gray[f - chunk_begin], levels, f - first, f - first + 1, head, &behind, &backward);
-      };
-      if (!at_once) {
-        step_backward();
-      } else {
-        // The forward and backward passes share only the kept frames (read-only) and the
-        // options: the backward ones run on a second thread, with the same result as one after
-        // the other.
-        RunAtOnce(
-            [&] {
-              for (int f = chunk_begin + 1; f <= chunk_end; ++f)
-                step_forward(f, gray[f - chunk_begin]);
-            },
-            step_backward);
-      }
-    }
+  };
+  // Blends the passes over frame indices [begin, end].
+  const auto blend = [&](int begin, int end) {
     std::vector<std::vector<char>> redetected(points.size(), std::vector<char>(num_frames, 0));
     for (size_t p = 0; p < points.size(); ++p) {
       Blend(forward[p],
             backward[p],
             first,
-            chunk_begin - first,
-            chunk_end - first,
+            begin,
+            end,
             seeds[p][0].length,
             options,
             &result.tracks[p],
             &redetected[p]);
     }
-    DropRedetectionsOnTwins(
-        setup, redetected, chunk_begin - first, chunk_end - first, options, &result);
-    // The chunk's end frame starts the next chunk.
-    gray.erase(gray.begin(), gray.end() - 1);
+    DropRedetectionsOnTwins(setup, redetected, begin, end, options, &result);
+  };
+
+  std::vector<int> keyframes;
+  for (const Keyframe& k : keys.keyframes) keyframes.push_back(k.frame);
+  // Both ways between keyframes; forward only after the last one when the range goes on to the
+  // video's end (one keyframe).
+  const std::vector<SweepInterval> intervals =
+      KeyframeIntervals(first, result.last_frame, keyframes, /*skip_adjacent=*/false);
+  if (intervals.empty()) {
+    // One keyframe, at the video's last frame: the range is that frame, nothing to match.
+    for (size_t p = 0; p < points.size(); ++p) {
+      if (const Seed* seed = seed_at(p, first)) record_seed(p, *seed, &forward);
+    }
+    blend(0, 0);
+  } else {
+    SweepPasses<std::vector<cv::Mat>> passes;
+    passes.decode = [num_levels](const cv::Mat& bgr, std::vector<cv::Mat>* pyramid) {
+      DecodePyramid8(bgr, num_levels, pyramid);
+    };
+    passes.start_forward = [&](const SweepInterval& s, const std::vector<cv::Mat>& keyframe) {
+      start_passes(s.begin, keyframe, &ahead, &forward);
+    };
+    passes.step_forward = [&](int f, const std::vector<cv::Mat>& frame) {
+      StepPasses(frame, levels, f - first, f - first - 1, head, &ahead, &forward);
+    };
+    passes.start_backward = [&](const SweepInterval& s, const std::vector<cv::Mat>& keyframe) {
+      behind = std::vector<std::optional<PointPass>>(points.size());
+      start_passes(s.end, keyframe, &behind, &backward);
+    };
+    passes.step_backward = [&](int f, const std::vector<cv::Mat>& frame) {
+      StepPasses(frame, levels, f - first, f - first + 1, head, &behind, &backward);
+    };
+    passes.finish = [&](const SweepInterval& s) { blend(s.begin - first, s.end - first); };
+    ProgressReporter progress("points", SweepSteps(intervals));
+    SweepIntervals(video, intervals, passes, options.parallel_passes, [&](int done, int) {
+      progress.Update(done);
+    });
   }
 
   FinishTracks(setup, &result);

@@ -204,7 +204,7 @@ TEST(TemplateTracker, MatchesOnACoarserPyramidLevelInFullResolutionPixels) {
 TEST(TemplateTracker, PassesRunOnThroughAKeyframeThatDoesNotGiveThePoint) {
   const fs::path dir = TempDir("middle");
   SlideClip clip = MakeSlideClip(dir, 30, {30.3, 40.6}, {4.35, 1.7}, std::nullopt);
-  // A keyframe at 12 with the body but not the hand: the chunk boundary there must not end the
+  // A keyframe at 12 with the body but not the hand: the interval boundary there must not end the
   // hand's forward pass.
   Keyframe middle;
   middle.frame = 12;
