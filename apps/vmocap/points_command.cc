@@ -14,10 +14,10 @@
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/eval/track_accuracy.h"
+#include "vmocap/export/track_overlay.h"
+#include "vmocap/export/tracks_file.h"
 #include "vmocap/pipeline/track_pipeline.h"
 #include "vmocap/track/template_tracker.h"
-#include "vmocap/track/track_overlay.h"
-#include "vmocap/track/tracks_file.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap::cli {
@@ -85,11 +85,11 @@ void RunPoints(const PointsArguments& args) {
   TrackOptions track_options;
   TemplateTrackerOptions& options = track_options.tracker;
   if (args.refresh == "keyframe") {
-    options.refresh = TemplateRefresh::kKeyframeOnly;
+    options.refresh.policy = TemplateRefresh::kKeyframeOnly;
   } else if (args.refresh == "drift-check") {
-    options.refresh = TemplateRefresh::kUpdateWithDriftCheck;
+    options.refresh.policy = TemplateRefresh::kUpdateWithDriftCheck;
   } else if (args.refresh == "every-frame") {
-    options.refresh = TemplateRefresh::kUpdateEveryFrame;
+    options.refresh.policy = TemplateRefresh::kUpdateEveryFrame;
   } else {
     throw InputError("--refresh", args.refresh, "expected keyframe, drift-check or every-frame");
   }

@@ -9,13 +9,13 @@
 #include "command.h"
 #include "options_parse.h"
 #include "stage_progress.h"
-#include "vmocap/bvh/bvh_io.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/eval/suggest.h"
-#include "vmocap/pipeline/overlay.h"
+#include "vmocap/export/bvh_export.h"
+#include "vmocap/export/model_overlay.h"
 #include "vmocap/pipeline/track_pipeline.h"
 
 namespace vmocap::cli {
@@ -79,7 +79,7 @@ void SetupTrack(CLI::App& app) {
       if (options.mode != MotionMode::kPlanar) {
         throw InputError("command line", "--limb-search", "planar mode only, not with --mode 3d");
       }
-      options.refinement.limb_search_deg = kLimbSearchDeg;
+      options.refinement.limb_search.range_deg = kLimbSearchDeg;
     }
     for (const std::string* output : {&args->out, &args->bvh, &args->overlay}) {
       if (output->empty()) continue;

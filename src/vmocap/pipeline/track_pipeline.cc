@@ -17,14 +17,13 @@ void TrackOptions::Check() const {
   // The fields the optionals below stand for: RunTrack sets them, so a value here would be lost.
   VMOCAP_CHECK(fit.mode == KeyframeFitOptions{}.mode)
       << "fit.mode " << static_cast<int>(fit.mode) << ": set TrackOptions::mode instead";
-  VMOCAP_CHECK(refinement.pyramid_levels == GradientTrackerOptions{}.pyramid_levels)
-      << "refinement.pyramid_levels " << refinement.pyramid_levels
+  VMOCAP_CHECK(refinement.pyramid.levels == RefineOptions{}.pyramid.levels)
+      << "refinement.pyramid.levels " << refinement.pyramid.levels
       << ": set TrackOptions::pyramid_levels instead";
-  VMOCAP_CHECK(refinement.finest_level == GradientTrackerOptions{}.finest_level)
-      << "refinement.finest_level " << refinement.finest_level
+  VMOCAP_CHECK(refinement.pyramid.finest_level == RefineOptions{}.pyramid.finest_level)
+      << "refinement.pyramid.finest_level " << refinement.pyramid.finest_level
       << ": set TrackOptions::finest_level instead";
-  VMOCAP_CHECK(refinement.constant_velocity_weight ==
-               GradientTrackerOptions{}.constant_velocity_weight)
+  VMOCAP_CHECK(refinement.constant_velocity_weight == RefineOptions{}.constant_velocity_weight)
       << "refinement.constant_velocity_weight " << refinement.constant_velocity_weight
       << ": set TrackOptions::constant_velocity_weight instead";
   VMOCAP_CHECK(!horizontal_fov_deg || (*horizontal_fov_deg > 0 && *horizontal_fov_deg < 180))
@@ -115,7 +114,8 @@ PinholeCamera CameraFor(const KeysFile& keys,
                         std::optional<double> horizontal_fov_deg) {
   PinholeCamera camera = CameraFor(keys, width, height);
   if (!keys.camera && horizontal_fov_deg) {
-    camera.fx = camera.fy = 0.5 * width / std::tan(0.5 * *horizontal_fov_deg * std::numbers::pi / 180);
+    camera.fx = camera.fy =
+        0.5 * width / std::tan(0.5 * *horizontal_fov_deg * std::numbers::pi / 180);
   }
   return camera;
 }

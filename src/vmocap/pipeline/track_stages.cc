@@ -163,7 +163,7 @@ MatchedPoints MatchPoints(VideoReader& video,
     return matched;
   }
   TemplateTrackerOptions tracker = options.tracker;
-  if (rematch_follows) tracker.redetect_agreement_fraction = 0;
+  if (rematch_follows) tracker.fusion.redetect_agreement_fraction = 0;
   matched.tracks = TrackPoints(video, keys, matched.points, tracker, keys_path);
   matched.targets = TargetsFromTracks(*matched.tracks);
   return matched;
@@ -238,8 +238,8 @@ RefinementSetup SetupRefinement(const FittedBody& body,
                                                      kMinRefinementLevels,
                                                      options.pyramid_levels,
                                                      options.finest_level);
-  setup.options.pyramid_levels = pyramid.levels;
-  setup.options.finest_level = pyramid.finest_level;
+  setup.options.pyramid.levels = pyramid.levels;
+  setup.options.pyramid.finest_level = pyramid.finest_level;
   if (options.constant_velocity_weight) {
     setup.options.constant_velocity_weight = *options.constant_velocity_weight;
   } else if (options.init == InitialTrajectoryKind::kLinear) {

@@ -1,7 +1,7 @@
 // The anthropometric prior of the 3D keyframe fit: shape parameters, their means, spreads, ranges.
+#include <algorithm>
 #include <cmath>
-#include <cstdlib>
-#include <iostream>
+#include <vector>
 
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/body_prior_internal.h"
@@ -12,7 +12,8 @@ namespace {
 // Proportions of the standing height (BodyDimensions::Height). Limbs: joint-centre lengths of adult
 // skeletons (Drillis and Contini's thigh, shin and hand; mocap skeletons' shorter upper arm and
 // forearm); the means sum to one height. The chest landmark's height and the pelvis and neck marks
-// are conventions of whoever places them, so their spreads are wide (docs/experiments/keyframes.md#K10).
+// are conventions of whoever places them, so their spreads are wide
+// (docs/experiments/keyframes.md#K10).
 constexpr ShapePrior kPriors[kNumShapeParameters] = {
     {"waist", 0.190, 0.30, 0.10, 0.28},
     {"chest", 0.075, 0.60, 0.015, 0.20},
@@ -37,8 +38,8 @@ const double kFootAngle = std::atan2(0.039, 0.130);
 // Weight of the height against the belief's, pixels per log unit: only fixes the scale, which the
 // images cannot (the fit rescales to the height exactly afterwards).
 constexpr double kHeightPxPerLog = 1.0;
-// Each seen length's likelihood is raised to this power: a limb is not turned at random (a shin seen
-// a little foreshortened in every keyframe is mostly a bent knee, not a shorter shin), so each
+// Each seen length's likelihood is raised to this power: a limb is not turned at random (a shin
+// seen a little foreshortened in every keyframe is mostly a bent knee, not a shorter shin), so each
 // keyframe counts as half an observation (docs/experiments/keyframes.md#K11).
 constexpr double kTempering = 0.5;
 // The narrowest spread of a length's posterior (log units): 1%.
@@ -113,7 +114,8 @@ LengthPosterior Posterior(const std::vector<SeenLength>& seen,
 }  // namespace
 
 const ShapePrior& PriorOf(int parameter) {
-  VMOCAP_CHECK(parameter >= 0 && parameter < kNumShapeParameters) << "shape parameter " << parameter;
+  VMOCAP_CHECK(parameter >= 0 && parameter < kNumShapeParameters)
+      << "shape parameter " << parameter;
   return kPriors[parameter];
 }
 
@@ -154,14 +156,13 @@ void AddShapePrior(ceres::Problem* problem,
                    const ShapeBelief& belief,
                    double height_m,
                    double px_per_sd) {
-  problem->AddResidualBlock(
-      new ceres::NumericDiffCostFunction<ShapeBeliefResidual,
-                                         ceres::CENTRAL,
-                                         kNumShapeParameters + 1,
-                                         kNumShapeParameters>(
-          new ShapeBeliefResidual{belief, height_m, px_per_sd}),
-      nullptr,
-      shape);
+  problem->AddResidualBlock(new ceres::NumericDiffCostFunction<ShapeBeliefResidual,
+                                                               ceres::CENTRAL,
+                                                               kNumShapeParameters + 1,
+                                                               kNumShapeParameters>(
+                                new ShapeBeliefResidual{belief, height_m, px_per_sd}),
+                            nullptr,
+                            shape);
   for (int i = 0; i < kNumShapeParameters; ++i) {
     const ShapePrior& p = kPriors[i];
     const bool log = i < kNumLogShapeParameters;
@@ -188,22 +189,15 @@ ShapeBelief PosteriorBelief(const SeenLengths& seen, const ShapeBelief& prior, d
     }
     return b;
   };
-  auto height = [&](const ShapeBelief& b) { return DimensionsFromShape(b.mean.data(), height_m).Height(); };
+  auto height = [&](const ShapeBelief& b) {
+    return DimensionsFromShape(b.mean.data(), height_m).Height();
+  };
   double low = std::log(0.5), high = std::log(2.0);
   for (int step = 0; step < 30; ++step) {
     const double mid = 0.5 * (low + high);
     (height(posterior(std::exp(mid))) < height_m ? low : high) = mid;
   }
   ShapeBelief b = posterior(std::exp(0.5 * (low + high)));
-  if (std::getenv("VMOCAP_DEBUG_FIT3D")) {  // DEBUG
-    std::cerr << "posterior at scale " << std::exp(0.5 * (low + high)) << "\n";
-    for (int i = 0; i < kNumLogShapeParameters; ++i) {
-      std::cerr << "  " << kPriors[i].name << " prior " << kPriors[i].mean * height_m * std::exp(prior.mean[i])
-                << " post " << kPriors[i].mean * height_m * std::exp(b.mean[i]) << " sd " << b.sd[i] << " seen";
-      for (const SeenLength& sl : seen[i]) std::cerr << " " << sl.metres * std::exp(0.5 * (low + high));
-      std::cerr << "\n";
-    }
-  }
   for (int i = 0; i < kNumLogShapeParameters; ++i) b.sd[i] = std::max(b.sd[i], kMinLogSd);
   return b;
 }

@@ -1,11 +1,12 @@
 // Internal to the 3D keyframe fit: the person's shape parameters and their anthropometric prior.
 //
 // The shape is 15 numbers shared by every keyframe. Eleven are log factors of a length against its
-// prior mean proportion of the height (length = mean * height * exp(s)); four are offsets in units of
-// the height (offset = (mean + s) * height). Left and right share every parameter (the model is
-// symmetric). The prior holds each proportion of the person's own height near its mean: a log-normal
-// (or normal, for offsets) term of ShapePrior::sd, and hard bounds at ShapePrior::low/high, so that a
-// length the keyframes cannot see (the hip width of a side view) stays human.
+// prior mean proportion of the height (length = mean * height * exp(s)); four are offsets in units
+// of the height (offset = (mean + s) * height). Left and right share every parameter (the model is
+// symmetric). The prior holds each proportion of the person's own height near its mean: a
+// log-normal (or normal, for offsets) term of ShapePrior::sd, and hard bounds at
+// ShapePrior::low/high, so that a length the keyframes cannot see (the hip width of a side view)
+// stays human.
 #pragma once
 
 #include <ceres/ceres.h>

@@ -38,7 +38,8 @@ Swing SwingTwist(const Eigen::Quaterniond& q) {
 // T-pose (arm straight out sideways) gives; 0 at rest, defined everywhere except an arm pointing
 // straight across the body.
 double UpperArmTwist(const Eigen::Quaterniond& q, double outward) {
-  const Eigen::Quaterniond t_pose(Eigen::AngleAxisd(-outward * std::numbers::pi / 2, Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond t_pose(
+      Eigen::AngleAxisd(-outward * std::numbers::pi / 2, Eigen::Vector3d::UnitZ()));
   const Eigen::Vector3d d = q * Eigen::Vector3d::UnitY();
   const Eigen::Quaterniond swing =
       Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d(outward, 0, 0), d) * t_pose;
@@ -53,11 +54,8 @@ Eigen::Vector3d RotationVector(const Eigen::Quaterniond& q) {
 }
 
 // Writes 3 residuals of a rotation vector against a range per axis.
-double* RotationVectorLimits(const Eigen::Quaterniond& q,
-                             Range x,
-                             Range y,
-                             Range z,
-                             double* residual) {
+double* RotationVectorLimits(
+    const Eigen::Quaterniond& q, Range x, Range y, Range z, double* residual) {
   const Eigen::Vector3d w = RotationVector(q);
   *residual++ = Beyond(w.x(), x);
   *residual++ = Beyond(w.y(), y);
@@ -96,7 +94,8 @@ void JointLimitResiduals(const BodyPose& pose, double* residual) {
     // Hip: forward flexion, abduction (outward), twist.
     const Swing hip = SwingTwist(q(thigh));
     *residual++ = Beyond(std::atan2(-hip.direction.z(), hip.direction.y()), {-0.7, 2.4});
-    *residual++ = Beyond(std::asin(std::clamp(outward * hip.direction.x(), -1.0, 1.0)), {-0.6, 1.2});
+    *residual++ =
+        Beyond(std::asin(std::clamp(outward * hip.direction.x(), -1.0, 1.0)), {-0.6, 1.2});
     *residual++ = Beyond(hip.twist, {-0.8, 0.8});
     *residual++ = Beyond(UpperArmTwist(q(upper_arm), outward), {-2.0, 2.0});
     // Knee and elbow: hinges; the forearm twists (pronation) about itself.
@@ -175,13 +174,12 @@ void PenetrationResiduals(const BodyModel& model, const BodyKinematics& k, doubl
     const Eigen::Vector3d end = model.end_in_part(part);
     const double t = local.dot(end) / end.squaredNorm();
     if (t < 0 || t > 1) return 0.0;
-    const Eigen::Vector2d r =
-        (1 - t) * d.radius_start[Index(part)] + t * d.radius_end[Index(part)];
+    const Eigen::Vector2d r = (1 - t) * d.radius_start[Index(part)] + t * d.radius_end[Index(part)];
     return std::max(0.0, 1 - std::hypot(local.x() / r.x(), local.z() / r.y()));
   };
   for (Part forearm : {Part::kLForearm, Part::kRForearm}) {
-    for (const Eigen::Vector3d& p : {k.joint_position[Index(forearm)],
-                                     k.joint_position[Index(forearm) + 1]}) {
+    for (const Eigen::Vector3d& p :
+         {k.joint_position[Index(forearm)], k.joint_position[Index(forearm) + 1]}) {
       *residual++ = inside(Part::kWaist, p);
       *residual++ = inside(Part::kChest, p);
     }

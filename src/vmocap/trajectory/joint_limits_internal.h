@@ -3,9 +3,10 @@
 // Each residual is how far (radians) one joint angle of a pose lies beyond its range, 0 within it:
 // knees and elbows bend one way only and hardly sideways, hips, wrists, ankles, spine, neck and
 // head within adult ranges (the head turns at most ~90 degrees either way). The plausibility
-// residuals are softer preferences inside those limits (a thigh hardly behind the body, an upper arm
-// hardly far behind the shoulders, the toes in front of the pelvis rather than behind it), used to choose between depth interpretations. Angles are of a
-// part relative to its parent, in the parent's axes (x the subject's left, y down, z back).
+// residuals are softer preferences inside those limits (a thigh hardly behind the body, an upper
+// arm hardly far behind the shoulders, the toes in front of the pelvis rather than behind it), used
+// to choose between depth interpretations. Angles are of a part relative to its parent, in the
+// parent's axes (x the subject's left, y down, z back).
 #pragma once
 
 #include <array>
@@ -29,6 +30,8 @@ void NaturalnessResiduals(const BodyPose& pose, double* residual);
 // Writes the penetration residuals of a pose's `kinematics` on `model`: how deep (a fraction of the
 // part's radius) each elbow and wrist lies inside the waist's and the chest's solids, and how far
 // (a fraction of the hip width) the knees and the ankles cross over, left of right.
-void PenetrationResiduals(const BodyModel& model, const BodyKinematics& kinematics, double* residual);
+void PenetrationResiduals(const BodyModel& model,
+                          const BodyKinematics& kinematics,
+                          double* residual);
 
 }  // namespace vmocap::keyframe_internal

@@ -19,10 +19,10 @@ constexpr double kPlausibilityPxPerRad = 3.0;
 // The relaxed pose's pull, pixels per usual spread: weak, so that it only chooses where the
 // landmarks and limits leave a choice (a twist no landmark shows, a contorted depth side).
 constexpr double kNaturalnessPx = 0.1;
-// An arm's or leg's long bone seen nearly in the image plane is kept nearly in it where its length (shared by left
-// and right and by every keyframe) is a little longer than it shows: kInPlanePx * kInPlaneSine *
-// tanh(s / kInPlaneSine) for the sine s of its angle to the plane trades a fraction of a pixel for
-// a turn in depth of unknown side, and hardly pulls a part seen foreshortened
+// An arm's or leg's long bone seen nearly in the image plane is kept nearly in it where its length
+// (shared by left and right and by every keyframe) is a little longer than it shows: kInPlanePx *
+// kInPlaneSine * tanh(s / kInPlaneSine) for the sine s of its angle to the plane trades a fraction
+// of a pixel for a turn in depth of unknown side, and hardly pulls a part seen foreshortened
 // (docs/experiments/keyframes.md#K12).
 constexpr double kInPlanePx = 2.0;
 constexpr double kInPlaneSine = 0.2;
@@ -165,8 +165,8 @@ double DepthSine(const BodyModel& model, const BodyKinematics& kinematics, Part 
   const bool trunk = part == Part::kWaist || part == Part::kChest;
   const Part right = part == Part::kWaist ? Part::kRThigh : Part::kRUpperArm;
   const Part left = part == Part::kWaist ? Part::kLThigh : Part::kLUpperArm;
-  const Eigen::Vector3d a = trunk ? kinematics.joint_position[Index(right)]
-                                  : kinematics.joint_position[Index(part)];
+  const Eigen::Vector3d a =
+      trunk ? kinematics.joint_position[Index(right)] : kinematics.joint_position[Index(part)];
   const Eigen::Vector3d b = trunk ? kinematics.joint_position[Index(left)]
                                   : kinematics.ToCamera(part, model.end_in_part(part));
   const Eigen::Vector3d d = b - a;
@@ -192,7 +192,8 @@ BodyPose WithCameraRotation(const BodyPose& pose,
   for (int i = 0; i < kNumParts; ++i) {
     const std::optional<Part> parent = ParentOf(PartAt(i));
     if (PartAt(i) != part && parent != part) continue;
-    const Eigen::Matrix3d parent_rotation = parent ? w[Index(*parent)] : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d parent_rotation =
+        parent ? w[Index(*parent)] : Eigen::Matrix3d::Identity();
     out.rotation[i] = Eigen::Quaterniond(parent_rotation.transpose() * w[i]).normalized();
   }
   return out;
@@ -219,8 +220,8 @@ void AddKeyframe3d(ceres::Problem* problem,
     const Part part = PartAt(p);
     const bool long_bone = part == Part::kLUpperArm || part == Part::kLForearm ||
                            part == Part::kRUpperArm || part == Part::kRForearm ||
-                           part == Part::kLThigh || part == Part::kLShin ||
-                           part == Part::kRThigh || part == Part::kRShin;
+                           part == Part::kLThigh || part == Part::kLShin || part == Part::kRThigh ||
+                           part == Part::kRShin;
     if (long_bone && !Excluded(exclude, part)) functor->in_plane.push_back(part);
   }
   const int num_residuals = functor->NumResiduals();

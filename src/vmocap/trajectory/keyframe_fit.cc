@@ -17,7 +17,6 @@ namespace vmocap {
 namespace keyframe_internal {
 namespace {
 
-
 // Landmarks that mark each part's segment in the image: joint landmark -> end landmark, used to
 // initialise the in-plane angles. The neck has no end landmark; neck -> head_top stands for the
 // neck and the head.

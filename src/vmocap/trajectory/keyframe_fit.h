@@ -6,8 +6,8 @@
 //
 // Planar (MotionMode::kPlanar, the paper's configuration): the figure moves in a plane parallel to
 // the image. Every part rotates about the optical axis; the body as a whole faces one of four
-// directions (Facing), chosen per keyframe from the landmarks (left/right order, which way the toes,
-// knees and elbows point). A three-quarter view is fitted as the nearest of the four facings.
+// directions (Facing), chosen per keyframe from the landmarks (left/right order, which way the
+// toes, knees and elbows point). A three-quarter view is fitted as the nearest of the four facings.
 //
 // 3D (MotionMode::k3d): every part turns about all three axes within joint limits (knees and
 // elbows bend one way, the head turns at most ~90 degrees), and the person's proportions are held
@@ -101,11 +101,11 @@ std::array<bool, kNumLandmarks> MeasuredLandmarks(const Keyframe& keyframe,
                                                   const std::vector<Part>& exclude);
 
 // Fits the body model to every keyframe of `keys` seen by `camera` (VMOCAP_CHECK: a valid camera,
-// options.Check()), in the image plane or in 3D (options.mode). A limb a keyframe shows none of (LimbSeen) takes its twin's pose there,
-// mirrored (CopyToTwinLimb), also where another keyframe shows it
-// (docs/experiments/keyframes.md#K8). Throws InputError naming `keys_path` and the keyframe when a
-// keyframe has too few measured landmarks to fit (at least 3, two of them on the trunk - head_top,
-// neck, chest, pelvis, shoulders, hips - and at least 2 px apart).
+// options.Check()), in the image plane or in 3D (options.mode). A limb a keyframe shows none of
+// (LimbSeen) takes its twin's pose there, mirrored (CopyToTwinLimb), also where another keyframe
+// shows it (docs/experiments/keyframes.md#K8). Throws InputError naming `keys_path` and the
+// keyframe when a keyframe has too few measured landmarks to fit (at least 3, two of them on the
+// trunk - head_top, neck, chest, pelvis, shoulders, hips - and at least 2 px apart).
 KeyframeFit FitKeyframes(const KeysFile& keys,
                          const PinholeCamera& camera,
                          const std::string& keys_path,

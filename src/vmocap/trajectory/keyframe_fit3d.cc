@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <cstdlib>
-#include <iostream>
-#include <sstream>
+#include <optional>
+#include <utility>
+#include <vector>
 
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/joint_limits_internal.h"
@@ -24,6 +24,9 @@ constexpr double kContinuityPxPerRad = 1.0;
 constexpr double kContinuityFrames = 30.0;
 // A depth side is changed only where it lowers the cost by more than this (pixels squared).
 constexpr double kMinGain = 1e-3;
+// Iterations of each trial solve of a depth side (a cap below max_iterations): the sides are told
+// apart well before convergence, and the joint fit after the choice converges the winner.
+constexpr int kTrialIterations = 30;
 // The spread of a keyed landmark (pixels) and of the model's fit to a length seen (a fraction):
 // what a seen length is known to (SeenLengthsOf).
 constexpr double kClickPx = 1.0;
@@ -49,7 +52,8 @@ double KeyframeCost(double height_m,
                     KeyframeState* state,
                     int max_iterations) {
   ceres::Problem problem;
-  AddKeyframe3d(&problem, height_m, &camera, *in.keyframe, *in.measured, exclude, shape.data(), state);
+  AddKeyframe3d(
+      &problem, height_m, &camera, *in.keyframe, *in.measured, exclude, shape.data(), state);
   problem.SetParameterBlockConstant(shape.data());
   ceres::Solver::Summary summary;
   ceres::Solve(SolverOptions(max_iterations), &problem, &summary);
@@ -96,8 +100,9 @@ BodyPose DepthsFromForeshortening(const BodyModel& model,
     const bool trunk = t.part == Part::kWaist || t.part == Part::kChest;
     const Eigen::Vector3d joint = k.joint_position[Index(t.part)];
     const Eigen::Vector3d d0 =
-        trunk ? Eigen::Vector3d(w.col(0))
-              : Eigen::Vector3d((k.ToCamera(t.part, model.end_in_part(t.part)) - joint).normalized());
+        trunk
+            ? Eigen::Vector3d(w.col(0))
+            : Eigen::Vector3d((k.ToCamera(t.part, model.end_in_part(t.part)) - joint).normalized());
     const Eigen::Vector3d ray = joint.normalized();
     // The keyed line's image direction, in the plane square to the line of sight.
     const Eigen::Vector2d image = *keyframe.joints[Index(t.to)] - *keyframe.joints[Index(t.from)];
@@ -206,11 +211,13 @@ SeenLengths SeenLengthsOf(double height_m,
     ForwardKinematics(
         model, PoseFromParameters(s.root.data(), s.rotation.data(), FacingRotation(s.facing)), &k);
     const Landmarks3d p = LandmarkPositions(model, k);
-    auto add = [&](int parameter, Eigen::Vector2d a, Eigen::Vector2d b, double depth, double share) {
-      const double metres = share * (a - b).norm() * depth / f;
-      const double sd = std::hypot(share * kClickPx * std::sqrt(2.0) * depth / f, kMismatch * metres);
-      seen[parameter].push_back({metres, sd});
-    };
+    auto add =
+        [&](int parameter, Eigen::Vector2d a, Eigen::Vector2d b, double depth, double share) {
+          const double metres = share * (a - b).norm() * depth / f;
+          const double sd =
+              std::hypot(share * kClickPx * std::sqrt(2.0) * depth / f, kMismatch * metres);
+          seen[parameter].push_back({metres, sd});
+        };
     for (const Seen& g : segments) {
       if (!m[Index(g.from)] || !m[Index(g.to)]) continue;
       add(g.parameter,
@@ -268,7 +275,8 @@ std::optional<BodyPose> Mirrored(const BodyModel& model,
   const Eigen::Matrix3d w = CameraRotations(pose)[Index(part)];
   const bool trunk = !lean && (part == Part::kWaist || part == Part::kChest);
   const Eigen::Vector3d a = k.joint_position[Index(part)];
-  const Eigen::Vector3d b = trunk ? Eigen::Vector3d(a + w.col(0)) : k.ToCamera(part, model.end_in_part(part));
+  const Eigen::Vector3d b =
+      trunk ? Eigen::Vector3d(a + w.col(0)) : k.ToCamera(part, model.end_in_part(part));
   const Eigen::Vector3d ray = (trunk ? a : Eigen::Vector3d(0.5 * (a + b))).normalized();
   const Eigen::Vector3d d0 = (b - a).normalized();
   if (std::abs(d0.dot(ray)) < std::sin(kMinDepthRad)) return std::nullopt;
@@ -324,9 +332,11 @@ void ChooseDepthSides(double height_m,
       neighbours.emplace_back(keys.keyframes[j].frame, pose_of((*states)[j]));
   }
   KeyframeState best = (*states)[i];
-  double best_cost = KeyframeCost(height_m, camera, in, keys.exclude, shape, &best, max_iterations) +
-                     ContinuityCost(pose_of(best), keyframe.frame, neighbours);
+  double best_cost =
+      KeyframeCost(height_m, camera, in, keys.exclude, shape, &best, max_iterations) +
+      ContinuityCost(pose_of(best), keyframe.frame, neighbours);
   const std::vector<Flip> flips = Flips();
+  const int trial_iterations = std::min(max_iterations, kTrialIterations);
   for (int round = 0; round < 4; ++round) {
     KeyframeState round_best = best;
     double round_cost = best_cost;
@@ -341,13 +351,8 @@ void ChooseDepthSides(double height_m,
       if (!pose) continue;
       KeyframeState candidate = StateFromPose(*pose, best.facing);
       const double cost =
-          KeyframeCost(height_m, camera, in, keys.exclude, shape, &candidate, max_iterations) +
+          KeyframeCost(height_m, camera, in, keys.exclude, shape, &candidate, trial_iterations) +
           ContinuityCost(pose_of(candidate), keyframe.frame, neighbours);
-      if (std::getenv("VMOCAP_DEBUG_FLIPS")) {  // DEBUG
-        std::cerr << "  kf " << i << " round " << round << " flip";
-        for (Part p : flip) std::cerr << " " << (p == kLean ? std::string("lean") : PartName(p));
-        std::cerr << ": " << cost << " vs " << best_cost << "\n";
-      }
       if (cost < round_cost - kMinGain) {
         round_cost = cost;
         round_best = candidate;
@@ -397,40 +402,21 @@ KeyframeFit FitKeyframes3d(const KeysFile& keys,
         PoseFromParameters(s.root.data(), s.rotation.data(), FacingRotation(s.facing)));
     states[i] = StateFromPose(start, s.facing);
   }
-  auto debug = [&](const char* stage) {  // DEBUG
-    if (!std::getenv("VMOCAP_DEBUG_FIT3D")) return;
-    const BodyModel m(DimensionsFromShape(shape.data(), height_m));
-    std::cerr << stage << ":";
-    for (const auto& [name, v] : m.dimensions().Named()) std::cerr << " " << name << " " << v;
-    std::cerr << "\n";
-    for (int i = 0; i < n; ++i) {
-      const BodyPose pose = PoseFromParameters(states[i].root.data(), states[i].rotation.data(), FacingRotation(states[i].facing));
-      BodyKinematics k;
-      ForwardKinematics(m, pose, &k);
-      std::cerr << "  kf " << i << " root " << pose.root_position.transpose() << " sides:";
-      for (int p = 0; p < kNumParts; ++p) std::cerr << " " << PartName(PartAt(p)) << " " << std::lround(100 * DepthSine(m, k, PartAt(p)));
-      std::cerr << "\n";
-    }
-  };
-  debug("start");
   const ShapeBelief prior = PriorBelief();
   // The poses with the prior's lengths and their depth sides, then the lengths the keyframes show
   // at those depths, the poses with them, and the sides again.
   for (int i = 0; i < n; ++i)
     FitPose(height_m, camera, keys, measured, shape, i, options.max_iterations, &states[i]);
-  debug("poses with the prior");
   for (int i = 0; i < n; ++i)
     ChooseDepthSides(height_m, camera, keys, measured, shape, i, options.max_iterations, &states);
-  debug("sides with the prior");
   ShapeBelief belief = prior;
   for (int round = 0; round < 2; ++round) {
     belief = PosteriorBelief(
         SeenLengthsOf(height_m, camera, keys, measured, shape, states), prior, height_m);
-    FitTogether3d(height_m, camera, keys, measured, belief, options.max_iterations, &shape, &states);
-    debug("fit with the posterior");
+    FitTogether3d(
+        height_m, camera, keys, measured, belief, options.max_iterations, &shape, &states);
     for (int i = 0; i < n; ++i)
       ChooseDepthSides(height_m, camera, keys, measured, shape, i, options.max_iterations, &states);
-    debug("sides");
   }
   FitTogether3d(height_m, camera, keys, measured, belief, options.max_iterations, &shape, &states);
 
@@ -445,8 +431,14 @@ KeyframeFit FitKeyframes3d(const KeysFile& keys,
   int total = 0;
   for (int i = 0; i < n; ++i) {
     Reprojection reprojection;
-    FittedKeyframe kf = FittedKeyframeOf(
-        model, camera, keys.keyframes[i], measured[i], keys.exclude, states[i], scale, &reprojection);
+    FittedKeyframe kf = FittedKeyframeOf(model,
+                                         camera,
+                                         keys.keyframes[i],
+                                         measured[i],
+                                         keys.exclude,
+                                         states[i],
+                                         scale,
+                                         &reprojection);
     kf.depth = DepthSides(model, kf.pose);
     fit.keyframes.push_back(kf);
     sum_sq += reprojection.sum_sq_px2;

@@ -10,8 +10,8 @@
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/keyframe_fit.h"
@@ -89,7 +89,7 @@ double LengthOf(const NamedLength& length, const Landmarks3d& p) {
 struct Clip {
   std::string name;
   KeysFile keys;
-  std::map<int, Landmarks3d> truth;  // joints3d_cam by frame
+  std::map<int, Landmarks3d> truth;             // joints3d_cam by frame
   std::map<std::string, double> truth_lengths;  // over all frames
   double truth_height = 0;  // BodyDimensions::Height of the truth's lengths (the fit's foot angle)
   PinholeCamera camera;
@@ -124,6 +124,7 @@ const Landmarks3d& TruthAt(const Clip& clip, int frame) { return clip.truth.at(f
 
 // The depth hints a careful user would give: the trunk's left side and each limb part whose truth
 // segment leaves the image plane by more than 0.15 rad, on its side.
+constexpr double kHintedAboveRad = 0.15;
 KeysFile WithTruthHints(const Clip& clip) {
   KeysFile keys = clip.keys;
   for (Keyframe& kf : keys.keyframes) {
@@ -135,7 +136,7 @@ KeysFile WithTruthHints(const Clip& clip) {
     for (const auto& [part, ends] : trunk) {
       const Eigen::Vector3d a = p[Index(ends.first)], b = p[Index(ends.second)];
       const double sine = (b - a).normalized().dot((a + b).normalized());
-      if (std::abs(sine) > std::sin(0.15))
+      if (std::abs(sine) > std::sin(kHintedAboveRad))
         kf.depth[Index(part)] = sine > 0 ? DepthHint::kAway : DepthHint::kToward;
     }
     for (int i = Index(Part::kLUpperArm); i < kNumParts; ++i) {
@@ -143,7 +144,8 @@ KeysFile WithTruthHints(const Clip& clip) {
       const Eigen::Vector3d a = p[Index(*LandmarkAtPartJoint(part))];
       const Eigen::Vector3d b = p[Index(*LandmarkAtPartEnd(part))];
       const double sine = (b - a).normalized().dot((a + b).normalized());
-      if (std::abs(sine) > std::sin(0.15)) kf.depth[i] = sine > 0 ? DepthHint::kAway : DepthHint::kToward;
+      if (std::abs(sine) > std::sin(kHintedAboveRad))
+        kf.depth[i] = sine > 0 ? DepthHint::kAway : DepthHint::kToward;
     }
   }
   return keys;
@@ -173,19 +175,8 @@ const std::vector<RenderFits>& Renders() {
     std::vector<RenderFits> out;
     if (!fs::is_directory(kRenders)) return out;
     for (const char* name : kClips) {
-      if (const char* only = std::getenv("VMOCAP_CLIPS"); only && !std::strstr(only, name)) continue;
       RenderFits r;
       r.clip = LoadClip(name);
-      if (std::getenv("VMOCAP_ORACLE")) {
-        std::string v;
-        const auto& t = r.clip.truth_lengths;
-        for (const char* n : {"waist", "chest", "neck_head", "shoulder_width", "hip_width", "upper_arm",
-                              "forearm", "hand", "thigh", "shin", "foot"}) {
-          const double m = t.at(n) * (std::string(n).find("width") != std::string::npos ? 0.5 : 1);
-          v += std::to_string(m) + ",";
-        }
-        setenv("VMOCAP_FIT3D_TRUTH_LENGTHS", v.c_str(), 1);
-      }
       r.automatic = Fit3d(r.clip.keys, r.clip.camera, r.clip.truth_height);
       r.hinted = Fit3d(WithTruthHints(r.clip), r.clip.camera, r.clip.truth_height);
       out.push_back(std::move(r));
@@ -195,8 +186,8 @@ const std::vector<RenderFits>& Renders() {
   return fits;
 }
 
-#define SKIP_WITHOUT_RENDERS()                                   \
-  if (Renders().empty())                                         \
+#define SKIP_WITHOUT_RENDERS() \
+  if (Renders().empty())       \
   GTEST_SKIP() << "no rendered clips in " << kRenders << " (../shared/data absent)"
 
 TEST(Fit3dOnRenders, ReproducesEveryKeyedLandmarkWithinAPixelRmsAndTwoWorst) {
@@ -245,49 +236,8 @@ TEST(Fit3dOnRenders, PaMpjpeAtTheKeyframes) {
       const Landmarks3d& truth = TruthAt(r.clip, r.automatic.keyframes[i].frame);
       const double automatic = 1000 * PaMpjpe(FittedLandmarks(r.automatic, i), truth);
       const double hinted = 1000 * PaMpjpe(FittedLandmarks(r.hinted, i), truth);
-      std::cout << r.clip.name << " frame " << r.automatic.keyframes[i].frame
-                << ": PA-MPJPE auto " << automatic << " mm, hinted " << hinted << " mm\n";
-      if (std::getenv("VMOCAP_DEBUG_FIT3D")) {
-        for (const KeyframeFit* fit : {&r.automatic, &r.hinted}) {
-          const Landmarks3d a = FittedLandmarks(*fit, i);
-          Eigen::Matrix<double, 3, 12> x, y;
-          for (int j = 0; j < 12; ++j) {
-            x.col(j) = a[Index(kLimbJoints[j])];
-            y.col(j) = truth[Index(kLimbJoints[j])];
-          }
-          const Eigen::Matrix4d t = Eigen::umeyama(x, y, true);
-          const Eigen::Matrix<double, 3, 12> al =
-              (t.topLeftCorner<3, 3>() * x).colwise() + t.topRightCorner<3, 1>();
-          std::cout << "   " << (fit == &r.hinted ? "hinted" : "auto  ") << " per joint mm:";
-          for (int j = 0; j < 12; ++j)
-            std::cout << " " << LandmarkName(kLimbJoints[j]) << " "
-                      << std::lround(1000 * (al.col(j) - y.col(j)).norm());
-          auto forward = [](const Landmarks3d& q) {
-            const Eigen::Vector3d x = q[Index(Landmark::kLHip)] - q[Index(Landmark::kRHip)];
-            const Eigen::Vector3d up = q[Index(Landmark::kNeck)] -
-                                       0.5 * (q[Index(Landmark::kLHip)] + q[Index(Landmark::kRHip)]);
-            return Eigen::Vector3d(x.cross(up).normalized());  // x left, up: forward = x × up
-          };
-          const Eigen::Vector3d ff = forward(a), tf = forward(truth);
-          std::cout << "\n      facing " << FacingName(fit->keyframes[i].facing) << " forward fit ("
-                    << ff.transpose() << ") truth (" << tf.transpose() << ")";
-          std::cout << "\n      depth sides fit/truth:";
-          const BodyModel model(fit->dimensions);
-          BodyKinematics k;
-          ForwardKinematics(model, fit->keyframes[i].pose, &k);
-          for (int p = Index(Part::kLUpperArm); p < kNumParts; ++p) {
-            const Part part = PartAt(p);
-            const Eigen::Vector3d ta = truth[Index(*LandmarkAtPartJoint(part))];
-            const Eigen::Vector3d tb = truth[Index(*LandmarkAtPartEnd(part))];
-            const Eigen::Vector3d fa = a[Index(*LandmarkAtPartJoint(part))];
-            const Eigen::Vector3d fb = a[Index(*LandmarkAtPartEnd(part))];
-            std::cout << " " << PartName(part) << " "
-                      << std::lround(100 * (fb - fa).normalized().dot((fa + fb).normalized()))
-                      << "/" << std::lround(100 * (tb - ta).normalized().dot((ta + tb).normalized()));
-          }
-          std::cout << "\n";
-        }
-      }
+      std::cout << r.clip.name << " frame " << r.automatic.keyframes[i].frame << ": PA-MPJPE auto "
+                << automatic << " mm, hinted " << hinted << " mm\n";
       EXPECT_LE(automatic, 40) << r.clip.name << " frame " << r.automatic.keyframes[i].frame;
       EXPECT_LE(hinted, 25) << r.clip.name << " frame " << r.automatic.keyframes[i].frame;
     }
