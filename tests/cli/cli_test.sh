@@ -35,6 +35,18 @@ expect 2 "--threads: Value 3 not in range 1 to 2" -- "$VMOCAP" track "$TMP/none.
 expect 2 "--threads: Value 0 not in range 1 to 2" -- "$VMOCAP" points "$TMP/none.mp4" --keys "$TMP/none.json" \
   --out "$TMP/out.json" --threads 0
 [[ ! -e $TMP/out.json ]] || { echo "FAIL: --threads out of range wrote out.json"; failures=$((failures + 1)); }
+# Depth hints (keys.json keyframes[i].depth) are read before the video is opened.
+echo '{"keyframes": [{"frame": 0, "joints": {}, "depth": {"l_elbow": "toward"}}]}' >"$TMP/hint_part.json"
+expect 2 "hint_part.json: keyframes\[0\]\.depth\.l_elbow: unknown part" -- "$VMOCAP" track "$TMP/none.mp4" \
+  --keys "$TMP/hint_part.json" --out "$TMP/out.json" --mode 3d
+echo '{"keyframes": [{"frame": 0, "joints": {}, "depth": {"r_shin": "behind"}}]}' >"$TMP/hint_value.json"
+expect 2 "keyframes\[0\]\.depth\.r_shin: expected \"toward\" or \"away\"" -- "$VMOCAP" track "$TMP/none.mp4" \
+  --keys "$TMP/hint_value.json" --out "$TMP/out.json" --mode 3d
+expect 2 "--height: expected metres in 0.5..2.5" -- "$VMOCAP" track "$TMP/none.mp4" --keys "$TMP/none.json" \
+  --out "$TMP/out.json" --height 170
+expect 2 "--fov: expected degrees in 10..170" -- "$VMOCAP" track "$TMP/none.mp4" --keys "$TMP/none.json" \
+  --out "$TMP/out.json" --fov 0
+[[ ! -e $TMP/out.json ]] || { echo "FAIL: a bad hint, --height or --fov wrote out.json"; failures=$((failures + 1)); }
 expect 2 "" -- "$VMOCAP" no-such-command
 expect 0 "Usage" -- "$VMOCAP" --help
 

@@ -93,6 +93,35 @@ TEST_F(MotionFilesTest, BadKeysNameFileFieldAndExpectation) {
   EXPECT_NE(KeysError("{}").find("keys.json: keyframes: missing"), std::string::npos);
 }
 
+TEST_F(MotionFilesTest, DepthHintsRoundTripAndBadOnesNameTheField) {
+  KeysFile keys;
+  Keyframe a;
+  a.joints[Index(Landmark::kNeck)] = Eigen::Vector2d(1, 2);
+  a.depth[Index(Part::kLForearm)] = DepthHint::kToward;
+  a.depth[Index(Part::kWaist)] = DepthHint::kAway;
+  keys.keyframes = {a};
+  const std::string text = KeysToJson(keys);
+  EXPECT_NE(text.find(R"("l_forearm": "toward")"), std::string::npos) << text;
+  EXPECT_NE(text.find(R"("waist": "away")"), std::string::npos) << text;
+  const KeysFile back = ReadKeysFile(Write("k.json", text));
+  EXPECT_EQ(back.keyframes[0].depth, a.depth);
+  // A keyframe without hints writes none.
+  keys.keyframes[0].depth = {};
+  EXPECT_EQ(KeysToJson(keys).find("depth"), std::string::npos);
+
+  const std::string k = R"({"keyframes": [{"frame": 3, "joints": {}, "depth": )";
+  EXPECT_NE(
+      KeysError(k + R"({"l_elbow": "toward"}}]})").find("keyframes[0].depth.l_elbow: unknown part"),
+      std::string::npos);
+  EXPECT_NE(KeysError(k + R"({"l_forearm": "up"}}]})")
+                .find(R"(keyframes[0].depth.l_forearm: expected "toward" or "away", got "up")"),
+            std::string::npos);
+  EXPECT_NE(KeysError(k + R"({"l_forearm": 1}}]})").find("keyframes[0].depth.l_forearm: expected"),
+            std::string::npos);
+  EXPECT_NE(KeysError(k + R"(["l_forearm"]}]})").find("keyframes[0].depth: expected an object"),
+            std::string::npos);
+}
+
 TEST_F(MotionFilesTest, KeyframeBeyondVideoIsRejected) {
   const fs::path p = Write(
       "k.json", R"({"keyframes": [{"frame": 0, "joints": {}}, {"frame": 40, "joints": {}}]})");

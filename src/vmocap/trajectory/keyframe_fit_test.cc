@@ -183,6 +183,42 @@ TEST(FitKeyframes, AForeshortenedForearmTurnsOutOfThePlaneIn3d) {
   EXPECT_EQ(fit.keyframes[1].depth[Index(Part::kLForearm)], DepthHint::kToward);
 }
 
+TEST(FitKeyframes, AHintFlipsAForearmToTheOtherDepthSide) {
+  // As above; hinted "away", the forearm points away from the camera and still reproduces.
+  const BodyModel model(TestPerson());
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  BodyPose flexed = FrontViewPose(Facing::kCamera, 0.1);
+  flexed.rotation[Index(Part::kLForearm)] = Eigen::AngleAxisd(-1.2, Eigen::Vector3d::UnitX());
+  KeysFile keys = KeysOf(model, camera, {FrontViewPose(Facing::kCamera, 0.1), flexed});
+  keys.keyframes[1].depth[Index(Part::kLForearm)] = DepthHint::kAway;
+  KeyframeFitOptions options;
+  options.mode = MotionMode::k3d;
+  const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json", options);
+  EXPECT_LT(fit.keyframes[1].rms_px, 1.0);
+  EXPECT_EQ(fit.keyframes[1].depth[Index(Part::kLForearm)], DepthHint::kAway);
+}
+
+TEST(FitKeyframes, SideViewsIn3dKeepHumanWidths) {
+  // Side views show neither the hip nor the shoulder width (issue 19: a 3D fit of a side-view walk
+  // ran to a 3.66 m hip width); the prior keeps both human, near its mean proportions (the hips'
+  // 20% narrower than TestPerson's), while the keys are still reproduced.
+  const BodyModel model(TestPerson());
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  const KeysFile keys =
+      KeysOf(model,
+             camera,
+             {SideViewPose(Facing::kImageLeft, 1, 4.0), SideViewPose(Facing::kImageLeft, -1, 3.8)});
+  KeyframeFitOptions options;
+  options.mode = MotionMode::k3d;
+  options.nominal_height_m = TestPerson().Height();
+  const KeyframeFit fit = FitKeyframes(keys, camera, "keys.json", options);
+  EXPECT_LT(fit.rms_px, 1.0);
+  const BodyDimensions truth = TestPerson();
+  EXPECT_NEAR(fit.dimensions.hip_half_width / truth.hip_half_width, 1.0, 0.25);
+  EXPECT_NEAR(fit.dimensions.shoulder_half_width / truth.shoulder_half_width, 1.0, 0.15);
+  EXPECT_NEAR(fit.dimensions.Height(), truth.Height(), 1e-9);
+}
+
 TEST(FitKeyframes, MissingAndExcludedLandmarksAreFilledFromTheModel) {
   const BodyModel model(TestPerson());
   const PinholeCamera camera = PinholeCamera::Default(640, 480);
