@@ -34,6 +34,18 @@ test('parsing copies the joints and round-trips', () => {
 });
 
 test('no document is no keyframes', () => {
-  assert.deepEqual(parseKeysDocument(null), {keyframes: new Map(), exclude: new Set(), camera: null});
+  assert.deepEqual(parseKeysDocument(null),
+                   {keyframes: new Map(), exclude: new Set(), camera: null, depth: new Map()});
   assert.deepEqual(parseKeysDocument({version: 1}).keyframes, new Map());
+});
+
+test('depth hints are kept per keyframe and written only where a keyframe has some', () => {
+  const doc = {version: 1, video: info.video,
+               keyframes: [{frame: 0, joints: {}, depth: {l_forearm: 'toward', waist: 'away'}},
+                           {frame: 9, joints: {}, depth: {}}]};
+  const parsed = parseKeysDocument(doc);
+  assert.deepEqual(parsed.depth, new Map([[0, {l_forearm: 'toward', waist: 'away'}]]));
+  assert.notEqual(parsed.depth.get(0), doc.keyframes[0].depth);
+  assert.deepEqual(keysDocument({info, ...parsed}).keyframes,
+                   [{frame: 0, joints: {}, depth: {l_forearm: 'toward', waist: 'away'}}, {frame: 9, joints: {}}]);
 });

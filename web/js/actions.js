@@ -71,10 +71,12 @@ export function createActions(store) {
 
     cancelAutosave() { clearTimeout(autosaveTimer); },
 
-    // Replaces the keyframes, excluded parts and camera with those of keys document `doc` (or none).
+    // Replaces the keyframes, their depth hints, excluded parts and camera with those of keys document
+    // `doc` (or none).
     loadKeys(doc) {
       const parsed = parseKeysDocument(doc);
       state.keyframes = parsed.keyframes;
+      state.depth = parsed.depth;
       state.exclude = parsed.exclude;
       state.camera = parsed.camera;
     },

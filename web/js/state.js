@@ -24,6 +24,7 @@ export function createEditorState() {
     info: null,            // /api/info
     frame: 0,
     keyframes: new Map(),  // frame -> {name: [x, y]}
+    depth: new Map(),      // frame -> keys.json's depth hints {part: "toward" | "away"}, kept as loaded
     exclude: new Set(),    // part names
     camera: null,          // keys.json "camera", kept as loaded
     result: null,          // Map frame -> {joints, residual, confidence, visible}
