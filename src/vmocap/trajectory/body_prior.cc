@@ -40,7 +40,8 @@ const double kFootAngle = std::atan2(0.039, 0.130);
 constexpr double kHeightPxPerLog = 1.0;
 // Each seen length's likelihood is raised to this power: a limb is not turned at random (a shin
 // seen a little foreshortened in every keyframe is mostly a bent knee, not a shorter shin), so each
-// keyframe counts as half an observation (docs/experiments/keyframes.md#K11).
+// keyframe counts as half an observation (chosen on the renders, not measured apart:
+// keyframes.md#K10).
 constexpr double kTempering = 0.5;
 // The narrowest spread of a length's posterior (log units): 1%.
 constexpr double kMinLogSd = 0.01;

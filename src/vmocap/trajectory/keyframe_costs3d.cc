@@ -23,7 +23,7 @@ constexpr double kNaturalnessPx = 0.1;
 // (shared by left and right and by every keyframe) is a little longer than it shows: kInPlanePx *
 // kInPlaneSine * tanh(s / kInPlaneSine) for the sine s of its angle to the plane trades a fraction
 // of a pixel for a turn in depth of unknown side, and hardly pulls a part seen foreshortened
-// (docs/experiments/keyframes.md#K12).
+// (chosen on the renders, not measured apart: docs/experiments/keyframes.md#K10).
 constexpr double kInPlanePx = 2.0;
 constexpr double kInPlaneSine = 0.2;
 // Pixels of residual per radius of an arm inside the trunk (or per hip width of crossed legs).

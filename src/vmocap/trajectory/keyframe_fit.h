@@ -17,7 +17,7 @@
 // both and keeps the more plausible (joint limits, the pose's plausibility, continuity with the
 // neighbouring keyframes), unless the keyframe's `depth` hint (keys.json) names the side. Lengths a
 // keyframe shows in the image plane are kept at least as long as it shows them, and no longer than
-// the least foreshortened keyframe needs (docs/experiments/keyframes.md#K10-#K13).
+// the least foreshortened keyframe needs (docs/experiments/keyframes.md#K10, #K11).
 //
 // Scale and depth are ambiguous in a single view: the fit scales the person and every depth so that
 // the standing height is KeyframeFitOptions::nominal_height_m (the image is unchanged by that

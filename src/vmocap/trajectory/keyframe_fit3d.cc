@@ -26,7 +26,7 @@ constexpr double kContinuityFrames = 30.0;
 constexpr double kMinGain = 1e-3;
 // Iterations of each trial solve of a depth side (a cap below max_iterations): the sides are told
 // apart well before convergence, and the joint fit after the choice converges the winner.
-constexpr int kTrialIterations = 30;
+constexpr int kTrialIterations = 30;  // docs/experiments/keyframes.md#K11
 // The spread of a keyed landmark (pixels) and of the model's fit to a length seen (a fraction):
 // what a seen length is known to (SeenLengthsOf).
 constexpr double kClickPx = 1.0;
