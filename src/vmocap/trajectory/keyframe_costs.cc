@@ -117,6 +117,21 @@ class MirroredLimbsPrior : public ceres::CostFunction {
 
 }  // namespace
 
+std::vector<Part> TwinnedLimbs(const std::array<bool, kNumLandmarks>& measured,
+                               const std::vector<Part>& exclude) {
+  std::vector<Part> twinned;
+  for (Part upper : {Part::kLUpperArm, Part::kLThigh}) {
+    bool all_measured = true;
+    for (Part limb : {upper, TwinLimb(upper)}) {
+      for (int k = 0; k < 3; ++k)
+        all_measured = all_measured && measured[Index(*LandmarkAtPartEnd(PartAt(Index(limb) + k)))];
+    }
+    if (!LimbExcluded(upper, exclude) && !LimbExcluded(TwinLimb(upper), exclude) && !all_measured)
+      twinned.push_back(upper);
+  }
+  return twinned;
+}
+
 ceres::CostFunction* NewWeightedDifference(std::vector<double> x0, double weight) {
   return new WeightedDifference(std::move(x0), weight);
 }
@@ -210,16 +225,7 @@ void AddKeyframe(ceres::Problem* problem,
   // Twin limbs where the landmarks leave an angle free: one of the six ends (elbow, wrist, hand
   // tip of both arms; knee, ankle, toe of both legs) is not measured. Fully measured limbs get no
   // prior at all (it could only bias them), nor do limbs with an excluded part (not guessed).
-  std::vector<Part> twinned;
-  for (Part upper : {Part::kLUpperArm, Part::kLThigh}) {
-    bool all_measured = true;
-    for (Part limb : {upper, TwinLimb(upper)}) {
-      for (int k = 0; k < 3; ++k)
-        all_measured = all_measured && measured[Index(*LandmarkAtPartEnd(PartAt(Index(limb) + k)))];
-    }
-    if (!LimbExcluded(upper, exclude) && !LimbExcluded(TwinLimb(upper), exclude) && !all_measured)
-      twinned.push_back(upper);
-  }
+  std::vector<Part> twinned = TwinnedLimbs(measured, exclude);
   if (!twinned.empty()) {
     // The mirror maps a rotation vector (x, y, z) in the body frame to (x, -y, -z); in the camera
     // frame about the optical axis that is the z-z entry of F diag(1, -1, -1) F^T.

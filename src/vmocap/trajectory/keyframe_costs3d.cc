@@ -241,16 +241,7 @@ void AddKeyframe3d(ceres::Problem* problem,
       nullptr,
       state->rotation.data());
   // Twin limbs where one of the six ends is not measured (as the planar fit's prior).
-  std::vector<Part> twinned;
-  for (Part upper : {Part::kLUpperArm, Part::kLThigh}) {
-    bool all_measured = true;
-    for (Part limb : {upper, TwinLimb(upper)}) {
-      for (int k = 0; k < 3; ++k)
-        all_measured = all_measured && measured[Index(*LandmarkAtPartEnd(PartAt(Index(limb) + k)))];
-    }
-    if (!LimbExcluded(upper, exclude) && !LimbExcluded(TwinLimb(upper), exclude) && !all_measured)
-      twinned.push_back(upper);
-  }
+  std::vector<Part> twinned = TwinnedLimbs(measured, exclude);
   if (!twinned.empty()) {
     const int n = 9 * static_cast<int>(twinned.size());
     problem->AddResidualBlock(

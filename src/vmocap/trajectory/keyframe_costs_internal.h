@@ -74,6 +74,12 @@ void AddKeyframe(ceres::Problem* problem,
 // Adds the prior holding `log_factors` (kNumLengthFactors values) near 0 (the nominal proportions).
 void AddLengthPrior(ceres::Problem* problem, double* log_factors);
 
+// Returns the left upper parts (kLUpperArm, kLThigh) of the twin limbs the mirrored-twin prior
+// holds: one of the six ends (elbow, wrist, hand tip of both arms; knee, ankle, toe of both legs)
+// not `measured`, and no part of either limb in `exclude`.
+std::vector<Part> TwinnedLimbs(const std::array<bool, kNumLandmarks>& measured,
+                               const std::vector<Part>& exclude);
+
 // Returns the cost weight * (x - x0) over one parameter block of x0.size() values (priors).
 ceres::CostFunction* NewWeightedDifference(std::vector<double> x0, double weight);
 
