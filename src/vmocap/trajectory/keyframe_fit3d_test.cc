@@ -184,12 +184,8 @@ const std::vector<RenderFits>& Renders() {
   return fits;
 }
 
-#define SKIP_WITHOUT_RENDERS() \
-  if (Renders().empty())       \
-  GTEST_SKIP() << "no rendered clips in " << kRenders << " (../shared/data absent)"
-
-TEST(Fit3dOnRenders, ReproducesEveryKeyedLandmarkWithinAPixelRmsAndTwoWorst) {
-  SKIP_WITHOUT_RENDERS();
+// Every keyed landmark within 1 px RMS and 2 px worst at every keyframe.
+void ExpectReproduction() {
   for (const RenderFits& r : Renders()) {
     for (const KeyframeFit* fit : {&r.automatic, &r.hinted}) {
       for (size_t i = 0; i < fit->keyframes.size(); ++i) {
@@ -208,8 +204,8 @@ TEST(Fit3dOnRenders, ReproducesEveryKeyedLandmarkWithinAPixelRmsAndTwoWorst) {
   }
 }
 
-TEST(Fit3dOnRenders, EverySegmentLengthIsWithinTenPercentOfTheTruth) {
-  SKIP_WITHOUT_RENDERS();
+// Every segment length within 10% of the truth's.
+void ExpectLengths() {
   for (const RenderFits& r : Renders()) {
     const Landmarks3d fitted = FittedLandmarks(r.automatic, 0);
     std::ostringstream line;
@@ -230,8 +226,7 @@ TEST(Fit3dOnRenders, EverySegmentLengthIsWithinTenPercentOfTheTruth) {
 // Issue 19 asks for at most 25 mm with the right hints and 40 mm automatic at every keyframe; not
 // reached yet (docs/experiments/keyframes.md#K10: the automatic depth choice still picks the wrong
 // side of some limbs). These bounds hold what is reached, per keyframe and on average.
-TEST(Fit3dOnRenders, PaMpjpeAtTheKeyframes) {
-  SKIP_WITHOUT_RENDERS();
+void ExpectPaMpjpe() {
   double sum_automatic = 0, sum_hinted = 0;
   int count = 0;
   for (const RenderFits& r : Renders()) {
@@ -250,6 +245,15 @@ TEST(Fit3dOnRenders, PaMpjpeAtTheKeyframes) {
   }
   EXPECT_LE(sum_automatic / count, 50);
   EXPECT_LE(sum_hinted / count, 25);
+}
+
+// One test (the fits are made once per process, and ctest runs each test in its own).
+TEST(Fit3dOnRenders, KeyframesReprojectLengthsAnd3d) {
+  if (Renders().empty())
+    GTEST_SKIP() << "no rendered clips in " << kRenders << " (../shared/data absent)";
+  ExpectReproduction();
+  ExpectLengths();
+  ExpectPaMpjpe();
 }
 
 }  // namespace
