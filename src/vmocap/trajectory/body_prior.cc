@@ -31,10 +31,11 @@ constexpr ShapePrior kPriors[kNumShapeParameters] = {
     {"pelvis_rise", 0.0, 0.03, -0.03, 0.09},
     {"pelvis_back", 0.0, 0.015, -0.04, 0.04},
 };
-// The nominal split of the neck base to the crown (BodyDimensions::ForHeight: 0.052 and 0.130) and
-// the foot's angle below the horizontal (0.039 down per 0.130 forward).
-constexpr double kNeckShare = 0.052 / 0.182;
-const double kFootAngle = std::atan2(0.039, 0.130);
+// The nominal split of the neck base to the crown into neck and head, and the foot's angle below
+// the horizontal (ankle above the sole per ankle to toe), both BodyDimensions::ForHeight's.
+const BodyDimensions kUnitPerson = BodyDimensions::ForHeight(1.0);
+const double kNeckShare = kUnitPerson.neck / (kUnitPerson.neck + kUnitPerson.head);
+const double kFootAngle = std::atan2(kUnitPerson.foot_drop, kUnitPerson.foot_length);
 // Weight of the height against the belief's, pixels per log unit: only fixes the scale, which the
 // images cannot (the fit rescales to the height exactly afterwards).
 constexpr double kHeightPxPerLog = 1.0;

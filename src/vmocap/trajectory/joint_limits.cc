@@ -112,6 +112,11 @@ void JointLimitResiduals(const BodyPose& pose, double* residual) {
 }
 
 void PlausibilityResiduals(const BodyPose& pose, double* residual) {
+  // Ankle to toe in the foot's frame, at ForHeight's proportions.
+  static const Eigen::Vector3d kFootDirection = [] {
+    const BodyDimensions d = BodyDimensions::ForHeight(1.0);
+    return Eigen::Vector3d(0, d.foot_drop, -d.foot_length).normalized();
+  }();
   for (Part thigh : {Part::kLThigh, Part::kRThigh}) {
     const Eigen::Vector3d d = pose.rotation[Index(thigh)] * Eigen::Vector3d::UnitY();
     *residual++ = Beyond(std::atan2(-d.z(), d.y()), {-0.35, 2.4});  // hardly behind the body
@@ -125,7 +130,7 @@ void PlausibilityResiduals(const BodyPose& pose, double* residual) {
     const Eigen::Quaterniond waist_from_foot = pose.rotation[Index(thigh)] *
                                                pose.rotation[Index(thigh) + 1] *
                                                pose.rotation[Index(thigh) + 2];
-    const Eigen::Vector3d d = waist_from_foot * Eigen::Vector3d(0, 0.039, -0.130).normalized();
+    const Eigen::Vector3d d = waist_from_foot * kFootDirection;
     *residual++ = Beyond(std::asin(std::clamp(-d.z(), -1.0, 1.0)), {-0.2, 2.0});
   }
 }
