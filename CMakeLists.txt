@@ -40,7 +40,7 @@ endif()
 include(cmake/vmocap_module.cmake)
 
 # Modules in data-flow order; each folder holds x.h, x.cc, x_test.cc and one library target.
-foreach(module core video image body render bvh synth track ik trajectory refine export pipeline eval editor)
+foreach(module core video image body render bvh synth track ik trajectory refine world export pipeline eval editor)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/vmocap/${module}/CMakeLists.txt)
     add_subdirectory(src/vmocap/${module})
   endif()

@@ -42,8 +42,9 @@ void SetupDemo(CLI::App& app) {
     WriteFileAtomically(out / "result.json", MotionToJson(outcome.track.motion));
     WriteBvhFile(out / "motion.bvh",
                  outcome.track.model,
-                 outcome.track.trajectory.poses,
-                 outcome.track.motion.fps);
+                 outcome.track.world.poses,
+                 outcome.track.motion.fps,
+                 BvhPoseFrame::kScene);
     WriteOverlayVideo(clip.dir / "video.mp4",
                       out / "overlay.mp4",
                       outcome.track.model,

@@ -27,7 +27,7 @@ editor::TrackOutput TrackWithPipeline(const fs::path& video,
   const TrackResult result = RunTrack(video, keys, "keys (editor)", TrackOptions{}, progress);
   editor::TrackOutput output;
   output.result = result.motion;
-  output.bvh = ExportBvh(result.model, result.trajectory.poses, result.motion.fps);
+  output.bvh = ExportBvh(result.model, result.world.poses, result.motion.fps, BvhPoseFrame::kScene);
   output.summary = result.summary;
   return output;
 }

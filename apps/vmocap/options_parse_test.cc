@@ -25,6 +25,33 @@ TEST(ParseMotionMode, NamesAndErrorsNamingTheOption) {
   }
 }
 
+TEST(ParseFrameRange, BothEndsOneEndAndErrorsNamingTheOption) {
+  const FrameRange both = ParseFrameRange("5:20");
+  EXPECT_EQ(both.first, 5);
+  EXPECT_EQ(both.last, 20);
+  EXPECT_FALSE(ParseFrameRange(":20").first.has_value());
+  EXPECT_FALSE(ParseFrameRange("5:").last.has_value());
+  for (const char* bad : {"5", "20:5", "a:b", "1:2:3", "-1:4", "1.5:3", ""}) {
+    try {
+      ParseFrameRange(bad, "--frames");
+      FAIL() << bad << ": expected InputError";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.place(), "--frames") << e.what();
+    }
+  }
+}
+
+TEST(ParseBvhUnits, NamesAndErrorsNamingTheOption) {
+  EXPECT_EQ(ParseBvhUnits("cm"), BvhUnits::kCentimetres);
+  EXPECT_EQ(ParseBvhUnits("m"), BvhUnits::kMetres);
+  try {
+    ParseBvhUnits("mm");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.place(), "--bvh-units") << e.what();
+  }
+}
+
 TEST(UseThreads, SetsBothPassesAndChecksTheRange) {
   TrackOptions options;
   UseThreads(1, &options);

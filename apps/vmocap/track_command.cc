@@ -1,6 +1,8 @@
 // vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik] [--no-refine]
-//   [--mode planar|3d] [--bvh out.bvh] [--overlay out.mp4] [--limb-search]: the whole measurement
-//   (CONTRACT.md).
+//   [--mode planar|3d] [--bvh out.bvh [--bvh-units cm|m]] [--csv out.csv] [--overlay out.mp4]
+//   [--limb-search] [--foot-lock] [--smooth [--smooth-hz HZ]] [--frames A:B]: the whole
+//   measurement (CONTRACT.md).
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -14,6 +16,7 @@
 #include "vmocap/core/progress.h"
 #include "vmocap/eval/suggest.h"
 #include "vmocap/export/bvh_export.h"
+#include "vmocap/export/csv_export.h"
 #include "vmocap/export/model_overlay.h"
 #include "vmocap/pipeline/track_pipeline.h"
 
@@ -23,7 +26,10 @@ namespace {
 void SetupTrack(CLI::App& app) {
   struct Args {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
+    std::string csv, bvh_units = "cm", frames;
     bool no_refine = false, suggest_keyframes = false, limb_search = false;
+    bool foot_lock = false, smooth = false;
+    double smooth_hz = SmoothingOptions{}.cutoff_hz;
     int threads = kMaxTrackThreads;
   };
   auto args = std::make_shared<Args>();
@@ -35,7 +41,24 @@ void SetupTrack(CLI::App& app) {
   cmd->add_option("--init", args->init, "initial trajectory: linear or template-ik (default)");
   cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
   cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
-  cmd->add_option("--bvh", args->bvh, "also write the motion as BVH");
+  cmd->add_option("--bvh", args->bvh, "also write the motion as BVH (on a level floor)");
+  cmd->add_option("--bvh-units", args->bvh_units, "the BVH's length unit: cm (default) or m");
+  cmd->add_option(
+      "--csv", args->csv, "also write the motion as CSV (a row per frame and landmark)");
+  cmd->add_flag("--foot-lock",
+                args->foot_lock,
+                "hold planted feet still on the floor (by bending the legs; keyframes unchanged)");
+  cmd->add_flag(
+      "--smooth", args->smooth, "smooth the motion (keyframes kept exactly; see --smooth-hz)");
+  cmd->add_option("--smooth-hz",
+                  args->smooth_hz,
+                  "smooth (as --smooth) with this cutoff: where the smoothing halves a movement's "
+                  "amplitude, Hz (default " +
+                      std::to_string(static_cast<int>(SmoothingOptions{}.cutoff_hz)) + ")");
+  cmd->add_option("--frames",
+                  args->frames,
+                  "output only video frames A:B (inclusive, within the first to the last keyframe; "
+                  "A: or :B for one end)");
   cmd->add_flag("--limb-search",
                 args->limb_search,
                 "planar mode: after each refinement step, try each limb turned up to " +
@@ -49,7 +72,7 @@ void SetupTrack(CLI::App& app) {
   cmd->add_option(
       "--overlay", args->overlay, "also write the video with the model drawn over it (mp4)");
   AddThreadsOption(cmd, &args->threads, kMaxTrackThreads);
-  cmd->callback([args] {
+  cmd->callback([args, cmd] {
     TrackOptions options;
     options.init = ParseInitialTrajectory(args->init, "--init");
     options.refine = !args->no_refine;
@@ -62,7 +85,18 @@ void SetupTrack(CLI::App& app) {
       }
       options.refinement.limb_search_deg = kLimbSearchDeg;
     }
-    for (const std::string* output : {&args->out, &args->bvh, &args->overlay}) {
+    const BvhUnits bvh_units = ParseBvhUnits(args->bvh_units, "--bvh-units");
+    options.world.foot_lock = args->foot_lock;
+    if (!(args->smooth_hz > 0 && std::isfinite(args->smooth_hz))) {
+      throw InputError("command line",
+                       "--smooth-hz",
+                       "expected a frequency > 0 Hz, got " + std::to_string(args->smooth_hz));
+    }
+    // --smooth-hz alone asks for smoothing too.
+    if (args->smooth || cmd->count("--smooth-hz") > 0)
+      options.smoothing = SmoothingOptions{args->smooth_hz};
+    if (!args->frames.empty()) options.output_frames = ParseFrameRange(args->frames, "--frames");
+    for (const std::string* output : {&args->out, &args->bvh, &args->overlay, &args->csv}) {
       if (output->empty()) continue;
       CheckNotSameFile(args->video, *output);
       CheckNotSameFile(args->keys, *output);
@@ -74,8 +108,14 @@ void SetupTrack(CLI::App& app) {
     progress.Finish();
     WriteFileAtomically(args->out, MotionToJson(result.motion));
     if (!args->bvh.empty()) {
-      WriteBvhFile(args->bvh, result.model, result.trajectory.poses, result.motion.fps);
+      WriteBvhFile(args->bvh,
+                   result.model,
+                   result.world.poses,
+                   result.motion.fps,
+                   BvhPoseFrame::kScene,
+                   bvh_units);
     }
+    if (!args->csv.empty()) WriteCsvFile(args->csv, result.motion);
     if (!args->overlay.empty()) {
       ProgressReporter overlay_progress("overlay",
                                         static_cast<int>(result.trajectory.poses.size()));

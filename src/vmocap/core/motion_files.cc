@@ -63,6 +63,76 @@ CameraIntrinsics ReadIntrinsics(const json& j, const fs::path& path) {
   return c;
 }
 
+CameraTiltDegrees ReadCameraTilt(const json& j, const fs::path& path) {
+  if (!j.is_object()) {
+    throw InputError(path.string(), "camera_tilt", "expected {\"pitch_deg\": P, \"roll_deg\": R}");
+  }
+  CameraTiltDegrees tilt;
+  tilt.pitch_deg =
+      Number(Field(j, "pitch_deg", path, "camera_tilt"), path, "camera_tilt.pitch_deg");
+  tilt.roll_deg = Number(Field(j, "roll_deg", path, "camera_tilt"), path, "camera_tilt.roll_deg");
+  if (std::abs(tilt.pitch_deg) >= 90) {
+    throw InputError(path.string(), "camera_tilt.pitch_deg", "expected -90 < pitch_deg < 90");
+  }
+  if (std::abs(tilt.roll_deg) > 180) {
+    throw InputError(path.string(), "camera_tilt.roll_deg", "expected -180 <= roll_deg <= 180");
+  }
+  return tilt;
+}
+
+// The world-frame fields of a result.json frame: "joints3d_world" (all 20 or ignored, as
+// "joints3d") and "contacts".
+void ReadWorldFields(const json& f,
+                     const fs::path& path,
+                     const std::string& where,
+                     MotionFrame* frame) {
+  if (f.contains("joints3d_world") && f["joints3d_world"].is_object()) {
+    Landmarks3d p3;
+    std::array<bool, kNumLandmarks> have{};
+    for (const auto& [name, value] : f["joints3d_world"].items()) {
+      const Landmark l = LandmarkKey(name, path, where + ".joints3d_world");
+      p3[Index(l)] = Point3(value, path, where + ".joints3d_world." + name);
+      have[Index(l)] = true;
+    }
+    if (std::all_of(have.begin(), have.end(), [](bool b) { return b; })) frame->joints3d_world = p3;
+  }
+  if (f.contains("contacts")) {
+    const json& c = f["contacts"];
+    if (!c.is_object())
+      throw InputError(path.string(), where + ".contacts", "expected {\"l_heel\": true, ...}");
+    FootContacts contacts{};
+    for (const auto& [name, value] : c.items()) {
+      const auto it = std::find(kFootPointNames.begin(), kFootPointNames.end(), name);
+      if (it == kFootPointNames.end()) {
+        throw InputError(path.string(),
+                         where + ".contacts." + name,
+                         "unknown foot point (expected l_heel, l_toe, r_heel, r_toe)");
+      }
+      if (!value.is_boolean())
+        throw InputError(path.string(), where + ".contacts." + name, "expected true/false");
+      contacts[it - kFootPointNames.begin()] = value.get<bool>();
+    }
+    frame->contacts = contacts;
+  }
+}
+
+CameraFromWorld ReadCameraFromWorld(const json& j, const fs::path& path) {
+  const std::string where = "camera_from_world";
+  const json& r = Field(j, "R", path, where);
+  if (!r.is_array() || r.size() != 3)
+    throw InputError(path.string(), where + ".R", "expected 3 rows of 3 numbers");
+  CameraFromWorld pose;
+  for (int i = 0; i < 3; ++i) {
+    const std::string row = where + ".R[" + std::to_string(i) + "]";
+    if (!r[i].is_array() || r[i].size() != 3)
+      throw InputError(path.string(), row, "expected 3 numbers");
+    for (int k = 0; k < 3; ++k)
+      pose.rotation(i, k) = Number(r[i][k], path, row + "[" + std::to_string(k) + "]");
+  }
+  pose.translation = Point3(Field(j, "t", path, where), path, where + ".t");
+  return pose;
+}
+
 json IntrinsicsToJson(const CameraIntrinsics& c) {
   return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}};
 }
@@ -87,6 +157,8 @@ KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_
   }
   if (j.contains("camera") && !j["camera"].is_null())
     keys.camera = ReadIntrinsics(j["camera"], path);
+  if (j.contains("camera_tilt") && !j["camera_tilt"].is_null())
+    keys.camera_tilt = ReadCameraTilt(j["camera_tilt"], path);
   const json& frames = Field(j, "keyframes", path, "");
   if (!frames.is_array() || (frames.empty() && !allow_no_keyframes)) {
     throw InputError(path.string(), "keyframes", "expected a non-empty array of keyframes");
@@ -139,6 +211,10 @@ std::string KeysToJson(const KeysFile& keys) {
   j["version"] = 1;
   j["video"] = keys.video;
   if (keys.camera) j["camera"] = IntrinsicsToJson(*keys.camera);
+  if (keys.camera_tilt) {
+    j["camera_tilt"] = {{"pitch_deg", keys.camera_tilt->pitch_deg},
+                        {"roll_deg", keys.camera_tilt->roll_deg}};
+  }
   std::vector<Keyframe> sorted = keys.keyframes;
   std::sort(
       sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
@@ -193,6 +269,13 @@ MotionFile ReadMotionFile(const fs::path& path) {
   if (j.contains("fps")) motion.fps = Number(j["fps"], path, "fps");
   if (j.contains("camera") && !j["camera"].is_null())
     motion.camera = ReadIntrinsics(j["camera"], path);
+  if (j.contains("world_up")) {
+    if (j["world_up"] != "z" && j["world_up"] != "y")
+      throw InputError(path.string(), "world_up", "expected \"z\" or \"y\"");
+    motion.world_up = j["world_up"].get<std::string>();
+  }
+  if (j.contains("camera_from_world"))
+    motion.camera_from_world = ReadCameraFromWorld(j["camera_from_world"], path);
   const json& frames = Field(j, "frames", path, "");
   if (!frames.is_array()) throw InputError(path.string(), "frames", "expected an array");
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -240,6 +323,7 @@ MotionFile ReadMotionFile(const fs::path& path) {
       frame.residual = Number(f["residual"], path, where + ".residual");
     if (f.contains("confidence") && !f["confidence"].is_null())
       frame.confidence = Number(f["confidence"], path, where + ".confidence");
+    ReadWorldFields(f, path, where, &frame);
     motion.frames.push_back(frame);
   }
   return motion;
@@ -253,6 +337,15 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
   j["height"] = motion.height;
   j["fps"] = motion.fps;
   if (motion.camera) j["camera"] = IntrinsicsToJson(*motion.camera);
+  if (motion.world_up) j["world_up"] = *motion.world_up;
+  if (motion.camera_from_world) {
+    const CameraFromWorld& pose = *motion.camera_from_world;
+    json r = json::array();
+    for (int i = 0; i < 3; ++i)
+      r.push_back({pose.rotation(i, 0), pose.rotation(i, 1), pose.rotation(i, 2)});
+    j["camera_from_world"] = {
+        {"R", r}, {"t", {pose.translation.x(), pose.translation.y(), pose.translation.z()}}};
+  }
   json frames = json::array();
   for (const MotionFrame& frame : motion.frames) {
     json f;
@@ -278,6 +371,19 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     }
     if (frame.residual) f["residual"] = *frame.residual;
     if (frame.confidence) f["confidence"] = *frame.confidence;
+    if (frame.joints3d_world) {
+      json j3 = json::object();
+      for (int l = 0; l < kNumLandmarks; ++l) {
+        const Eigen::Vector3d& p = (*frame.joints3d_world)[l];
+        j3[LandmarkName(LandmarkAt(l))] = {p.x(), p.y(), p.z()};
+      }
+      f["joints3d_world"] = j3;
+    }
+    if (frame.contacts) {
+      json c = json::object();
+      for (int k = 0; k < kNumFootPoints; ++k) c[kFootPointNames[k]] = (*frame.contacts)[k];
+      f["contacts"] = c;
+    }
     frames.push_back(f);
   }
   j["frames"] = frames;

@@ -31,13 +31,21 @@ struct CameraIntrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels
 };
 
+// [vmocap] keys.json's optional "camera_tilt": the camera's pitch and roll relative to a level
+// floor (world/ground.h, CameraTilt, gives the conventions), degrees.
+struct CameraTiltDegrees {
+  double pitch_deg = 0;  // the optical axis below the horizontal (positive: looking down)
+  double roll_deg = 0;   // turned about the optical axis, clockwise as seen from behind the camera
+};
+
 // keys.json.
 struct KeysFile {
   int version = 1;
-  std::string video;                       // as written in the file (may be empty)
-  std::optional<CameraIntrinsics> camera;  // nullopt: 60 degree default
-  std::vector<Keyframe> keyframes;         // sorted by frame, frames unique, at least one
-  std::vector<Part> exclude;               // parts not measured
+  std::string video;                             // as written in the file (may be empty)
+  std::optional<CameraIntrinsics> camera;        // nullopt: 60 degree default
+  std::vector<Keyframe> keyframes;               // sorted by frame, frames unique, at least one
+  std::vector<Part> exclude;                     // parts not measured
+  std::optional<CameraTiltDegrees> camera_tilt;  // nullopt: estimated from the feet
 };
 
 // Returns the keys in `path`. Throws InputError: not JSON, unknown landmark or part, non-numeric or
@@ -58,6 +66,19 @@ void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const std::file
 // default.
 PinholeCamera CameraFor(const KeysFile& keys, int width, int height);
 
+// [vmocap] The foot points result.json's "contacts" names, in this order.
+inline constexpr int kNumFootPoints = 4;
+inline constexpr std::array<const char*, kNumFootPoints> kFootPointNames = {
+    "l_heel", "l_toe", "r_heel", "r_toe"};
+// Per foot point, in kFootPointNames' order: resting on the floor.
+using FootContacts = std::array<bool, kNumFootPoints>;
+
+// [vmocap] result.json's "camera_from_world": X_camera = rotation * X_world + translation (metres).
+struct CameraFromWorld {
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+};
+
 // One frame of measured (or true) motion.
 struct MotionFrame {
   int frame = 0;
@@ -67,6 +88,9 @@ struct MotionFrame {
   std::optional<std::array<bool, kNumLandmarks>> visible;
   std::optional<double> residual;    // refinement residual (intensity units, 0-255 scale)
   std::optional<double> confidence;  // 0..1
+  // [vmocap] world frame (MotionFile::world_up), metres, floor at height 0; all 20 or none
+  std::optional<Landmarks3d> joints3d_world;
+  std::optional<FootContacts> contacts;  // [vmocap] per foot point: resting on the floor
 };
 
 // result.json or truth.json.
@@ -77,6 +101,8 @@ struct MotionFile {
   double fps = 30.0;
   std::optional<CameraIntrinsics> camera;  // truth.json carries it
   std::vector<MotionFrame> frames;
+  std::optional<std::string> world_up;  // [vmocap] "z" or "y": joints3d_world's up axis
+  std::optional<CameraFromWorld> camera_from_world;  // [vmocap] the camera in the world frame
 };
 
 // Returns the motion in `path`; reads "joints" or, for truth.json, "joints2d". Throws InputError.

@@ -139,6 +139,83 @@ TEST_F(MotionFilesTest, MotionRoundTripAsTruth) {
   EXPECT_EQ(back.width, 640);
 }
 
+TEST_F(MotionFilesTest, WorldFieldsRoundTrip) {
+  MotionFile m;
+  m.fps = 30;
+  m.world_up = "z";
+  CameraFromWorld pose;
+  pose.rotation << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  pose.translation = Eigen::Vector3d(0.1, 1.2, 3.4);
+  m.camera_from_world = pose;
+  MotionFrame f;
+  Landmarks3d p3;
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    f.joints[l] = Eigen::Vector2d(l, l);
+    p3[l] = Eigen::Vector3d(0.1 * l, 0.5, 1.0 - 0.05 * l);
+  }
+  f.joints3d_world = p3;
+  f.contacts = FootContacts{true, false, false, true};
+  m.frames = {f};
+  const std::string text = MotionToJson(m);
+  EXPECT_NE(text.find("\"l_heel\": true"), std::string::npos) << text.substr(0, 400);
+  const MotionFile back = ReadMotionFile(Write("result.json", text));
+  EXPECT_EQ(back.world_up, "z");
+  ASSERT_TRUE(back.camera_from_world.has_value());
+  EXPECT_EQ(back.camera_from_world->rotation, pose.rotation);
+  EXPECT_EQ(back.camera_from_world->translation, pose.translation);
+  EXPECT_EQ((*back.frames[0].joints3d_world)[4], p3[4]);
+  EXPECT_EQ(*back.frames[0].contacts, (FootContacts{true, false, false, true}));
+  // Files without them (the contract's result.json) read as before.
+  MotionFile plain;
+  plain.frames = {MotionFrame{}};
+  const MotionFile plain_back = ReadMotionFile(Write("plain.json", MotionToJson(plain)));
+  EXPECT_FALSE(plain_back.world_up || plain_back.camera_from_world ||
+               plain_back.frames[0].joints3d_world || plain_back.frames[0].contacts);
+}
+
+TEST_F(MotionFilesTest, BadWorldFieldsNameTheField) {
+  const std::string frame = R"({"frame": 0, "joints": {}})";
+  auto error = [&](const std::string& extra_top, const std::string& extra_frame) {
+    std::string joints;
+    for (int l = 0; l < kNumLandmarks; ++l)
+      joints += (l ? "," : "") + std::string("\"") + LandmarkName(LandmarkAt(l)) + "\": [1, 2]";
+    const std::string text = "{" + extra_top + R"("frames": [{"frame": 0, "joints": {)" + joints +
+                             "}" + extra_frame + "}]}";
+    try {
+      ReadMotionFile(Write("bad.json", text));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error("", ""), "");
+  EXPECT_NE(error(R"("world_up": "x", )", "").find("world_up"), std::string::npos);
+  EXPECT_NE(error("", R"(, "contacts": {"l_knee": true})").find("frames[0].contacts.l_knee"),
+            std::string::npos);
+  EXPECT_NE(error("", R"(, "contacts": {"l_toe": 1})").find("expected true/false"),
+            std::string::npos);
+  EXPECT_NE(error(R"("camera_from_world": {"R": [[1, 0], [0, 1]], "t": [0, 0, 0]}, )", "")
+                .find("camera_from_world.R"),
+            std::string::npos);
+}
+
+TEST_F(MotionFilesTest, KeysCameraTiltIsReadCheckedAndWritten) {
+  const std::string base = R"({"keyframes": [{"frame": 0, "joints": {}}])";
+  const KeysFile keys =
+      KeysFromJson(base + R"(, "camera_tilt": {"pitch_deg": 12.5, "roll_deg": -1}})", "k.json");
+  ASSERT_TRUE(keys.camera_tilt.has_value());
+  EXPECT_EQ(keys.camera_tilt->pitch_deg, 12.5);
+  EXPECT_EQ(keys.camera_tilt->roll_deg, -1);
+  const KeysFile back = KeysFromJson(KeysToJson(keys), "k.json");
+  EXPECT_EQ(back.camera_tilt->pitch_deg, 12.5);
+  EXPECT_FALSE(KeysFromJson(base + "}", "k.json").camera_tilt.has_value());
+  EXPECT_NE(KeysError(base + R"(, "camera_tilt": {"pitch_deg": 95, "roll_deg": 0}})")
+                .find("camera_tilt.pitch_deg"),
+            std::string::npos);
+  EXPECT_NE(KeysError(base + R"(, "camera_tilt": {"pitch_deg": 5}})").find("roll_deg"),
+            std::string::npos);
+}
+
 TEST_F(MotionFilesTest, AtomicWriteLeavesNoTemporary) {
   const fs::path p = dir_ / "out.json";
   WriteFileAtomically(p, "hello");

@@ -108,8 +108,10 @@ Eigen::Vector3d EulerZxy(const Eigen::Matrix3d& r, const Eigen::Vector3d& previo
 std::string ExportBvh(const BodyModel& model,
                       const std::vector<BodyPose>& poses,
                       double fps,
-                      BvhPoseFrame poses_frame) {
+                      BvhPoseFrame poses_frame,
+                      BvhUnits units) {
   VMOCAP_CHECK(std::isfinite(fps) && fps > 0) << "fps " << fps;
+  const double units_per_metre = units == BvhUnits::kCentimetres ? kCentimetresPerMetre : 1.0;
   const std::vector<ExportJoint> skeleton = ExportSkeleton(model);
 
   BvhFile file;
@@ -124,8 +126,7 @@ std::string ExportBvh(const BodyModel& model,
       const Eigen::Vector3d in_parent_part =
           (joint.part == parent.part ? joint.point_in_part : model.joint_in_parent(joint.part)) -
           parent.point_in_part;
-      out.offset =
-          kCentimetresPerMetre * kBvhFromBody * TPoseFromRest(parent.part) * in_parent_part;
+      out.offset = units_per_metre * kBvhFromBody * TPoseFromRest(parent.part) * in_parent_part;
     }
     if (!joint.end_site) {
       out.name = joint.name;
@@ -163,7 +164,7 @@ std::string ExportBvh(const BodyModel& model,
   std::vector<Eigen::Matrix3d> bvh_world_from_joint(skeleton.size());
   for (const BodyPose& pose : poses) {
     ForwardKinematics(model, pose, &kinematics);
-    const Eigen::Vector3d root = kCentimetresPerMetre * (kBvhFromBody * pose.root_position + shift);
+    const Eigen::Vector3d root = units_per_metre * (kBvhFromBody * pose.root_position + shift);
     for (size_t j = 0; j < skeleton.size(); ++j) {
       const ExportJoint& joint = skeleton[j];
       if (joint.end_site) continue;
@@ -189,8 +190,9 @@ void WriteBvhFile(const std::filesystem::path& path,
                   const BodyModel& model,
                   const std::vector<BodyPose>& poses,
                   double fps,
-                  BvhPoseFrame poses_frame) {
-  WriteFileAtomically(path, ExportBvh(model, poses, fps, poses_frame));
+                  BvhPoseFrame poses_frame,
+                  BvhUnits units) {
+  WriteFileAtomically(path, ExportBvh(model, poses, fps, poses_frame, units));
 }
 
 }  // namespace vmocap

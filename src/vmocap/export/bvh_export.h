@@ -25,25 +25,33 @@ enum class BvhPoseFrame {
   kScene,
 };
 
+// The length unit of the exported BVH.
+enum class BvhUnits {
+  kCentimetres,  // the default: most BVH tools (and CMU's files) expect centimetre-scale numbers
+  kMetres,       // Blender imports at scale 1
+};
+
 // Returns BVH text for `poses` of `model` at `fps` frames per second (one BVH frame per pose; fps
 // finite and > 0, else VMOCAP_CHECK throws). Joints: Hips (root, at the pelvis, the Waist), Spine
 // (the Chest part), Chest (fixed child of Spine halfway up the chest, rotation always zero, for
 // retargeters that expect the name), Neck, Head (End Site at the head top), LeftArm, LeftForeArm,
 // LeftHand (End Site at the hand tip), LeftUpLeg, LeftLeg, LeftFoot (End Site at the toe) and the
 // Right... ones. Rest pose: standing, T-pose (arms along +-X, palms forward), Y up, facing +Z.
-// Units: centimetres. Channels: Xposition Yposition Zposition on Hips, Zrotation Xrotation
+// Units: `units`. Channels: Xposition Yposition Zposition on Hips, Zrotation Xrotation
 // Yrotation (degrees) on every joint, each Euler angle within a half turn of the previous frame's.
 // Values with 6 decimals (bvh/bvh_file.h FormatBvh). Importing the result reproduces the landmarks.
 std::string ExportBvh(const BodyModel& model,
                       const std::vector<BodyPose>& poses,
                       double fps,
-                      BvhPoseFrame poses_frame = BvhPoseFrame::kCamera);
+                      BvhPoseFrame poses_frame = BvhPoseFrame::kCamera,
+                      BvhUnits units = BvhUnits::kCentimetres);
 
-// Writes ExportBvh(model, poses, fps, poses_frame) to `path` atomically (core/files.h).
+// Writes ExportBvh(model, poses, fps, poses_frame, units) to `path` atomically (core/files.h).
 void WriteBvhFile(const std::filesystem::path& path,
                   const BodyModel& model,
                   const std::vector<BodyPose>& poses,
                   double fps,
-                  BvhPoseFrame poses_frame = BvhPoseFrame::kCamera);
+                  BvhPoseFrame poses_frame = BvhPoseFrame::kCamera,
+                  BvhUnits units = BvhUnits::kCentimetres);
 
 }  // namespace vmocap

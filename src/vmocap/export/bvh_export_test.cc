@@ -231,6 +231,25 @@ TEST(BvhExportTest, SceneFramePositionsAreKept) {
   EXPECT_NEAR(file.frame(0)[2], -120.0, 1e-6);
 }
 
+TEST(BvhExportTest, FrameTimeIsOneOverTheFpsAndUnitsScaleEveryLength) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  std::vector<BodyPose> poses(3);
+  for (int i = 0; i < 3; ++i) poses[i].root_position = Eigen::Vector3d(0.1 * i, -0.9, 0.2);
+  const BvhFile cm = ParseBvh(ExportBvh(model, poses, 12, BvhPoseFrame::kScene), "cm.bvh");
+  const BvhFile m =
+      ParseBvh(ExportBvh(model, poses, 12, BvhPoseFrame::kScene, BvhUnits::kMetres), "m.bvh");
+  EXPECT_NEAR(cm.frame_time_s, 1.0 / 12, 1e-9);
+  EXPECT_NEAR(m.frame_time_s, 1.0 / 12, 1e-9);
+  ASSERT_EQ(cm.joints.size(), m.joints.size());
+  for (size_t j = 1; j < cm.joints.size(); ++j)
+    EXPECT_NEAR((cm.joints[j].offset - 100 * m.joints[j].offset).norm(), 0, 1e-4);
+  ASSERT_EQ(cm.values.size(), m.values.size());
+  EXPECT_NEAR(cm.values[0], 100 * m.values[0], 1e-4);  // root X position
+  EXPECT_NEAR(cm.values[1], 100 * m.values[1], 1e-4);  // root Y position: 90 cm / 0.9 m up
+  EXPECT_NEAR(m.values[1], 0.9, 1e-6);
+  EXPECT_EQ(cm.values[3], m.values[3]);  // rotations are the same
+}
+
 TEST(BvhExportTest, WriteBvhFileWritesTheExport) {
   const BodyModel model(BodyDimensions::ForHeight(1.7));
   const std::vector<BodyPose> poses = RandomCameraPoses(3, 1);

@@ -1,6 +1,7 @@
 vmocap_module(pipeline
   SOURCES track_pipeline.cc track_stages.cc
-  DEPS vmocap_trajectory vmocap_track vmocap_refine vmocap_render vmocap_video opencv::core opencv::imgproc)
+  DEPS vmocap_trajectory vmocap_track vmocap_refine vmocap_render vmocap_video vmocap_world opencv::core
+       opencv::imgproc)
 vmocap_test(pipeline_test
   SOURCES track_pipeline_test.cc
   DEPS vmocap_pipeline)

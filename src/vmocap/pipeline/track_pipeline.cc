@@ -3,6 +3,7 @@
 #include "vmocap/pipeline/track_pipeline.h"
 
 #include <algorithm>
+#include <numbers>
 
 #include "vmocap/core/error.h"
 #include "vmocap/pipeline/track_stages.h"
@@ -39,6 +40,11 @@ void TrackOptions::Check() const {
       << "constant_velocity_weight " << *constant_velocity_weight;
   VMOCAP_CHECK(!given_tracks || init == InitialTrajectoryKind::kTemplateIk)
       << "given_tracks replace template matching: template-ik only";
+  world.Check();
+  if (smoothing) smoothing->Check();
+  VMOCAP_CHECK(!output_frames || !output_frames->first || !output_frames->last ||
+               *output_frames->first <= *output_frames->last)
+      << "output_frames " << *output_frames->first << ".." << *output_frames->last;
 }
 
 MotionFile MotionFromTrajectory(const BodyModel& model,
@@ -119,6 +125,17 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   };
   VideoReader video(video_path);
   CheckKeyframesInVideo(keys, video.num_frames(), keys_path);
+  if (options.output_frames) {
+    const int last =
+        keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
+    CheckOutputFrames(*options.output_frames, keys.keyframes.front().frame, last);
+  }
+  TrackOptions output_options = options;
+  if (!output_options.world.tilt && keys.camera_tilt) {
+    constexpr double kRadPerDeg = std::numbers::pi / 180;
+    output_options.world.tilt = CameraTilt{keys.camera_tilt->pitch_deg * kRadPerDeg,
+                                           keys.camera_tilt->roll_deg * kRadPerDeg};
+  }
   const PinholeCamera camera = CameraFor(keys, video.width(), video.height());
   const bool template_ik = options.init == InitialTrajectoryKind::kTemplateIk;
   // Template-ik with the refinement matches again along the refined model when the video's points
@@ -186,7 +203,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
                                        camera,
                                        std::move(motion),
                                        std::move(tracks),
-                                       options.init);
+                                       output_options);
   report(TrackStage::kOutput, 1, 1);
   return result;
 }

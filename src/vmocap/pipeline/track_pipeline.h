@@ -27,6 +27,8 @@
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
+#include "vmocap/world/smoothing.h"
+#include "vmocap/world/world_motion.h"
 
 namespace vmocap {
 
@@ -59,6 +61,12 @@ inline constexpr double kCoarsestLevelBodyPx = 64;
 // The derived finest level is the coarsest on which the body is still at least this tall, pixels:
 // finer levels of a large body add time and memory, not accuracy (docs/experiments/pipeline.md#P4).
 inline constexpr double kFinestLevelBodyPx = 400;
+
+// Video frames first..last, inclusive; an unset end is the first / last frame tracked.
+struct FrameRange {
+  std::optional<int> first;
+  std::optional<int> last;
+};
 
 // Options of RunTrack.
 struct TrackOptions {
@@ -98,9 +106,18 @@ struct TrackOptions {
   // tracked.
   GivenTracks given_tracks;
 
+  // The output stage: the motion on a level floor (world/world_motion.h). Its tilt unset:
+  // keys.json's camera_tilt when given, else estimated from the feet.
+  WorldOptions world;
+  // Keyframe-preserving smoothing of the final trajectory before the outputs; unset: none.
+  std::optional<SmoothingOptions> smoothing;
+  // The frames output (result.json, trajectory, world motion); unset: every frame tracked. Must lie
+  // within the tracked frames (RunTrack throws InputError naming "--frames" otherwise).
+  std::optional<FrameRange> output_frames;
+
   // Checks the options (VMOCAP_CHECK: a caller's mistake): the ranges above, the fields of `fit`
   // and `refinement` that the optionals stand for at their defaults, given_tracks only with
-  // template-ik.
+  // template-ik, world, smoothing and output_frames (first <= last where both are set).
   void Check() const;
 };
 
@@ -116,13 +133,16 @@ struct TrackResult {
   // refined model (the second refinement started from those along the first); without it, the
   // appearance-only tracks the initial trajectory was built from.
   std::optional<PointTracks> tracks;
+  // The output frames' motion on a level floor (result.json's world fields come from it).
+  WorldMotion world;
   std::string summary;  // one line for the user
 };
 
 // Runs the track job on `video` with keyframes `keys` (read from `keys_path`, named in errors),
 // reporting each stage to `progress` when given. Calls options.Check(). Throws InputError:
 // unreadable video, a keyframe at or beyond the video's end, a keyframe with too few landmarks to
-// fit, a tracked point whose landmarks no keyframe gives.
+// fit, a tracked point whose landmarks no keyframe gives, output_frames outside the tracked frames
+// (checked before any work).
 TrackResult RunTrack(const std::filesystem::path& video,
                      const KeysFile& keys,
                      const std::string& keys_path,

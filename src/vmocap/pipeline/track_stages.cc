@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 
 #include "vmocap/core/error.h"
@@ -272,24 +273,63 @@ TrackedMotion Refine(VideoReader& video,
       std::move(result.trajectory), std::move(result.residual), std::move(result.confidence), true};
 }
 
+FrameRange CheckOutputFrames(const FrameRange& range, int first, int last) {
+  const FrameRange resolved{range.first.value_or(first), range.last.value_or(last)};
+  if (*resolved.first < first || *resolved.last > last || *resolved.first > *resolved.last) {
+    throw InputError("command line",
+                     "--frames",
+                     std::to_string(*resolved.first) + ":" + std::to_string(*resolved.last) +
+                         " is not within the frames tracked, " + std::to_string(first) + ":" +
+                         std::to_string(last) + " (the first to the last keyframe)");
+  }
+  return resolved;
+}
+
 TrackResult MakeTrackResult(const std::string& video_name,
                             double fps,
                             FittedBody body,
                             const PinholeCamera& camera,
                             TrackedMotion motion,
                             std::optional<PointTracks> tracks,
-                            InitialTrajectoryKind init) {
+                            const TrackOptions& options) {
+  std::vector<int> keyframes;
+  for (const FittedKeyframe& kf : body.fit.keyframes) keyframes.push_back(kf.frame);
+  // A file without a usable frame rate is taken at 30 fps for the motion's speeds.
+  const double motion_fps = fps > 0 && std::isfinite(fps) ? fps : 30.0;
+  if (options.smoothing) {
+    motion.trajectory =
+        SmoothTrajectory(motion.trajectory, keyframes, motion_fps, *options.smoothing);
+  }
+  WorldMotion world =
+      MakeWorldMotion(body.model, motion.trajectory, keyframes, motion_fps, options.world);
+  const int tracked_first = motion.trajectory.first_frame;
+  const int tracked_last = motion.trajectory.last_frame();
+  if (options.output_frames) {
+    const FrameRange range = CheckOutputFrames(*options.output_frames, tracked_first, tracked_last);
+    const int begin = *range.first - tracked_first, end = *range.last - tracked_first + 1;
+    auto trim = [&](auto& values) {
+      if (values.empty()) return;
+      values.erase(values.begin() + end, values.end());
+      values.erase(values.begin(), values.begin() + begin);
+    };
+    trim(motion.trajectory.poses);
+    trim(motion.residual);
+    trim(motion.confidence);
+    motion.trajectory.first_frame = *range.first;
+    world = TrimWorldMotion(world, *range.first, *range.last);
+  }
   MotionFile file = MotionFromTrajectory(
       body.model, camera, motion.trajectory, video_name, fps, motion.residual, motion.confidence);
+  AddWorldFields(body.model, world, &file);
   char summary[256];
   std::snprintf(summary,
                 sizeof summary,
                 "frames %d..%d, %zu keyframes fitted to %.2f px RMS, initial %s, %s",
-                motion.trajectory.first_frame,
-                motion.trajectory.last_frame(),
+                tracked_first,
+                tracked_last,
                 body.fit.keyframes.size(),
                 body.fit.rms_px,
-                init == InitialTrajectoryKind::kLinear ? "linear" : "template-ik",
+                options.init == InitialTrajectoryKind::kLinear ? "linear" : "template-ik",
                 motion.refined ? "refined" : "not refined");
   return TrackResult{std::move(file),
                      std::move(motion.trajectory),
@@ -298,6 +338,7 @@ TrackResult MakeTrackResult(const std::string& video_name,
                      std::move(body.fit),
                      motion.refined,
                      std::move(tracks),
+                     std::move(world),
                      summary};
 }
 

@@ -134,13 +134,18 @@ TrackedMotion Refine(VideoReader& video,
                      const RefineProgress& progress = {});
 
 // Stage kOutput: the track job's result from its stages' outputs; `video_name` and `fps` go into
-// result.json.
+// result.json. As `options` say: the trajectory smoothed (keyframes kept), the motion put on a
+// level floor (MakeWorldMotion; `world.tilt` as given there), the output frames trimmed.
 TrackResult MakeTrackResult(const std::string& video_name,
                             double fps,
                             FittedBody body,
                             const PinholeCamera& camera,
                             TrackedMotion motion,
                             std::optional<PointTracks> tracks,
-                            InitialTrajectoryKind init);
+                            const TrackOptions& options);
+
+// Returns `range` with its unset ends set to `first` / `last`; throws InputError ("command line",
+// "--frames") unless it lies within first..last.
+FrameRange CheckOutputFrames(const FrameRange& range, int first, int last);
 
 }  // namespace vmocap
