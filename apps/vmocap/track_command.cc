@@ -83,7 +83,7 @@ void SetupTrack(CLI::App& app) {
       if (options.mode != MotionMode::kPlanar) {
         throw InputError("command line", "--limb-search", "planar mode only, not with --mode 3d");
       }
-      options.refinement.limb_search_deg = kLimbSearchDeg;
+      options.refinement.limb_search.range_deg = kLimbSearchDeg;
     }
     const BvhUnits bvh_units = ParseBvhUnits(args->bvh_units, "--bvh-units");
     options.world.foot_lock = args->foot_lock;

@@ -23,7 +23,7 @@
 #include "vmocap/core/camera.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/pipeline/track_stage.h"
-#include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/refine/refine_trajectory.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
@@ -82,19 +82,19 @@ struct TrackOptions {
   TemplateTrackerOptions tracker;
   // The gradient refinement, used as given; its pyramid_levels, finest_level and
   // constant_velocity_weight must keep their defaults (set the optionals below instead).
-  GradientTrackerOptions refinement;
+  RefineOptions refinement;
 
   // KeyframeFitOptions::out_of_plane_above_px, pixels. Unset: 0 in 3D mode (3D motion starts from
   // keyframes fitted in 3D), the fit's default in planar mode (docs/experiments/pipeline.md#P1).
   std::optional<double> out_of_plane_above_px;
-  // GradientTrackerOptions::pyramid_levels, 1..kMaxPyramidLevels. Unset: the body at most
+  // RefineOptions::pyramid.levels, 1..kMaxPyramidLevels. Unset: the body at most
   // kCoarsestLevelBodyPx tall on the coarsest level, at least kMinRefinementLevels solved
   // (RefinementLevels; pipeline.md#P3).
   std::optional<int> pyramid_levels;
-  // GradientTrackerOptions::finest_level, below pyramid_levels. Unset: the coarsest level where the
+  // RefineOptions::pyramid.finest_level, below pyramid_levels. Unset: the coarsest level where the
   // body is still at least kFinestLevelBodyPx tall, 0 for a smaller body (pipeline.md#P4).
   std::optional<int> finest_level;
-  // GradientTrackerOptions::constant_velocity_weight, 0..1. Unset: 1 with the linear initial
+  // RefineOptions::constant_velocity_weight, 0..1. Unset: 1 with the linear initial
   // trajectory (its motion says nothing of the limbs' swing), else the refinement's
   // (pipeline.md#P5).
   std::optional<double> constant_velocity_weight;
@@ -151,8 +151,8 @@ TrackResult RunTrack(const std::filesystem::path& video,
 
 // The pyramid levels the gradient refinement solves on.
 struct RefinementPyramid {
-  int levels = 1;        // GradientTrackerOptions::pyramid_levels (level 0 is full resolution)
-  int finest_level = 0;  // GradientTrackerOptions::finest_level
+  int levels = 1;        // RefineOptions::pyramid.levels (level 0 is full resolution)
+  int finest_level = 0;  // RefineOptions::pyramid.finest_level
 };
 
 // Returns the refinement's levels for a body `body_px` pixels tall (its largest extent). The finest
