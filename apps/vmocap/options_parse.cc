@@ -10,7 +10,9 @@ namespace vmocap::cli {
 InitialTrajectoryKind ParseInitialTrajectory(const std::string& name, const std::string& place) {
   if (name == "linear") return InitialTrajectoryKind::kLinear;
   if (name == "template-ik") return InitialTrajectoryKind::kTemplateIk;
-  throw InputError("command line", place, "expected linear or template-ik, got \"" + name + "\"");
+  if (name == "detector") return InitialTrajectoryKind::kDetector;
+  throw InputError(
+      "command line", place, "expected linear, template-ik or detector, got \"" + name + "\"");
 }
 
 MotionMode ParseMotionMode(const std::string& name, const std::string& place) {

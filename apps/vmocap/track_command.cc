@@ -3,11 +3,13 @@
 //   [--limb-search] [--foot-lock] [--smooth [--smooth-hz HZ]] [--frames A:B]: the whole
 //   measurement (CONTRACT.md).
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "command.h"
+#include "detect_run.h"
 #include "options_parse.h"
 #include "stage_progress.h"
 #include "vmocap/core/error.h"
@@ -26,7 +28,7 @@ namespace {
 void SetupTrack(CLI::App& app) {
   struct Args {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
-    std::string csv, bvh_units = "cm", frames;
+    std::string csv, bvh_units = "cm", frames, detections, detector_model = "full";
     bool no_refine = false, suggest_keyframes = false, limb_search = false;
     bool foot_lock = false, smooth = false;
     double smooth_hz = SmoothingOptions{}.cutoff_hz;
@@ -38,7 +40,18 @@ void SetupTrack(CLI::App& app) {
   cmd->add_option("video", args->video, "input video")->required();
   cmd->add_option("--keys", args->keys, "keyframes (keys.json)")->required();
   cmd->add_option("--out", args->out, "result.json to write")->required();
-  cmd->add_option("--init", args->init, "initial trajectory: linear or template-ik (default)");
+  cmd->add_option(
+      "--init",
+      args->init,
+      "initial trajectory: linear, template-ik (default) or detector (MediaPipe Pose's "
+      "landmarks lifted onto the model; runs vmocap detect unless --detections is given)");
+  cmd->add_option("--detections",
+                  args->detections,
+                  "detections.json of this video (vmocap detect) for --init detector (implies it)");
+  cmd->add_option("--detector-model",
+                  args->detector_model,
+                  "--init detector without --detections: MediaPipe Pose's model, lite, full "
+                  "(default) or heavy");
   cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
   cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH (on a level floor)");
@@ -75,6 +88,17 @@ void SetupTrack(CLI::App& app) {
   cmd->callback([args, cmd] {
     TrackOptions options;
     options.init = ParseInitialTrajectory(args->init, "--init");
+    if (!args->detections.empty()) {
+      if (cmd->count("--init") > 0 && options.init != InitialTrajectoryKind::kDetector) {
+        throw InputError("command line",
+                         "--detections",
+                         "the detector's landmarks are the detector initial trajectory's: not with "
+                         "--init " +
+                             args->init);
+      }
+      options.init = InitialTrajectoryKind::kDetector;
+    }
+    const PoseModel detector_model = ParsePoseModel(args->detector_model);
     options.refine = !args->no_refine;
     options.mode = ParseMotionMode(args->mode, "--mode");
     UseThreads(args->threads, &options);
@@ -102,6 +126,22 @@ void SetupTrack(CLI::App& app) {
       CheckNotSameFile(args->keys, *output);
     }
     const KeysFile keys = ReadKeysFile(args->keys);
+    if (options.init == InitialTrajectoryKind::kDetector) {
+      VideoReader video(args->video);
+      if (!args->detections.empty()) {
+        options.detections =
+            ObservationsOf(ReadDetectionsFile(args->detections), args->detections, video);
+      } else {
+        DetectOptions detect;
+        detect.model = detector_model;
+        detect.first_frame = keys.keyframes.empty() ? 0 : keys.keyframes.front().frame;
+        detect.last_frame =
+            keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
+        CheckKeyframesInVideo(keys, video.num_frames(), args->keys);
+        options.detections =
+            ObservationsOf(RunDetector(video, detect, "vmocap track"), args->video, video);
+      }
+    }
     StageProgress progress;
     const TrackResult result =
         RunTrack(args->video, keys, args->keys, options, progress.Callback());
@@ -128,6 +168,17 @@ void SetupTrack(CLI::App& app) {
                         [&](int done, int) { overlay_progress.Update(done); });
     }
     std::cerr << "vmocap track: " << result.summary << "\n";
+    if (const auto& d = result.detector) {
+      std::fprintf(stderr,
+                   "vmocap track: detector landmarks fitted in %d frames to %.1f px RMS (weighted); "
+                   "%d frames with too few kept the previous pose; left and right swapped back in "
+                   "%d frames (arms) and %d (legs)\n",
+                   d->frames - d->frames_held,
+                   d->mean_rms_px,
+                   d->frames_held,
+                   d->arm_swaps,
+                   d->leg_swaps);
+    }
     if (args->suggest_keyframes) {
       // Ranked from result.json's per-frame confidence (residual where a frame has none), the same
       // ranking the editor's strip shows.

@@ -39,11 +39,27 @@ void TrackOptions::Check() const {
       << "constant_velocity_weight " << *constant_velocity_weight;
   VMOCAP_CHECK(!given_tracks || init == InitialTrajectoryKind::kTemplateIk)
       << "given_tracks replace template matching: template-ik only";
+  VMOCAP_CHECK(detections.empty() == (init != InitialTrajectoryKind::kDetector))
+      << "detections are the detector initial trajectory's input, and only its";
+  detector.Check();
+  if (detector_smoothing) detector_smoothing->Check();
   world.Check();
   if (smoothing) smoothing->Check();
   VMOCAP_CHECK(!output_frames || !output_frames->first || !output_frames->last ||
                *output_frames->first <= *output_frames->last)
       << "output_frames " << *output_frames->first << ".." << *output_frames->last;
+}
+
+const char* InitialTrajectoryName(InitialTrajectoryKind kind) {
+  switch (kind) {
+    case InitialTrajectoryKind::kLinear:
+      return "linear";
+    case InitialTrajectoryKind::kTemplateIk:
+      return "template-ik";
+    case InitialTrajectoryKind::kDetector:
+      return "detector";
+  }
+  return "?";
 }
 
 MotionFile MotionFromTrajectory(const BodyModel& model,
@@ -160,6 +176,8 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     report(TrackStage::kMatch, 1, 1);
     initial =
         TemplateIkInitialTrajectory(body, camera, matched->targets, keys.exclude, options.mode);
+  } else if (options.init == InitialTrajectoryKind::kDetector) {
+    initial = DetectorInitialTrajectory(body, camera, keys.exclude, video.fps(), options);
   } else {
     initial = LinearInitialTrajectory(body);
   }
@@ -203,6 +221,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
                                        std::move(motion),
                                        std::move(tracks),
                                        output_options);
+  result.detector = initial.detector;
   report(TrackStage::kOutput, 1, 1);
   return result;
 }

@@ -25,6 +25,7 @@
 #include "vmocap/pipeline/track_stage.h"
 #include "vmocap/refine/refine_trajectory.h"
 #include "vmocap/track/template_tracker.h"
+#include "vmocap/trajectory/detector_trajectory.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
 #include "vmocap/world/smoothing.h"
@@ -36,7 +37,11 @@ namespace vmocap {
 enum class InitialTrajectoryKind {
   kLinear,      // keyframe poses interpolated (paper 2.2); one keyframe: its pose held
   kTemplateIk,  // template tracks of head, hands and feet + inverse kinematics (paper 3)
+  kDetector,    // a learned detector's landmarks + inverse kinematics (TrackOptions::detections)
 };
+
+// Returns "linear", "template-ik" or "detector".
+const char* InitialTrajectoryName(InitialTrajectoryKind kind);
 
 // One sample of a given (not tracked) point: TrackOptions::given_tracks.
 struct GivenTrackSample {
@@ -106,6 +111,13 @@ struct TrackOptions {
   // tracked.
   GivenTracks given_tracks;
 
+  // kDetector: the detector's landmarks per video frame (vmocap detect's detections.json), and how
+  // they are lifted (`detector.mode` is set from `mode`). The lifted trajectory is smoothed with
+  // `detector_smoothing` (keyframes exact) before the refinement; unset: not smoothed.
+  std::vector<LandmarkObservation> detections;
+  DetectorTrajectoryOptions detector;
+  std::optional<SmoothingOptions> detector_smoothing = SmoothingOptions{};
+
   // The output stage: the motion on a level floor (world/world_motion.h). Its tilt unset:
   // keys.json's camera_tilt when given, else estimated from the feet.
   WorldOptions world;
@@ -117,7 +129,8 @@ struct TrackOptions {
 
   // Checks the options (VMOCAP_CHECK: a caller's mistake): the ranges above, the fields of `fit`
   // and `refinement` that the optionals stand for at their defaults, given_tracks only with
-  // template-ik, world, smoothing and output_frames (first <= last where both are set).
+  // template-ik, detections only with and for kDetector, world, smoothing and output_frames (first
+  // <= last where both are set).
   void Check() const;
 };
 
@@ -135,6 +148,8 @@ struct TrackResult {
   std::optional<PointTracks> tracks;
   // The output frames' motion on a level floor (result.json's world fields come from it).
   WorldMotion world;
+  // kDetector: how the detector's landmarks were lifted onto the model.
+  std::optional<DetectorTrajectoryStats> detector;
   std::string summary;  // one line for the user
 };
 

@@ -14,6 +14,16 @@
 namespace vmocap {
 namespace {
 
+// The frames of the fitted keyframes.
+std::vector<int> KeyframeFrames(const KeyframeFit& fit) {
+  std::vector<int> frames;
+  for (const FittedKeyframe& kf : fit.keyframes) frames.push_back(kf.frame);
+  return frames;
+}
+
+// The frame rate the motion's speeds are measured at: a file without a usable rate is taken at 30.
+double MotionFps(double fps) { return fps > 0 && std::isfinite(fps) ? fps : 30.0; }
+
 // The template tracks as IK targets: lost samples become gaps.
 TrackedTarget TargetFromTrack(const PointTracks& tracks, const PointTrack& track) {
   const PointAnchor anchor = AnchorOf(track.point);
@@ -205,7 +215,30 @@ MatchedPoints MatchAlongModel(VideoReader& video,
 }
 
 InitialTrajectory LinearInitialTrajectory(const FittedBody& body) {
-  return InitialTrajectory{InterpolateKeyframes(body.fit.keyframes, body.last_frame), {}};
+  return InitialTrajectory{InterpolateKeyframes(body.fit.keyframes, body.last_frame), {}, {}};
+}
+
+InitialTrajectory DetectorInitialTrajectory(const FittedBody& body,
+                                            const PinholeCamera& camera,
+                                            const std::vector<Part>& exclude,
+                                            double fps,
+                                            const TrackOptions& options) {
+  DetectorTrajectoryOptions detector = options.detector;
+  detector.mode = options.mode;
+  DetectorTrajectoryStats stats;
+  Trajectory trajectory = DetectorTrajectory(body.model,
+                                             camera,
+                                             body.fit.keyframes,
+                                             body.last_frame,
+                                             options.detections,
+                                             exclude,
+                                             detector,
+                                             &stats);
+  if (options.detector_smoothing) {
+    trajectory = SmoothTrajectory(
+        trajectory, KeyframeFrames(body.fit), MotionFps(fps), *options.detector_smoothing);
+  }
+  return InitialTrajectory{std::move(trajectory), {}, stats};
 }
 
 InitialTrajectory TemplateIkInitialTrajectory(const FittedBody& body,
@@ -235,7 +268,7 @@ RefinementSetup SetupRefinement(const FittedBody& body,
   RefinementSetup setup{
       options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d(), {}, {}};
   for (Part part : exclude) setup.mask.Freeze(part);
-  for (const FittedKeyframe& kf : body.fit.keyframes) setup.keyframes.push_back(kf.frame);
+  setup.keyframes = KeyframeFrames(body.fit);
   setup.options = options.refinement;
   const RefinementPyramid pyramid = RefinementLevels(LargestKeyframeExtentPx(body.fit),
                                                      kCoarsestLevelBodyPx,
@@ -292,10 +325,8 @@ TrackResult MakeTrackResult(const std::string& video_name,
                             TrackedMotion motion,
                             std::optional<PointTracks> tracks,
                             const TrackOptions& options) {
-  std::vector<int> keyframes;
-  for (const FittedKeyframe& kf : body.fit.keyframes) keyframes.push_back(kf.frame);
-  // A file without a usable frame rate is taken at 30 fps for the motion's speeds.
-  const double motion_fps = fps > 0 && std::isfinite(fps) ? fps : 30.0;
+  const std::vector<int> keyframes = KeyframeFrames(body.fit);
+  const double motion_fps = MotionFps(fps);
   if (options.smoothing) {
     motion.trajectory =
         SmoothTrajectory(motion.trajectory, keyframes, motion_fps, *options.smoothing);
@@ -329,7 +360,7 @@ TrackResult MakeTrackResult(const std::string& video_name,
                 tracked_last,
                 body.fit.keyframes.size(),
                 body.fit.rms_px,
-                options.init == InitialTrajectoryKind::kLinear ? "linear" : "template-ik",
+                InitialTrajectoryName(options.init),
                 motion.refined ? "refined" : "not refined");
   return TrackResult{std::move(file),
                      std::move(motion.trajectory),
@@ -339,6 +370,7 @@ TrackResult MakeTrackResult(const std::string& video_name,
                      motion.refined,
                      std::move(tracks),
                      std::move(world),
+                     std::nullopt,
                      summary};
 }
 

@@ -89,6 +89,8 @@ struct InitialTrajectory {
   // Per keyframe interval, the limbs that follow their tracked twin there (TwinFollowers; empty
   // for the linear trajectory). The refinement of this trajectory makes them follow again.
   std::vector<std::vector<Part>> twin_followers;
+  // The detector trajectory's statistics (DetectorInitialTrajectory only).
+  std::optional<DetectorTrajectoryStats> detector;
 };
 
 // The keyframe poses interpolated (InterpolateKeyframes); one keyframe: its pose held.
@@ -101,6 +103,15 @@ InitialTrajectory TemplateIkInitialTrajectory(const FittedBody& body,
                                               const IkTargets& targets,
                                               const std::vector<Part>& exclude,
                                               MotionMode mode);
+
+// The detector's landmarks options.detections lifted onto the model (DetectorTrajectory with
+// options.detector in options.mode), then smoothed as options.detector_smoothing says (`fps`: the
+// video's; keyframes exact); limbs with a part in `exclude` keep the interpolated pose.
+InitialTrajectory DetectorInitialTrajectory(const FittedBody& body,
+                                            const PinholeCamera& camera,
+                                            const std::vector<Part>& exclude,
+                                            double fps,
+                                            const TrackOptions& options);
 
 // What every refinement pass of a clip uses.
 struct RefinementSetup {

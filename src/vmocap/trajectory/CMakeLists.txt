@@ -1,8 +1,8 @@
 find_package(Ceres REQUIRED)
 vmocap_module(trajectory
   SOURCES keyframe_fit.cc keyframe_costs.cc limb_symmetry.cc interpolation.cc template_ik.cc
-          twin_following.cc
+          twin_following.cc detector_trajectory.cc
   DEPS vmocap_ik Ceres::ceres)
 vmocap_test(trajectory_test
-  SOURCES keyframe_fit_test.cc template_ik_test.cc
+  SOURCES keyframe_fit_test.cc template_ik_test.cc detector_trajectory_test.cc
   DEPS vmocap_trajectory)

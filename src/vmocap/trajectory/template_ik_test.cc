@@ -10,35 +10,12 @@
 
 #include "vmocap/ik/two_link_ik.h"
 #include "vmocap/trajectory/interpolation.h"
+#include "vmocap/trajectory/testing/walk_scene.h"
 
 namespace vmocap {
 namespace {
 
-// A planar side-view walk: the body faces image left and swings its legs and arms about the body's
-// x axis (flexion), knees and elbows bending anatomically, moving right to left with a small bob.
-// Knees stay bent by at least ~0.15 rad: with the tracked foot point ahead of the shin's line, a
-// nearly straight knee has two anatomical IK solutions (SolveLimbInImagePlane picks the one nearer
-// the interpolated bend).
-BodyPose WalkPose(int frame, int num_frames) {
-  const double phase = 2 * std::numbers::pi * 1.5 * frame / (num_frames - 1);
-  BodyPose pose;
-  pose.root_position =
-      Eigen::Vector3d(0.6 - 1.2 * frame / (num_frames - 1), 0.1 + 0.02 * std::cos(2 * phase), 4.0);
-  pose.rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kImageLeft));
-  auto flex = [&](Part p, double angle) {
-    pose.rotation[Index(p)] = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX());
-  };
-  flex(Part::kChest, -0.05);
-  flex(Part::kLThigh, -0.45 * std::sin(phase));
-  flex(Part::kRThigh, 0.45 * std::sin(phase));
-  flex(Part::kLShin, 0.45 + 0.3 * std::sin(phase + 1));
-  flex(Part::kRShin, 0.45 - 0.3 * std::sin(phase + 1));
-  flex(Part::kLUpperArm, 0.4 * std::sin(phase));
-  flex(Part::kRUpperArm, -0.4 * std::sin(phase));
-  flex(Part::kLForearm, -0.8 - 0.2 * std::sin(phase));
-  flex(Part::kRForearm, -0.8 + 0.2 * std::sin(phase));
-  return pose;
-}
+using testing::WalkPose;
 
 // A planar side-view squat: both legs bend alike (hips and knees flex) and the root drops,
 // standing at the first and last frame. The trunk stays upright: with two equal keyframes the head
@@ -85,20 +62,8 @@ struct Scene {
 
   explicit Scene(BodyPose (*pose_at)(int frame, int num_frames) = WalkPose) {
     for (int f = 0; f < num_frames; ++f) truth.push_back(pose_at(f, num_frames));
-    // Keyframes fitted exactly, every landmark measured.
-    for (int f : {0, num_frames - 1}) {
-      FittedKeyframe kf;
-      kf.frame = f;
-      kf.pose = truth[f];
-      BodyKinematics k;
-      ForwardKinematics(model, kf.pose, &k);
-      const Landmarks3d l = LandmarkPositions(model, k);
-      for (int i = 0; i < kNumLandmarks; ++i) {
-        kf.pixel[i] = camera.Project(l[i]);
-        kf.measured[i] = true;
-      }
-      keyframes.push_back(kf);
-    }
+    for (int f : {0, num_frames - 1})
+      keyframes.push_back(testing::ExactKeyframe(model, camera, f, truth[f]));
     head = Track(Landmark::kHeadTop, Landmark::kNeck, 0.4);
     limbs = {Track(Landmark::kLWrist, Landmark::kLHandTip, 0.5),
              Track(Landmark::kRWrist, Landmark::kRHandTip, 0.5),
@@ -429,8 +394,8 @@ TEST(TemplateIkOptions, CheckNamesTheFieldOutOfRange) {
   EXPECT_NO_THROW(options.Check());
   options.joint_interpolation_min_gap_frames = -1;
   EXPECT_THAT([&] { options.Check(); },
-              testing::ThrowsMessage<std::logic_error>(
-                  testing::HasSubstr("joint_interpolation_min_gap_frames = -1")));
+              ::testing::ThrowsMessage<std::logic_error>(
+                  ::testing::HasSubstr("joint_interpolation_min_gap_frames = -1")));
   options = {};
   options.twin_follow_max_miss_m = -0.1;
   EXPECT_THROW(options.Check(), std::logic_error);

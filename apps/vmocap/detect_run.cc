@@ -1,0 +1,158 @@
+// Running the pose detector from a command, and its detections as the track job's input
+// (detect_run.h).
+#include "detect_run.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "vmocap/core/error.h"
+#include "vmocap/core/progress.h"
+
+namespace vmocap::cli {
+namespace {
+
+// The run's progress on stderr: ProgressReporter's refreshed line on a terminal, else (a log, CI) a
+// line per stage and one every few seconds while detecting.
+class DetectStatus {
+ public:
+  explicit DetectStatus(std::string prefix)
+      : prefix_(std::move(prefix)),
+        terminal_(::isatty(STDERR_FILENO) && std::getenv("CI") == nullptr) {}
+
+  void Update(const std::string& stage, int done, int total) {
+    const auto now = std::chrono::steady_clock::now();
+    if (stage != stage_) {
+      reporter_.reset();
+      stage_ = stage;
+      stage_start_ = now;
+      last_line_ = now;
+      if (stage == "detecting" && terminal_) {
+        reporter_ = std::make_unique<ProgressReporter>(prefix_ + ": detecting", total);
+      } else {
+        std::fprintf(stderr, "%s: %s\n", prefix_.c_str(), stage.c_str());
+      }
+    }
+    if (stage != "detecting") return;
+    if (reporter_) {
+      reporter_->Update(done);
+    } else if (done == total || now - last_line_ >= std::chrono::seconds(5)) {
+      if (done == last_done_ || done == 0) return;
+      last_line_ = now;
+      last_done_ = done;
+      const double elapsed_s = std::chrono::duration<double>(now - stage_start_).count();
+      const double fps = elapsed_s > 0 ? done / elapsed_s : 0.0;
+      std::fprintf(stderr,
+                   "%s: detecting: %d/%d frames, %.1f fps, ETA %.0f s\n",
+                   prefix_.c_str(),
+                   done,
+                   total,
+                   fps,
+                   fps > 0 ? (total - done) / fps : 0.0);
+    }
+  }
+  void Finish() { reporter_.reset(); }
+
+ private:
+  std::string prefix_;
+  bool terminal_;
+  std::unique_ptr<ProgressReporter> reporter_;
+  std::string stage_;
+  std::chrono::steady_clock::time_point stage_start_, last_line_;
+  int last_done_ = -1;
+};
+
+// The signal that interrupted the run (SIGINT, SIGTERM), 0 while none has.
+volatile std::sig_atomic_t g_interrupt = 0;
+extern "C" void OnInterrupt(int signal) { g_interrupt = signal; }
+
+// Turns SIGINT and SIGTERM into a request to stop (so that chromium is stopped and its temporary
+// profile removed) while it lives; restores the previous handlers.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    previous_int_ = std::signal(SIGINT, OnInterrupt);
+    previous_term_ = std::signal(SIGTERM, OnInterrupt);
+  }
+  ~InterruptGuard() {
+    std::signal(SIGINT, previous_int_);
+    std::signal(SIGTERM, previous_term_);
+  }
+
+ private:
+  void (*previous_int_)(int);
+  void (*previous_term_)(int);
+};
+
+}  // namespace
+
+DetectionsFile RunDetector(VideoReader& video,
+                           const DetectOptions& options,
+                           const std::string& prefix,
+                           DetectTiming* timing) {
+  const DetectorInstall install = DetectorInstall::Default();
+  install.Check();
+  DetectStatus status(prefix);
+  std::optional<DetectionsFile> result;
+  {
+    InterruptGuard guard;
+    try {
+      result = DetectPoses(
+          video,
+          install,
+          options,
+          [&status](const std::string& stage, int done, int total) {
+            status.Update(stage, done, total);
+            return g_interrupt == 0;
+          },
+          timing);
+    } catch (const DetectCancelled&) {
+      // Everything is cleaned up: die of the signal, as without the guard.
+      status.Finish();
+      std::signal(g_interrupt, SIG_DFL);
+      std::raise(g_interrupt);
+      throw;
+    }
+  }
+  status.Finish();
+  return std::move(*result);
+}
+
+std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections,
+                                                const std::string& source,
+                                                const VideoReader& video) {
+  if (detections.width != video.width() || detections.height != video.height()) {
+    throw InputError(source,
+                     "width, height",
+                     "expected the video's size " + std::to_string(video.width()) + "x" +
+                         std::to_string(video.height()) + ", got " +
+                         std::to_string(detections.width) + "x" +
+                         std::to_string(detections.height) + " (detections of another video?)");
+  }
+  std::vector<LandmarkObservation> observations;
+  for (const FrameDetection& frame : detections.frames) {
+    if (frame.frame >= video.num_frames()) {
+      throw InputError(source,
+                       "frames[].frame",
+                       "expected a frame of the video (0.." +
+                           std::to_string(video.num_frames() - 1) + "), got " +
+                           std::to_string(frame.frame));
+    }
+    LandmarkObservation observation;
+    observation.frame = frame.frame;
+    for (int i = 0; i < kNumLandmarks; ++i) {
+      if (frame.joints[i])
+        observation.joints[i] = ObservedLandmark{frame.joints[i]->pixel, frame.joints[i]->score};
+    }
+    observations.push_back(observation);
+  }
+  return observations;
+}
+
+}  // namespace vmocap::cli

@@ -1,0 +1,285 @@
+// The detector initial trajectory (detector_trajectory.h).
+#include "vmocap/trajectory/detector_trajectory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "vmocap/core/error.h"
+#include "vmocap/trajectory/interpolation.h"
+
+namespace vmocap {
+
+void DetectorTrajectoryOptions::Check() const {
+  VMOCAP_CHECK(mode == MotionMode::kPlanar || mode == MotionMode::k3d) << "mode";
+  VMOCAP_CHECK(min_score >= 0 && min_score <= 1) << "min_score " << min_score;
+  VMOCAP_CHECK(min_landmarks >= 1) << "min_landmarks " << min_landmarks;
+  VMOCAP_CHECK(outlier_factor > 1) << "outlier_factor " << outlier_factor;
+  VMOCAP_CHECK(outlier_px >= 0) << "outlier_px " << outlier_px;
+  VMOCAP_CHECK(swap_margin >= 0) << "swap_margin " << swap_margin;
+  VMOCAP_CHECK(blend_frames >= 1) << "blend_frames " << blend_frames;
+  ik.Check();
+}
+
+namespace {
+
+using Observed = std::array<std::optional<ObservedLandmark>, kNumLandmarks>;
+
+constexpr std::array kArmLandmarks = {
+    Landmark::kLShoulder, Landmark::kLElbow, Landmark::kLWrist, Landmark::kLHandTip};
+constexpr std::array kLegLandmarks = {
+    Landmark::kLHip, Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe};
+
+// Swaps `left`'s landmarks with their mirrors in `joints`.
+template <size_t N>
+void Swap(const std::array<Landmark, N>& left, Observed* joints) {
+  for (Landmark l : left) std::swap((*joints)[Index(l)], (*joints)[Index(MirrorLandmark(l))]);
+}
+
+using Pixels = std::array<std::optional<Eigen::Vector2d>, kNumLandmarks>;
+
+// The distance between two labellings of one limb pair's landmarks (`left` and their mirrors):
+// the sum over the landmarks both have, each clipped at `clip` (an outlier does not decide).
+template <size_t N>
+double Distance(const std::array<Landmark, N>& left,
+                const Pixels& a,
+                const Pixels& b,
+                double clip) {
+  double sum = 0;
+  for (Landmark l : left)
+    for (Landmark side : {l, MirrorLandmark(l)})
+      if (a[Index(side)] && b[Index(side)])
+        sum += std::min(clip, (*a[Index(side)] - *b[Index(side)]).norm());
+  return sum;
+}
+
+// `joints`' pixels, left and right swapped when `swap`.
+Pixels Labelled(const Observed& joints, bool swap) {
+  Pixels out;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    const auto& j = joints[Index(swap ? MirrorLandmark(LandmarkAt(i)) : LandmarkAt(i))];
+    if (j) out[i] = j->pixel;
+  }
+  return out;
+}
+
+Pixels AsPixels(const std::array<Eigen::Vector2d, kNumLandmarks>& pixels) {
+  Pixels out;
+  for (int i = 0; i < kNumLandmarks; ++i) out[i] = pixels[i];
+  return out;
+}
+
+// Chooses for each of `frames` (consecutive video frames' detections, nullptr where there is
+// none) whether the detector's left and right of one limb pair are swapped, as the labelling of
+// least total cost (Viterbi over the two states): the clipped distance of each frame's landmarks
+// from the previous detected frame's, as labelled; at the ends the distance from `start` and `end`
+// (the bounding keyframes' landmark pixels, when given); and swap_margin of the body height for
+// each swapped frame, so that where either labelling fits (limbs crossing in a side view, hands
+// meeting overhead) the detector's stands. Swaps the chosen frames' landmarks; returns how many.
+template <size_t N>
+int MatchSides(const std::array<Landmark, N>& left,
+               const std::optional<Pixels>& start,
+               const std::optional<Pixels>& end,
+               double body_px,
+               const DetectorTrajectoryOptions& options,
+               const std::vector<Observed*>& frames) {
+  const double clip = 0.25 * body_px;
+  const double swap_cost = options.swap_margin * body_px;
+  const int n = static_cast<int>(frames.size());
+  // cost[s]: the least cost of the frames so far with the latest detected one in state s, whose
+  // labelled pixels are previous[s]; back[f][s]: the state before frame f's, given frame f's s.
+  std::array<double, 2> cost = {0, 0};
+  std::array<std::optional<Pixels>, 2> previous = {start, start};
+  std::vector<std::array<int, 2>> back(n, {0, 1});
+  for (int f = 0; f < n; ++f) {
+    if (!frames[f]) continue;  // no detection: the states carry over
+    std::array<double, 2> next;
+    std::array<Pixels, 2> here = {Labelled(*frames[f], false), Labelled(*frames[f], true)};
+    for (int s = 0; s < 2; ++s) {
+      next[s] = std::numeric_limits<double>::infinity();
+      for (int p = 0; p < 2; ++p) {
+        const double c = cost[p] + (previous[p] ? Distance(left, *previous[p], here[s], clip) : 0);
+        if (c < next[s]) {
+          next[s] = c;
+          back[f][s] = p;
+        }
+      }
+      next[s] += s == 1 ? swap_cost : 0;
+    }
+    cost = next;
+    previous = {here[0], here[1]};
+  }
+  if (end) {
+    for (int s = 0; s < 2; ++s)
+      if (previous[s]) cost[s] += Distance(left, *previous[s], *end, clip);
+  }
+  int state = cost[1] < cost[0] ? 1 : 0, swapped = 0;
+  for (int f = n - 1; f >= 0; --f) {
+    if (frames[f] && state == 1) {
+      Swap(left, frames[f]);
+      ++swapped;
+    }
+    state = back[f][state];
+  }
+  return swapped;
+}
+
+// The pose of one frame: `start` moved to fit the usable landmarks of `joints`.
+struct FrameFit {
+  BodyPose pose;
+  bool held = true;  // too few landmarks: `start` unchanged
+  double rms_px = 0;
+};
+
+FrameFit FitFrame(const BodyModel& model,
+                  const PinholeCamera& camera,
+                  const BodyPose& start,
+                  const DofMask& mask,
+                  const Observed& joints,
+                  const DetectorTrajectoryOptions& options) {
+  std::vector<PixelTarget> targets;
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    const auto& joint = joints[i];
+    if (!joint || joint->score < options.min_score || !options.use[i]) continue;
+    const LandmarkAnchor& anchor = model.anchor(LandmarkAt(i));
+    targets.push_back({anchor.part, anchor.point_in_part, joint->pixel, joint->score});
+  }
+  if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0};
+  BodyPose pose = SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options.ik);
+
+  // One round without the outliers (a landmark the detector put on the wrong limb or the
+  // background), from the first fit.
+  BodyKinematics kinematics;
+  ForwardKinematics(model, pose, &kinematics);
+  std::vector<double> residual;
+  for (const PixelTarget& t : targets)
+    residual.push_back(
+        (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).norm());
+  std::vector<double> sorted = residual;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double limit =
+      std::max(options.outlier_factor * sorted[sorted.size() / 2], options.outlier_px);
+  std::vector<PixelTarget> kept;
+  for (size_t i = 0; i < targets.size(); ++i)
+    if (residual[i] <= limit) kept.push_back(targets[i]);
+  if (kept.size() < targets.size() && static_cast<int>(kept.size()) >= options.min_landmarks)
+    pose = SolveDampedLeastSquaresIk(model, camera, start, mask, kept, options.ik);
+  else
+    kept = targets;
+
+  ForwardKinematics(model, pose, &kinematics);
+  double sum = 0, weights = 0;
+  for (const PixelTarget& t : kept) {
+    sum += t.weight *
+           (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).squaredNorm();
+    weights += t.weight;
+  }
+  return {pose, false, std::sqrt(sum / weights)};
+}
+
+}  // namespace
+
+Trajectory DetectorTrajectory(const BodyModel& model,
+                              const PinholeCamera& camera,
+                              const std::vector<FittedKeyframe>& keyframes,
+                              int last_frame,
+                              const std::vector<LandmarkObservation>& observations,
+                              const std::vector<Part>& exclude,
+                              const DetectorTrajectoryOptions& options,
+                              DetectorTrajectoryStats* stats) {
+  options.Check();
+  const Trajectory interpolated = InterpolateKeyframes(keyframes, last_frame);
+  // The detections per trajectory frame (the last one given for a frame).
+  const int first = interpolated.first_frame;
+  std::vector<std::optional<Observed>> detected(interpolated.poses.size());
+  for (const LandmarkObservation& o : observations)
+    if (o.frame >= first && o.frame <= last_frame) detected[o.frame - first] = o.joints;
+  DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
+  for (Part part : exclude) mask.Freeze(part);
+
+  // The body's height in the image: the largest vertical extent of a keyframe's landmarks.
+  double body_px = 1;
+  for (const FittedKeyframe& kf : keyframes) {
+    double top = kf.pixel[0].y(), bottom = top;
+    for (const Eigen::Vector2d& p : kf.pixel) {
+      top = std::min(top, p.y());
+      bottom = std::max(bottom, p.y());
+    }
+    body_px = std::max(body_px, bottom - top);
+  }
+  Trajectory fitted = interpolated;
+  DetectorTrajectoryStats counts;
+  double rms_sum = 0;
+  // The detector's sides, per keyframe interval between the keyframes' landmarks.
+  for (size_t k = 0; k < keyframes.size(); ++k) {
+    const int begin = keyframes[k].frame;
+    const bool closed = k + 1 < keyframes.size();
+    const int end = closed ? keyframes[k + 1].frame : last_frame + 1;
+    std::vector<Observed*> frames;
+    for (int f = begin + 1; f < end; ++f)
+      frames.push_back(detected[f - first] ? &*detected[f - first] : nullptr);
+    const std::optional<Pixels> from = AsPixels(keyframes[k].pixel);
+    const std::optional<Pixels> to =
+        closed ? std::optional<Pixels>(AsPixels(keyframes[k + 1].pixel)) : std::nullopt;
+    counts.arm_swaps += MatchSides(kArmLandmarks, from, to, body_px, options, frames);
+    counts.leg_swaps += MatchSides(kLegLandmarks, from, to, body_px, options, frames);
+  }
+  // Fits frames `from`, `from` + step, ... up to and including `to`, each from the previous one's
+  // pose, the first from `start`; counts into `counts` when `count`.
+  const auto sweep = [&](const BodyPose& start, int from, int to, int step, bool count) {
+    std::vector<BodyPose> poses;
+    BodyPose previous = start;
+    for (int f = from; step > 0 ? f <= to : f >= to; f += step) {
+      const std::optional<Observed>& joints = detected[f - first];
+      FrameFit fit = joints ? FitFrame(model, camera, previous, mask, *joints, options)
+                            : FrameFit{previous, true, 0};
+      for (Part part : exclude)
+        fit.pose.rotation[Index(part)] = interpolated.at(f).rotation[Index(part)];
+      if (count) {
+        ++counts.frames;
+        if (fit.held)
+          ++counts.frames_held;
+        else
+          rms_sum += fit.rms_px;
+      }
+      poses.push_back(fit.pose);
+      previous = fit.pose;
+    }
+    return poses;
+  };
+  // Each interval is swept forward from its first keyframe, and backward from its last over the
+  // blend window before it, where the two are blended: exact at both keyframes. A longer blend
+  // mixes two 3D solutions that each fit the landmarks into one that does not
+  // (docs/experiments/initial-trajectory.md#I6). After the last keyframe (an open end): forward.
+  for (size_t k = 0; k < keyframes.size(); ++k) {
+    const int begin = keyframes[k].frame;
+    const bool closed = k + 1 < keyframes.size();
+    const int end = closed ? keyframes[k + 1].frame : last_frame + 1;
+    if (end - begin < 2) continue;
+    const std::vector<BodyPose> forward = sweep(keyframes[k].pose, begin + 1, end - 1, 1, true);
+    if (!closed) {
+      for (int f = begin + 1; f < end; ++f) fitted.at(f) = forward[f - begin - 1];
+      continue;
+    }
+    const int window_begin = std::max(begin + 1, end - options.blend_frames);
+    const std::vector<BodyPose> backward =
+        sweep(keyframes[k + 1].pose, end - 1, window_begin, -1, false);
+    for (int f = begin + 1; f < end; ++f) {
+      // Smoothstep over the last blend_frames frames before the end keyframe.
+      const int window = std::min(options.blend_frames, end - begin);
+      const double u = std::clamp(static_cast<double>(f - (end - window)) / window, 0.0, 1.0);
+      const double t = u * u * (3 - 2 * u);
+      fitted.at(f) = f < window_begin
+                         ? forward[f - begin - 1]
+                         : InterpolatePoses(forward[f - begin - 1], backward[end - 1 - f], t);
+    }
+  }
+  for (const FittedKeyframe& kf : keyframes)
+    if (kf.frame <= last_frame) fitted.at(kf.frame) = kf.pose;
+  counts.mean_rms_px =
+      counts.frames > counts.frames_held ? rms_sum / (counts.frames - counts.frames_held) : 0;
+  if (stats) *stats = counts;
+  return fitted;
+}
+
+}  // namespace vmocap

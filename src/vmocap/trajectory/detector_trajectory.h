@@ -1,0 +1,100 @@
+// The detector initial trajectory: a learned 2D pose detector's per-frame landmarks lifted onto the
+// body model by inverse kinematics between the keyframes, which stay exact.
+//
+// Per keyframe interval: the detector's left and right (detectors swap the sides of a person now
+// and then) relabelled as the labelling that moves least from frame to frame and from the
+// keyframes' landmarks (a Viterbi path over swapped / not swapped, arms and legs apart). Then
+// frame by frame from its first keyframe (and over the last few frames from its last keyframe,
+// blended into the first sweep) the pose moves from the previous frame's to fit the confident
+// landmarks (damped least squares, confidence as weight, one round dropping outliers). The
+// trajectory passes through every keyframe's pose exactly.
+//
+// Units and frames: pixels (contract convention), poses in the camera frame (core/camera.h).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "vmocap/body/body_model.h"
+#include "vmocap/body/motion.h"
+#include "vmocap/core/camera.h"
+#include "vmocap/core/landmarks.h"
+#include "vmocap/ik/dls_ik.h"
+#include "vmocap/trajectory/keyframe_fit.h"
+#include "vmocap/trajectory/template_ik.h"
+
+namespace vmocap {
+
+// One landmark a detector found in a frame.
+struct ObservedLandmark {
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  double score = 0;  // 0..1: the detector's confidence that the point is visible there
+};
+
+// A detector's landmarks in one video frame (any subset of the 20; none: no person found).
+struct LandmarkObservation {
+  int frame = 0;
+  std::array<std::optional<ObservedLandmark>, kNumLandmarks> joints;
+};
+
+// Options of DetectorTrajectory.
+struct DetectorTrajectoryOptions {
+  MotionMode mode = MotionMode::kPlanar;
+  // Landmarks below this score are not used (0..1); the others weigh by their score. MediaPipe's
+  // score is its visibility: a hidden limb's landmarks score low but are still near it.
+  double min_score = 0.1;
+  // The landmarks used: all but neck and pelvis, which MediaPipe derives (mid-shoulders, mid-hips)
+  // and puts elsewhere than the model's (a constant offset), while its shoulders and hips are used.
+  std::array<bool, kNumLandmarks> use = [] {
+    std::array<bool, kNumLandmarks> use;
+    use.fill(true);
+    use[Index(Landmark::kNeck)] = use[Index(Landmark::kPelvis)] = false;
+    return use;
+  }();
+  // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
+  int blend_frames = 6;
+  // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).
+  int min_landmarks = 6;
+  // A landmark whose residual after the first fit exceeds both this many times the frame's median
+  // residual and outlier_px is dropped for the second fit (> 1; pixels >= 0).
+  double outlier_factor = 3;
+  double outlier_px = 8;
+  // The detector's left and right of the arms (and of the legs) are relabelled per keyframe
+  // interval as the most consistent labelling from keyframe to keyframe; each swapped frame costs
+  // swap_margin (>= 0) of the body's height, so the detector's own stands where either fits.
+  double swap_margin = 0.05;
+  // The damped least squares; its damping holds what the landmarks leave open near the previous
+  // frame's pose.
+  DlsIkOptions ik{.max_iterations = 30, .damping = 100, .tolerance_px = 0.01};
+
+  // Throws through VMOCAP_CHECK naming the first field out of range and its value.
+  void Check() const;
+};
+
+// What DetectorTrajectory did, for the user and the tests.
+struct DetectorTrajectoryStats {
+  int frames = 0;          // frames fitted: the trajectory's frames but the keyframes
+  int frames_held = 0;     // of them, with too few usable landmarks (pose held)
+  int arm_swaps = 0;       // frames whose arms were taken with left and right swapped
+  int leg_swaps = 0;       // the same for the legs
+  double mean_rms_px = 0;  // mean RMS of the fitted (not held) frames' used landmarks
+};
+
+// Returns the trajectory for frames keyframes.front().frame .. last_frame of `model` seen by
+// `camera`: detector landmarks `observations` (any frames, in any order; frames without an entry
+// keep the previous pose) fitted per frame, the keyframes' poses exact. Parts in `exclude` keep
+// their interpolated pose. Frames after the last keyframe (one keyframe: the whole clip) are
+// fitted forward from it. `keyframes` as InterpolateKeyframes requires them (VMOCAP_CHECK); calls
+// options.Check(). Fills `stats` when given.
+Trajectory DetectorTrajectory(const BodyModel& model,
+                              const PinholeCamera& camera,
+                              const std::vector<FittedKeyframe>& keyframes,
+                              int last_frame,
+                              const std::vector<LandmarkObservation>& observations,
+                              const std::vector<Part>& exclude,
+                              const DetectorTrajectoryOptions& options = {},
+                              DetectorTrajectoryStats* stats = nullptr);
+
+}  // namespace vmocap

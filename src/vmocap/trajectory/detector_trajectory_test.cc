@@ -1,0 +1,175 @@
+// Tests of the detector initial trajectory: following the detector between keyframes, keyframes
+// exact, left/right swaps undone, outliers and missing frames survived.
+#include "vmocap/trajectory/detector_trajectory.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "vmocap/trajectory/interpolation.h"
+#include "vmocap/trajectory/testing/walk_scene.h"
+
+namespace vmocap {
+namespace {
+
+// The landmarks MediaPipe Pose gives (no head_top, chest, hand tips).
+bool DetectorHas(Landmark l) {
+  return l != Landmark::kHeadTop && l != Landmark::kChest && l != Landmark::kLHandTip &&
+         l != Landmark::kRHandTip;
+}
+
+struct DetectorScene {
+  BodyModel model{BodyDimensions::ForHeight(1.7)};
+  PinholeCamera camera = PinholeCamera::Default(320, 240);
+  int num_frames = 31;
+  std::vector<BodyPose> truth;
+  std::vector<FittedKeyframe> keyframes;
+  std::vector<LandmarkObservation> observations;
+
+  DetectorScene() {
+    for (int f = 0; f < num_frames; ++f) truth.push_back(testing::WalkPose(f, num_frames));
+    for (int f : {0, num_frames - 1})
+      keyframes.push_back(testing::ExactKeyframe(model, camera, f, truth[f]));
+    for (int f = 0; f < num_frames; ++f) {
+      LandmarkObservation o;
+      o.frame = f;
+      const auto pixels = Pixels(truth[f]);
+      for (int i = 0; i < kNumLandmarks; ++i)
+        if (DetectorHas(LandmarkAt(i))) o.joints[i] = ObservedLandmark{pixels[i], 0.9};
+      observations.push_back(o);
+    }
+  }
+  std::array<Eigen::Vector2d, kNumLandmarks> Pixels(const BodyPose& pose) const {
+    BodyKinematics k;
+    ForwardKinematics(model, pose, &k);
+    const Landmarks3d l = LandmarkPositions(model, k);
+    std::array<Eigen::Vector2d, kNumLandmarks> p;
+    for (int i = 0; i < kNumLandmarks; ++i) p[i] = camera.Project(l[i]);
+    return p;
+  }
+  // Mean distance of the detector's landmarks (and the hand tips) of `t` from the truth, pixels.
+  double MeanError(const Trajectory& t) const {
+    double sum = 0;
+    int n = 0;
+    for (int f = 0; f < num_frames; ++f) {
+      const auto a = Pixels(t.at(f)), b = Pixels(truth[f]);
+      for (int i = 0; i < kNumLandmarks; ++i) {
+        if (LandmarkAt(i) == Landmark::kHeadTop || LandmarkAt(i) == Landmark::kChest) continue;
+        sum += (a[i] - b[i]).norm();
+        ++n;
+      }
+    }
+    return sum / n;
+  }
+};
+
+void ExpectPose(const BodyPose& a, const BodyPose& b) {
+  EXPECT_LT((a.root_position - b.root_position).norm(), 1e-9);
+  for (int p = 0; p < kNumParts; ++p)
+    EXPECT_GT(std::abs(a.rotation[p].dot(b.rotation[p])), 1 - 1e-12);
+}
+
+TEST(DetectorTrajectory, FollowsExactDetectionsWhereInterpolationMisses) {
+  const DetectorScene scene;
+  DetectorTrajectoryStats stats;
+  const Trajectory t = DetectorTrajectory(scene.model,
+                                          scene.camera,
+                                          scene.keyframes,
+                                          scene.num_frames - 1,
+                                          scene.observations,
+                                          {},
+                                          {},
+                                          &stats);
+  ASSERT_EQ(t.first_frame, 0);
+  ASSERT_EQ(t.poses.size(), 31u);
+  const double linear = scene.MeanError(InterpolateKeyframes(scene.keyframes, 30));
+  EXPECT_GT(linear, 5);  // the walk's 1.5 cycles are not interpolated
+  EXPECT_LT(scene.MeanError(t), 0.5);
+  EXPECT_EQ(stats.frames, 29);
+  EXPECT_EQ(stats.frames_held, 0);
+  EXPECT_EQ(stats.arm_swaps + stats.leg_swaps, 0);
+  EXPECT_LT(stats.mean_rms_px, 0.5);
+  ExpectPose(t.at(0), scene.keyframes[0].pose);
+  ExpectPose(t.at(30), scene.keyframes[1].pose);
+}
+
+TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
+  DetectorScene scene;
+  const auto swap = [&](int frame, const std::array<Landmark, 4>& left) {
+    auto& joints = scene.observations[frame].joints;
+    for (Landmark l : left) std::swap(joints[Index(l)], joints[Index(MirrorLandmark(l))]);
+  };
+  // Swapped where the limbs are apart (the walk's legs and arms swing widest at frames 5, 15, 25);
+  // where they cross, either side fits and the detector's is kept.
+  for (int f : {4, 5, 6})
+    swap(f, {Landmark::kLHip, Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe});
+  swap(25, {Landmark::kLShoulder, Landmark::kLElbow, Landmark::kLWrist, Landmark::kLHandTip});
+  // An outlier: the wrist put 60 px off; a frame without a person; a frame of low scores.
+  scene.observations[15].joints[Index(Landmark::kRWrist)]->pixel += Eigen::Vector2d(60, 0);
+  scene.observations[20].joints = {};
+  for (auto& j : scene.observations[21].joints)
+    if (j) j->score = 0.05;
+  DetectorTrajectoryStats stats;
+  const Trajectory t = DetectorTrajectory(scene.model,
+                                          scene.camera,
+                                          scene.keyframes,
+                                          scene.num_frames - 1,
+                                          scene.observations,
+                                          {},
+                                          {},
+                                          &stats);
+  EXPECT_EQ(stats.leg_swaps, 3);
+  EXPECT_EQ(stats.arm_swaps, 1);
+  EXPECT_EQ(stats.frames_held, 2);  // frames 20 and 21
+  // The wrist at frame 15 is where the truth is, not where the outlier was.
+  const auto at15 = scene.Pixels(t.at(15)), truth15 = scene.Pixels(scene.truth[15]);
+  EXPECT_LT((at15[Index(Landmark::kRWrist)] - truth15[Index(Landmark::kRWrist)]).norm(), 1.0);
+  // Two held frames cost some accuracy there, nowhere near the interpolation's.
+  EXPECT_LT(scene.MeanError(t), 1.5);
+  ExpectPose(t.at(30), scene.keyframes[1].pose);
+}
+
+TEST(DetectorTrajectory, KeyframesStayExactWhereTheDetectorDisagrees) {
+  DetectorScene scene;
+  // The detector sees the whole person 6 px to the right of the keyframes' fit.
+  for (auto& o : scene.observations)
+    for (auto& j : o.joints)
+      if (j) j->pixel.x() += 6;
+  const Trajectory t = DetectorTrajectory(
+      scene.model, scene.camera, scene.keyframes, scene.num_frames - 1, scene.observations, {});
+  ExpectPose(t.at(0), scene.keyframes[0].pose);
+  ExpectPose(t.at(30), scene.keyframes[1].pose);
+  // Between them the model follows the detector.
+  for (int f : {1, 15, 29}) {
+    const double dx = scene.Pixels(t.at(f))[Index(Landmark::kPelvis)].x() -
+                      scene.Pixels(scene.truth[f])[Index(Landmark::kPelvis)].x();
+    EXPECT_NEAR(dx, 6, 1) << "frame " << f;
+  }
+}
+
+TEST(DetectorTrajectory, ExcludedPartsKeepTheInterpolatedPose) {
+  const DetectorScene scene;
+  const Trajectory t = DetectorTrajectory(scene.model,
+                                          scene.camera,
+                                          scene.keyframes,
+                                          scene.num_frames - 1,
+                                          scene.observations,
+                                          {Part::kRForearm});
+  const Trajectory linear = InterpolateKeyframes(scene.keyframes, 30);
+  for (int f = 0; f <= 30; ++f) {
+    EXPECT_GT(std::abs(t.at(f).rotation[Index(Part::kRForearm)].dot(
+                  linear.at(f).rotation[Index(Part::kRForearm)])),
+              1 - 1e-12);
+  }
+}
+
+TEST(DetectorTrajectory, RejectsBadOptions) {
+  const DetectorScene scene;
+  DetectorTrajectoryOptions options;
+  options.min_score = 2;
+  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
+               std::logic_error);
+}
+
+}  // namespace
+}  // namespace vmocap
