@@ -98,6 +98,12 @@ void SetupTrack(CLI::App& app) {
       }
       options.init = InitialTrajectoryKind::kDetector;
     }
+    if (args->detector_model != "lite" && args->detector_model != "full" &&
+        args->detector_model != "heavy") {
+      throw InputError("command line",
+                       "--detector-model",
+                       "expected lite, full or heavy, got \"" + args->detector_model + "\"");
+    }
     const PoseModel detector_model = ParsePoseModel(args->detector_model);
     options.refine = !args->no_refine;
     options.mode = ParseMotionMode(args->mode, "--mode");

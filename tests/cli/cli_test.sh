@@ -38,6 +38,13 @@ expect 2 "--threads: Value 0 not in range 1 to 2" -- "$VMOCAP" points "$TMP/none
 expect 2 "" -- "$VMOCAP" no-such-command
 expect 0 "Usage" -- "$VMOCAP" --help
 
+# A track run on missing inputs that must fail on an option first (the *_cases.sh use it).
+bad_track() {  # bad_track PATTERN OPTIONS...
+  local pattern=$1
+  shift
+  expect 2 "$pattern" -- "$VMOCAP" track "$TMP/none.mp4" --keys "$TMP/none.json" --out "$TMP/out.json" "$@"
+}
+
 # Further command checks live beside their commands (synth, track, points): this script runs any
 # tests/cli/*_cases.sh that define more `expect` lines.
 for cases in "$(dirname "$0")"/*_cases.sh; do

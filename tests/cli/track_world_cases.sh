@@ -1,10 +1,5 @@
 # Sourced by cli_test.sh: `vmocap track`'s world outputs and their options (--foot-lock, --smooth,
 # --smooth-hz, --frames, --bvh-units, --csv). Bad values exit 2 naming the option, before any work.
-bad_track() {  # bad_track PATTERN OPTIONS...: a track run on missing inputs fails on the option
-  local pattern=$1
-  shift
-  expect 2 "$pattern" -- "$VMOCAP" track "$TMP/none.mp4" --keys "$TMP/none.json" --out "$TMP/out.json" "$@"
-}
 bad_track "--bvh-units: expected cm or m" --bvh "$TMP/o.bvh" --bvh-units mm
 bad_track "--frames: expected A:B" --frames 5
 bad_track "--frames: expected A:B .*A > B" --frames 9:3

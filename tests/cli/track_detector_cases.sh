@@ -1,0 +1,42 @@
+# Sourced by cli_test.sh: `vmocap track --detections` / `--init detector` (the detector initial
+# trajectory). Bad inputs exit 2 naming the file or option; on a synthetic clip whose "detections"
+# are its exact truth (16 of the 20 landmarks, as MediaPipe gives), the detector trajectory follows
+# the walk that the linear interpolation misses.
+bad_track "--detections: the detector's landmarks .* not with --init linear" \
+  --detections "$TMP/none.det.json" --init linear
+bad_track "--detector-model" --init detector --detector-model huge
+if "$VMOCAP" synth --motion builtin:walk --out "$TMP/d" --frames 0:29 --size 160x120 >/dev/null 2>&1; then
+  python3 - "$TMP/d" <<'PY'
+import json, sys
+d = sys.argv[1]
+truth = json.load(open(d + "/truth.json"))
+skip = {"head_top", "chest", "l_hand_tip", "r_hand_tip"}
+frames = [{"frame": f["frame"],
+           "joints": {n: [p[0], p[1], 0.9] for n, p in f["joints2d"].items() if n not in skip}}
+          for f in truth["frames"]]
+out = {"version": 1, "video": "video.mp4", "width": 160, "height": 120, "fps": 30,
+       "detector": "mediapipe-pose", "package": "@mediapipe/pose@test", "model": "full", "frames": frames}
+json.dump(out, open(d + "/det.json", "w"))
+out["width"] = 320
+json.dump(out, open(d + "/det_other_size.json", "w"))
+PY
+  expect 2 "det_other_size.json: width, height: expected the video's size 160x120, got 320x120" -- \
+    "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" --out "$TMP/d/bad.json" \
+    --detections "$TMP/d/det_other_size.json"
+  expect 2 "no_such.json" -- "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" \
+    --out "$TMP/d/bad.json" --detections "$TMP/d/no_such.json"
+  [[ ! -e $TMP/d/bad.json ]] || { echo "FAIL: bad detections wrote a result"; failures=$((failures + 1)); }
+  expect 0 "initial detector, not refined" -- "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" \
+    --out "$TMP/d/r.json" --detections "$TMP/d/det.json" --no-refine
+  expect 0 "" -- "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" --out "$TMP/d/lin.json" \
+    --init linear --no-refine
+  # The detector trajectory within 1.5 px of the truth; the linear one more than 5 px off.
+  det=$("$VMOCAP" eval "$TMP/d/r.json" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
+  lin=$("$VMOCAP" eval "$TMP/d/lin.json" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
+  if awk -v d="$det" -v l="$lin" 'BEGIN { exit !(d != "" && d < 1.5 && l > 5) }'; then
+    passes=$((passes + 1))
+  else
+    echo "FAIL: detector trajectory $det px, linear $lin px (expected < 1.5 and > 5)"
+    failures=$((failures + 1))
+  fi
+fi
