@@ -11,6 +11,7 @@ namespace {
 TEST(ParseInitialTrajectory, NamesAndErrors) {
   EXPECT_EQ(ParseInitialTrajectory("linear"), InitialTrajectoryKind::kLinear);
   EXPECT_EQ(ParseInitialTrajectory("template-ik"), InitialTrajectoryKind::kTemplateIk);
+  EXPECT_EQ(ParseInitialTrajectory("detector"), InitialTrajectoryKind::kDetector);
   EXPECT_THROW(ParseInitialTrajectory("spline"), InputError);
 }
 

@@ -175,15 +175,16 @@ void SetupTrack(CLI::App& app) {
     }
     std::cerr << "vmocap track: " << result.summary << "\n";
     if (const auto& d = result.detector) {
-      std::fprintf(stderr,
-                   "vmocap track: detector landmarks fitted in %d frames to %.1f px RMS (weighted); "
-                   "%d frames with too few kept the previous pose; left and right swapped back in "
-                   "%d frames (arms) and %d (legs)\n",
-                   d->frames - d->frames_held,
-                   d->mean_rms_px,
-                   d->frames_held,
-                   d->arm_swaps,
-                   d->leg_swaps);
+      std::fprintf(
+          stderr,
+          "vmocap track: detector landmarks fitted in %d frames to %.1f px RMS (weighted); "
+          "%d frames with too few kept the previous pose; left and right swapped back in "
+          "%d frames (arms) and %d (legs)\n",
+          d->frames - d->frames_held,
+          d->mean_rms_px,
+          d->frames_held,
+          d->arm_swaps,
+          d->leg_swaps);
     }
     if (args->suggest_keyframes) {
       // Ranked from result.json's per-frame confidence (residual where a frame has none), the same

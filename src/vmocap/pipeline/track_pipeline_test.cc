@@ -168,6 +168,15 @@ TEST(TrackOptions, CheckRejectsValuesOutOfRange) {
   options.init = InitialTrajectoryKind::kLinear;
   options.given_tracks = [](TrackedPoint, int) { return std::optional<GivenTrackSample>(); };
   EXPECT_THROW(options.Check(), std::logic_error);
+  // The detector trajectory needs detections, and only it takes them.
+  options = {};
+  options.init = InitialTrajectoryKind::kDetector;
+  EXPECT_THROW(options.Check(), std::logic_error);
+  options.detections.push_back({});
+  EXPECT_NO_THROW(options.Check());
+  options.init = InitialTrajectoryKind::kTemplateIk;
+  EXPECT_THROW(options.Check(), std::logic_error);
+  EXPECT_STREQ(InitialTrajectoryName(InitialTrajectoryKind::kDetector), "detector");
 }
 
 TEST(TrackStageName, NamesTheProgressLines) {
