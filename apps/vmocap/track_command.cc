@@ -1,7 +1,7 @@
-// vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik] [--no-refine]
-//   [--mode planar|3d] [--bvh out.bvh [--bvh-units cm|m]] [--csv out.csv] [--overlay out.mp4]
-//   [--limb-search] [--foot-lock] [--smooth [--smooth-hz HZ]] [--frames A:B]: the whole
-//   measurement (CONTRACT.md).
+// vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik|detector]
+//   [--detections FILE] [--no-refine | --refine] [--mode planar|3d] [--bvh out.bvh [--bvh-units
+//   cm|m]] [--csv out.csv] [--overlay out.mp4] [--limb-search] [--foot-lock] [--smooth
+//   [--smooth-hz HZ]] [--frames A:B]: the whole measurement (CONTRACT.md).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -29,7 +29,7 @@ void SetupTrack(CLI::App& app) {
   struct Args {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
     std::string csv, bvh_units = "cm", frames, detections, detector_model = "full";
-    bool no_refine = false, suggest_keyframes = false, limb_search = false;
+    bool no_refine = false, refine = false, suggest_keyframes = false, limb_search = false;
     bool foot_lock = false, smooth = false;
     double smooth_hz = SmoothingOptions{}.cutoff_hz;
     int threads = kMaxTrackThreads;
@@ -53,6 +53,10 @@ void SetupTrack(CLI::App& app) {
                   "--init detector without --detections: MediaPipe Pose's model, lite, full "
                   "(default) or heavy");
   cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
+  cmd->add_flag("--refine",
+                args->refine,
+                "refine also the detector trajectory (--init detector skips the refinement by "
+                "default: on realistic footage it loses more than it gains there)");
   cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH (on a level floor)");
   cmd->add_option("--bvh-units", args->bvh_units, "the BVH's length unit: cm (default) or m");
@@ -105,7 +109,13 @@ void SetupTrack(CLI::App& app) {
                        "expected lite, full or heavy, got \"" + args->detector_model + "\"");
     }
     const PoseModel detector_model = ParsePoseModel(args->detector_model);
-    options.refine = !args->no_refine;
+    if (args->refine && args->no_refine) {
+      throw InputError("command line", "--refine", "not with --no-refine");
+    }
+    // The detector trajectory is refined only on request
+    // (docs/experiments/initial-trajectory.md#I6).
+    options.refine =
+        options.init == InitialTrajectoryKind::kDetector ? args->refine : !args->no_refine;
     options.mode = ParseMotionMode(args->mode, "--mode");
     UseThreads(args->threads, &options);
     if (args->limb_search) {

@@ -5,6 +5,7 @@
 bad_track "--detections: the detector's landmarks .* not with --init linear" \
   --detections "$TMP/none.det.json" --init linear
 bad_track "--detector-model" --init detector --detector-model huge
+bad_track "--refine: not with --no-refine" --refine --no-refine
 if "$VMOCAP" synth --motion builtin:walk --out "$TMP/d" --frames 0:29 --size 160x120 >/dev/null 2>&1; then
   python3 - "$TMP/d" <<'PY'
 import json, sys
@@ -27,7 +28,7 @@ PY
     --out "$TMP/d/bad.json" --detections "$TMP/d/no_such.json"
   [[ ! -e $TMP/d/bad.json ]] || { echo "FAIL: bad detections wrote a result"; failures=$((failures + 1)); }
   expect 0 "initial detector, not refined" -- "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" \
-    --out "$TMP/d/r.json" --detections "$TMP/d/det.json" --no-refine
+    --out "$TMP/d/r.json" --detections "$TMP/d/det.json"
   expect 0 "" -- "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" --out "$TMP/d/lin.json" \
     --init linear --no-refine
   # The detector trajectory within 1.5 px of the truth; the linear one more than 5 px off.
