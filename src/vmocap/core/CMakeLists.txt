@@ -4,4 +4,5 @@ vmocap_module(core
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 vmocap_test(core_test
   SOURCES camera_test.cc gaps_test.cc landmarks_test.cc motion_files_test.cc parallel_test.cc
+          progress_test.cc
   DEPS vmocap_core)
