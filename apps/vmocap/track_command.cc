@@ -1,11 +1,12 @@
 // vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik|detector]
-//   [--detections FILE] [--no-refine | --refine] [--mode planar|3d] [--bvh out.bvh [--bvh-units
-//   cm|m]] [--csv out.csv] [--overlay out.mp4] [--limb-search] [--foot-lock] [--smooth
-//   [--smooth-hz HZ]] [--frames A:B]: the whole measurement (CONTRACT.md).
+//   [--detections FILE] [--no-refine | --refine] [--mode planar|3d] [--height M] [--fov DEG]
+//   [--bvh out.bvh [--bvh-units cm|m]] [--csv out.csv] [--overlay out.mp4] [--limb-search]
+//   [--foot-lock] [--smooth [--smooth-hz HZ]] [--frames A:B]: the whole measurement (CONTRACT.md).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "command.h"
@@ -33,6 +34,8 @@ void SetupTrack(CLI::App& app) {
     bool foot_lock = false, smooth = false;
     double smooth_hz = SmoothingOptions{}.cutoff_hz;
     int threads = kMaxTrackThreads;
+    double height_m = KeyframeFitOptions{}.nominal_height_m;
+    std::optional<double> fov_deg;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
@@ -58,6 +61,14 @@ void SetupTrack(CLI::App& app) {
                 "refine also the detector trajectory (--init detector skips the refinement by "
                 "default: on realistic footage it loses more than it gains there)");
   cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
+  cmd->add_option("--height",
+                  args->height_m,
+                  "the person's standing height in metres (default 1.7): the scale of every 3D "
+                  "position and of the BVH");
+  cmd->add_option("--fov",
+                  args->fov_deg,
+                  "the camera's horizontal field of view in degrees where keys.json gives no "
+                  "camera (default 60)");
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH (on a level floor)");
   cmd->add_option("--bvh-units", args->bvh_units, "the BVH's length unit: cm (default) or m");
   cmd->add_option(
@@ -118,6 +129,14 @@ void SetupTrack(CLI::App& app) {
         options.init == InitialTrajectoryKind::kDetector ? args->refine : !args->no_refine;
     options.mode = ParseMotionMode(args->mode, "--mode");
     UseThreads(args->threads, &options);
+    if (!(args->height_m >= 0.5 && args->height_m <= 2.5)) {
+      throw InputError("command line", "--height", "expected metres in 0.5..2.5");
+    }
+    options.fit.nominal_height_m = args->height_m;
+    if (args->fov_deg && !(*args->fov_deg >= 10 && *args->fov_deg <= 170)) {
+      throw InputError("command line", "--fov", "expected degrees in 10..170");
+    }
+    options.horizontal_fov_deg = args->fov_deg;
     if (args->limb_search) {
       // The search turns limbs about the optical axis; 3D mode was measured worse with it.
       if (options.mode != MotionMode::kPlanar) {

@@ -31,8 +31,7 @@ struct FittedBody {
   int last_frame = 0;
 };
 
-// Returns KeyframeFitOptions for RunTrack: options.fit with out_of_plane_above_px as
-// TrackOptions::out_of_plane_above_px says.
+// Returns KeyframeFitOptions for RunTrack: options.fit in options.mode.
 KeyframeFitOptions FitOptionsFor(const TrackOptions& options);
 
 // Fits the body model to `keys` seen by `camera` (FitKeyframes; errors name `keys_path`), for a
@@ -145,8 +144,9 @@ TrackedMotion Refine(VideoReader& video,
                      const RefineProgress& progress = {});
 
 // Stage kOutput: the track job's result from its stages' outputs; `video_name` and `fps` go into
-// result.json. As `options` say: the trajectory smoothed (keyframes kept), the motion put on a
-// level floor (MakeWorldMotion; `world.tilt` as given there), the output frames trimmed.
+// result.json (in 3D mode with the fitted dimensions). As `options` say: the trajectory smoothed
+// (keyframes kept), the motion put on a level floor (MakeWorldMotion; `world.tilt` as given there),
+// the output frames trimmed.
 TrackResult MakeTrackResult(const std::string& video_name,
                             double fps,
                             FittedBody body,
