@@ -23,6 +23,7 @@ bool RegisterCommand(const std::string& name, CommandSetup setup) {
 
 int main(int argc, char** argv) {
   CLI::App app{"vmocap: markerless motion capture from one video of one person"};
+  app.set_version_flag("--version", "vmocap " VMOCAP_VERSION);
   app.require_subcommand(1);
   auto commands = vmocap::cli::Commands();
   std::sort(commands.begin(), commands.end(), [](const auto& a, const auto& b) {

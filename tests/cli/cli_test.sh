@@ -49,6 +49,7 @@ expect 2 "--fov: expected degrees in 10..170" -- "$VMOCAP" track "$TMP/none.mp4"
 [[ ! -e $TMP/out.json ]] || { echo "FAIL: a bad hint, --height or --fov wrote out.json"; failures=$((failures + 1)); }
 expect 2 "" -- "$VMOCAP" no-such-command
 expect 0 "Usage" -- "$VMOCAP" --help
+expect 0 "^vmocap [0-9]+\.[0-9]+\.[0-9]+" -- "$VMOCAP" --version
 
 # A track run on missing inputs that must fail on an option first (the *_cases.sh use it).
 bad_track() {  # bad_track PATTERN OPTIONS...
