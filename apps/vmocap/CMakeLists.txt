@@ -15,5 +15,6 @@ foreach(module core video image body render bvh synth track ik trajectory refine
     target_link_libraries(vmocap PRIVATE vmocap_${module})
   endif()
 endforeach()
-# experiment.cc writes overlay strips as PNG.
-target_link_libraries(vmocap PRIVATE CLI11::CLI11 opencv::imgcodecs opencv::imgproc)
+# experiment.cc writes overlay strips as PNG; main.cc quietens glog (Ceres' logger).
+find_package(glog CONFIG REQUIRED)
+target_link_libraries(vmocap PRIVATE CLI11::CLI11 glog::glog opencv::imgcodecs opencv::imgproc)

@@ -8,6 +8,7 @@
 #include "experiment.h"
 #include "vmocap/bvh/bvh_io.h"
 #include "vmocap/core/files.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/pipeline/overlay.h"
 
 namespace vmocap::cli {
@@ -25,6 +26,11 @@ void SetupDemo(CLI::App& app) {
   cmd->callback([args] {
     const std::filesystem::path out = args->out;
     std::filesystem::create_directories(out);
+    // The three outputs are checked before the work and staged: all of them appear, or none.
+    OutputFiles outputs({});
+    const std::filesystem::path result_json = outputs.Add(out / "result.json", "--out");
+    const std::filesystem::path motion_bvh = outputs.Add(out / "motion.bvh", "--out");
+    const std::filesystem::path overlay_mp4 = outputs.Add(out / "overlay.mp4", "--out");
     std::cout << "vmocap demo: synthesising " << args->motion << " into " << (out / "clip").string()
               << "\n";
     // In the side view the subject's right arm is behind the body at the keyframes; like the paper,
@@ -39,17 +45,16 @@ void SetupDemo(CLI::App& app) {
     std::cout << "vmocap demo: tracking " << clip.synth.truth.frames.size()
               << " frames from 2 keyframes (template-ik + refine)\n";
     const VariantOutcome outcome = RunVariant(clip, "template-ik + refine", TrackOptions{});
-    WriteFileAtomically(out / "result.json", MotionToJson(outcome.track.motion));
-    WriteBvhFile(out / "motion.bvh",
-                 outcome.track.model,
-                 outcome.track.trajectory.poses,
-                 outcome.track.motion.fps);
+    WriteFileAtomically(result_json, MotionToJson(outcome.track.motion));
+    WriteBvhFile(
+        motion_bvh, outcome.track.model, outcome.track.trajectory.poses, outcome.track.motion.fps);
     WriteOverlayVideo(clip.dir / "video.mp4",
-                      out / "overlay.mp4",
+                      overlay_mp4,
                       outcome.track.model,
                       outcome.track.camera,
                       outcome.track.trajectory,
                       clip.synth.keys);
+    outputs.Commit();
     std::cout << "vmocap demo: " << outcome.track.summary << " (" << outcome.seconds << " s)\n";
     std::cout << "wrote " << (out / "result.json").string() << ", " << (out / "motion.bvh").string()
               << ", " << (out / "overlay.mp4").string() << "\n\naccuracy against ground truth:\n"

@@ -4,6 +4,7 @@
 #include "command.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/eval/evaluation.h"
 
 namespace vmocap::cli {
@@ -23,15 +24,17 @@ void SetupEval(CLI::App& app) {
                   "comma-separated landmarks or parts left out (e.g. r_elbow,r_wrist,r_hand_tip)");
   cmd->add_option("--json", args->json_out, "also write the figures as JSON to this file");
   cmd->callback([args] {
+    OutputFiles outputs({args->result, args->truth});
+    const std::filesystem::path json_out =
+        args->json_out.empty() ? "" : outputs.Add(args->json_out, "--json");
     const MotionFile result = ReadMotionFile(args->result);
     const MotionFile truth = ReadMotionFile(args->truth);
     const Evaluation ev =
         Evaluate(result, truth, ParseLandmarkList(args->exclude, "--exclude"), args->result);
     std::cout << FormatEvaluation(ev);
-    if (!args->json_out.empty()) {
-      CheckNotSameFile(args->result, args->json_out);
-      CheckNotSameFile(args->truth, args->json_out);
-      WriteFileAtomically(args->json_out, EvaluationToJson(ev));
+    if (!json_out.empty()) {
+      WriteFileAtomically(json_out, EvaluationToJson(ev));
+      outputs.Commit();
     }
   });
 }

@@ -1,4 +1,6 @@
 // vmocap: markerless motion capture from one video. See README.md and ../shared/docs/CONTRACT.md.
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -22,6 +24,9 @@ bool RegisterCommand(const std::string& name, CommandSetup setup) {
 }  // namespace vmocap::cli
 
 int main(int argc, char** argv) {
+  // Ceres logs through glog to stderr ("Terminating: Residual and Jacobian evaluation failed");
+  // vmocap reports outcomes itself, so only fatal messages remain.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{"vmocap: markerless motion capture from one video of one person"};
   app.require_subcommand(1);
   auto commands = vmocap::cli::Commands();

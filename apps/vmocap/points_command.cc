@@ -12,6 +12,7 @@
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/eval/track_accuracy.h"
 #include "vmocap/pipeline/track_pipeline.h"
@@ -54,10 +55,10 @@ void RunPoints(const PointsArguments& args) {
                      "the appearance tracker has no body model whose motion --mode could choose "
                      "(expected --tracker model with --mode 3d)");
   }
-  for (const std::string* input : {&args.video, &args.keys}) {
-    CheckNotSameFile(*input, args.out);
-    if (!args.overlay.empty()) CheckNotSameFile(*input, args.overlay);
-  }
+  // Every output is checked before the work and staged: all of them appear, or none.
+  OutputFiles outputs({args.video, args.keys, args.truth});
+  const fs::path out = outputs.Add(args.out, "--out");
+  const fs::path overlay = args.overlay.empty() ? "" : outputs.Add(args.overlay, "--overlay");
   const KeysFile keys = ReadKeysFile(args.keys);
   const std::vector<TrackedPoint> points =
       args.points.empty() ? DefaultPoints(keys) : ParsePoints(args.points);
@@ -121,11 +122,11 @@ void RunPoints(const PointsArguments& args) {
   } else {
     throw InputError("--tracker", args.tracker, "expected model or appearance");
   }
-  WriteFileAtomically(args.out, TracksToJson(file));
+  WriteFileAtomically(out, TracksToJson(file));
 
-  if (!args.overlay.empty()) {
+  if (!overlay.empty()) {
     const PointTracks& tracks = file.tracks;
-    VideoWriter writer(args.overlay, video.width(), video.height(), video.fps());
+    VideoWriter writer(overlay, video.width(), video.height(), video.fps());
     ProgressReporter progress("points: overlay", tracks.num_frames());
     cv::Mat frame;
     for (int f = tracks.first_frame; f <= tracks.last_frame; ++f) {
@@ -136,6 +137,7 @@ void RunPoints(const PointsArguments& args) {
     }
     writer.Close();
   }
+  outputs.Commit();
   if (truth) {
     const TrackAccuracy accuracy =
         EvaluateTracks(file.tracks, *truth, video.width(), video.height(), args.truth);

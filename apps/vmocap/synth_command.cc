@@ -3,9 +3,12 @@
 // [--fps F] [--size WxH]: a synthetic clip with exact ground truth (DIR/video.mp4, truth.json,
 // keys.json).
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "command.h"
+#include "vmocap/core/error.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/synth/synthesize.h"
 
 namespace vmocap::cli {
@@ -39,8 +42,29 @@ void SetupSynth(CLI::App& app) {
     options.fps = args->fps;
     std::tie(options.width, options.height) = ParseImageSize(args->size);
     options.source = args->motion;
-    const MotionClip clip = LoadMotion(args->motion);
-    const SynthResult result = SynthesizeClip(clip, options, args->out);
+    // The outputs before any work: the folder (removed again if the run fails while it is still
+    // empty), then its three files, staged so that all or none of them appear.
+    namespace fs = std::filesystem;
+    const fs::path dir = args->out;
+    std::error_code ec;
+    const bool created = fs::create_directories(dir, ec);
+    if (ec || !fs::is_directory(dir)) {
+      throw InputError(args->out, "--out", "cannot be created as a folder: " + ec.message());
+    }
+    SynthResult result;
+    try {
+      const bool builtin = args->motion.rfind("builtin:", 0) == 0;
+      OutputFiles outputs({builtin ? fs::path() : fs::path(args->motion)});
+      const SynthPaths final_paths = SynthPaths::In(dir);
+      const SynthPaths staged{outputs.Add(final_paths.video, "--out"),
+                              outputs.Add(final_paths.truth, "--out"),
+                              outputs.Add(final_paths.keys, "--out")};
+      result = SynthesizeClip(LoadMotion(args->motion), options, staged);
+      outputs.Commit();
+    } catch (...) {
+      if (created) fs::remove(dir, ec);  // only when empty
+      throw;
+    }
     std::printf("wrote %s/video.mp4 (%zu frames, %dx%d, %.6g fps), truth.json, keys.json\n",
                 args->out.c_str(),
                 result.truth.frames.size(),

@@ -12,6 +12,7 @@
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/eval/suggest.h"
 #include "vmocap/pipeline/overlay.h"
@@ -62,31 +63,31 @@ void SetupTrack(CLI::App& app) {
       }
       options.refinement.limb_search_deg = kLimbSearchDeg;
     }
-    for (const std::string* output : {&args->out, &args->bvh, &args->overlay}) {
-      if (output->empty()) continue;
-      CheckNotSameFile(args->video, *output);
-      CheckNotSameFile(args->keys, *output);
-    }
+    // Every output is checked before the work and staged: all of them appear, or none.
+    OutputFiles outputs({args->video, args->keys});
+    const std::filesystem::path out = outputs.Add(args->out, "--out");
+    const std::filesystem::path bvh = args->bvh.empty() ? "" : outputs.Add(args->bvh, "--bvh");
+    const std::filesystem::path overlay =
+        args->overlay.empty() ? "" : outputs.Add(args->overlay, "--overlay");
     const KeysFile keys = ReadKeysFile(args->keys);
     StageProgress progress;
     const TrackResult result =
         RunTrack(args->video, keys, args->keys, options, progress.Callback());
     progress.Finish();
-    WriteFileAtomically(args->out, MotionToJson(result.motion));
-    if (!args->bvh.empty()) {
-      WriteBvhFile(args->bvh, result.model, result.trajectory.poses, result.motion.fps);
-    }
-    if (!args->overlay.empty()) {
+    WriteFileAtomically(out, MotionToJson(result.motion));
+    if (!bvh.empty()) WriteBvhFile(bvh, result.model, result.trajectory.poses, result.motion.fps);
+    if (!overlay.empty()) {
       ProgressReporter overlay_progress("overlay",
                                         static_cast<int>(result.trajectory.poses.size()));
       WriteOverlayVideo(args->video,
-                        args->overlay,
+                        overlay,
                         result.model,
                         result.camera,
                         result.trajectory,
                         keys,
                         [&](int done, int) { overlay_progress.Update(done); });
     }
+    outputs.Commit();
     std::cerr << "vmocap track: " << result.summary << "\n";
     if (args->suggest_keyframes) {
       // Ranked from result.json's per-frame confidence (residual where a frame has none), the same

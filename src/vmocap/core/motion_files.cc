@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -15,25 +17,29 @@ using nlohmann::json;
 
 namespace {
 
+// A number for messages: "1e-300", "-1e+09", "640".
+std::string Shown(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%g", value);
+  return buffer;
+}
+
+// Frame indices are 32-bit ints: larger values are refused, never cut (4294967316 is not 20).
 int FrameIndex(const json& value, const fs::path& path, const std::string& where) {
-  if (!value.is_number_integer() || value.get<long long>() < 0) {
-    throw InputError(
-        path.string(), where, "expected a frame index (integer >= 0), got " + value.dump());
-  }
-  return static_cast<int>(value.get<long long>());
+  return static_cast<int>(Integer(value, 0, std::numeric_limits<int>::max(), path, where));
 }
 
 // JSON numbers cannot be NaN; files written by other tools sometimes carry them as strings or null.
 Eigen::Vector2d Point2(const json& value, const fs::path& path, const std::string& where) {
   if (!value.is_array() || value.size() != 2) {
-    throw InputError(path.string(), where, "expected [x, y] in pixels, got " + value.dump());
+    throw InputError(path.string(), where, "expected [x, y] in pixels, got " + Excerpt(value));
   }
   return {Number(value[0], path, where + "[0]"), Number(value[1], path, where + "[1]")};
 }
 
 Eigen::Vector3d Point3(const json& value, const fs::path& path, const std::string& where) {
   if (!value.is_array() || value.size() != 3) {
-    throw InputError(path.string(), where, "expected [x, y, z] in metres, got " + value.dump());
+    throw InputError(path.string(), where, "expected [x, y, z] in metres, got " + Excerpt(value));
   }
   return {Number(value[0], path, where + "[0]"),
           Number(value[1], path, where + "[1]"),
@@ -45,7 +51,7 @@ Landmark LandmarkKey(const std::string& name, const fs::path& path, const std::s
   if (!landmark) {
     throw InputError(
         path.string(),
-        where + "." + name,
+        where + "." + ShortText(name),
         "unknown landmark (expected one of head_top, neck, chest, pelvis, l_/r_ shoulder, "
         "elbow, wrist, hand_tip, hip, knee, ankle, toe)");
   }
@@ -60,7 +66,26 @@ CameraIntrinsics ReadIntrinsics(const json& j, const fs::path& path) {
   c.cy = Number(Field(j, "cy", path, "camera"), path, "camera.cy");
   if (c.fx <= 0 || c.fy <= 0)
     throw InputError(path.string(), "camera", "focal lengths must be > 0");
+  for (const auto& [name, value] :
+       {std::pair{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}}) {
+    if (std::abs(value) > kMaxIntrinsicPx) {
+      throw InputError(path.string(),
+                       std::string("camera.") + name,
+                       Shown(value) + " px is beyond the limit of +-1e6 px");
+    }
+  }
   return c;
+}
+
+// An image side in pixels; any number (tools write 640 or 640.0), bounded before the cast.
+int ImageSide(const json& value, const fs::path& path, const std::string& where) {
+  const double v = Number(value, path, where);
+  if (v < 0 || v > kMaxImageSidePx) {
+    throw InputError(path.string(),
+                     where,
+                     "expected an image size in pixels, 0.." + std::to_string(kMaxImageSidePx));
+  }
+  return static_cast<int>(v);
 }
 
 json IntrinsicsToJson(const CameraIntrinsics& c) {
@@ -69,7 +94,9 @@ json IntrinsicsToJson(const CameraIntrinsics& c) {
 
 }  // namespace
 
-KeysFile ReadKeysFile(const fs::path& path) { return KeysFromJson(ReadTextFile(path), path); }
+KeysFile ReadKeysFile(const fs::path& path) {
+  return KeysFromJson(ReadTextFile(path, kMaxKeysFileBytes), path);
+}
 
 KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_no_keyframes) {
   const json j = ParseJson(text, path);
@@ -77,8 +104,9 @@ KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_
     throw InputError(path.string(), "", "expected a JSON object with \"keyframes\"");
   KeysFile keys;
   if (j.contains("version")) {
-    if (!j["version"].is_number_integer() || j["version"].get<int>() != 1) {
-      throw InputError(path.string(), "version", "expected 1, got " + j["version"].dump());
+    // Compared as JSON, not through int: 4294967297 is not 1.
+    if (!j["version"].is_number_integer() || j["version"] != 1) {
+      throw InputError(path.string(), "version", "expected 1, got " + Excerpt(j["version"]));
     }
   }
   if (j.contains("video")) {
@@ -106,7 +134,13 @@ KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_
       throw InputError(path.string(), where + ".joints", "expected an object");
     for (const auto& [name, value] : joints.items()) {
       const Landmark landmark = LandmarkKey(name, path, where + ".joints");
-      key.joints[Index(landmark)] = Point2(value, path, where + ".joints." + name);
+      const Eigen::Vector2d p = Point2(value, path, where + ".joints." + name);
+      if (p.cwiseAbs().maxCoeff() > kMaxIntrinsicPx) {
+        throw InputError(path.string(),
+                         where + ".joints." + name,
+                         "a coordinate is beyond the limit of +-1e6 px");
+      }
+      key.joints[Index(landmark)] = p;
     }
     keys.keyframes.push_back(key);
   }
@@ -124,7 +158,7 @@ KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_
         throw InputError(
             path.string(),
             "exclude[" + std::to_string(i) + "]",
-            "unknown part " + exclude[i].dump() +
+            "unknown part " + Excerpt(exclude[i]) +
                 " (expected waist, chest, neck, head, or l_/r_ upper_arm, forearm, hand, "
                 "thigh, shin, foot)");
       }
@@ -172,6 +206,44 @@ void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const fs::path&
   }
 }
 
+void CheckKeysForVideo(
+    const KeysFile& keys, int num_frames, int width, int height, const fs::path& path) {
+  CheckKeyframesInVideo(keys, num_frames, path);
+  // Landmarks far outside the image would make matching set-up and fitting work in proportion to
+  // their distance.
+  for (size_t i = 0; i < keys.keyframes.size(); ++i) {
+    for (int l = 0; l < kNumLandmarks; ++l) {
+      const auto& p = keys.keyframes[i].joints[l];
+      if (!p || (p->x() >= -width && p->x() <= 2.0 * width && p->y() >= -height &&
+                 p->y() <= 2.0 * height)) {
+        continue;
+      }
+      throw InputError(path.string(),
+                       "keyframes[" + std::to_string(i) + "].joints." + LandmarkName(LandmarkAt(l)),
+                       "(" + Shown(p->x()) + ", " + Shown(p->y()) +
+                           ") is more than one image size outside the " + std::to_string(width) +
+                           "x" + std::to_string(height) + " video");
+    }
+  }
+  if (!keys.camera) return;
+  const CameraIntrinsics& c = *keys.camera;
+  const double side = std::max(width, height);
+  auto check = [&](const char* name, double value, double low, double high, const char* meaning) {
+    if (value >= low && value <= high) return;
+    throw InputError(path.string(),
+                     std::string("camera.") + name,
+                     Shown(value) + " px is outside " + Shown(low) + ".." + Shown(high) +
+                         " for this " + std::to_string(width) + "x" + std::to_string(height) +
+                         " video (" + meaning + ")");
+  };
+  const char* focal = "a field of view along the longer side between 0.6 and 157 degrees";
+  check("fx", c.fx, kMinFocalPerSide * side, kMaxFocalPerSide * side, focal);
+  check("fy", c.fy, kMinFocalPerSide * side, kMaxFocalPerSide * side, focal);
+  const char* centre = "the principal point at most one image size outside the image";
+  check("cx", c.cx, -width, 2.0 * width, centre);
+  check("cy", c.cy, -height, 2.0 * height, centre);
+}
+
 PinholeCamera CameraFor(const KeysFile& keys, int width, int height) {
   PinholeCamera camera = PinholeCamera::Default(width, height);
   if (keys.camera) {
@@ -184,12 +256,16 @@ PinholeCamera CameraFor(const KeysFile& keys, int width, int height) {
 }
 
 MotionFile ReadMotionFile(const fs::path& path) {
-  const json j = ParseJson(ReadTextFile(path), path);
+  return MotionFromJson(ReadTextFile(path, kMaxMotionFileBytes), path);
+}
+
+MotionFile MotionFromJson(const std::string& text, const fs::path& path) {
+  const json j = ParseJson(text, path);
   if (!j.is_object()) throw InputError(path.string(), "", "expected a JSON object with \"frames\"");
   MotionFile motion;
   if (j.contains("video") && j["video"].is_string()) motion.video = j["video"].get<std::string>();
-  if (j.contains("width")) motion.width = static_cast<int>(Number(j["width"], path, "width"));
-  if (j.contains("height")) motion.height = static_cast<int>(Number(j["height"], path, "height"));
+  if (j.contains("width")) motion.width = ImageSide(j["width"], path, "width");
+  if (j.contains("height")) motion.height = ImageSide(j["height"], path, "height");
   if (j.contains("fps")) motion.fps = Number(j["fps"], path, "fps");
   if (j.contains("camera") && !j["camera"].is_null())
     motion.camera = ReadIntrinsics(j["camera"], path);

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -14,6 +15,16 @@
 #include "vmocap/core/landmarks.h"
 
 namespace vmocap {
+
+// Input limits (docs/formats/limits.md); larger inputs are bad input (InputError), refused before
+// the work that would exceed them.
+inline constexpr std::uintmax_t kMaxKeysFileBytes = 32u << 20;     // keys.json
+inline constexpr std::uintmax_t kMaxMotionFileBytes = 256u << 20;  // result.json, truth.json
+inline constexpr double kMaxIntrinsicPx = 1e6;   // |fx|, |fy|, |cx|, |cy|, keyframe coordinates
+inline constexpr int kMaxImageSidePx = 1 << 20;  // result/truth width and height
+// A keys.json focal length, per pixel of the video's longer side: 0.1 is a 157 degree field of
+// view (below it the keyframe fit fails), 100 a 0.6 degree one.
+inline constexpr double kMinFocalPerSide = 0.1, kMaxFocalPerSide = 100;
 
 // Per-landmark 2D positions in pixels; nullopt where the landmark is not given.
 using Landmarks2d = std::array<std::optional<Eigen::Vector2d>, kNumLandmarks>;
@@ -54,6 +65,12 @@ std::string KeysToJson(const KeysFile& keys);
 // Throws InputError (naming `path` and the keyframe) when a keyframe lies at or beyond
 // `num_frames`.
 void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const std::filesystem::path& path);
+// Throws InputError (naming `path` and the field) when `keys` do not fit a video of `num_frames`
+// frames of `width` x `height`: CheckKeyframesInVideo, a landmark more than one image size outside
+// the image, a camera focal length outside kMin/kMaxFocalPerSide times the longer side, or the
+// principal point more than one image size outside the image.
+void CheckKeysForVideo(
+    const KeysFile& keys, int num_frames, int width, int height, const std::filesystem::path& path);
 // Returns the camera for a `width` x `height` video: the keys' intrinsics, or the 60 degree
 // default.
 PinholeCamera CameraFor(const KeysFile& keys, int width, int height);
@@ -81,6 +98,8 @@ struct MotionFile {
 
 // Returns the motion in `path`; reads "joints" or, for truth.json, "joints2d". Throws InputError.
 MotionFile ReadMotionFile(const std::filesystem::path& path);
+// Returns the motion in JSON `text` read from `path` (named in errors), as ReadMotionFile.
+MotionFile MotionFromJson(const std::string& text, const std::filesystem::path& path);
 // Returns result.json text; with `as_truth`, also writes "joints2d" (truth.json layout).
 std::string MotionToJson(const MotionFile& motion, bool as_truth = false);
 

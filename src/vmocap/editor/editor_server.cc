@@ -37,6 +37,31 @@ namespace {
 constexpr double kModelHeightM =
     1.7;  // a typical adult: only the overlay's proportions depend on it
 constexpr int kSuggestions = 3;
+// Each connection holds a worker thread until it is answered or idle this long; 64 workers let a
+// browser's connections through while some stall (httplib's default is 8).
+constexpr int kWorkerThreads = 64;
+constexpr time_t kIdleTimeoutS = 5;
+
+// The requests that carry a body; httplib bounds only Content-Length bodies, so these read theirs
+// through ReadBody and every other request may carry none.
+bool IsBodyRoute(const httplib::Request& req) {
+  return (req.method == "PUT" && (req.path == "/api/keys" || req.path == "/api/autosave")) ||
+         (req.method == "POST" && req.path == "/api/track");
+}
+
+bool HasBody(const httplib::Request& req) {
+  if (req.has_header("Transfer-Encoding")) return true;
+  if (req.has_header("Content-Length")) return req.get_header_value("Content-Length") != "0";
+  // httplib reads a PUT or POST without Content-Length until the connection closes.
+  return req.method == "PUT" || req.method == "POST" || req.method == "PATCH";
+}
+
+// Only SO_REUSEADDR: httplib's default adds SO_REUSEPORT, which lets a second editor bind the same
+// port and share its requests.
+void ExclusivePortOptions(socket_t socket) {
+  int yes = 1;
+  ::setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+}
 
 bool IsLoopback(const std::string& host) {
   return host == "127.0.0.1" || host == "localhost" || host == "::1";
@@ -68,8 +93,9 @@ struct EditorServer::Impl {
 
   json Info() const;
   void Routes();
-  // Returns the validated keys of a request body, or sends 400 and returns nullopt.
-  std::optional<KeysFile> BodyKeys(const httplib::Request& req,
+  // Returns the validated keys of a request body (read through `reader`, at most max_body_bytes
+  // whatever the transfer encoding), or sends 400 and returns nullopt.
+  std::optional<KeysFile> BodyKeys(const httplib::ContentReader& reader,
                                    httplib::Response& res,
                                    bool allow_no_keyframes);
   bool AllowedHost(const httplib::Request& req) const;
@@ -136,11 +162,29 @@ bool EditorServer::Impl::AllowedHost(const httplib::Request& req) const {
   return false;
 }
 
-std::optional<KeysFile> EditorServer::Impl::BodyKeys(const httplib::Request& req,
+std::optional<KeysFile> EditorServer::Impl::BodyKeys(const httplib::ContentReader& reader,
                                                      httplib::Response& res,
                                                      bool allow_no_keyframes) {
+  std::string body;
+  bool too_large = false;
+  const bool complete = reader([&](const char* data, size_t length) {
+    too_large = body.size() + length > options.max_body_bytes;
+    if (!too_large) body.append(data, length);
+    return !too_large;
+  });
+  if (too_large || res.status == 413) {
+    SendError(res,
+              400,
+              "request body too large (the limit is " + std::to_string(options.max_body_bytes) +
+                  " bytes)");
+    return std::nullopt;
+  }
+  if (!complete) {
+    SendError(res, 400, "request body could not be read");
+    return std::nullopt;
+  }
   try {
-    return keys.Parse(req.body, "request body", allow_no_keyframes);
+    return keys.Parse(body, "request body", allow_no_keyframes);
   } catch (const InputError& e) {
     SendError(res, 400, e.what());
     return std::nullopt;
@@ -151,14 +195,21 @@ void EditorServer::Impl::Routes() {
   using httplib::Request;
   using httplib::Response;
   server.set_payload_max_length(options.max_body_bytes);
-  server.set_read_timeout(10);
+  server.set_read_timeout(kIdleTimeoutS);
   server.set_write_timeout(10);
+  server.set_keep_alive_timeout(kIdleTimeoutS);
+  server.new_task_queue = [] { return new httplib::ThreadPool(kWorkerThreads); };
+  server.set_socket_options(ExclusivePortOptions);
 
   // Refuse requests that name a foreign Host (DNS rebinding) and writes from other origins or
   // without a JSON body type (a plain HTML form on another site cannot send application/json).
   server.set_pre_routing_handler([this](const Request& req, Response& res) {
     if (!AllowedHost(req)) {
       SendError(res, 403, "unexpected Host header");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (!IsBodyRoute(req) && HasBody(req)) {
+      SendError(res, 400, "unexpected request body");
       return httplib::Server::HandlerResponse::Handled;
     }
     if (req.method == "GET" || req.method == "HEAD")
@@ -236,8 +287,9 @@ void EditorServer::Impl::Routes() {
               {"path", fs::absolute(keys.path()).string()}});
   });
 
-  server.Put("/api/keys", [this](const Request& req, Response& res) {
-    auto parsed = BodyKeys(req, res, /*allow_no_keyframes=*/false);
+  using httplib::ContentReader;
+  server.Put("/api/keys", [this](const Request&, Response& res, const ContentReader& reader) {
+    auto parsed = BodyKeys(reader, res, /*allow_no_keyframes=*/false);
     if (!parsed) return;
     const size_t count = parsed->keyframes.size();
     keys.Save(std::move(*parsed));
@@ -245,8 +297,8 @@ void EditorServer::Impl::Routes() {
              {{"saved", true}, {"path", fs::absolute(keys.path()).string()}, {"keyframes", count}});
   });
 
-  server.Put("/api/autosave", [this](const Request& req, Response& res) {
-    auto parsed = BodyKeys(req, res, /*allow_no_keyframes=*/true);
+  server.Put("/api/autosave", [this](const Request&, Response& res, const ContentReader& reader) {
+    auto parsed = BodyKeys(reader, res, /*allow_no_keyframes=*/true);
     if (!parsed) return;
     keys.Autosave(std::move(*parsed));
     SendJson(res, {{"autosaved", true}});
@@ -257,8 +309,8 @@ void EditorServer::Impl::Routes() {
     SendJson(res, {{"discarded", true}});
   });
 
-  server.Post("/api/track", [this](const Request& req, Response& res) {
-    auto parsed = BodyKeys(req, res, /*allow_no_keyframes=*/false);
+  server.Post("/api/track", [this](const Request&, Response& res, const ContentReader& reader) {
+    auto parsed = BodyKeys(reader, res, /*allow_no_keyframes=*/false);
     if (!parsed) return;
     parsed->video = options.video.string();
     if (!job.Start(options.video, *parsed))
@@ -321,9 +373,11 @@ EditorServer::EditorServer(EditorOptions options, TrackRunner runner)
     s.port = -1;
   }
   if (s.port <= 0) {
-    throw InputError("--host/--port",
-                     s.options.host + ":" + std::to_string(s.options.port),
-                     "cannot listen there (port in use, or not an address of this machine)");
+    throw InputError("command line",
+                     "--host " + s.options.host + " --port " + std::to_string(s.options.port),
+                     "cannot listen on port " + std::to_string(s.options.port) + " of " +
+                         s.options.host +
+                         " (the port is in use, or the host is not an address of this machine)");
   }
 }
 

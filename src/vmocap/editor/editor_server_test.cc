@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 #include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -16,6 +18,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "vmocap/core/error.h"
@@ -103,6 +106,35 @@ struct FakeRunner {
     *open = true;
     released->notify_all();
   }
+};
+
+// A raw connection, for requests httplib's client does not make (chunked, half-sent, no length).
+class RawConnection {
+ public:
+  explicit RawConnection(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<uint16_t>(port));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    EXPECT_EQ(::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
+  }
+  ~RawConnection() { ::close(fd_); }
+  void Send(const std::string& data) { ::send(fd_, data.data(), data.size(), MSG_NOSIGNAL); }
+  // Returns what arrives until the server closes, `stop` appears, or `timeout_s` passes.
+  std::string Receive(int timeout_s, const std::string& stop = "\r\n\r\n{") {
+    timeval timeout{timeout_s, 0};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+    std::string got;
+    char buffer[4096];
+    ssize_t n = 0;
+    while ((stop.empty() || got.find(stop) == std::string::npos) &&
+           (n = ::recv(fd_, buffer, sizeof(buffer), 0)) > 0)
+      got.append(buffer, static_cast<size_t>(n));
+    return got;
+  }
+
+ private:
+  int fd_;
 };
 
 class EditorServerTest : public ::testing::Test {
@@ -398,7 +430,7 @@ TEST_F(EditorServerTest, ConcurrentSavesLeaveAValidKeysFile) {
     EXPECT_DOUBLE_EQ(k.joints[Index(Landmark::kNeck)]->x(), x);
   ReadKeysFile(folder_ / "keys.json.bak");
   for (const auto& entry : fs::directory_iterator(folder_)) {
-    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+    EXPECT_EQ(entry.path().filename().string().find(".vmocap-"), std::string::npos) << entry.path();
   }
 }
 
@@ -485,6 +517,66 @@ TEST_F(EditorServerTest, StoppingCancelsARunningJob) {
   thread_.join();
   server_.reset();  // joins the job: the held runner sees the cancel at its next progress report
   SUCCEED();
+}
+
+TEST_F(EditorServerTest, ASecondServerOnTheSamePortIsRefusedNamingThePort) {
+  Start();
+  EditorOptions options;
+  options.video = video_;
+  options.keys = folder_ / "other.keys.json";
+  options.port = server_->port();
+  try {
+    EditorServer second(options, runner_);
+    ADD_FAILURE() << "a second server bound port " << options.port;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("port " + std::to_string(options.port)), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(Alive());
+}
+
+TEST_F(EditorServerTest, BodiesAreBoundedWhateverTheTransferEncoding) {
+  Start(/*max_body_bytes=*/64 << 10);
+  const std::string host = "Host: 127.0.0.1:" + std::to_string(server_->port()) + "\r\n";
+  const std::string put =
+      "PUT /api/autosave HTTP/1.1\r\n" + host + "Content-Type: application/json\r\n";
+  const std::string body = "{\"keyframes\": [" + std::string(200 << 10, ' ') + "]}";  // valid
+  auto chunked = [](const std::string& data) {
+    std::ostringstream out;
+    out << std::hex << data.size() << "\r\n" << data << "\r\n0\r\n\r\n";
+    return out.str();
+  };
+  for (const std::string& request :
+       {put + "Transfer-Encoding: chunked\r\n\r\n" + chunked(body), put + "\r\n" + body}) {
+    RawConnection connection(server_->port());
+    connection.Send(request);
+    const std::string response = connection.Receive(8);
+    EXPECT_NE(response.find("400 Bad Request"), std::string::npos) << response.substr(0, 200);
+    EXPECT_NE(response.find("too large"), std::string::npos) << response.substr(0, 200);
+  }
+  RawConnection on_delete(server_->port());
+  on_delete.Send("DELETE /api/autosave HTTP/1.1\r\n" + host + "Transfer-Encoding: chunked\r\n\r\n" +
+                 chunked(body));
+  EXPECT_NE(on_delete.Receive(10).find("unexpected request body"), std::string::npos);
+  EXPECT_FALSE(fs::exists(folder_ / "keys.json.autosave"));
+  RawConnection small(server_->port());
+  small.Send(put + "Transfer-Encoding: chunked\r\n\r\n" + chunked(KeysBody({}, 1)));
+  EXPECT_NE(small.Receive(10).find("200 OK"), std::string::npos);
+  EXPECT_TRUE(Alive());
+}
+
+TEST_F(EditorServerTest, IdleConnectionsNeitherStallTheServerNorStayOpen) {
+  Start();
+  std::vector<std::unique_ptr<RawConnection>> idle;
+  for (int i = 0; i < 40; ++i) {
+    idle.push_back(std::make_unique<RawConnection>(server_->port()));
+    idle.back()->Send("PUT /api/keys HTTP/1.1\r\nHost: 127.0.0.1\r\n");  // and nothing more
+  }
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(Alive());
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
+  idle.front()->Receive(20, /*stop=*/"");  // until the server drops it
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(8));
 }
 
 }  // namespace

@@ -118,7 +118,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     if (progress) progress(stage, done, total);
   };
   VideoReader video(video_path);
-  CheckKeyframesInVideo(keys, video.num_frames(), keys_path);
+  CheckKeysForVideo(keys, video.num_frames(), video.width(), video.height(), keys_path);
   const PinholeCamera camera = CameraFor(keys, video.width(), video.height());
   const bool template_ik = options.init == InitialTrajectoryKind::kTemplateIk;
   // Template-ik with the refinement matches again along the refined model when the video's points

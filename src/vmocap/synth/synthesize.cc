@@ -1,8 +1,10 @@
+// Synthetic clips with exact ground truth: resampling, camera placement, rendering (synthesize.h).
 #include "vmocap/synth/synthesize.h"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <system_error>
 
@@ -73,11 +75,17 @@ std::pair<int, int> ParseImageSize(std::string_view text) {
       x == std::string_view::npos ? std::nullopt : ParseInt(text.substr(0, x));
   const std::optional<int> h =
       x == std::string_view::npos ? std::nullopt : ParseInt(text.substr(x + 1));
-  auto ok = [](const std::optional<int>& v) { return v && *v >= 32 && *v <= 8192 && *v % 2 == 0; };
-  if (!ok(w) || !ok(h)) {
+  auto ok = [](const std::optional<int>& v) {
+    return v && *v >= 32 && *v <= kMaxSynthSidePx && *v % 2 == 0;
+  };
+  if (!ok(w) || !ok(h) || static_cast<long>(*w) * *h > kMaxSynthPixels) {
     throw InputError(kCommandLine,
                      "--size",
-                     "got '" + std::string(text) + "', expected WxH with even W and H in 32..8192");
+                     "got '" + std::string(text).substr(0, 40) +
+                         "', expected WxH with even W and H in 32.." +
+                         std::to_string(kMaxSynthSidePx) +
+                         " and W*H at most 3840*2160 (the memory "
+                         "limit; docs/formats/limits.md)");
   }
   return {*w, *h};
 }
@@ -99,14 +107,25 @@ MotionClip ResampleClip(
                      "range " + std::to_string(first) + ":" + std::to_string(last) +
                          " is outside the clip's frames 0:" + std::to_string(n - 1));
   }
-  if (!(fps > 0 && fps <= 1000))
-    throw InputError(kCommandLine, "--fps", "expected a frame rate in (0, 1000]");
+  if (!(fps >= 1 && fps <= 1000))
+    throw InputError(kCommandLine, "--fps", "expected a frame rate in 1..1000");
   VMOCAP_CHECK(clip.fps > 0) << clip.fps;
   MotionClip out;
   out.dimensions = clip.dimensions;
   out.fps = fps;
   const double duration_s = (last - first) / clip.fps;
-  const int count = static_cast<int>(std::floor(duration_s * fps + 1e-9)) + 1;
+  // Bounded before anything is allocated (a BVH's Frame Time may be hours).
+  const double frames = std::floor(duration_s * fps + 1e-9) + 1;
+  if (!(frames <= kMaxSynthFrames)) {
+    char shown[32];
+    std::snprintf(shown, sizeof(shown), "%.6g", frames);
+    throw InputError(source,
+                     "--frames/--fps",
+                     std::string("the clip would have ") + shown + " frames at " +
+                         std::to_string(fps) + " fps, more than the limit of " +
+                         std::to_string(kMaxSynthFrames) + " (docs/formats/limits.md)");
+  }
+  const int count = static_cast<int>(frames);
   for (int i = 0; i < count; ++i) {
     const double source_frame = std::min<double>(first + i * clip.fps / fps, last);
     const int below = static_cast<int>(std::floor(source_frame));
@@ -179,9 +198,25 @@ bool KeyedBySynth(Landmark landmark, bool visible) {
   return visible || Index(landmark) <= Index(Landmark::kPelvis);
 }
 
+SynthPaths SynthPaths::In(const std::filesystem::path& dir) {
+  return {dir / "video.mp4", dir / "truth.json", dir / "keys.json"};
+}
+
 SynthResult SynthesizeClip(const MotionClip& clip,
                            const SynthOptions& options,
                            const std::filesystem::path& out_dir) {
+  std::error_code error;
+  std::filesystem::create_directories(out_dir, error);
+  if (error || !std::filesystem::is_directory(out_dir)) {
+    throw InputError(
+        out_dir.string(), "--out", "cannot create the output folder: " + error.message());
+  }
+  return SynthesizeClip(clip, options, SynthPaths::In(out_dir));
+}
+
+SynthResult SynthesizeClip(const MotionClip& clip,
+                           const SynthOptions& options,
+                           const SynthPaths& paths) {
   const int n = static_cast<int>(clip.poses.size());
   const auto [first, last] = options.frames.value_or(std::pair<int, int>(0, std::max(n - 1, 0)));
   SynthResult result;
@@ -206,12 +241,6 @@ SynthResult SynthesizeClip(const MotionClip& clip,
   appearance.camera_from_scene = result.camera.camera_from_scene;
   appearance.wall_depth_m = farthest_z + 2.5;
 
-  std::error_code error;
-  std::filesystem::create_directories(out_dir, error);
-  if (error || !std::filesystem::is_directory(out_dir)) {
-    throw InputError(
-        out_dir.string(), "--out", "cannot create the output folder: " + error.message());
-  }
   const CameraIntrinsics intrinsics{camera.fx, camera.fy, camera.cx, camera.cy};
   MotionFile& truth = result.truth;
   truth.video = "video.mp4";
@@ -221,7 +250,7 @@ SynthResult SynthesizeClip(const MotionClip& clip,
   truth.camera = intrinsics;
 
   FigureRenderer renderer(camera, appearance);
-  VideoWriter writer(out_dir / "video.mp4", camera.width, camera.height, options.fps);
+  VideoWriter writer(paths.video, camera.width, camera.height, options.fps);
   Rasterizer rasterizer;
   PartRaster raster;
   cv::Mat frame;
@@ -255,8 +284,8 @@ SynthResult SynthesizeClip(const MotionClip& clip,
     }
     keys.keyframes.push_back(key);
   }
-  WriteFileAtomically(out_dir / "truth.json", MotionToJson(truth, /*as_truth=*/true));
-  WriteFileAtomically(out_dir / "keys.json", KeysToJson(keys));
+  WriteFileAtomically(paths.truth, MotionToJson(truth, /*as_truth=*/true));
+  WriteFileAtomically(paths.keys, KeysToJson(keys));
   return result;
 }
 

@@ -20,6 +20,12 @@
 
 namespace vmocap {
 
+// Limits of a synthetic clip (docs/formats/limits.md): the renderer and the encoder peak near
+// 450 bytes a pixel (3.8 GB at 3840x2160), and truth.json takes about 5.4 kB a frame.
+inline constexpr int kMaxSynthSidePx = 4096;
+inline constexpr long kMaxSynthPixels = 3840L * 2160;
+inline constexpr int kMaxSynthFrames = 36000;  // 20 minutes at 30 fps; truth.json about 195 MB
+
 // Where the camera stands relative to the clip's mean facing direction.
 enum class CameraView {
   kSide,          // on the subject's left, looking at its left side (forward shows as image left)
@@ -32,7 +38,8 @@ CameraView ParseCameraView(std::string_view name);
 // Returns the inclusive clip frame range "A:B" (0-based, A <= B); throws InputError (place
 // "--frames").
 std::pair<int, int> ParseFrameRange(std::string_view text);
-// Returns the image size "WxH" (even, 32..8192); throws InputError (place "--size").
+// Returns the image size "WxH" (even, 32..kMaxSynthSidePx, at most kMaxSynthPixels); throws
+// InputError (place "--size").
 std::pair<int, int> ParseImageSize(std::string_view text);
 
 // Returns the motion named by `spec`: "builtin:NAME" (see BuiltinMotion) or a BVH file path (needs
@@ -41,7 +48,7 @@ MotionClip LoadMotion(const std::string& spec);
 
 // Returns the clip's frames `first`..`last` (inclusive) resampled to `fps` (poses interpolated
 // between neighbouring frames). Throws InputError naming `source` when the range is outside the
-// clip or fps <= 0.
+// clip, fps is outside 1..1000 or the result would have more than kMaxSynthFrames frames.
 MotionClip ResampleClip(
     const MotionClip& clip, int first, int last, double fps, const std::string& source);
 
@@ -80,9 +87,20 @@ struct SynthResult {
   MotionClip clip;  // the rendered poses (scene frame), one per video frame
 };
 
-// Renders `clip` as options say and writes out_dir/video.mp4, out_dir/truth.json and
-// out_dir/keys.json (each atomically; out_dir is created). Throws InputError for a bad range, fps
-// or unwritable folder.
+// Where SynthesizeClip writes; the files name the video "video.mp4" whatever `video` is (a CLI
+// writes staged temporaries, output_files.h).
+struct SynthPaths {
+  std::filesystem::path video, truth, keys;
+  // Returns dir/video.mp4, dir/truth.json, dir/keys.json.
+  static SynthPaths In(const std::filesystem::path& dir);
+};
+
+// Renders `clip` as options say and writes the video, truth.json and keys.json to `paths` (each
+// atomically). Throws InputError for a bad range, fps or size, or an unwritable file.
+SynthResult SynthesizeClip(const MotionClip& clip,
+                           const SynthOptions& options,
+                           const SynthPaths& paths);
+// As above into SynthPaths::In(out_dir), creating out_dir.
 SynthResult SynthesizeClip(const MotionClip& clip,
                            const SynthOptions& options,
                            const std::filesystem::path& out_dir);

@@ -153,7 +153,7 @@ PointTracks StartTracks(const VideoReader& video,
                         const std::string& keys_path,
                         MatchSetup* setup) {
   VMOCAP_CHECK(!keys.keyframes.empty());
-  CheckKeyframesInVideo(keys, video.num_frames(), keys_path);
+  CheckKeysForVideo(keys, video.num_frames(), video.width(), video.height(), keys_path);
   PointTracks result;
   result.first_frame = keys.keyframes.front().frame;
   result.last_frame =

@@ -1,10 +1,11 @@
+// Streaming video reading and atomic MP4 writing over OpenCV's videoio (video_io.h).
 #include "vmocap/video/video_io.h"
 
-#include <unistd.h>
-
+#include <cstdio>
 #include <opencv2/videoio.hpp>
 
 #include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
 
 namespace vmocap {
 namespace fs = std::filesystem;
@@ -16,7 +17,16 @@ struct VideoReader::Impl {
 
 VideoReader::VideoReader(const fs::path& path) : path_(path), impl_(std::make_unique<Impl>()) {
   std::error_code ec;
-  if (!fs::exists(path, ec)) throw InputError(path.string(), "", "no such video file");
+  const fs::file_status status = fs::status(path, ec);
+  if (!fs::exists(status)) throw InputError(path.string(), "", "no such video file");
+  // FFmpeg would wait forever on a FIFO with no writer, and a device has no end.
+  if (!fs::is_regular_file(status)) {
+    throw InputError(path.string(),
+                     "",
+                     fs::is_directory(status)
+                         ? "is a folder, expected a video file"
+                         : "is a device, FIFO or socket, expected a regular video file");
+  }
   if (!impl_->capture.open(path.string(), cv::CAP_FFMPEG) || !impl_->capture.isOpened()) {
     throw InputError(
         path.string(), "", "cannot be read as a video (expected a format FFmpeg decodes)");
@@ -25,6 +35,14 @@ VideoReader::VideoReader(const fs::path& path) : path_(path), impl_(std::make_un
   height_ = static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_HEIGHT));
   fps_ = impl_->capture.get(cv::CAP_PROP_FPS);
   if (!(fps_ > 0 && fps_ < 1000)) fps_ = 30.0;
+  // Checked before the frames are counted (decoded).
+  if (width_ > kMaxVideoSidePx || height_ > kMaxVideoSidePx) {
+    throw InputError(path.string(),
+                     "",
+                     std::to_string(width_) + "x" + std::to_string(height_) +
+                         " frames are larger than the limit of " + std::to_string(kMaxVideoSidePx) +
+                         " px a side (docs/formats/limits.md)");
+  }
   num_frames_ = static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_COUNT));
   // Containers' frame counts are estimates; count by decoding once (cheap next to tracking) so that
   // range checks on keyframes are exact.
@@ -70,10 +88,11 @@ struct VideoWriter::Impl {
 };
 
 VideoWriter::VideoWriter(const fs::path& path, int width, int height, double fps)
-    : path_(path), impl_(std::make_unique<Impl>()), width_(width), height_(height) {
-  temporary_ = path;
-  temporary_.replace_filename("." + path.stem().string() + ".tmp" + std::to_string(::getpid()) +
-                              ".mp4");
+    : path_(path),
+      temporary_(std::make_unique<TemporaryFile>(ResolveOutputPath(path, ""), ".mp4")),
+      impl_(std::make_unique<Impl>()),
+      width_(width),
+      height_(height) {
   // H.264 (libx264 in Debian's FFmpeg) keeps fine texture at its default quality far better than
   // MPEG-4 part 2, whose default bit rate smears it; MPEG-4 part 2 is the fallback for FFmpeg
   // builds without x264.
@@ -81,23 +100,23 @@ VideoWriter::VideoWriter(const fs::path& path, int width, int height, double fps
   for (const int fourcc :
        {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
     if (impl_->writer.open(
-            temporary_.string(), cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height))) {
+            temporary_->path().string(), cv::CAP_FFMPEG, fourcc, fps, cv::Size(width, height))) {
       opened = true;
       break;
     }
   }
   if (!opened) {
-    throw InputError(
-        path.string(), "", "cannot be written as an MP4 video (is the folder writable?)");
+    char shown[160];
+    std::snprintf(shown, sizeof(shown), "%dx%d frames at %g fps", width, height, fps);
+    throw InputError(path.string(),
+                     "",
+                     std::string("cannot be written: the MP4 encoder (FFmpeg) refused ") + shown);
   }
 }
 
+// The temporary is removed by its own destructor unless Close() committed it.
 VideoWriter::~VideoWriter() {
-  if (impl_->writer.isOpened()) {
-    impl_->writer.release();
-    std::error_code ignored;
-    fs::remove(temporary_, ignored);
-  }
+  if (impl_->writer.isOpened()) impl_->writer.release();
 }
 
 void VideoWriter::Write(const cv::Mat& frame) {
@@ -109,9 +128,7 @@ void VideoWriter::Write(const cv::Mat& frame) {
 
 void VideoWriter::Close() {
   impl_->writer.release();
-  std::error_code ec;
-  fs::rename(temporary_, path_, ec);
-  if (ec) throw InputError(path_.string(), "", "cannot be written: " + ec.message());
+  temporary_->Commit();
 }
 
 }  // namespace vmocap

@@ -9,10 +9,16 @@
 
 namespace vmocap {
 
+class TemporaryFile;
+
+// Largest frame side, pixels, that VideoReader accepts (docs/formats/limits.md).
+inline constexpr int kMaxVideoSidePx = 8192;
+
 // Reads a video frame by frame; seeking is supported but sequential reading is the fast path.
 class VideoReader {
  public:
-  // Opens `path`; throws InputError naming the file when it is missing or not a readable video.
+  // Opens `path`; throws InputError naming the file when it is missing, not a regular file (a FIFO
+  // or device would never end), not a readable video, or has frames above kMaxVideoSidePx.
   explicit VideoReader(const std::filesystem::path& path);
   ~VideoReader();
   VideoReader(const VideoReader&) = delete;
@@ -37,7 +43,8 @@ class VideoReader {
   double fps_ = 0;
 };
 
-// Writes an MP4 video atomically: frames go to a temporary file that Close() renames to `path`.
+// Writes an MP4 video atomically: frames go to a TemporaryFile (core/files.h: removed on failure
+// and on SIGINT/SIGTERM) that Close() renames to `path`.
 class VideoWriter {
  public:
   // Opens `path` for `width` x `height` BGR frames at `fps`. Throws InputError when it cannot be
@@ -53,7 +60,8 @@ class VideoWriter {
   void Close();
 
  private:
-  std::filesystem::path path_, temporary_;
+  std::filesystem::path path_;
+  std::unique_ptr<TemporaryFile> temporary_;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   int width_, height_;
