@@ -242,8 +242,8 @@ RefinementSetup SetupRefinement(const FittedBody& body,
                                                      kMinRefinementLevels,
                                                      options.pyramid_levels,
                                                      options.finest_level);
-  setup.options.pyramid_levels = pyramid.levels;
-  setup.options.finest_level = pyramid.finest_level;
+  setup.options.pyramid.levels = pyramid.levels;
+  setup.options.pyramid.finest_level = pyramid.finest_level;
   if (options.constant_velocity_weight) {
     setup.options.constant_velocity_weight = *options.constant_velocity_weight;
   } else if (options.init == InitialTrajectoryKind::kLinear) {

@@ -15,7 +15,7 @@
 #include "vmocap/core/camera.h"
 #include "vmocap/core/motion_files.h"
 #include "vmocap/pipeline/track_pipeline.h"
-#include "vmocap/refine/gradient_tracker.h"
+#include "vmocap/refine/refine_trajectory.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
@@ -104,9 +104,9 @@ InitialTrajectory TemplateIkInitialTrajectory(const FittedBody& body,
 
 // What every refinement pass of a clip uses.
 struct RefinementSetup {
-  DofMask mask;                    // the mode's DOFs; excluded parts frozen
-  std::vector<int> keyframes;      // the fitted keyframes' frames
-  GradientTrackerOptions options;  // TrackOptions::refinement with the derived fields filled in
+  DofMask mask;                // the mode's DOFs; excluded parts frozen
+  std::vector<int> keyframes;  // the fitted keyframes' frames
+  RefineOptions options;       // TrackOptions::refinement with the derived fields filled in
 };
 
 // Returns the refinement's setup for `body`: the optional fields of `options` (pyramid_levels,

@@ -1,4 +1,5 @@
-#include "vmocap/track/track_overlay.h"
+// Drawing tracked points (template square, trail, name, confidence) on a video frame.
+#include "vmocap/export/track_overlay.h"
 
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
