@@ -13,6 +13,7 @@
 #include "command.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/detect/pose_detector.h"
 #include "vmocap/synth/synthesize.h"
@@ -120,11 +121,8 @@ void SetupDetect(CLI::App& app) {
                            std::to_string(video.num_frames()) + " frames (0.." +
                            std::to_string(video.num_frames() - 1) + ")");
     }
-    CheckNotSameFile(args->video, args->out);
-    const fs::path folder = fs::absolute(args->out).parent_path();
-    if (!fs::is_directory(folder)) {
-      throw InputError(args->out, "--out", "its folder " + folder.string() + " does not exist");
-    }
+    OutputFiles outputs({args->video});
+    const fs::path out = outputs.Add(args->out, "--out");
     const DetectorInstall install = DetectorInstall::Default();
     install.Check();
 
@@ -153,7 +151,8 @@ void SetupDetect(CLI::App& app) {
     }
     status.Finish();
     const DetectionsFile& detections = *result;
-    WriteFileAtomically(args->out, DetectionsToJson(detections));
+    WriteFileAtomically(out, DetectionsToJson(detections));
+    outputs.Commit();
     int found = 0;
     for (const FrameDetection& frame : detections.frames) found += frame.found() ? 1 : 0;
     std::fprintf(stderr,

@@ -23,8 +23,16 @@ expect 2 "long.json: keyframes\[0\].joints.neck: expected \[x, y\] in pixels, go
 
 # 2. Outputs: devices, links to devices, folders, two outputs in one file, inputs are refused before
 # any work; a failed run leaves earlier outputs alone; temporaries go with SIGTERM.
-expect 2 "/dev/null: --out: is a device, FIFO or socket" -- "$VMOCAP" track "$V" --keys "$K" --out /dev/null
-[[ -c /dev/null ]] || fail "/dev/null is no longer a device"
+# Never the real /dev/null as the target: a binary without the check, run as root, replaces it.
+# A device node of our own where mknod is allowed, a FIFO, and a link to /dev/null (a rename
+# replaces the link itself, so /dev/null is safe even then).
+if mknod "$R/null.json" c 1 3 2>/dev/null; then
+  expect 2 "null.json: --out: is a device, FIFO or socket" -- "$VMOCAP" track "$V" --keys "$K" --out "$R/null.json"
+  [[ -c $R/null.json ]] || fail "the device was replaced"
+fi
+mkfifo "$R/fifo.json"
+expect 2 "fifo.json: --out: is a device, FIFO or socket" -- "$VMOCAP" track "$V" --keys "$K" --out "$R/fifo.json"
+[[ -p $R/fifo.json ]] || fail "the FIFO was replaced"
 ln -s /dev/null "$R/null_link.json"
 expect 2 "null_link.json: --out: is a device" -- "$VMOCAP" track "$V" --keys "$K" --out "$R/null_link.json"
 [[ -L $R/null_link.json ]] || fail "the link to /dev/null was replaced"
@@ -44,7 +52,7 @@ long_name=$(printf 'a%.0s' {1..245}).json
 expect 0 "vmocap track: frames" -- "$VMOCAP" track "$V" --keys "$K" --out "$R/$long_name" --no-refine --init linear
 [[ -s $R/$long_name ]] || fail "a 250-byte --out name was not written"
 expect 2 "the file name is 256 bytes, longer than the 255" -- \
-  "$VMOCAP" track "$V" --keys "$K" --out "$R/a$long_name" --no-refine --init linear
+  "$VMOCAP" track "$V" --keys "$K" --out "$R/$(printf 'a%.0s' {1..251}).json" --no-refine --init linear
 rm -rf "$R/sig"
 "$VMOCAP" synth --motion builtin:walk --out "$R/sig" --size 1280x720 >/dev/null 2>&1 &
 synth_pid=$!
@@ -60,7 +68,9 @@ synth_status=$?
 [[ ! -e $R/sig/video.mp4 ]] || fail "synth stopped by SIGTERM left video.mp4"
 
 # 3. Unbounded input: sizes are checked while reading; FIFOs and devices are no videos.
-expect 2 "/dev/zero: is larger than 32 MB" -- "$VMOCAP" track "$V" --keys /dev/zero --out "$R/r.json"
+# (Under a 4 GB address-space cap: without the limit the read would grow until the OOM killer.)
+expect 2 "/dev/zero: is larger than 32 MB" -- bash -c 'ulimit -v 4000000; exec "$@"' _ \
+  "$VMOCAP" track "$V" --keys /dev/zero --out "$R/r.json"
 mkfifo "$R/fifo.mp4"
 expect 2 "fifo.mp4: is a device, FIFO or socket, expected a regular video file" -- \
   timeout 20 "$VMOCAP" track "$R/fifo.mp4" --keys "$K" --out "$R/r.json"
@@ -110,6 +120,54 @@ expect 2 "far.json: keyframes\[0\].joints.l_wrist: \(100000, 100000\) is more th
   timeout 20 "$VMOCAP" points "$V" --keys "$R/far.json" --out "$R/t.json" --tracker appearance
 expect 2 "--size: got '8192x8192'" -- "$VMOCAP" synth --motion builtin:walk --out "$R/big" --size 8192x8192
 [[ ! -e $R/big ]] || fail "a refused synth left its folder"
+
+# 6, 8, 9. BVH: counts, sizes and values bounded (exit 2 naming the line, before the work); a
+# 100000-deep hierarchy stops at the joint limit at once; a byte order mark is skipped.
+python3 - "$R" <<'PY'
+import sys
+d = sys.argv[1]
+def chain(names):
+    text = ""
+    for n in names:
+        text += "JOINT %s\n{\nOFFSET 0 -4 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n" % n
+    return text + "End Site\n{\nOFFSET 0 -1 0\n}\n" + "}\n" * len(names)
+head = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+body = "".join(chain([side + "UpLeg", side + "Leg", side + "Foot"]).replace("OFFSET 0 -4 0", "OFFSET %d -1 0" % x, 1)
+               for side, x in (("Left", 1), ("Right", -1)))
+body += "JOINT Spine\n{\nOFFSET 0 4 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT Spine1\n{\nOFFSET 0 4 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+body += chain(["Neck", "Head"]).replace("OFFSET 0 -4 0", "OFFSET 0 3 0").replace("OFFSET 0 -1 0", "OFFSET 0 3 0")
+for side, x in (("Left", 3), ("Right", -3)):
+    body += chain([side + "Arm", side + "ForeArm", side + "Hand"]).replace("OFFSET 0 -4 0", "OFFSET %d 0 0" % x, 1)
+body += "}\n}\n}\n"
+channels = 6 + 3 * 16
+def motion(frames, time, rows, first="0"):
+    row = " ".join([first] + ["0"] * (channels - 1))
+    return "MOTION\nFrames: %s\nFrame Time: %s\n" % (frames, time) + (row + "\n") * rows
+ok = head + body + motion(30, 0.0333333, 30)
+open(d + "/ok.bvh", "w").write(ok)
+open(d + "/bom.bvh", "w").write("\ufeff" + ok)
+open(d + "/frames3e9.bvh", "w").write(head + body + motion(3000000000, 0.0333333, 30))
+open(d + "/frames1e8.bvh", "w").write(head + body + motion(100000000, 0.0333333, 30))
+open(d + "/time1e9.bvh", "w").write(head + body + motion(30, 1e9, 30))
+open(d + "/time1e5.bvh", "w").write(head + body + motion(30, 100000, 30))
+open(d + "/root1e300.bvh", "w").write(head + body + motion(30, 0.0333333, 30, "1e300"))
+pinned = (head + body).replace("CHANNELS 3 ", "CHANNELS 6 Xposition Yposition Zposition ")
+open(d + "/pinned.bvh", "w").write(pinned + "MOTION\nFrames: 2\nFrame Time: 0.0333\n" + (" ".join(["0"] * (6 * 17)) + "\n") * 2)
+deep = head + "".join("JOINT j%d\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n" % i for i in range(100000))
+open(d + "/deep.bvh", "w").write(deep + "}\n" * 100001 + "MOTION\nFrames: 1\nFrame Time: 0.0333\n" + " ".join(["0"] * 300006) + "\n")
+PY
+synth_bvh() { "$VMOCAP" synth --motion "$R/$1.bvh" --out "$R/out_$1" --size 64x48; }
+expect 0 "wrote .*out_ok/video.mp4" -- synth_bvh ok
+expect 0 "wrote .*out_bom/video.mp4" -- synth_bvh bom
+expect 2 "frames3e9.bvh: line 108: frame count 3e\+09 with 22 joints is beyond the limit" -- synth_bvh frames3e9
+expect 2 "frames1e8.bvh: line 108: frame count 1e\+08 .* is beyond the limit" -- synth_bvh frames1e8
+expect 2 "time1e9.bvh: line 109: frame time 1e\+09 s, expected > 0 and at most 60 seconds" -- synth_bvh time1e9
+expect 2 "time1e5.bvh: line 109: frame time 100000 s" -- synth_bvh time1e5
+expect 2 "root1e300.bvh: line 110: value 1 is 1e300, beyond the limit" -- synth_bvh root1e300
+expect 2 "pinned.bvh: MOTION: the .* measures 0 m on average" -- synth_bvh pinned
+expect 2 "deep.bvh: line 40002: more than 10000 joints and End Sites, the limit" -- synth_bvh deep
+printf 'HI\x01ERARCHY\n' >"$R/control.bvh"
+expect 2 "control.bvh: line 1: not a BVH file: expected HIERARCHY, found 'HI\\\\x01ERARCHY'" -- synth_bvh control
 
 # 9. Messages: a bad --fps is not blamed on the folder; solver libraries print nothing.
 expect 2 "--fps: expected a frame rate in 1..1000" -- "$VMOCAP" synth --motion builtin:walk --out "$R/fps" --fps 1e-9

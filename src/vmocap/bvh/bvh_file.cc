@@ -18,6 +18,31 @@ namespace vmocap {
 namespace {
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
+constexpr size_t kMaxJointNameBytes = 200;
+
+// A number for messages: "3e+09", "0.5".
+std::string Shown(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%g", value);
+  return buffer;
+}
+
+// Up to 40 bytes of a token for messages, bytes outside printable ASCII as \xNN (a byte order mark
+// or a control character shows).
+std::string Quoted(std::string_view text) {
+  std::string out;
+  for (const char c : text.substr(0, 40)) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte < 0x7f) {
+      out += c;
+    } else {
+      char escaped[8];
+      std::snprintf(escaped, sizeof(escaped), "\\x%02X", byte);
+      out += escaped;
+    }
+  }
+  return text.size() > 40 ? out + "..." : out;
+}
 
 struct Token {
   std::string_view text;
@@ -56,10 +81,10 @@ class Tokenizer {
     double value = 0;
     const auto [end, ec] = std::from_chars(t.text.data(), t.text.data() + t.text.size(), value);
     if (ec != std::errc() || end != t.text.data() + t.text.size()) {
-      throw Error(t.line, "expected " + what + ", found '" + std::string(t.text) + "'");
+      throw Error(t.line, "expected " + what + ", found '" + Quoted(t.text) + "'");
     }
     if (!std::isfinite(value))
-      throw Error(t.line, what + " is " + std::string(t.text) + ", expected a finite number");
+      throw Error(t.line, what + " is " + Quoted(t.text) + ", expected a finite number");
     return value;
   }
   InputError Error(int line, const std::string& problem) const {
@@ -140,18 +165,36 @@ void ParseHierarchy(Tokenizer& tokens, BvhFile* file) {
         joint.name = tokens.RestOfLine();
         if (joint.name.empty())
           throw tokens.Error(t.line, "expected a joint name after " + std::string(t.text));
+        if (joint.name.size() > kMaxJointNameBytes) {
+          throw tokens.Error(t.line,
+                             "joint name '" + Quoted(joint.name) + "' is longer than " +
+                                 std::to_string(kMaxJointNameBytes) + " bytes, the limit");
+        }
       }
       seen_root = true;
+      if (file->joints.size() == static_cast<size_t>(kMaxBvhJoints)) {
+        throw tokens.Error(t.line,
+                           "more than " + std::to_string(kMaxBvhJoints) +
+                               " joints and End Sites, the limit (docs/FORMATS.md)");
+      }
       file->joints.push_back(std::move(joint));
       current = static_cast<int>(file->joints.size()) - 1;
       const Token brace = tokens.Expect("'{'");
       if (brace.text != "{")
-        throw tokens.Error(brace.line, "expected '{', found '" + std::string(brace.text) + "'");
+        throw tokens.Error(brace.line, "expected '{', found '" + Quoted(brace.text) + "'");
       open.push_back(current);
     } else if (t.text == "OFFSET") {
       if (open.empty()) throw tokens.Error(t.line, "OFFSET outside a joint");
       BvhJoint& joint = file->joints[open.back()];
-      for (int a = 0; a < 3; ++a) joint.offset[a] = tokens.Number("an OFFSET value");
+      for (int a = 0; a < 3; ++a) {
+        joint.offset[a] = tokens.Number("an OFFSET value");
+        if (std::abs(joint.offset[a]) > kMaxBvhValue) {
+          throw tokens.Error(tokens.line(),
+                             "OFFSET value " + Shown(joint.offset[a]) +
+                                 " is beyond the limit of +-" + Shown(kMaxBvhValue) +
+                                 " (docs/FORMATS.md)");
+        }
+      }
     } else if (t.text == "CHANNELS") {
       if (open.empty()) throw tokens.Error(t.line, "CHANNELS outside a joint");
       BvhJoint& joint = file->joints[open.back()];
@@ -167,7 +210,7 @@ void ParseHierarchy(Tokenizer& tokens, BvhFile* file) {
         const std::optional<BvhChannel> channel = ChannelFromName(name.text);
         if (!channel) {
           throw tokens.Error(name.line,
-                             "unknown channel '" + std::string(name.text) +
+                             "unknown channel '" + Quoted(name.text) +
                                  "', expected [XYZ]position or [XYZ]rotation");
         }
         joint.channels.push_back(*channel);
@@ -186,7 +229,7 @@ void ParseHierarchy(Tokenizer& tokens, BvhFile* file) {
       return;
     } else {
       throw tokens.Error(t.line,
-                         "unexpected '" + std::string(t.text) +
+                         "unexpected '" + Quoted(t.text) +
                              "', expected ROOT, JOINT, End Site, OFFSET, CHANNELS, '}' or MOTION");
     }
   }
@@ -196,13 +239,20 @@ void ParseMotion(std::string_view text, Tokenizer& tokens, BvhFile* file) {
   const Token frames_word = tokens.Expect("'Frames:'");
   if (frames_word.text != "Frames:") {
     throw tokens.Error(frames_word.line,
-                       "expected 'Frames:', found '" + std::string(frames_word.text) + "'");
+                       "expected 'Frames:', found '" + Quoted(frames_word.text) + "'");
   }
   const double num_frames = tokens.Number("the frame count");
   if (num_frames < 0 || num_frames != std::floor(num_frames)) {
+    throw tokens.Error(tokens.line(),
+                       "frame count " + Shown(num_frames) + ", expected a whole number >= 0");
+  }
+  if (num_frames > kMaxBvhFrames ||
+      num_frames * static_cast<double>(file->joints.size()) > kMaxBvhFrameJoints) {
     throw tokens.Error(
         tokens.line(),
-        "frame count " + std::to_string(num_frames) + ", expected a whole number >= 0");
+        "frame count " + Shown(num_frames) + " with " + std::to_string(file->joints.size()) +
+            " joints is beyond the limit of " + std::to_string(kMaxBvhFrames) + " frames and " +
+            std::to_string(kMaxBvhFrameJoints) + " frames x joints (docs/FORMATS.md)");
   }
   const Token frame_word = tokens.Expect("'Frame Time:'");
   const Token time_word = tokens.Expect("'Frame Time:'");
@@ -210,11 +260,17 @@ void ParseMotion(std::string_view text, Tokenizer& tokens, BvhFile* file) {
     throw tokens.Error(frame_word.line, "expected 'Frame Time:'");
   }
   file->frame_time_s = tokens.Number("the frame time");
-  if (file->frame_time_s <= 0) throw tokens.Error(tokens.line(), "frame time must be > 0 seconds");
+  if (!(file->frame_time_s > 0 && file->frame_time_s <= kMaxBvhFrameTimeS)) {
+    throw tokens.Error(tokens.line(),
+                       "frame time " + Shown(file->frame_time_s) + " s, expected > 0 and at most " +
+                           Shown(kMaxBvhFrameTimeS) + " seconds");
+  }
 
   // One frame per line: read the rest of the text line by line.
   const int expected_frames = static_cast<int>(num_frames);
-  file->values.reserve(static_cast<size_t>(expected_frames) * file->num_channels);
+  // Never more than the text can hold (a value takes two bytes at least): 'Frames:' may lie.
+  file->values.reserve(
+      std::min(static_cast<size_t>(expected_frames) * file->num_channels, text.size() / 2 + 1));
   size_t pos = tokens.position();
   int line = tokens.line();
   // Skip the rest of the "Frame Time" line.
@@ -238,14 +294,20 @@ void ParseMotion(std::string_view text, Tokenizer& tokens, BvhFile* file) {
       double value = 0;
       const auto [ptr, ec] = std::from_chars(word.data(), word.data() + word.size(), value);
       if (ec != std::errc() || ptr != word.data() + word.size()) {
-        throw tokens.Error(line,
-                           "value " + std::to_string(count + 1) + " is '" + std::string(word) +
-                               "', expected a number");
+        throw tokens.Error(
+            line,
+            "value " + std::to_string(count + 1) + " is '" + Quoted(word) + "', expected a number");
       }
       if (!std::isfinite(value)) {
         throw tokens.Error(line,
-                           "value " + std::to_string(count + 1) + " is " + std::string(word) +
+                           "value " + std::to_string(count + 1) + " is " + Quoted(word) +
                                ", expected a finite number");
+      }
+      if (std::abs(value) > kMaxBvhValue) {
+        throw tokens.Error(line,
+                           "value " + std::to_string(count + 1) + " is " + Quoted(word) +
+                               ", beyond the limit of +-" + Shown(kMaxBvhValue) +
+                               " (docs/FORMATS.md)");
       }
       if (frames_read < expected_frames && count < file->num_channels)
         file->values.push_back(value);
@@ -295,15 +357,17 @@ int BvhFile::Find(const std::string& name) const {
   return -1;
 }
 
-BvhFile ParseBvh(const std::string& text, const std::string& file_name) {
+BvhFile ParseBvh(const std::string& whole_text, const std::string& file_name) {
+  std::string_view text = whole_text;
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // a UTF-8 byte order mark
   Tokenizer tokens(text, file_name);
   const Token first = tokens.Next();
   if (first.text != "HIERARCHY") {
-    throw tokens.Error(first.line,
-                       first.text.empty()
-                           ? "empty file, expected a BVH file starting with HIERARCHY"
-                           : "not a BVH file: expected HIERARCHY, found '" +
-                                 std::string(first.text.substr(0, 40)) + "'");
+    throw tokens.Error(
+        first.line,
+        first.text.empty()
+            ? "empty file, expected a BVH file starting with HIERARCHY"
+            : "not a BVH file: expected HIERARCHY, found '" + Quoted(first.text) + "'");
   }
   BvhFile file;
   ParseHierarchy(tokens, &file);

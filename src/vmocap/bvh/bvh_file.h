@@ -19,6 +19,14 @@
 
 namespace vmocap {
 
+// Limits of a BVH file (docs/FORMATS.md, "Input limits"): larger files are bad input (InputError
+// naming the line and the limit), refused before the work or memory they would take.
+inline constexpr int kMaxBvhJoints = 10000;          // joints and End Sites
+inline constexpr int kMaxBvhFrames = 1000000;        // 'Frames:'
+inline constexpr long kMaxBvhFrameJoints = 5000000;  // frames x joints (import holds every pose)
+inline constexpr double kMaxBvhValue = 1e7;          // |OFFSET| and |frame value|, file units
+inline constexpr double kMaxBvhFrameTimeS = 60;      // 'Frame Time:', seconds
+
 // One channel of a BVH joint.
 enum class BvhChannel { kXposition, kYposition, kZposition, kXrotation, kYrotation, kZrotation };
 
@@ -51,9 +59,10 @@ struct BvhFile {
 };
 
 // Returns the parsed file. `file_name` is only used in error messages. Throws InputError naming the
-// file, the line and what was expected for: a text that does not start with HIERARCHY, an unknown
-// keyword, a missing or non-numeric value, a truncated hierarchy or motion section, a frame line
-// with the wrong number of values, and NaN or infinite values.
+// file, the line and what was expected for: a text that does not start with HIERARCHY (a UTF-8
+// byte order mark before it is skipped), an unknown keyword, a missing or non-numeric value, a
+// truncated hierarchy or motion section, a frame line with the wrong number of values, NaN or
+// infinite values, and a file beyond the kMaxBvh* limits.
 BvhFile ParseBvh(const std::string& text, const std::string& file_name);
 // Reads and parses `path` (InputError when missing or unreadable, as ParseBvh otherwise).
 BvhFile ReadBvhFile(const std::filesystem::path& path);

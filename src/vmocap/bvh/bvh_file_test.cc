@@ -135,6 +135,40 @@ TEST(BvhFileTest, RejectsExtraFrames) {
   EXPECT_THAT(ErrorOf(text), HasSubstr("line 21: more frames than the 2"));
 }
 
+// Issue #23: counts, sizes and values are bounded, each refusal naming the line and the limit.
+TEST(BvhFileTest, RefusesFilesBeyondTheLimits) {
+  auto with = [](const std::string& from, const std::string& to) {
+    std::string text(kSmall);
+    text.replace(text.find(from), from.size(), to);
+    return text;
+  };
+  EXPECT_THAT(ErrorOf(with("Frames: 2", "Frames: 3000000000")),
+              HasSubstr("line 17: frame count 3e+09 with 3 joints is beyond the limit"));
+  EXPECT_THAT(ErrorOf(with("Frames: 2", "Frames: 100000000")),
+              HasSubstr("frame count 1e+08 with 3 joints is beyond the limit of 1000000 frames"));
+  EXPECT_THAT(ErrorOf(with("Frame Time: 0.04", "Frame Time: 1e9")),
+              HasSubstr("line 18: frame time 1e+09 s, expected > 0 and at most 60 seconds"));
+  EXPECT_THAT(ErrorOf(with("Frame Time: 0.04", "Frame Time: 100000")), HasSubstr("at most 60"));
+  EXPECT_THAT(ErrorOf(with("10 20 30", "1e300 20 30")),
+              HasSubstr("line 20: value 1 is 1e300, beyond the limit of +-1e+07"));
+  EXPECT_THAT(ErrorOf(with("OFFSET 1 2 3", "OFFSET 1 2e8 3")),
+              HasSubstr("line 8: OFFSET value 2e+08 is beyond the limit"));
+  EXPECT_THAT(ErrorOf(with("JOINT Upper Arm", "JOINT " + std::string(300, 'n'))),
+              HasSubstr("line 6: joint name 'nnnn"));
+  // A 100000-deep hierarchy stops at the joint limit, without reading on.
+  std::string deep = "HIERARCHY\nROOT j\n{\n";
+  for (int i = 0; i < 100000; ++i) deep += "JOINT j\n{\nOFFSET 0 1 0\n";
+  EXPECT_THAT(ErrorOf(deep),
+              HasSubstr("line 30001: more than 10000 joints and End Sites, the limit"));
+}
+
+TEST(BvhFileTest, SkipsAByteOrderMarkAndShowsOtherBytes) {
+  const BvhFile file = ParseBvh("\xEF\xBB\xBF" + std::string(kSmall), "bom.bvh");
+  EXPECT_EQ(file.num_frames(), 2);
+  EXPECT_THAT(ErrorOf("\xFF\xFEH\x01" + std::string(kSmall)),
+              HasSubstr("expected HIERARCHY, found '\\xFF\\xFEH\\x01HIERARCHY'"));
+}
+
 TEST(BvhFileTest, MissingFileNamesThePath) {
   try {
     ReadBvhFile("/nonexistent/walk.bvh");

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -201,6 +202,31 @@ BodyDimensions MeasureDimensions(const Levelled& level,
   d.radius_start = proportions.radius_start;
   d.radius_end = proportions.radius_end;
   return d;
+}
+
+// Throws InputError naming the segment when the file's joints give one no length (position
+// channels that pin every joint to one place, say) or an absurd one: the model needs each part.
+void CheckDimensions(const BodyDimensions& d, const std::string& name) {
+  const std::pair<const char*, double> lengths[] = {{"waist (hips to chest)", d.waist},
+                                                    {"chest (chest to neck)", d.chest},
+                                                    {"neck", d.neck},
+                                                    {"head", d.head},
+                                                    {"upper arm", d.upper_arm},
+                                                    {"forearm", d.forearm},
+                                                    {"hand", d.hand},
+                                                    {"thigh", d.thigh},
+                                                    {"shin", d.shin},
+                                                    {"foot", d.foot_length}};
+  for (const auto& [segment, length] : lengths) {
+    if (std::isfinite(length) && length > 1e-4 && length < 10) continue;
+    char shown[32];
+    std::snprintf(shown, sizeof(shown), "%g", length);
+    throw InputError(name,
+                     "MOTION",
+                     std::string("the ") + segment + " measures " + shown +
+                         " m on average over the frames, expected 0.1 mm to 10 m (do the position "
+                         "channels place every joint?)");
+  }
 }
 
 // A part aimed from its joint at a BVH joint, twisted as the BVH joint that carries it.
@@ -440,6 +466,7 @@ MotionClip ImportBvh(const std::filesystem::path& path, BvhImportInfo* info) {
   const UnitChoice unit = FindUnit(rest, map, name);
   const Levelled level{unit.metres_per_unit * up.level_from_file_rotation, map};
   const BodyDimensions d = MeasureDimensions(level, rest, world);
+  CheckDimensions(d, name);
   const BodyModel model(d);
   const std::vector<AimedPart> aimed = AimParts(model, level, rest, matcher);
   const std::vector<BodyPose> poses =

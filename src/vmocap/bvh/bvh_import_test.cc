@@ -105,6 +105,27 @@ TEST(BvhImportTest, NoFramesIsAnInputError) {
   EXPECT_THROW(ImportText(text, "empty.bvh"), InputError);
 }
 
+// Position channels on every joint, all zero, pin the joints together: the segments have no length.
+TEST(BvhImportTest, ZeroedPositionChannelsAreAnInputErrorNamingTheSegment) {
+  std::string text = SmallCmuLikeBvh("LeftWrist");
+  const std::string rotations = "CHANNELS 3 Zrotation";
+  for (size_t at = text.find(rotations); at != std::string::npos; at = text.find(rotations, at)) {
+    text.replace(at, rotations.size(), "CHANNELS 6 Xposition Yposition Zposition Zrotation");
+  }
+  text = text.substr(0, text.find("Frame Time:")) + "Frame Time: 0.0083333\n";
+  for (int f = 0; f < 2; ++f) {
+    for (int c = 0; c < 6 * 17; ++c) text += c == 0 ? "0" : " 0";
+    text += "\n";
+  }
+  try {
+    ImportText(text, "pinned.bvh");
+    FAIL() << "imported";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("pinned.bvh: MOTION: the "));
+    EXPECT_THAT(e.what(), HasSubstr("measures 0 m on average over the frames"));
+  }
+}
+
 TEST(BvhImportTest, MissingFileIsAnInputError) {
   EXPECT_THROW(ImportBvh("/nonexistent/motion.bvh"), InputError);
 }

@@ -99,6 +99,33 @@ SkeletonMatcher::SkeletonMatcher(const BvhFile& file,
                                  std::string file_name)
     : file_(file), rest_(rest), file_name_(std::move(file_name)) {
   for (const BvhJoint& joint : file.joints) names_.push_back(SplitName(joint.name));
+  // Each joint's visit interval in a depth-first walk: IsAncestor in constant time, so that the
+  // searches stay linear in the joints however deep the hierarchy (no recursion either).
+  const int n = static_cast<int>(file.joints.size());
+  std::vector<std::vector<int>> children(n);
+  for (int j = 0; j < n; ++j) {
+    if (file.joints[j].parent >= 0) children[file.joints[j].parent].push_back(j);
+  }
+  enter_.assign(n, 0);
+  leave_.assign(n, 0);
+  int clock = 0;
+  std::vector<std::pair<int, size_t>> stack;  // joint, next child to visit
+  for (int root = 0; root < n; ++root) {
+    if (file.joints[root].parent >= 0) continue;
+    stack.push_back({root, 0});
+    enter_[root] = clock++;
+    while (!stack.empty()) {
+      auto& [joint, next] = stack.back();
+      if (next < children[joint].size()) {
+        const int child = children[joint][next++];
+        enter_[child] = clock++;
+        stack.push_back({child, 0});
+      } else {
+        leave_[joint] = clock++;
+        stack.pop_back();
+      }
+    }
+  }
 }
 
 SkeletonMap SkeletonMatcher::Match() const {
@@ -178,10 +205,7 @@ int SkeletonMatcher::FrameJoint(int start, int target) const {
 }
 
 bool SkeletonMatcher::IsAncestor(int ancestor, int joint) const {
-  for (int j = joint; j >= 0; j = file_.joints[j].parent) {
-    if (j == ancestor) return true;
-  }
-  return false;
+  return joint >= 0 && enter_[ancestor] <= enter_[joint] && leave_[joint] <= leave_[ancestor];
 }
 
 bool SkeletonMatcher::Coincident(int a, int b) const {
@@ -201,15 +225,11 @@ int SkeletonMatcher::FirstMatch(int ancestor,
 }
 
 int SkeletonMatcher::FarthestLeaf(int joint) const {
-  std::vector<bool> has_child(file_.joints.size(), false);
-  for (const BvhJoint& j : file_.joints) {
-    if (j.parent >= 0) has_child[j.parent] = true;
-  }
   int best = -1;
   double best_distance = 0;
   for (size_t j = 0; j < file_.joints.size(); ++j) {
     const int i = static_cast<int>(j);
-    if (has_child[j] || i == joint || !IsAncestor(joint, i)) continue;
+    if (leave_[j] != enter_[j] + 1 || i == joint || !IsAncestor(joint, i)) continue;
     const double distance = (rest_.position[j] - rest_.position[joint]).norm();
     if (distance > best_distance) {
       best_distance = distance;

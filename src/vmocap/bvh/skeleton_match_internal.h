@@ -66,6 +66,8 @@ class SkeletonMatcher {
   const BvhWorldPose& rest_;
   std::string file_name_;
   std::vector<NameParts> names_;
+  // Depth-first visit times: `a` is an ancestor of (or is) `j` when j's interval lies in a's.
+  std::vector<int> enter_, leave_;
 };
 
 }  // namespace vmocap

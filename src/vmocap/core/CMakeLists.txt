@@ -3,5 +3,6 @@ vmocap_module(core
           progress.cc
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 vmocap_test(core_test
-  SOURCES camera_test.cc gaps_test.cc landmarks_test.cc motion_files_test.cc parallel_test.cc
+  SOURCES camera_test.cc gaps_test.cc json_fields_test.cc landmarks_test.cc motion_files_test.cc
+          output_files_test.cc parallel_test.cc
   DEPS vmocap_core)

@@ -84,10 +84,10 @@ std::string ReadTextFile(const fs::path& path, std::uintmax_t max_bytes) {
   if (!fs::exists(path, ec)) throw InputError(path.string(), "", "no such file");
   if (fs::is_directory(path, ec))
     throw InputError(path.string(), "", "is a folder, expected a file");
-  const InputError too_large(path.string(),
-                             "",
-                             "is larger than " + Megabytes(max_bytes) +
-                                 ", the limit for this file (docs/formats/limits.md)");
+  const InputError too_large(
+      path.string(),
+      "",
+      "is larger than " + Megabytes(max_bytes) + ", the limit for this file (docs/FORMATS.md)");
   std::string text;
   if (fs::is_regular_file(path, ec)) {
     const std::uintmax_t size = fs::file_size(path, ec);

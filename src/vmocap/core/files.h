@@ -10,7 +10,7 @@
 
 namespace vmocap {
 
-// Largest text file ReadTextFile reads unless told otherwise (docs/formats/limits.md).
+// Largest text file ReadTextFile reads unless told otherwise (docs/FORMATS.md).
 inline constexpr std::uintmax_t kMaxTextFileBytes = 256u << 20;
 
 // Returns the whole content of `path`; throws InputError naming the file when it cannot be read or

@@ -78,7 +78,7 @@ json ParseJson(const std::string& text, const fs::path& path) {
     throw InputError(path.string(),
                      "byte " + std::to_string(deep + 1),
                      "nested deeper than " + std::to_string(kMaxJsonDepth) +
-                         " arrays and objects (the limit; docs/formats/limits.md)");
+                         " arrays and objects (the limit; docs/FORMATS.md)");
   }
   try {
     return json::parse(text);

@@ -1,6 +1,6 @@
 // Validated access to JSON input (nlohmann::json): each helper throws InputError naming the file,
 // the field's path ("keyframes[2].joints.neck[0]") and what was expected. Shared by every JSON
-// reader. Bounds (docs/formats/limits.md): nesting depth, and messages quote a short excerpt only.
+// reader. Bounds (docs/FORMATS.md): nesting depth, and messages quote a short excerpt only.
 #pragma once
 
 #include <cstdint>

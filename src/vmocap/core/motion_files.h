@@ -16,7 +16,7 @@
 
 namespace vmocap {
 
-// Input limits (docs/formats/limits.md); larger inputs are bad input (InputError), refused before
+// Input limits (docs/FORMATS.md); larger inputs are bad input (InputError), refused before
 // the work that would exceed them.
 inline constexpr std::uintmax_t kMaxKeysFileBytes = 32u << 20;     // keys.json
 inline constexpr std::uintmax_t kMaxMotionFileBytes = 256u << 20;  // result.json, truth.json

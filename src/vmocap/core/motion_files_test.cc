@@ -108,6 +108,59 @@ TEST_F(MotionFilesTest, KeyframeBeyondVideoIsRejected) {
   }
 }
 
+// Issue #23: 64-bit frame numbers and versions are refused, never cut to 32 bits; absurd camera
+// values are refused against the video before any work.
+TEST_F(MotionFilesTest, FramesAndVersionAreNeverCut) {
+  for (const char* frame : {"4294967316", "2147483648", "18446744073709551616"}) {
+    EXPECT_NE(
+        KeysError(std::string(R"({"keyframes": [{"frame": )") + frame + R"(, "joints": {}}]})")
+            .find("keyframes[0].frame: expected an integer in 0..2147483647"),
+        std::string::npos)
+        << frame;
+    const std::string result =
+        std::string(R"({"frames": [{"frame": )") + frame + R"(, "joints": {}}]})";
+    try {
+      ReadMotionFile(Write("r.json", result));
+      ADD_FAILURE() << frame << " was read";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("frames[0].frame: expected an integer in 0..2147483647"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_NE(KeysError(R"({"version": 4294967297, "keyframes": [{"frame": 0, "joints": {}}]})")
+                .find("version: expected 1, got 4294967297"),
+            std::string::npos);
+}
+
+TEST_F(MotionFilesTest, AbsurdCameraValuesAreRefused) {
+  auto camera_error = [&](const std::string& camera) {
+    try {
+      const fs::path p =
+          Write("c.json",
+                R"({"camera": )" + camera +
+                    R"(, "keyframes": [{"frame": 0, "joints": {"neck": [30, 20]}}]})");
+      CheckKeysForVideo(ReadKeysFile(p), 10, 64, 48, p);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(camera_error(R"({"fx": 55, "fy": 55, "cx": 31.5, "cy": 23.5})"), "");
+  EXPECT_NE(camera_error(R"({"fx": 55, "fy": 55, "cx": -1e9, "cy": 23.5})")
+                .find("camera.cx: -1e+09 px is beyond the limit of +-1e6 px"),
+            std::string::npos);
+  EXPECT_NE(camera_error(R"({"fx": 1e-300, "fy": 1e-300, "cx": 31.5, "cy": 23.5})")
+                .find("camera.fx: 1e-300 px is outside 6.4..6400 for this 64x48 video"),
+            std::string::npos);
+  EXPECT_NE(camera_error(R"({"fx": 55, "fy": 55, "cx": -200, "cy": 23.5})")
+                .find("camera.cx: -200 px is outside -64..128"),
+            std::string::npos);
+  const fs::path far =
+      Write("far.json", R"({"keyframes": [{"frame": 0, "joints": {"l_wrist": [1e5, 1e5]}}]})");
+  EXPECT_THROW(CheckKeysForVideo(ReadKeysFile(far), 10, 64, 48, far), InputError);
+}
+
 TEST_F(MotionFilesTest, MotionRoundTripAsTruth) {
   MotionFile m;
   m.video = "video.mp4";

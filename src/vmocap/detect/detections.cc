@@ -3,6 +3,7 @@
 #include "vmocap/detect/detections.h"
 
 #include <algorithm>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "vmocap/core/error.h"
@@ -73,13 +74,13 @@ json PointToJson(const DetectedPoint& p) { return {p.pixel.x(), p.pixel.y(), p.s
 
 DetectedPoint PointFromJson(const json& value, const fs::path& path, const std::string& where) {
   if (!value.is_array() || value.size() != 3) {
-    throw InputError(path.string(), where, "expected [x, y, score], got " + value.dump());
+    throw InputError(path.string(), where, "expected [x, y, score], got " + Excerpt(value));
   }
   DetectedPoint p{{Number(value[0], path, where + "[0]"), Number(value[1], path, where + "[1]")},
                   Number(value[2], path, where + "[2]")};
   if (p.score < 0 || p.score > 1) {
     throw InputError(
-        path.string(), where + "[2]", "expected a score in 0..1, got " + value[2].dump());
+        path.string(), where + "[2]", "expected a score in 0..1, got " + Excerpt(value[2]));
   }
   return p;
 }
@@ -101,7 +102,7 @@ const json& ObjectField(const json& object,
                         const std::string& where) {
   const json& value = Field(object, key, path, where);
   if (!value.is_object()) {
-    throw InputError(path.string(), where + "." + key, "expected an object, got " + value.dump());
+    throw InputError(path.string(), where + "." + key, "expected an object, got " + Excerpt(value));
   }
   return value;
 }
@@ -109,7 +110,7 @@ const json& ObjectField(const json& object,
 std::string OptionalString(const json& j, const std::string& key, const fs::path& path) {
   if (!j.contains(key)) return "";
   if (!j[key].is_string()) {
-    throw InputError(path.string(), key, "expected a string, got " + j[key].dump());
+    throw InputError(path.string(), key, "expected a string, got " + Excerpt(j[key]));
   }
   return j[key].get<std::string>();
 }
@@ -182,7 +183,7 @@ DetectionsFile DetectionsFromJson(const std::string& text, const fs::path& path)
   if (!j.is_object()) throw InputError(path.string(), "", "expected a JSON object");
   DetectionsFile d;
   if (j.contains("version") && j["version"] != 1) {
-    throw InputError(path.string(), "version", "expected 1, got " + j["version"].dump());
+    throw InputError(path.string(), "version", "expected 1, got " + Excerpt(j["version"]));
   }
   d.video = OptionalString(j, "video", path);
   d.detector = OptionalString(j, "detector", path);
@@ -198,17 +199,13 @@ DetectionsFile DetectionsFromJson(const std::string& text, const fs::path& path)
     const json& f = frames[i];
     if (!f.is_object()) throw InputError(path.string(), where, "expected an object");
     const json& index = Field(f, "frame", path, where);
-    if (!index.is_number_integer() || index.get<long long>() < 0) {
-      throw InputError(path.string(),
-                       where + ".frame",
-                       "expected a frame index (integer >= 0), got " + index.dump());
-    }
     FrameDetection frame;
-    frame.frame = static_cast<int>(index.get<long long>());
+    frame.frame = static_cast<int>(
+        Integer(index, 0, std::numeric_limits<int>::max(), path, where + ".frame"));
     if (!d.frames.empty() && frame.frame <= d.frames.back().frame) {
       throw InputError(path.string(),
                        where + ".frame",
-                       "expected frames in increasing order, got " + index.dump() + " after " +
+                       "expected frames in increasing order, got " + Excerpt(index) + " after " +
                            std::to_string(d.frames.back().frame));
     }
     for (const auto& [name, value] : ObjectField(f, "joints", path, where).items()) {
@@ -220,7 +217,8 @@ DetectionsFile DetectionsFromJson(const std::string& text, const fs::path& path)
         const Landmark l = LandmarkKey(name, path, where + ".joints3d_world");
         const std::string at = where + ".joints3d_world." + name;
         if (!value.is_array() || value.size() != 3) {
-          throw InputError(path.string(), at, "expected [x, y, z] in metres, got " + value.dump());
+          throw InputError(
+              path.string(), at, "expected [x, y, z] in metres, got " + Excerpt(value));
         }
         frame.joints3d_world[Index(l)] = Eigen::Vector3d(Number(value[0], path, at + "[0]"),
                                                          Number(value[1], path, at + "[1]"),

@@ -23,7 +23,7 @@ vmocap_module(editor
        PkgConfig::CPPHTTPLIB Threads::Threads)
 
 vmocap_test(editor_test
-  SOURCES editor_server_test.cc model_overlay_test.cc track_job_test.cc
+  SOURCES editor_server_test.cc editor_limits_test.cc model_overlay_test.cc track_job_test.cc
   DEPS vmocap_editor opencv::imgcodecs)
 
 # End-to-end test in a real headless browser (tests/e2e): Debian's chromium driven by playwright-core.

@@ -43,7 +43,7 @@ constexpr int kWorkerThreads = 64;
 constexpr time_t kIdleTimeoutS = 5;
 
 // The requests that carry a body; httplib bounds only Content-Length bodies, so these read theirs
-// through ReadBody and every other request may carry none.
+// through BodyKeys (bounded whatever the transfer encoding) and every other request may carry none.
 bool IsBodyRoute(const httplib::Request& req) {
   return (req.method == "PUT" && (req.path == "/api/keys" || req.path == "/api/autosave")) ||
          (req.method == "POST" && req.path == "/api/track");

@@ -6,8 +6,6 @@
 
 #include <gtest/gtest.h>
 #include <httplib.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -18,12 +16,12 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/editor/testing/editor_fixture.h"
 #include "vmocap/editor/web_assets.h"
 #include "vmocap/video/video_io.h"
 
@@ -31,167 +29,7 @@ namespace vmocap::editor {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-constexpr int kWidth = 64, kHeight = 48, kFrames = 10;
-
-// Frame i is uniformly grey at level 20 + 20 i, so a served JPEG can be matched to its frame.
-int GreyOf(int frame) { return 20 + 20 * frame; }
-
-fs::path MakeFolder(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("vmocap_editor_test_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-fs::path MakeVideo(const fs::path& folder) {
-  const fs::path path = folder / "clip.mp4";
-  VideoWriter writer(path, kWidth, kHeight, 25.0);
-  for (int i = 0; i < kFrames; ++i)
-    writer.Write(cv::Mat(kHeight, kWidth, CV_8UC3, cv::Scalar::all(GreyOf(i))));
-  writer.Close();
-  return path;
-}
-
-// A keys.json document with keyframes at `frames`, the neck at (x, 10) in each.
-std::string KeysBody(const std::vector<int>& frames, double x) {
-  json keyframes = json::array();
-  for (int f : frames)
-    keyframes.push_back({{"frame", f}, {"joints", {{"neck", {x, 10.0}}, {"head_top", {x, 2.0}}}}});
-  return json({{"version", 1}, {"keyframes", keyframes}}).dump();
-}
-
-// A runner that produces one result frame per video frame between the first and last keyframe, with
-// confidence falling towards frame 6; `gate` (when set) holds it until released.
-struct FakeRunner {
-  std::shared_ptr<std::mutex> mutex = std::make_shared<std::mutex>();
-  std::shared_ptr<std::condition_variable> released = std::make_shared<std::condition_variable>();
-  std::shared_ptr<bool> open = std::make_shared<bool>(true);
-  std::shared_ptr<bool> fail = std::make_shared<bool>(false);
-
-  TrackOutput operator()(const fs::path& video,
-                         const KeysFile& keys,
-                         const TrackProgress& progress) const {
-    {
-      std::unique_lock lock(*mutex);
-      while (!*open) {
-        released->wait_for(lock, std::chrono::milliseconds(20));
-        lock.unlock();
-        progress(TrackStage::kRefine, 1, 2);  // lets the job cancel a held run
-        lock.lock();
-      }
-    }
-    if (*fail) throw InputError("keys (editor)", "keyframes", "too few landmarks to fit");
-    TrackOutput out;
-    out.result.video = video.filename().string();
-    out.result.width = kWidth;
-    out.result.height = kHeight;
-    for (int f = keys.keyframes.front().frame; f <= keys.keyframes.back().frame; ++f) {
-      MotionFrame frame;
-      frame.frame = f;
-      for (auto& p : frame.joints) p = Eigen::Vector2d(f, 2 * f);
-      frame.confidence = 1.0 - 0.1 * (5 - std::abs(f - 6));
-      frame.residual = 2.0;
-      out.result.frames.push_back(frame);
-      progress(TrackStage::kRefine, f, kFrames);
-    }
-    out.bvh = "HIERARCHY\nROOT Hips\n";
-    out.summary = "fake run";
-    return out;
-  }
-  void Hold() { *open = false; }
-  void Release() {
-    std::lock_guard lock(*mutex);
-    *open = true;
-    released->notify_all();
-  }
-};
-
-// A raw connection, for requests httplib's client does not make (chunked, half-sent, no length).
-class RawConnection {
- public:
-  explicit RawConnection(int port) : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(static_cast<uint16_t>(port));
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    EXPECT_EQ(::connect(fd_, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
-  }
-  ~RawConnection() { ::close(fd_); }
-  void Send(const std::string& data) { ::send(fd_, data.data(), data.size(), MSG_NOSIGNAL); }
-  // Returns what arrives until the server closes, `stop` appears, or `timeout_s` passes.
-  std::string Receive(int timeout_s, const std::string& stop = "\r\n\r\n{") {
-    timeval timeout{timeout_s, 0};
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
-    std::string got;
-    char buffer[4096];
-    ssize_t n = 0;
-    while ((stop.empty() || got.find(stop) == std::string::npos) &&
-           (n = ::recv(fd_, buffer, sizeof(buffer), 0)) > 0)
-      got.append(buffer, static_cast<size_t>(n));
-    return got;
-  }
-
- private:
-  int fd_;
-};
-
-class EditorServerTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    folder_ = MakeFolder(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    video_ = MakeVideo(folder_);
-    keys_ = folder_ / "keys.json";
-  }
-  void TearDown() override {
-    Stop();
-    fs::remove_all(folder_);
-  }
-  void Start(size_t max_body_bytes = 1 << 20) {
-    EditorOptions options;
-    options.video = video_;
-    options.keys = keys_;
-    options.max_body_bytes = max_body_bytes;
-    server_ = std::make_unique<EditorServer>(options, runner_);
-    thread_ = std::thread([this] { server_->Run(); });
-  }
-  void Stop() {
-    if (!server_) return;
-    runner_.Release();
-    server_->Stop();
-    thread_.join();
-    server_.reset();
-  }
-  httplib::Client Client() const {
-    httplib::Client client("127.0.0.1", server_->port());
-    client.set_connection_timeout(5);
-    client.set_read_timeout(10);
-    return client;
-  }
-  httplib::Result PutJson(const std::string& path, const std::string& body) const {
-    return Client().Put(path.c_str(), body, "application/json");
-  }
-  json WaitForTrack() const {
-    for (int i = 0; i < 500; ++i) {
-      auto r = Client().Get("/api/track");
-      const json status = json::parse(r->body);
-      if (status["state"] != "running") return status;
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    ADD_FAILURE() << "tracking did not end";
-    return {};
-  }
-  bool Alive() const {
-    auto r = Client().Get("/api/info");
-    return r && r->status == 200;
-  }
-
-  fs::path folder_, video_, keys_;
-  FakeRunner runner_;
-  std::unique_ptr<EditorServer> server_;
-  std::thread thread_;
-};
+using namespace test_support;  // NOLINT: the fixture and its helpers
 
 TEST_F(EditorServerTest, BindsToLoopbackAndPrintsItsUrl) {
   Start();
@@ -517,66 +355,6 @@ TEST_F(EditorServerTest, StoppingCancelsARunningJob) {
   thread_.join();
   server_.reset();  // joins the job: the held runner sees the cancel at its next progress report
   SUCCEED();
-}
-
-TEST_F(EditorServerTest, ASecondServerOnTheSamePortIsRefusedNamingThePort) {
-  Start();
-  EditorOptions options;
-  options.video = video_;
-  options.keys = folder_ / "other.keys.json";
-  options.port = server_->port();
-  try {
-    EditorServer second(options, runner_);
-    ADD_FAILURE() << "a second server bound port " << options.port;
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("port " + std::to_string(options.port)), std::string::npos)
-        << e.what();
-  }
-  EXPECT_TRUE(Alive());
-}
-
-TEST_F(EditorServerTest, BodiesAreBoundedWhateverTheTransferEncoding) {
-  Start(/*max_body_bytes=*/64 << 10);
-  const std::string host = "Host: 127.0.0.1:" + std::to_string(server_->port()) + "\r\n";
-  const std::string put =
-      "PUT /api/autosave HTTP/1.1\r\n" + host + "Content-Type: application/json\r\n";
-  const std::string body = "{\"keyframes\": [" + std::string(200 << 10, ' ') + "]}";  // valid
-  auto chunked = [](const std::string& data) {
-    std::ostringstream out;
-    out << std::hex << data.size() << "\r\n" << data << "\r\n0\r\n\r\n";
-    return out.str();
-  };
-  for (const std::string& request :
-       {put + "Transfer-Encoding: chunked\r\n\r\n" + chunked(body), put + "\r\n" + body}) {
-    RawConnection connection(server_->port());
-    connection.Send(request);
-    const std::string response = connection.Receive(8);
-    EXPECT_NE(response.find("400 Bad Request"), std::string::npos) << response.substr(0, 200);
-    EXPECT_NE(response.find("too large"), std::string::npos) << response.substr(0, 200);
-  }
-  RawConnection on_delete(server_->port());
-  on_delete.Send("DELETE /api/autosave HTTP/1.1\r\n" + host + "Transfer-Encoding: chunked\r\n\r\n" +
-                 chunked(body));
-  EXPECT_NE(on_delete.Receive(10).find("unexpected request body"), std::string::npos);
-  EXPECT_FALSE(fs::exists(folder_ / "keys.json.autosave"));
-  RawConnection small(server_->port());
-  small.Send(put + "Transfer-Encoding: chunked\r\n\r\n" + chunked(KeysBody({}, 1)));
-  EXPECT_NE(small.Receive(10).find("200 OK"), std::string::npos);
-  EXPECT_TRUE(Alive());
-}
-
-TEST_F(EditorServerTest, IdleConnectionsNeitherStallTheServerNorStayOpen) {
-  Start();
-  std::vector<std::unique_ptr<RawConnection>> idle;
-  for (int i = 0; i < 40; ++i) {
-    idle.push_back(std::make_unique<RawConnection>(server_->port()));
-    idle.back()->Send("PUT /api/keys HTTP/1.1\r\nHost: 127.0.0.1\r\n");  // and nothing more
-  }
-  const auto start = std::chrono::steady_clock::now();
-  EXPECT_TRUE(Alive());
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(3));
-  idle.front()->Receive(20, /*stop=*/"");  // until the server drops it
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(8));
 }
 
 }  // namespace

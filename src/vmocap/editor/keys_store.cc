@@ -12,6 +12,7 @@ namespace fs = std::filesystem;
 KeysStore::KeysStore(fs::path keys_path, const fs::path& video_path, int num_frames)
     : path_(std::move(keys_path)), num_frames_(num_frames) {
   CheckNotSameFile(video_path, path_);
+  ResolveOutputPath(path_, "--keys");  // never a folder, device or FIFO: saves replace it
   const fs::path keys_folder = fs::absolute(path_).parent_path();
   video_field_ = fs::absolute(video_path).lexically_proximate(keys_folder).generic_string();
   std::error_code ec;
@@ -36,7 +37,9 @@ std::optional<KeysFile> KeysStore::Autosaved() const {
     return std::nullopt;  // saved after the autosave: nothing was lost
   }
   try {
-    return Parse(ReadTextFile(autosave), autosave.string(), /*allow_no_keyframes=*/true);
+    return Parse(ReadTextFile(autosave, kMaxKeysFileBytes),
+                 autosave.string(),
+                 /*allow_no_keyframes=*/true);
   } catch (const InputError&) {
     return std::nullopt;  // a damaged side file must not stop the editor; keys.json is intact
   }

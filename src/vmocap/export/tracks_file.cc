@@ -2,6 +2,7 @@
 #include "vmocap/export/tracks_file.h"
 
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "vmocap/core/error.h"
@@ -14,11 +15,10 @@ using nlohmann::json;
 
 namespace {
 
-int Integer(const json& value, const fs::path& path, const std::string& where) {
-  if (!value.is_number_integer()) {
-    throw InputError(path.string(), where, "expected an integer, got " + value.dump());
-  }
-  return value.get<int>();
+// A 32-bit integer field; larger values are refused, never cut.
+int Int(const json& value, const fs::path& path, const std::string& where) {
+  return static_cast<int>(Integer(
+      value, std::numeric_limits<int>::min(), std::numeric_limits<int>::max(), path, where));
 }
 
 }  // namespace
@@ -59,24 +59,19 @@ std::string TracksToJson(const TracksFile& file) {
 }
 
 TracksFile ReadTracksFile(const fs::path& path) {
-  json j;
-  try {
-    j = json::parse(ReadTextFile(path));
-  } catch (const json::parse_error& e) {
-    throw InputError(path.string(), "byte " + std::to_string(e.byte), "not valid JSON");
-  }
+  const json j = ParseJson(ReadTextFile(path), path);
   TracksFile file;
-  file.version = Integer(Field(j, "version", path, ""), path, "version");
+  file.version = Int(Field(j, "version", path, ""), path, "version");
   if (file.version != 1) throw InputError(path.string(), "version", "expected 1");
   const json& video = Field(j, "video", path, "");
   if (!video.is_string()) throw InputError(path.string(), "video", "expected a string");
   file.video = video.get<std::string>();
-  file.width = Integer(Field(j, "width", path, ""), path, "width");
-  file.height = Integer(Field(j, "height", path, ""), path, "height");
+  file.width = Int(Field(j, "width", path, ""), path, "width");
+  file.height = Int(Field(j, "height", path, ""), path, "height");
   file.fps = Number(Field(j, "fps", path, ""), path, "fps");
   PointTracks& t = file.tracks;
-  t.first_frame = Integer(Field(j, "first_frame", path, ""), path, "first_frame");
-  t.last_frame = Integer(Field(j, "last_frame", path, ""), path, "last_frame");
+  t.first_frame = Int(Field(j, "first_frame", path, ""), path, "first_frame");
+  t.last_frame = Int(Field(j, "last_frame", path, ""), path, "last_frame");
   if (t.first_frame < 0 || t.last_frame < t.first_frame) {
     throw InputError(path.string(), "last_frame", "expected 0 <= first_frame <= last_frame");
   }
@@ -90,12 +85,12 @@ TracksFile ReadTracksFile(const fs::path& path) {
     if (!point) {
       throw InputError(path.string(),
                        where + ".name",
-                       "expected head, l_hand, r_hand, l_foot or r_foot, got " + name.dump());
+                       "expected head, l_hand, r_hand, l_foot or r_foot, got " + Excerpt(name));
     }
     PointTrack track;
     track.point = *point;
     track.template_size =
-        Integer(Field(points[p], "template_size", path, where), path, where + ".template_size");
+        Int(Field(points[p], "template_size", path, where), path, where + ".template_size");
     t.tracks.push_back(std::move(track));
   }
   const json& frames = Field(j, "frames", path, "");
@@ -107,7 +102,7 @@ TracksFile ReadTracksFile(const fs::path& path) {
   }
   for (int i = 0; i < t.num_frames(); ++i) {
     const std::string where = "frames[" + std::to_string(i) + "]";
-    const int frame = Integer(Field(frames[i], "frame", path, where), path, where + ".frame");
+    const int frame = Int(Field(frames[i], "frame", path, where), path, where + ".frame");
     if (frame != t.first_frame + i) {
       throw InputError(
           path.string(), where + ".frame", "expected frame " + std::to_string(t.first_frame + i));
@@ -138,7 +133,7 @@ TracksFile ReadTracksFile(const fs::path& path) {
       if (!parsed) {
         throw InputError(path.string(),
                          at + ".state",
-                         "expected tracked, lost or keyframe, got " + state.dump());
+                         "expected tracked, lost or keyframe, got " + Excerpt(state));
       }
       track.state.push_back(*parsed);
     }

@@ -85,7 +85,7 @@ std::pair<int, int> ParseImageSize(std::string_view text) {
                          "', expected WxH with even W and H in 32.." +
                          std::to_string(kMaxSynthSidePx) +
                          " and W*H at most 3840*2160 (the memory "
-                         "limit; docs/formats/limits.md)");
+                         "limit; docs/FORMATS.md)");
   }
   return {*w, *h};
 }
@@ -123,7 +123,7 @@ MotionClip ResampleClip(
                      "--frames/--fps",
                      std::string("the clip would have ") + shown + " frames at " +
                          std::to_string(fps) + " fps, more than the limit of " +
-                         std::to_string(kMaxSynthFrames) + " (docs/formats/limits.md)");
+                         std::to_string(kMaxSynthFrames) + " (docs/FORMATS.md)");
   }
   const int count = static_cast<int>(frames);
   for (int i = 0; i < count; ++i) {

@@ -20,7 +20,7 @@
 
 namespace vmocap {
 
-// Limits of a synthetic clip (docs/formats/limits.md): the renderer and the encoder peak near
+// Limits of a synthetic clip (docs/FORMATS.md): the renderer and the encoder peak near
 // 450 bytes a pixel (3.8 GB at 3840x2160), and truth.json takes about 5.4 kB a frame.
 inline constexpr int kMaxSynthSidePx = 4096;
 inline constexpr long kMaxSynthPixels = 3840L * 2160;

@@ -41,7 +41,7 @@ VideoReader::VideoReader(const fs::path& path) : path_(path), impl_(std::make_un
                      "",
                      std::to_string(width_) + "x" + std::to_string(height_) +
                          " frames are larger than the limit of " + std::to_string(kMaxVideoSidePx) +
-                         " px a side (docs/formats/limits.md)");
+                         " px a side (docs/FORMATS.md)");
   }
   num_frames_ = static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_COUNT));
   // Containers' frame counts are estimates; count by decoding once (cheap next to tracking) so that

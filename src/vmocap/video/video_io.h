@@ -11,7 +11,7 @@ namespace vmocap {
 
 class TemporaryFile;
 
-// Largest frame side, pixels, that VideoReader accepts (docs/formats/limits.md).
+// Largest frame side, pixels, that VideoReader accepts (docs/FORMATS.md).
 inline constexpr int kMaxVideoSidePx = 8192;
 
 // Reads a video frame by frame; seeking is supported but sequential reading is the fast path.
