@@ -1,6 +1,9 @@
 // The editor's server against its neighbours (issue #23): a second server on its port, request
 // bodies bounded whatever the transfer encoding, idle connections, deep and out-of-range JSON.
-// (editor_server.h first: Eigen must precede httplib, whose resolv.h defines _res.)
+// clang-format off
+#include "vmocap/editor/editor_server.h"  // first: Eigen must precede httplib (resolv.h's _res)
+// clang-format on
+
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <netinet/in.h>
@@ -16,7 +19,6 @@
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/motion_files.h"
-#include "vmocap/editor/editor_server.h"
 #include "vmocap/editor/testing/editor_fixture.h"
 
 namespace vmocap::editor {

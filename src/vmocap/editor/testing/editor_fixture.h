@@ -1,7 +1,10 @@
 // Test support for the editor's server tests (not part of any library): a small video, keys.json
-// bodies, a tracking runner that needs no pipeline, and a fixture running the server on a free
-// port. Include it after vmocap/editor/editor_server.h (Eigen must precede httplib's resolv.h).
+// bodies, a tracking runner that needs no pipeline, and a fixture serving on a free port.
 #pragma once
+
+// clang-format off
+#include "vmocap/editor/editor_server.h"  // first: Eigen must precede httplib (resolv.h's _res)
+// clang-format on
 
 #include <gtest/gtest.h>
 #include <httplib.h>
@@ -19,7 +22,6 @@
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/motion_files.h"
-#include "vmocap/editor/editor_server.h"
 #include "vmocap/video/video_io.h"
 
 namespace vmocap::editor::test_support {
