@@ -3,6 +3,9 @@
 R=$TMP/reliab
 mkdir -p "$R"
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+# Runs a command under a 4 GB address-space cap: without their limits these inputs took memory
+# until the OOM killer (a 20-line test must not take the machine down when a limit regresses).
+capped() { bash -c 'ulimit -v 4000000; exec "$@"' _ "$@"; }
 "$VMOCAP" synth --motion builtin:walk --out "$R/clip" --size 64x48 --frames 0:8 >/dev/null 2>&1 ||
   fail "synth of the test clip"
 V=$R/clip/video.mp4 K=$R/clip/keys.json
@@ -68,9 +71,7 @@ synth_status=$?
 [[ ! -e $R/sig/video.mp4 ]] || fail "synth stopped by SIGTERM left video.mp4"
 
 # 3. Unbounded input: sizes are checked while reading; FIFOs and devices are no videos.
-# (Under a 4 GB address-space cap: without the limit the read would grow until the OOM killer.)
-expect 2 "/dev/zero: is larger than 32 MB" -- bash -c 'ulimit -v 4000000; exec "$@"' _ \
-  "$VMOCAP" track "$V" --keys /dev/zero --out "$R/r.json"
+expect 2 "/dev/zero: is larger than 32 MB" -- capped "$VMOCAP" track "$V" --keys /dev/zero --out "$R/r.json"
 mkfifo "$R/fifo.mp4"
 expect 2 "fifo.mp4: is a device, FIFO or socket, expected a regular video file" -- \
   timeout 20 "$VMOCAP" track "$R/fifo.mp4" --keys "$K" --out "$R/r.json"
@@ -118,7 +119,7 @@ k['keyframes'][0]['joints']['l_wrist'] = [1e5, 1e5]
 json.dump(k, open('$R/far.json', 'w'))"
 expect 2 "far.json: keyframes\[0\].joints.l_wrist: \(100000, 100000\) is more than one image size outside" -- \
   timeout 20 "$VMOCAP" points "$V" --keys "$R/far.json" --out "$R/t.json" --tracker appearance
-expect 2 "--size: got '8192x8192'" -- "$VMOCAP" synth --motion builtin:walk --out "$R/big" --size 8192x8192
+expect 2 "--size: got '8192x8192'" -- capped "$VMOCAP" synth --motion builtin:walk --out "$R/big" --size 8192x8192
 [[ ! -e $R/big ]] || fail "a refused synth left its folder"
 
 # 6, 8, 9. BVH: counts, sizes and values bounded (exit 2 naming the line, before the work); a
@@ -156,7 +157,7 @@ open(d + "/pinned.bvh", "w").write(pinned + "MOTION\nFrames: 2\nFrame Time: 0.03
 deep = head + "".join("JOINT j%d\n{\nOFFSET 0 1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n" % i for i in range(100000))
 open(d + "/deep.bvh", "w").write(deep + "}\n" * 100001 + "MOTION\nFrames: 1\nFrame Time: 0.0333\n" + " ".join(["0"] * 300006) + "\n")
 PY
-synth_bvh() { "$VMOCAP" synth --motion "$R/$1.bvh" --out "$R/out_$1" --size 64x48; }
+synth_bvh() { capped "$VMOCAP" synth --motion "$R/$1.bvh" --out "$R/out_$1" --size 64x48; }
 expect 0 "wrote .*out_ok/video.mp4" -- synth_bvh ok
 expect 0 "wrote .*out_bom/video.mp4" -- synth_bvh bom
 expect 2 "frames3e9.bvh: line 108: frame count 3e\+09 with 22 joints is beyond the limit" -- synth_bvh frames3e9
