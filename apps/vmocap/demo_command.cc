@@ -46,8 +46,11 @@ void SetupDemo(CLI::App& app) {
               << " frames from 2 keyframes (template-ik + refine)\n";
     const VariantOutcome outcome = RunVariant(clip, "template-ik + refine", TrackOptions{});
     WriteFileAtomically(result_json, MotionToJson(outcome.track.motion));
-    WriteBvhFile(
-        motion_bvh, outcome.track.model, outcome.track.trajectory.poses, outcome.track.motion.fps);
+    WriteBvhFile(motion_bvh,
+                 outcome.track.model,
+                 outcome.track.world.poses,
+                 outcome.track.motion.fps,
+                 BvhPoseFrame::kScene);
     WriteOverlayVideo(clip.dir / "video.mp4",
                       overlay_mp4,
                       outcome.track.model,

@@ -45,6 +45,8 @@ expect 2 "same.json: --bvh: is the same file as another output" -- \
 ln -s same.json "$R/same_link.json"
 expect 2 "same_link.json: --overlay: is the same file as another output" -- \
   "$VMOCAP" track "$V" --keys "$K" --out "$R/same.json" --overlay "$R/same_link.json"
+expect 2 "same.json: --csv: is the same file as another output" -- \
+  "$VMOCAP" track "$V" --keys "$K" --out "$R/same.json" --csv "$R/same.json"
 [[ ! -e $R/same.json ]] || fail "a refused run wrote same.json"
 expect 2 "is an input of this command" -- "$VMOCAP" track "$V" --keys "$K" --out "$R/r.json" --bvh "$K"
 echo "previous result" >"$R/keep.json"
