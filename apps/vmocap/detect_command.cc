@@ -8,6 +8,7 @@
 #include "detect_run.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/detect/pose_detector.h"
 #include "vmocap/synth/synthesize.h"
 #include "vmocap/video/video_io.h"
@@ -46,14 +47,12 @@ void SetupDetect(CLI::App& app) {
                            std::to_string(video.num_frames()) + " frames (0.." +
                            std::to_string(video.num_frames() - 1) + ")");
     }
-    CheckNotSameFile(args->video, args->out);
-    const fs::path folder = fs::absolute(args->out).parent_path();
-    if (!fs::is_directory(folder)) {
-      throw InputError(args->out, "--out", "its folder " + folder.string() + " does not exist");
-    }
+    OutputFiles outputs({args->video});
+    const fs::path out = outputs.Add(args->out, "--out");
     DetectTiming timing;
     const DetectionsFile detections = RunDetector(video, options, "vmocap detect", &timing);
-    WriteFileAtomically(args->out, DetectionsToJson(detections));
+    WriteFileAtomically(out, DetectionsToJson(detections));
+    outputs.Commit();
     int found = 0;
     for (const FrameDetection& frame : detections.frames) found += frame.found() ? 1 : 0;
     std::fprintf(stderr,

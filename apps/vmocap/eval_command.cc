@@ -5,6 +5,7 @@
 #include "command.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/eval/evaluation.h"
 
 namespace vmocap::cli {
@@ -30,6 +31,9 @@ void SetupEval(CLI::App& app) {
                   "keys.json whose keyframes are left out (the frames the user pinned)");
   cmd->add_option("--json", args->json_out, "also write the figures as JSON to this file");
   cmd->callback([args] {
+    OutputFiles outputs({args->result, args->truth});
+    const std::filesystem::path json_out =
+        args->json_out.empty() ? "" : outputs.Add(args->json_out, "--json");
     const MotionFile result = ReadMotionFile(args->result);
     const MotionFile truth = ReadMotionFile(args->truth);
     std::vector<int> skip = ParseFrameList(args->skip_frames, "--skip-frames");
@@ -40,10 +44,9 @@ void SetupEval(CLI::App& app) {
     const Evaluation ev =
         Evaluate(result, truth, ParseLandmarkList(args->exclude, "--exclude"), args->result, skip);
     std::cout << FormatEvaluation(ev);
-    if (!args->json_out.empty()) {
-      CheckNotSameFile(args->result, args->json_out);
-      CheckNotSameFile(args->truth, args->json_out);
-      WriteFileAtomically(args->json_out, EvaluationToJson(ev));
+    if (!json_out.empty()) {
+      WriteFileAtomically(json_out, EvaluationToJson(ev));
+      outputs.Commit();
     }
   });
 }

@@ -16,6 +16,7 @@
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/core/output_files.h"
 #include "vmocap/core/progress.h"
 #include "vmocap/eval/suggest.h"
 #include "vmocap/export/bvh_export.h"
@@ -155,11 +156,15 @@ void SetupTrack(CLI::App& app) {
     if (args->smooth || cmd->count("--smooth-hz") > 0)
       options.smoothing = SmoothingOptions{args->smooth_hz};
     if (!args->frames.empty()) options.output_frames = ParseFrameRange(args->frames, "--frames");
-    for (const std::string* output : {&args->out, &args->bvh, &args->overlay, &args->csv}) {
-      if (output->empty()) continue;
-      CheckNotSameFile(args->video, *output);
-      CheckNotSameFile(args->keys, *output);
-    }
+    // Every output is checked before the work and staged: all of them appear, or none.
+    OutputFiles outputs({args->video, args->keys, args->detections});
+    auto output = [&](const std::string& path, const std::string& option) {
+      return path.empty() ? std::filesystem::path() : outputs.Add(path, option);
+    };
+    const std::filesystem::path out = outputs.Add(args->out, "--out");
+    const std::filesystem::path bvh = output(args->bvh, "--bvh");
+    const std::filesystem::path overlay = output(args->overlay, "--overlay");
+    const std::filesystem::path csv = output(args->csv, "--csv");
     const KeysFile keys = ReadKeysFile(args->keys);
     if (options.init == InitialTrajectoryKind::kDetector) {
       VideoReader video(args->video);
@@ -181,27 +186,28 @@ void SetupTrack(CLI::App& app) {
     const TrackResult result =
         RunTrack(args->video, keys, args->keys, options, progress.Callback());
     progress.Finish();
-    WriteFileAtomically(args->out, MotionToJson(result.motion));
-    if (!args->bvh.empty()) {
-      WriteBvhFile(args->bvh,
+    WriteFileAtomically(out, MotionToJson(result.motion));
+    if (!bvh.empty()) {
+      WriteBvhFile(bvh,
                    result.model,
                    result.world.poses,
                    result.motion.fps,
                    BvhPoseFrame::kScene,
                    bvh_units);
     }
-    if (!args->csv.empty()) WriteCsvFile(args->csv, result.motion);
-    if (!args->overlay.empty()) {
+    if (!csv.empty()) WriteCsvFile(csv, result.motion);
+    if (!overlay.empty()) {
       ProgressReporter overlay_progress("overlay",
                                         static_cast<int>(result.trajectory.poses.size()));
       WriteOverlayVideo(args->video,
-                        args->overlay,
+                        overlay,
                         result.model,
                         result.camera,
                         result.trajectory,
                         keys,
                         [&](int done, int) { overlay_progress.Update(done); });
     }
+    outputs.Commit();
     std::cerr << "vmocap track: " << result.summary << "\n";
     if (const auto& d = result.detector) {
       std::fprintf(

@@ -151,7 +151,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
     if (progress) progress(stage, done, total);
   };
   VideoReader video(video_path);
-  CheckKeyframesInVideo(keys, video.num_frames(), keys_path);
+  CheckKeysForVideo(keys, video.num_frames(), video.width(), video.height(), keys_path);
   if (options.output_frames) {
     const int last =
         keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
