@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -149,6 +150,12 @@ std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections
     for (int i = 0; i < kNumLandmarks; ++i) {
       if (frame.joints[i])
         observation.joints[i] = ObservedLandmark{frame.joints[i]->pixel, frame.joints[i]->score};
+    }
+    const auto left = frame.extra_joints.find("left_ear");
+    const auto right = frame.extra_joints.find("right_ear");
+    if (left != frame.extra_joints.end() && right != frame.extra_joints.end()) {
+      observation.head = ObservedLandmark{(left->second.pixel + right->second.pixel) / 2,
+                                          std::min(left->second.score, right->second.score)};
     }
     observations.push_back(observation);
   }

@@ -18,6 +18,7 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(outlier_px >= 0) << "outlier_px " << outlier_px;
   VMOCAP_CHECK(swap_margin >= 0) << "swap_margin " << swap_margin;
   VMOCAP_CHECK(blend_frames >= 1) << "blend_frames " << blend_frames;
+  VMOCAP_CHECK(head_fraction >= 0 && head_fraction <= 1) << "head_fraction " << head_fraction;
   ik.Check();
 }
 
@@ -136,6 +137,7 @@ FrameFit FitFrame(const BodyModel& model,
                   const BodyPose& start,
                   const DofMask& mask,
                   const Observed& joints,
+                  const std::optional<ObservedLandmark>& head,
                   const DetectorTrajectoryOptions& options) {
   std::vector<PixelTarget> targets;
   for (int i = 0; i < kNumLandmarks; ++i) {
@@ -145,6 +147,12 @@ FrameFit FitFrame(const BodyModel& model,
     targets.push_back({anchor.part, anchor.point_in_part, joint->pixel, joint->score});
   }
   if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0};
+  if (head && head->score >= options.min_score) {
+    targets.push_back({Part::kHead,
+                       options.head_fraction * model.end_in_part(Part::kHead),
+                       head->pixel,
+                       head->score});
+  }
   BodyPose pose = SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options.ik);
 
   // One round without the outliers (a landmark the detector put on the wrong limb or the
@@ -192,8 +200,12 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   // The detections per trajectory frame (the last one given for a frame).
   const int first = interpolated.first_frame;
   std::vector<std::optional<Observed>> detected(interpolated.poses.size());
+  std::vector<std::optional<ObservedLandmark>> heads(interpolated.poses.size());
   for (const LandmarkObservation& o : observations)
-    if (o.frame >= first && o.frame <= last_frame) detected[o.frame - first] = o.joints;
+    if (o.frame >= first && o.frame <= last_frame) {
+      detected[o.frame - first] = o.joints;
+      heads[o.frame - first] = o.head;
+    }
   DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
   for (Part part : exclude) mask.Freeze(part);
 
@@ -231,8 +243,9 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     BodyPose previous = start;
     for (int f = from; step > 0 ? f <= to : f >= to; f += step) {
       const std::optional<Observed>& joints = detected[f - first];
-      FrameFit fit = joints ? FitFrame(model, camera, previous, mask, *joints, options)
-                            : FrameFit{previous, true, 0};
+      FrameFit fit =
+          joints ? FitFrame(model, camera, previous, mask, *joints, heads[f - first], options)
+                 : FrameFit{previous, true, 0};
       for (Part part : exclude)
         fit.pose.rotation[Index(part)] = interpolated.at(f).rotation[Index(part)];
       if (count) {

@@ -37,6 +37,8 @@ struct ObservedLandmark {
 struct LandmarkObservation {
   int frame = 0;
   std::array<std::optional<ObservedLandmark>, kNumLandmarks> joints;
+  // The middle of the head (MediaPipe: midway between the ears), when found.
+  std::optional<ObservedLandmark> head;
 };
 
 // Options of DetectorTrajectory.
@@ -53,6 +55,9 @@ struct DetectorTrajectoryOptions {
     use[Index(Landmark::kNeck)] = use[Index(Landmark::kPelvis)] = false;
     return use;
   }();
+  // Where LandmarkObservation::head sits on the model: this fraction of the way from the head's
+  // joint to the crown (0..1).
+  double head_fraction = 0.5;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "vmocap/trajectory/interpolation.h"
 #include "vmocap/trajectory/testing/walk_scene.h"
@@ -161,6 +162,45 @@ TEST(DetectorTrajectory, ExcludedPartsKeepTheInterpolatedPose) {
                   linear.at(f).rotation[Index(Part::kRForearm)])),
               1 - 1e-12);
   }
+}
+
+TEST(DetectorTrajectory, TurnsTheHeadToTheHeadsMiddleWhenGiven) {
+  DetectorScene scene;
+  // The head nods; the detector's landmarks say nothing of it but its middle.
+  for (int f = 0; f < scene.num_frames; ++f) {
+    scene.truth[f].rotation[Index(Part::kHead)] =
+        Eigen::AngleAxisd(0.5 * std::sin(0.3 * f), Eigen::Vector3d::UnitX());
+  }
+  scene.keyframes = {testing::ExactKeyframe(scene.model, scene.camera, 0, scene.truth[0]),
+                     testing::ExactKeyframe(scene.model, scene.camera, 30, scene.truth[30])};
+  const auto head_top_error = [&](const std::vector<LandmarkObservation>& observations) {
+    const Trajectory t =
+        DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, observations, {});
+    double sum = 0;
+    for (int f = 0; f <= 30; ++f) {
+      sum += (scene.Pixels(t.at(f))[Index(Landmark::kHeadTop)] -
+              scene.Pixels(scene.truth[f])[Index(Landmark::kHeadTop)])
+                 .norm();
+    }
+    return sum / 31;
+  };
+  std::vector<LandmarkObservation> observations = scene.observations;
+  for (int f = 0; f < scene.num_frames; ++f) {
+    // Re-observe the body (its head changed) and add the head's middle.
+    const auto pixels = scene.Pixels(scene.truth[f]);
+    for (int i = 0; i < kNumLandmarks; ++i)
+      if (observations[f].joints[i]) observations[f].joints[i]->pixel = pixels[i];
+    BodyKinematics k;
+    ForwardKinematics(scene.model, scene.truth[f], &k);
+    observations[f].head = ObservedLandmark{
+        scene.camera.Project(k.ToCamera(Part::kHead, 0.5 * scene.model.end_in_part(Part::kHead))),
+        0.9};
+  }
+  std::vector<LandmarkObservation> without_head = observations;
+  for (auto& o : without_head) o.head.reset();
+  const double with = head_top_error(observations), without = head_top_error(without_head);
+  EXPECT_LT(with, 1.0);
+  EXPECT_GT(without, 3 * with + 1);
 }
 
 TEST(DetectorTrajectory, RejectsBadOptions) {
