@@ -55,6 +55,20 @@ enum class Landmark : int {
 };
 inline constexpr int kNumLandmarks = 20;
 
+// The 12 limb joints the 3D errors (PA-MPJPE, root-aligned MPJPE) are measured over.
+inline constexpr std::array<Landmark, 12> kLimbJoints = {Landmark::kLShoulder,
+                                                         Landmark::kRShoulder,
+                                                         Landmark::kLElbow,
+                                                         Landmark::kRElbow,
+                                                         Landmark::kLWrist,
+                                                         Landmark::kRWrist,
+                                                         Landmark::kLHip,
+                                                         Landmark::kRHip,
+                                                         Landmark::kLKnee,
+                                                         Landmark::kRKnee,
+                                                         Landmark::kLAnkle,
+                                                         Landmark::kRAnkle};
+
 // Returns the parent of `part`, or std::nullopt for the root (Waist).
 std::optional<Part> ParentOf(Part part);
 // Returns the contract name of a part ("waist", "l_upper_arm", ...).

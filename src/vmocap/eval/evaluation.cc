@@ -16,19 +16,6 @@
 namespace vmocap {
 namespace {
 
-constexpr std::array<Landmark, 12> kLimbJoints = {Landmark::kLShoulder,
-                                                  Landmark::kRShoulder,
-                                                  Landmark::kLElbow,
-                                                  Landmark::kRElbow,
-                                                  Landmark::kLWrist,
-                                                  Landmark::kRWrist,
-                                                  Landmark::kLHip,
-                                                  Landmark::kRHip,
-                                                  Landmark::kLKnee,
-                                                  Landmark::kRKnee,
-                                                  Landmark::kLAnkle,
-                                                  Landmark::kRAnkle};
-
 // The roots of two frames' 3D joints, defined alike on both: the pelvis where both give it, else
 // the midpoint of the hips where both give them, else nullopt.
 std::optional<std::pair<Eigen::Vector3d, Eigen::Vector3d>> Roots3d(const MotionFrame& a,

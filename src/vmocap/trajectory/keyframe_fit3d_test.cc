@@ -22,20 +22,6 @@ namespace fs = std::filesystem;
 const fs::path kRenders = fs::path(VMOCAP_SHARED_DIR) / "data" / "renders";
 const char* const kClips[] = {"hop_turn", "jacks_front", "jumps_3q", "walk131_3q"};
 
-// The 12 limb joints PA-MPJPE is measured over.
-const Landmark kLimbJoints[] = {Landmark::kLShoulder,
-                                Landmark::kRShoulder,
-                                Landmark::kLElbow,
-                                Landmark::kRElbow,
-                                Landmark::kLWrist,
-                                Landmark::kRWrist,
-                                Landmark::kLHip,
-                                Landmark::kRHip,
-                                Landmark::kLKnee,
-                                Landmark::kRKnee,
-                                Landmark::kLAnkle,
-                                Landmark::kRAnkle};
-
 // Mean distance (metres) between `a` and `b` over the 12 limb joints after the similarity transform
 // that takes a closest to b (Umeyama).
 double PaMpjpe(const Landmarks3d& a, const Landmarks3d& b) {
