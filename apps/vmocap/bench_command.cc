@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "bench_clips.h"
 #include "command.h"
 #include "experiment.h"
 
@@ -49,9 +50,10 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
          "landmarks (px) | PCK@5% | time (s) |\n"
       << "|---|---|---|---|---|---|---|---|---|\n";
   for (const Experiment& e : experiments) {
-    const SyntheticClip clip =
-        MakeClip(e.motion, out / e.name, CameraView::kSide, width, height, e.frames, e.exclude);
-    const int n = static_cast<int>(clip.synth.truth.frames.size());
+    const MeasuredClip clip = Measured(
+        MakeClip(e.motion, out / e.name, CameraView::kSide, width, height, e.frames, e.exclude),
+        e.name);
+    const int n = static_cast<int>(clip.truth.frames.size());
     for (const Variant& v : variants) {
       TrackOptions options;
       options.init = v.init;
@@ -103,6 +105,7 @@ void SetupBench(CLI::App& app) {
     std::filesystem::create_directories(args->out);
     RunPaperExperiments(args->out, args->width, args->height);
   });
+  SetupBenchClips(bench);
 }
 
 }  // namespace

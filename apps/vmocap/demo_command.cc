@@ -44,7 +44,8 @@ void SetupDemo(CLI::App& app) {
                                         {Part::kRUpperArm, Part::kRForearm, Part::kRHand});
     std::cout << "vmocap demo: tracking " << clip.synth.truth.frames.size()
               << " frames from 2 keyframes (template-ik + refine)\n";
-    const VariantOutcome outcome = RunVariant(clip, "template-ik + refine", TrackOptions{});
+    const VariantOutcome outcome =
+        RunVariant(Measured(clip, "demo"), "template-ik + refine", TrackOptions{});
     WriteFileAtomically(result_json, MotionToJson(outcome.track.motion));
     WriteBvhFile(motion_bvh,
                  outcome.track.model,

@@ -151,6 +151,17 @@ std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections
       if (frame.joints[i])
         observation.joints[i] = ObservedLandmark{frame.joints[i]->pixel, frame.joints[i]->score};
     }
+    // The hands' knuckles in the hand_tip entries (LandmarkObservation).
+    for (const auto& [side, tip] : {std::pair<std::string, Landmark>{"left", Landmark::kLHandTip},
+                                    {"right", Landmark::kRHandTip}}) {
+      const auto index = frame.extra_joints.find(side + "_index");
+      const auto pinky = frame.extra_joints.find(side + "_pinky");
+      if (index != frame.extra_joints.end() && pinky != frame.extra_joints.end()) {
+        observation.joints[Index(tip)] =
+            ObservedLandmark{(index->second.pixel + pinky->second.pixel) / 2,
+                             std::min(index->second.score, pinky->second.score)};
+      }
+    }
     const auto left = frame.extra_joints.find("left_ear");
     const auto right = frame.extra_joints.find("right_ear");
     if (left != frame.extra_joints.end() && right != frame.extra_joints.end()) {

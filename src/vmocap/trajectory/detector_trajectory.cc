@@ -19,6 +19,7 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(swap_margin >= 0) << "swap_margin " << swap_margin;
   VMOCAP_CHECK(blend_frames >= 1) << "blend_frames " << blend_frames;
   VMOCAP_CHECK(head_fraction >= 0 && head_fraction <= 1) << "head_fraction " << head_fraction;
+  VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
   ik.Check();
 }
 
@@ -143,8 +144,13 @@ FrameFit FitFrame(const BodyModel& model,
   for (int i = 0; i < kNumLandmarks; ++i) {
     const auto& joint = joints[i];
     if (!joint || joint->score < options.min_score || !options.use[i]) continue;
-    const LandmarkAnchor& anchor = model.anchor(LandmarkAt(i));
-    targets.push_back({anchor.part, anchor.point_in_part, joint->pixel, joint->score});
+    const Landmark landmark = LandmarkAt(i);
+    const LandmarkAnchor& anchor = model.anchor(landmark);
+    const bool knuckles = landmark == Landmark::kLHandTip || landmark == Landmark::kRHandTip;
+    targets.push_back({anchor.part,
+                       (knuckles ? options.hand_fraction : 1.0) * anchor.point_in_part,
+                       joint->pixel,
+                       joint->score});
   }
   if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0};
   if (head && head->score >= options.min_score) {
@@ -207,7 +213,9 @@ Trajectory DetectorTrajectory(const BodyModel& model,
       heads[o.frame - first] = o.head;
     }
   DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
-  for (Part part : exclude) mask.Freeze(part);
+  std::vector<Part> held = exclude;
+  if (options.hold_spine) held.insert(held.end(), {Part::kChest, Part::kNeck});
+  for (Part part : held) mask.Freeze(part);
 
   // The body's height in the image: the largest vertical extent of a keyframe's landmarks.
   double body_px = 1;
@@ -243,11 +251,12 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     BodyPose previous = start;
     for (int f = from; step > 0 ? f <= to : f >= to; f += step) {
       const std::optional<Observed>& joints = detected[f - first];
-      FrameFit fit =
+      // The held parts (excluded ones, the spine) turn as the keyframes' interpolation.
+      for (Part part : held)
+        previous.rotation[Index(part)] = interpolated.at(f).rotation[Index(part)];
+      const FrameFit fit =
           joints ? FitFrame(model, camera, previous, mask, *joints, heads[f - first], options)
                  : FrameFit{previous, true, 0};
-      for (Part part : exclude)
-        fit.pose.rotation[Index(part)] = interpolated.at(f).rotation[Index(part)];
       if (count) {
         ++counts.frames;
         if (fit.held)

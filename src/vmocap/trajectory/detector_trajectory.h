@@ -39,6 +39,9 @@ struct LandmarkObservation {
   std::array<std::optional<ObservedLandmark>, kNumLandmarks> joints;
   // The middle of the head (MediaPipe: midway between the ears), when found.
   std::optional<ObservedLandmark> head;
+  // The l_hand_tip and r_hand_tip entries of `joints` hold the hand's knuckles (MediaPipe gives no
+  // fingertip: the midpoint of its index and pinky knuckles); DetectorTrajectoryOptions::
+  // hand_fraction places them on the model's hand.
 };
 
 // Options of DetectorTrajectory.
@@ -58,6 +61,13 @@ struct DetectorTrajectoryOptions {
   // Where LandmarkObservation::head sits on the model: this fraction of the way from the head's
   // joint to the crown (0..1).
   double head_fraction = 0.5;
+  // Where a hand_tip observation (the knuckles) sits on the model: this fraction of the way from
+  // the wrist to the hand's tip (0..1).
+  double hand_fraction = 0.55;
+  // The chest's and the neck's bend follow the keyframes' interpolation: the detector's shoulders
+  // and hips leave the split of the trunk's bend between waist and chest open, and fitted freely
+  // it wanders (docs/experiments/initial-trajectory.md#I7).
+  bool hold_spine = true;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).

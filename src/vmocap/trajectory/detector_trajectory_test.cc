@@ -203,6 +203,74 @@ TEST(DetectorTrajectory, TurnsTheHeadToTheHeadsMiddleWhenGiven) {
   EXPECT_GT(without, 3 * with + 1);
 }
 
+TEST(DetectorTrajectory, HoldsTheSpineToTheKeyframesInterpolation) {
+  const DetectorScene scene;
+  const Trajectory linear = InterpolateKeyframes(scene.keyframes, 30);
+  for (MotionMode mode : {MotionMode::kPlanar, MotionMode::k3d}) {
+    DetectorTrajectoryOptions options;
+    options.mode = mode;
+    const Trajectory t = DetectorTrajectory(
+        scene.model, scene.camera, scene.keyframes, 30, scene.observations, {}, options);
+    for (int f = 0; f <= 30; ++f) {
+      for (Part part : {Part::kChest, Part::kNeck}) {
+        EXPECT_GT(std::abs(t.at(f).rotation[Index(part)].dot(linear.at(f).rotation[Index(part)])),
+                  1 - 1e-12)
+            << "frame " << f;
+      }
+    }
+    // The walk's trunk does not bend: the rest of the body still follows the detections.
+    EXPECT_LT(scene.MeanError(t), mode == MotionMode::kPlanar ? 0.5 : 1.0);
+  }
+}
+
+TEST(DetectorTrajectory, TurnsTheHandToTheKnuckles) {
+  DetectorScene scene;
+  // Hands as large as the renders' (25-35 px long): a smaller one turns too little to see.
+  scene.camera = PinholeCamera::Default(1280, 960);
+  // The wrists flex; of the hands the detector gives the knuckles only.
+  for (int f = 0; f < scene.num_frames; ++f) {
+    for (Part hand : {Part::kLHand, Part::kRHand}) {
+      scene.truth[f].rotation[Index(hand)] =
+          Eigen::AngleAxisd(0.8 * std::sin(0.25 * f), Eigen::Vector3d::UnitX());
+    }
+  }
+  scene.keyframes = {testing::ExactKeyframe(scene.model, scene.camera, 0, scene.truth[0]),
+                     testing::ExactKeyframe(scene.model, scene.camera, 30, scene.truth[30])};
+  const DetectorTrajectoryOptions options;
+  std::vector<LandmarkObservation> observations = scene.observations;
+  for (int f = 0; f < scene.num_frames; ++f) {
+    const auto pixels = scene.Pixels(scene.truth[f]);
+    for (int i = 0; i < kNumLandmarks; ++i)
+      if (observations[f].joints[i]) observations[f].joints[i]->pixel = pixels[i];
+    BodyKinematics k;
+    ForwardKinematics(scene.model, scene.truth[f], &k);
+    for (Part hand : {Part::kLHand, Part::kRHand}) {
+      const Landmark tip = *LandmarkAtPartEnd(hand);
+      observations[f].joints[Index(tip)] =
+          ObservedLandmark{scene.camera.Project(k.ToCamera(
+                               hand, options.hand_fraction * scene.model.end_in_part(hand))),
+                           0.9};
+    }
+  }
+  std::vector<LandmarkObservation> without_knuckles = observations;
+  for (auto& o : without_knuckles)
+    o.joints[Index(Landmark::kLHandTip)] = o.joints[Index(Landmark::kRHandTip)] = std::nullopt;
+  const auto tip_error = [&](const std::vector<LandmarkObservation>& given) {
+    const Trajectory t =
+        DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, given, {}, options);
+    double sum = 0;
+    for (int f = 0; f <= 30; ++f) {
+      const auto a = scene.Pixels(t.at(f)), b = scene.Pixels(scene.truth[f]);
+      for (Landmark tip : {Landmark::kLHandTip, Landmark::kRHandTip})
+        sum += (a[Index(tip)] - b[Index(tip)]).norm();
+    }
+    return sum / 62;
+  };
+  const double with = tip_error(observations), without = tip_error(without_knuckles);
+  EXPECT_LT(with, 0.5);
+  EXPECT_GT(without, 3 * with + 1);
+}
+
 TEST(DetectorTrajectory, RejectsBadOptions) {
   const DetectorScene scene;
   DetectorTrajectoryOptions options;
