@@ -1,6 +1,6 @@
 # The files vmocap writes for other programs and for people: BVH, tracks.json and the overlay videos.
 vmocap_module(export
-  SOURCES bvh_export.cc csv_export.cc tracks_file.cc track_overlay.cc model_overlay.cc
+  SOURCES export_rig.cc bvh_export.cc csv_export.cc tracks_file.cc track_overlay.cc model_overlay.cc
   DEPS vmocap_bvh vmocap_track vmocap_video vmocap_body vmocap_core opencv::core opencv::imgproc
        nlohmann_json::nlohmann_json)
 vmocap_test(export_test

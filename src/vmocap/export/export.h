@@ -3,6 +3,7 @@
 // pipeline (which, with apps/ and the editor, may use it; it uses none of them).
 //
 //   bvh_export.h     motion.bvh: the model's motion as BVH (centimetres, Y up, T-pose rest)
+//   export_rig.h     the skeleton the BVH and glTF exports share (names, T-pose offsets, rotations)
 //   tracks_file.h    tracks.json of `vmocap points`: writer and reader
 //   model_overlay.h  overlay.mp4: the body model drawn over the video
 //   track_overlay.h  the tracked points drawn over the video (`vmocap points --overlay`)
@@ -15,6 +16,7 @@
 #pragma once
 
 #include "vmocap/export/bvh_export.h"
+#include "vmocap/export/export_rig.h"
 #include "vmocap/export/model_overlay.h"
 #include "vmocap/export/track_overlay.h"
 #include "vmocap/export/tracks_file.h"
