@@ -9,7 +9,7 @@ ROOT=$(pwd)
 BUILD=${VMOCAP_BUILD_DIR:-$ROOT/build}
 
 PACKAGES=(build-essential cmake ninja-build pkg-config
-  libeigen3-dev nlohmann-json3-dev libcli11-dev libcpp-httplib-dev libceres-dev
+  libeigen3-dev nlohmann-json3-dev libcli11-dev libcpp-httplib-dev libceres-dev libtinygltf-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   libgtest-dev libgmock-dev libbenchmark-dev ffmpeg chromium)
 

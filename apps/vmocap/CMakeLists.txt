@@ -11,7 +11,7 @@ add_executable(vmocap main.cc experiment.cc detect_run.cc ${VMOCAP_COMMAND_SOURC
 target_link_libraries(vmocap PRIVATE vmocap_cli_options)
 target_compile_definitions(vmocap PRIVATE VMOCAP_VERSION="${PROJECT_VERSION}")
 # Every module library the commands use; a module that is not there yet is skipped.
-foreach(module core video image body render bvh synth track ik trajectory refine export pipeline eval detect editor)
+foreach(module core video image body render bvh synth track ik trajectory refine export gltf pipeline eval detect editor)
   if(TARGET vmocap_${module})
     target_link_libraries(vmocap PRIVATE vmocap_${module})
   endif()

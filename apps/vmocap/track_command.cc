@@ -1,7 +1,8 @@
 // vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik|detector]
 //   [--detections FILE] [--no-refine | --refine] [--mode planar|3d] [--height M] [--fov DEG]
-//   [--bvh out.bvh [--bvh-units cm|m]] [--csv out.csv] [--overlay out.mp4] [--limb-search]
-//   [--foot-lock] [--smooth [--smooth-hz HZ]] [--frames A:B]: the whole measurement (CONTRACT.md).
+//   [--bvh out.bvh [--bvh-units cm|m]] [--gltf out.glb] [--csv out.csv] [--overlay out.mp4]
+//   [--limb-search] [--foot-lock] [--smooth [--smooth-hz HZ]] [--frames A:B]: the whole
+//   measurement (CONTRACT.md).
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -22,6 +23,7 @@
 #include "vmocap/export/bvh_export.h"
 #include "vmocap/export/csv_export.h"
 #include "vmocap/export/model_overlay.h"
+#include "vmocap/gltf/gltf_export.h"
 #include "vmocap/pipeline/track_pipeline.h"
 
 namespace vmocap::cli {
@@ -30,7 +32,7 @@ namespace {
 void SetupTrack(CLI::App& app) {
   struct Args {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
-    std::string csv, bvh_units = "cm", frames, detections, detector_model = "full";
+    std::string csv, gltf, bvh_units = "cm", frames, detections, detector_model = "full";
     bool no_refine = false, refine = false, suggest_keyframes = false, limb_search = false;
     bool foot_lock = false, smooth = false;
     double smooth_hz = SmoothingOptions{}.cutoff_hz;
@@ -72,6 +74,10 @@ void SetupTrack(CLI::App& app) {
                   "camera (default 60)");
   cmd->add_option("--bvh", args->bvh, "also write the motion as BVH (on a level floor)");
   cmd->add_option("--bvh-units", args->bvh_units, "the BVH's length unit: cm (default) or m");
+  cmd->add_option("--gltf",
+                  args->gltf,
+                  "also write the motion as glTF 2.0 binary (.glb): a skinned mannequin of the "
+                  "person's shape with the skeleton and the animation (metres, Y up, level floor)");
   cmd->add_option(
       "--csv", args->csv, "also write the motion as CSV (a row per frame and landmark)");
   cmd->add_flag("--foot-lock",
@@ -165,6 +171,7 @@ void SetupTrack(CLI::App& app) {
     const std::filesystem::path bvh = output(args->bvh, "--bvh");
     const std::filesystem::path overlay = output(args->overlay, "--overlay");
     const std::filesystem::path csv = output(args->csv, "--csv");
+    const std::filesystem::path gltf = output(args->gltf, "--gltf");
     const KeysFile keys = ReadKeysFile(args->keys);
     if (options.init == InitialTrajectoryKind::kDetector) {
       VideoReader video(args->video);
@@ -196,6 +203,10 @@ void SetupTrack(CLI::App& app) {
                    bvh_units);
     }
     if (!csv.empty()) WriteCsvFile(csv, result.motion);
+    if (!gltf.empty()) {
+      WriteGlbFile(
+          gltf, result.model, result.world.poses, result.motion.fps, result.world.first_frame);
+    }
     if (!overlay.empty()) {
       ProgressReporter overlay_progress("overlay",
                                         static_cast<int>(result.trajectory.poses.size()));

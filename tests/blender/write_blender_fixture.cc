@@ -1,14 +1,19 @@
-// Writes the inputs of blender_import_test: a BVH exported by vmocap (a smooth 12-frame motion of a
-// 1.75 m model, scene frame) and the joint positions vmocap's own forward kinematics gives for it,
-// in the BVH's units and axes (centimetres, X = x, Y = -y, Z = -z), as check_bvh.py reads them.
-// Usage: bvh_blender_fixture OUT.bvh OUT_EXPECTED.json
+// Writes the inputs of blender_import_test and blender_gltf_test: a BVH or a .glb exported by
+// vmocap (a smooth 12-frame motion of a 1.75 m model, scene frame) and the joint positions vmocap's
+// own forward kinematics gives for it, in the file's units and axes (BVH: centimetres, glTF:
+// metres; X = x, Y = -y, Z = -z), as check_bvh.py and check_gltf.py read them. For the .glb also
+// each part's posed segment (joint to end), by the name of the joint its mesh follows. Usage:
+// bvh_blender_fixture OUT.bvh|OUT.glb OUT_EXPECTED.json
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 #include "vmocap/core/files.h"
 #include "vmocap/export/bvh_export.h"
+#include "vmocap/export/export_rig.h"
+#include "vmocap/gltf/gltf_export.h"
 
 namespace vmocap {
 namespace {
@@ -31,14 +36,50 @@ std::vector<BodyPose> FixtureMotion(int num_frames) {
   return poses;
 }
 
-int Run(int argc, char** argv) {
-  if (argc != 3) {
-    std::cerr << "usage: bvh_blender_fixture OUT.bvh OUT_EXPECTED.json\n";
-    return 2;
-  }
+constexpr double kFps = 30.0;
+
+// The .glb and its expected joints (every rig joint by name, metres, glTF axes) and segments.
+int WriteGltfFixture(const char* glb, const char* expected) {
   const BodyModel model(BodyDimensions::ForHeight(1.75));
   const std::vector<BodyPose> poses = FixtureMotion(12);
-  WriteBvhFile(argv[1], model, poses, 30.0, BvhPoseFrame::kScene);
+  WriteGlbFile(glb, model, poses, kFps);
+  const std::vector<RigJoint> rig = MakeRig(model);
+  nlohmann::json out = {{"height", model.height()},
+                        {"fps", kFps},
+                        {"num_frames", poses.size()},
+                        {"frames", nlohmann::json::array()},
+                        {"bones", nlohmann::json::array()}};
+  for (const RigJoint& j : rig) out["bones"].push_back(j.name);
+  BodyKinematics kinematics;
+  auto json_of = [](const Eigen::Vector3d& scene) {
+    const Eigen::Vector3d p = RigFromBody() * scene;
+    return nlohmann::json{p.x(), p.y(), p.z()};
+  };
+  for (int f = 0; f < static_cast<int>(poses.size()); f += 3) {
+    ForwardKinematics(model, poses[f], &kinematics);
+    nlohmann::json joints, segments;
+    for (const RigJoint& j : rig) {
+      joints[j.name] = json_of(kinematics.ToCamera(j.part, j.point_in_part));
+      if (!j.end_site && j.point_in_part.isZero()) {
+        segments[j.name] = {json_of(kinematics.joint_position[Index(j.part)]),
+                            json_of(kinematics.ToCamera(j.part, model.end_in_part(j.part)))};
+      }
+    }
+    out["frames"].push_back({{"frame", f}, {"joints", joints}, {"segments", segments}});
+  }
+  WriteFileAtomically(expected, out.dump(1) + "\n");
+  return 0;
+}
+
+int Run(int argc, char** argv) {
+  if (argc != 3) {
+    std::cerr << "usage: bvh_blender_fixture OUT.bvh|OUT.glb OUT_EXPECTED.json\n";
+    return 2;
+  }
+  if (std::string_view(argv[1]).ends_with(".glb")) return WriteGltfFixture(argv[1], argv[2]);
+  const BodyModel model(BodyDimensions::ForHeight(1.75));
+  const std::vector<BodyPose> poses = FixtureMotion(12);
+  WriteBvhFile(argv[1], model, poses, kFps, BvhPoseFrame::kScene);
 
   const Eigen::Matrix3d bvh_from_scene_cm = 100.0 * Eigen::Vector3d(1, -1, -1).asDiagonal();
   const std::pair<const char*, Landmark> joints[] = {

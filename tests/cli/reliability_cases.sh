@@ -47,11 +47,15 @@ expect 2 "same_link.json: --overlay: is the same file as another output" -- \
   "$VMOCAP" track "$V" --keys "$K" --out "$R/same.json" --overlay "$R/same_link.json"
 expect 2 "same.json: --csv: is the same file as another output" -- \
   "$VMOCAP" track "$V" --keys "$K" --out "$R/same.json" --csv "$R/same.json"
+expect 2 "same.json: --gltf: is the same file as another output" -- \
+  "$VMOCAP" track "$V" --keys "$K" --out "$R/same.json" --gltf "$R/same.json"
 [[ ! -e $R/same.json ]] || fail "a refused run wrote same.json"
 expect 2 "is an input of this command" -- "$VMOCAP" track "$V" --keys "$K" --out "$R/r.json" --bvh "$K"
 echo "previous result" >"$R/keep.json"
 expect 2 "o.mp4: --overlay: its folder .*missing does not exist" -- \
   "$VMOCAP" track "$V" --keys "$K" --out "$R/keep.json" --overlay "$R/missing/o.mp4"
+expect 2 "o.glb: --gltf: its folder .*missing does not exist" -- \
+  "$VMOCAP" track "$V" --keys "$K" --out "$R/keep.json" --gltf "$R/missing/o.glb"
 [[ $(cat "$R/keep.json") == "previous result" ]] || fail "a failed run replaced keep.json"
 long_name=$(printf 'a%.0s' {1..245}).json
 expect 0 "vmocap track: frames" -- "$VMOCAP" track "$V" --keys "$K" --out "$R/$long_name" --no-refine --init linear

@@ -1,5 +1,5 @@
 # Sourced by cli_test.sh: `vmocap track`'s world outputs and their options (--foot-lock, --smooth,
-# --smooth-hz, --frames, --bvh-units, --csv). Bad values exit 2 naming the option, before any work.
+# --smooth-hz, --frames, --bvh-units, --csv, --gltf). Bad values exit 2 naming the option, before any work.
 bad_track "--bvh-units: expected cm or m" --bvh "$TMP/o.bvh" --bvh-units mm
 bad_track "--frames: expected A:B" --frames 5
 bad_track "--frames: expected A:B .*A > B" --frames 9:3
@@ -20,7 +20,7 @@ if "$VMOCAP" synth --motion builtin:walk --out "$TMP/w" --frames 0:19 --size 160
   [[ ! -e $TMP/w/bad.json ]] || { echo "FAIL: --frames out of range wrote a result"; failures=$((failures + 1)); }
   expect 0 "" -- "$VMOCAP" track "$TMP/w/video.mp4" --keys "$TMP/w/keys.json" --out "$TMP/w/r.json" \
     --init linear --no-refine --frames 3:15 --foot-lock --smooth --bvh "$TMP/w/r.bvh" --bvh-units m \
-    --csv "$TMP/w/r.csv"
+    --csv "$TMP/w/r.csv" --gltf "$TMP/w/r.glb"
   python3 - "$TMP/w" <<'PY' || { echo "FAIL: track world outputs"; failures=$((failures + 1)); }
 import json, sys
 d = sys.argv[1]
@@ -38,6 +38,16 @@ assert "Frames: 13\n" in bvh and "Frame Time: 0.0333333333\n" in bvh, "BVH frame
 # Metres: the hip offsets are centimetres / 100 (a 1.7 m person's hip is about 0.09 m from the pelvis).
 offset = [l for l in bvh.splitlines() if "OFFSET" in l][1:3]
 assert all(abs(float(v)) < 0.5 for l in offset for v in l.split()[1:]), offset
+# The .glb: its JSON chunk names the 13 frames at the clip's rate (gltf_test checks the rest).
+import struct
+glb = open(d + "/r.glb", "rb").read()
+magic, version, length = struct.unpack_from("<4sII", glb)
+assert magic == b"glTF" and version == 2 and length == len(glb), "glb header"
+chunk_length, chunk_type = struct.unpack_from("<I4s", glb, 12)
+g = json.loads(glb[20:20 + chunk_length])
+assert chunk_type == b"JSON" and g["scenes"][0]["extras"] == {"first_frame": 3, "fps": 30.0}, g["scenes"]
+times = g["accessors"][g["animations"][0]["samplers"][0]["input"]]
+assert times["count"] == 13 and abs(times["max"][0] - 12 / 30.0) < 1e-6, times
 PY
   passes=$((passes + 1))
 fi

@@ -1,5 +1,5 @@
 vmocap_module(render
-  SOURCES rasterizer.cc
+  SOURCES part_shape.cc rasterizer.cc
   DEPS vmocap_body opencv::core)
 vmocap_test(render_test
   SOURCES rasterizer_test.cc

@@ -6,56 +6,12 @@
 #include <limits>
 
 #include "vmocap/core/error.h"
+#include "vmocap/render/part_shape.h"
 
 namespace vmocap {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// Torso caps are flattened so that the chest's top does not swallow the neck and the waist's bottom
-// does not bulge below the hips; limb caps are round.
-constexpr double kTorsoCapFlattening = 0.35;
-
-// A part's shape in its own frame. In "scaled" coordinates q = diag(1/scale) * local_from_part * p
-// the shape is a round cone along the q_z axis: the convex hull of the sphere of radius ra at (0,
-// 0, za) and the sphere of radius rb at (0, 0, zb). Mapped back, the spheres become the end
-// ellipsoids and the cross sections ellipses whose half-widths vary linearly along the segment.
-struct PartShape {
-  Eigen::Matrix3d part_from_local;  // columns: across (x), across (z-like), along the segment
-  Eigen::Vector3d scale;            // metres per scaled unit along the local axes
-  double za = 0, zb = 0, ra = 1, rb = 1;
-};
-
-PartShape ShapeOf(const BodyModel& model, Part part) {
-  const BodyDimensions& d = model.dimensions();
-  const Eigen::Vector3d& end = model.end_in_part(part);
-  const double length = end.norm();
-  const Eigen::Vector3d along = end / length;
-  // Every segment lies in the part's y-z plane, so the part's x axis is already across it.
-  const Eigen::Vector3d across_x = (Eigen::Vector3d::UnitX() - along.x() * along).normalized();
-  const Eigen::Vector3d across_z = along.cross(across_x);
-  PartShape s;
-  s.part_from_local.col(0) = across_x;
-  s.part_from_local.col(1) = across_z;
-  s.part_from_local.col(2) = along;
-  const Eigen::Vector2d& r0 = d.radius_start[Index(part)];
-  const Eigen::Vector2d& r1 = d.radius_end[Index(part)];
-  const double sx = 0.5 * (r0.x() + r1.x()), sz = 0.5 * (r0.y() + r1.y());
-  if (part == Part::kHead) {  // one ellipsoid from the neck end to the crown
-    s.scale = {sx, sz, 0.5 * length};
-    s.za = s.zb = 1.0;
-    s.ra = s.rb = 1.0;
-    return s;
-  }
-  const bool torso = part == Part::kWaist || part == Part::kChest;
-  const double sw = std::sqrt(sx * sz) * (torso ? kTorsoCapFlattening : 1.0);
-  s.scale = {sx, sz, sw};
-  s.za = 0;
-  s.zb = length / sw;
-  s.ra = std::sqrt(r0.x() / sx * r0.y() / sz);
-  s.rb = std::sqrt(r1.x() / sx * r1.y() / sz);
-  return s;
-}
 
 // Ray caster of one posed part. Rays leave the camera centre along d = (xn, yn, 1), so the ray
 // parameter of a hit is its camera z; the affine map to scaled coordinates keeps the parameter.
@@ -241,7 +197,7 @@ void Rasterizer::Render(const BodyModel& model,
   for (int i = 0; i < kNumParts; ++i) {
     if (!(part_mask & (1u << i))) continue;
     const Part part = PartAt(i);
-    const PartShape shape = ShapeOf(model, part);
+    const PartShape shape = PartShapeOf(model, part);
     const Eigen::Matrix3d& camera_from_part = kinematics.camera_from_part[i];
     const Eigen::Vector3d& joint = kinematics.joint_position[i];
 
@@ -319,7 +275,7 @@ double Rasterizer::PartEntryDepth(const BodyModel& model,
                                   const PinholeCamera& camera,
                                   Part part,
                                   const Eigen::Vector2d& pixel) {
-  const PartCaster caster(ShapeOf(model, part),
+  const PartCaster caster(PartShapeOf(model, part),
                           kinematics.camera_from_part[Index(part)],
                           kinematics.joint_position[Index(part)]);
   const Eigen::Vector3d d(
