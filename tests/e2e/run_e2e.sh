@@ -10,17 +10,7 @@ VMOCAP=$(realpath "$1")
 WORK=$2
 HERE=$(cd "$(dirname "$0")" && pwd)
 
-command -v node >/dev/null || { echo "SKIP: node is not installed"; exit $SKIP; }
-NODE_MAJOR=$(node -p 'process.versions.node.split(".")[0]')
-((NODE_MAJOR >= 20)) || { echo "SKIP: node $(node --version) is too old for playwright-core (needs 20+)"; exit $SKIP; }
-[[ -x /usr/bin/chromium ]] || { echo "SKIP: /usr/bin/chromium is not installed (apt-get install chromium)"; exit $SKIP; }
-if [[ ! -f $HERE/node_modules/playwright-core/package.json ]]; then
-  echo "installing playwright-core into $HERE/node_modules"
-  if ! (cd "$HERE" && { npm ci --no-audit --no-fund --loglevel=error || npm install --no-audit --no-fund --loglevel=error; }); then
-    echo "SKIP: npm could not install playwright-core (offline?)"
-    exit $SKIP
-  fi
-fi
+source "$HERE/e2e_requirements.sh"
 
 rm -rf "$WORK"
 mkdir -p "$WORK"
