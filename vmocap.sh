@@ -18,8 +18,8 @@ install_dependencies() {
   for p in "${PACKAGES[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
-  # npm installs the detector's npm package (detect/package-lock.json); checked as a command, since
-  # another Node.js build (NodeSource's) may provide it instead of Debian's packages.
+  # npm installs the npm packages of detect/ and web/ (their package-lock.json); checked as a
+  # command, since another Node.js build (NodeSource's) may provide it instead of Debian's packages.
   command -v npm >/dev/null || missing+=(nodejs npm)
   ((${#missing[@]} == 0)) && return 0
   echo "vmocap.sh: installing ${missing[*]}" >&2
@@ -35,17 +35,24 @@ build() {
   # shellcheck disable=SC2086
   cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release ${VMOCAP_CMAKE_ARGS:-} >/dev/null
   cmake --build "$BUILD" -j"$(nproc)"
-  install_detector
+  install_npm_packages
 }
 
-# vmocap detect's npm package (MediaPipe Pose, pinned by detect/package-lock.json) into
-# detect/node_modules. Not fatal: everything else works without it, and vmocap detect says what is
-# missing.
-install_detector() {
-  [[ -f $ROOT/detect/node_modules/@mediapipe/pose/pose.js ]] && return 0
-  echo "vmocap.sh: installing the detector's npm package into detect/node_modules" >&2
-  (cd "$ROOT/detect" && npm ci --no-audit --no-fund --loglevel=error) ||
-    echo "vmocap.sh: warning: npm ci failed in detect/; vmocap detect will not run" >&2
+# The npm packages of a folder (pinned by its package-lock.json) into FOLDER/node_modules, unless
+# MARKER is there already. Not fatal: everything else works without them, and the command that needs
+# them says what is missing.
+#   install_npm FOLDER MARKER WHAT
+install_npm() {
+  [[ -f $ROOT/$1/node_modules/$2 ]] && return 0
+  echo "vmocap.sh: installing $3 into $1/node_modules" >&2
+  (cd "$ROOT/$1" && npm ci --no-audit --no-fund --loglevel=error) ||
+    echo "vmocap.sh: warning: npm ci failed in $1/; $3 will be missing" >&2
+}
+
+# vmocap detect's MediaPipe Pose (detect/) and the editor's three.js for its 3D view (web/).
+install_npm_packages() {
+  install_npm detect @mediapipe/pose/pose.js "vmocap detect's npm package (MediaPipe Pose)"
+  install_npm web three/build/three.module.js "the editor's 3D view (three.js)"
 }
 
 case "${1:-}" in

@@ -13,6 +13,7 @@
 #include "vmocap/core/motion_files.h"
 #include "vmocap/editor/editor_server.h"
 #include "vmocap/export/bvh_export.h"
+#include "vmocap/gltf/gltf_export.h"
 #include "vmocap/pipeline/track_pipeline.h"
 
 namespace vmocap::cli {
@@ -20,7 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // Tracks with the library behind `vmocap track` (default options: template matching + IK initial
-// trajectory, gradient refinement, planar motion) and exports the BVH from the same result.
+// trajectory, gradient refinement, planar motion) and exports the BVH and glTF from the same
+// result.
 editor::TrackOutput TrackWithPipeline(const fs::path& video,
                                       const KeysFile& keys,
                                       const TrackProgress& progress) {
@@ -28,6 +30,8 @@ editor::TrackOutput TrackWithPipeline(const fs::path& video,
   editor::TrackOutput output;
   output.result = result.motion;
   output.bvh = ExportBvh(result.model, result.world.poses, result.motion.fps, BvhPoseFrame::kScene);
+  output.glb =
+      ExportGlb(result.model, result.world.poses, result.motion.fps, result.world.first_frame);
   output.summary = result.summary;
   return output;
 }

@@ -1,6 +1,6 @@
 # Sourced by the e2e runners (run_e2e.sh, run_gltf_e2e.sh): exits 77 (CTest: skipped) when node 20+,
-# /usr/bin/chromium or this folder's npm packages (playwright-core, three) cannot be had; installs the
-# packages on first use. Needs HERE (this folder) and SKIP (77) set.
+# /usr/bin/chromium, this folder's npm packages (playwright-core, three) or web/'s (three, the editor's
+# 3D view) cannot be had; installs them on first use. Needs HERE (this folder) and SKIP (77) set.
 command -v node >/dev/null || { echo "SKIP: node is not installed"; exit $SKIP; }
 NODE_MAJOR=$(node -p 'process.versions.node.split(".")[0]')
 ((NODE_MAJOR >= 20)) || { echo "SKIP: node $(node --version) is too old for playwright-core (needs 20+)"; exit $SKIP; }
@@ -11,4 +11,10 @@ if [[ ! -f $HERE/node_modules/playwright-core/package.json || ! -f $HERE/node_mo
     echo "SKIP: npm could not install playwright-core and three (offline?)"
     exit $SKIP
   fi
+fi
+# The editor's three.js (web/package.json), as vmocap.sh installs it.
+WEB=$(cd "$HERE/../../web" && pwd)
+if [[ ! -f $WEB/node_modules/three/build/three.module.js ]]; then
+  echo "installing three into $WEB/node_modules"
+  (cd "$WEB" && npm ci --no-audit --no-fund --loglevel=error) || { echo "SKIP: npm could not install three in web/"; exit $SKIP; }
 fi

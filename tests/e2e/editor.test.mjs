@@ -138,7 +138,8 @@ try {
   assert.equal(await page.locator(byTestId('scrubber')).inputValue(), String(target + 1));
   const countsAfter = await renders();
   const ran = Object.keys(countsAfter).filter((v) => countsAfter[v] !== countsBefore[v]).sort();
-  assert.deepEqual(ran, ['frame-kind', 'frame-panel', 'keyframe-list', 'landmark-list', 'overlay', 'strip', 'transport'],
+  assert.deepEqual(ran, ['frame-kind', 'frame-panel', 'keyframe-list', 'landmark-list', 'overlay', 'strip', 'transport',
+                        'view3d'],
                    'views redrawn by a frame step');
   assert.ok(ran.every((v) => countsAfter[v] === countsBefore[v] + 1), 'each once');
   const kept = await page.evaluate((sel) => ({

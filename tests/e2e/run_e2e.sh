@@ -2,8 +2,9 @@
 # End-to-end test of `vmocap edit` in a real headless browser (registered with CTest as editor_e2e).
 #   run_e2e.sh VMOCAP_BINARY WORK_DIR
 # Makes a synthetic clip, starts the editor on it, runs editor.test.mjs (playwright-core driving Debian's
-# /usr/bin/chromium), then stops the server. Exits 77 (CTest: skipped) when node, chromium or the npm
-# package cannot be had. VMOCAP_E2E_SHOTS=DIR keeps the screenshots there (default WORK_DIR/shots).
+# /usr/bin/chromium) and view3d.test.mjs (the 3D view of its result), then stops the server. Exits 77
+# (CTest: skipped) when node, chromium or the npm packages cannot be had. VMOCAP_E2E_SHOTS=DIR keeps the
+# screenshots there (default WORK_DIR/shots).
 set -euo pipefail
 SKIP=77
 VMOCAP=$(realpath "$1")
@@ -51,6 +52,8 @@ echo "editor at $URL"
 
 VMOCAP_EDIT_URL=$URL VMOCAP_KEYS=$WORK/keys.json VMOCAP_SHOTS=$SHOTS VMOCAP_E2E_TRACK=1 \
   node "$HERE/editor.test.mjs"
+# The 3D view of the result just tracked (three.js from web/node_modules, as vmocap.sh installs it).
+VMOCAP_EDIT_URL=$URL VMOCAP_SHOTS=$SHOTS node "$HERE/view3d.test.mjs"
 
 # The server stops cleanly on SIGTERM.
 trap - EXIT

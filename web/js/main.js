@@ -9,6 +9,7 @@ import {installPanels} from './panels.js';
 import {ALL_TOPICS, createEditorState, Store, Topic} from './state.js';
 import {installStrip} from './strip.js';
 import {TrackJob} from './track_job.js';
+import {installView3d} from './view3d.js';
 
 function installControls(store, actions, track) {
   const state = store.state;
@@ -103,6 +104,7 @@ async function main() {
   installOverlay(store, actions);
   installPanels(store, actions);
   installStrip(store, (frame) => actions.setFrame(frame));
+  installView3d(store);
   const track = new TrackJob(store, actions.keysDocument);
   installControls(store, actions, track);
   if (keys.autosave) showRestoredBanner(store, actions, keys.keys);

@@ -22,6 +22,10 @@ vmocap_module(editor
   DEPS vmocap_core vmocap_video vmocap_body vmocap_eval vmocap_pipeline opencv::core opencv::imgcodecs nlohmann_json::nlohmann_json
        PkgConfig::CPPHTTPLIB Threads::Threads)
 
+# The 3D view's three.js: web/package.json's npm package, installed by vmocap.sh (npm ci in web/).
+target_compile_definitions(vmocap_editor PRIVATE
+  VMOCAP_THREE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/web/node_modules/three")
+
 vmocap_test(editor_test
   SOURCES editor_server_test.cc editor_limits_test.cc model_overlay_test.cc track_job_test.cc
   DEPS vmocap_editor opencv::imgcodecs)

@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -81,6 +84,26 @@ json ToJson(const KeysFile& keys) { return json::parse(KeysToJson(keys)); }
 
 json Point(const Eigen::Vector2d& p) { return json::array({p.x(), p.y()}); }
 
+// Returns the bytes of the regular file `path`, or nullopt when there is none or it cannot be read.
+std::optional<std::string> ReadFile(const fs::path& path) {
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) return std::nullopt;
+  std::ifstream in(path, std::ios::binary);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) return std::nullopt;
+  return content;
+}
+
+#ifndef VMOCAP_THREE_DIR_DEFAULT
+#error "VMOCAP_THREE_DIR_DEFAULT (the source tree's web/node_modules/three) must be defined"
+#endif
+
+fs::path ThreeDir(const fs::path& given) {
+  if (!given.empty()) return given;
+  const char* env = std::getenv("VMOCAP_THREE_DIR");
+  return env && *env ? fs::path(env) : fs::path(VMOCAP_THREE_DIR_DEFAULT);
+}
+
 }  // namespace
 
 struct EditorServer::Impl {
@@ -89,7 +112,8 @@ struct EditorServer::Impl {
         frames(options.video, options.frame_cache_bytes),
         keys(options.keys, options.video, frames.num_frames()),
         job(std::move(runner)),
-        model(BodyDimensions::ForHeight(kModelHeightM)) {}
+        model(BodyDimensions::ForHeight(kModelHeightM)),
+        three_dir(ThreeDir(options.three_dir)) {}
 
   json Info() const;
   void Routes();
@@ -105,6 +129,7 @@ struct EditorServer::Impl {
   KeysStore keys;
   TrackJob job;
   BodyModel model;
+  fs::path three_dir;  // three.js's npm package, served under /vendor/three/
   httplib::Server server;
   int port = 0;
   std::string info_json;  // constant: built once
@@ -358,6 +383,29 @@ void EditorServer::Impl::Routes() {
     res.set_header("Content-Disposition", "attachment; filename=\"" + stem + ".bvh\"");
     res.set_content(output->bvh, "application/octet-stream");
   });
+  server.Get("/api/export/motion.glb", [this, stem](const Request&, Response& res) {
+    const auto output = job.output();
+    if (!output || output->glb.empty()) return SendError(res, 404, "no glTF yet: run Track first");
+    res.set_header("Cache-Control", "no-store");
+    res.set_header("Content-Disposition", "attachment; filename=\"" + stem + ".glb\"");
+    res.set_content(output->glb, "model/gltf-binary");
+  });
+
+  // three.js for the 3D view: ES modules of its npm package only (names of word characters joined
+  // by single dots and slashes: no "..").
+  server.Get(
+      R"(/vendor/three/((?:build|examples/jsm)(?:/[A-Za-z0-9_\-]+(?:\.[A-Za-z0-9_\-]+)*)+\.js))",
+      [this](const Request& req, Response& res) {
+        const std::optional<std::string> file = ReadFile(three_dir / req.matches[1].str());
+        if (!file) {
+          return SendError(res,
+                           404,
+                           "three.js is not installed in " + three_dir.string() +
+                               " (./vmocap.sh build runs npm ci in web/)");
+        }
+        res.set_header("Cache-Control", "private, max-age=3600");
+        res.set_content(*file, "text/javascript; charset=utf-8");
+      });
 }
 
 EditorServer::EditorServer(EditorOptions options, TrackRunner runner)

@@ -15,6 +15,9 @@
 //   /api/result                {"run", "result": result.json, "suggested": [frames]} (404 before)
 //   GET  /api/export/result.json    result.json as a download
 //   GET  /api/export/motion.bvh     BVH as a download
+//   GET  /api/export/motion.glb     glTF binary (gltf/gltf_export.h) as a download; the 3D view's
+//                                   model
+//   GET  /vendor/three/<path>.js    three.js's ES modules (build/, examples/jsm/) from three_dir
 // Bound to 127.0.0.1 unless another host is asked for; requests naming another Host (DNS rebinding)
 // and cross-origin writes are refused.
 #pragma once
@@ -36,6 +39,9 @@ struct EditorOptions {
   int port = 0;                          // 0: any free port
   std::size_t max_body_bytes = 8 << 20;  // larger request bodies are refused with 400
   std::size_t frame_cache_bytes = 256 << 20;
+  // three.js's npm package (web/node_modules/three, npm ci in web/ by vmocap.sh) for the 3D view;
+  // empty: $VMOCAP_THREE_DIR, else the source tree's web/node_modules/three.
+  std::filesystem::path three_dir;
 };
 
 // The editor server over one video. Binds in the constructor; Run() serves until Stop().

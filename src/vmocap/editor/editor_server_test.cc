@@ -334,6 +334,41 @@ TEST_F(EditorServerTest, TracksInTheBackgroundAndExportsTheResult) {
   auto bvh = Client().Get("/api/export/motion.bvh");
   ASSERT_EQ(bvh->status, 200);
   EXPECT_EQ(bvh->body.rfind("HIERARCHY", 0), 0u);
+  auto glb = Client().Get("/api/export/motion.glb");
+  ASSERT_EQ(glb->status, 200);
+  EXPECT_EQ(glb->get_header_value("Content-Type"), "model/gltf-binary");
+  EXPECT_EQ(glb->get_header_value("Content-Disposition"), "attachment; filename=\"clip.glb\"");
+  EXPECT_EQ(glb->body.size(), 8u);
+  EXPECT_EQ(glb->body.rfind("glTF", 0), 0u);
+}
+
+TEST_F(EditorServerTest, ServesThreeJsModulesFromItsFolderOnly) {
+  three_dir_ = folder_ / "three";
+  fs::create_directories(three_dir_ / "build");
+  WriteFileAtomically(three_dir_ / "build" / "three.module.js", "export const REVISION = '187';\n");
+  WriteFileAtomically(three_dir_ / "package.json", "{}");
+  WriteFileAtomically(folder_ / "secret.js", "root:x:0:0");
+  Start();
+  EXPECT_EQ(Client().Get("/api/export/motion.glb")->status, 404);  // before any run
+  auto module = Client().Get("/vendor/three/build/three.module.js");
+  ASSERT_TRUE(module);
+  ASSERT_EQ(module->status, 200);
+  EXPECT_EQ(module->body, "export const REVISION = '187';\n");
+  EXPECT_EQ(module->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+  auto missing = Client().Get("/vendor/three/examples/jsm/loaders/GLTFLoader.js");
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+  EXPECT_NE(missing->body.find("three.js is not installed"), std::string::npos) << missing->body;
+  for (const char* path : {"/vendor/three/package.json",
+                           "/vendor/three/build/../../secret.js",
+                           "/vendor/three/build/%2e%2e/%2e%2e/secret.js",
+                           "/vendor/three/build/..js",
+                           "/vendor/three/../secret.js"}) {
+    auto r = Client().Get(path);
+    ASSERT_TRUE(r) << path;
+    EXPECT_TRUE(r->status == 404 || r->status == 400) << path << " -> " << r->status;
+    EXPECT_EQ(r->body.find("root:"), std::string::npos) << path;
+  }
 }
 
 TEST_F(EditorServerTest, AFailedRunReportsItsError) {

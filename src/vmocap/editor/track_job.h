@@ -21,6 +21,7 @@ namespace vmocap::editor {
 struct TrackOutput {
   MotionFile result;    // result.json content: one frame per video frame tracked
   std::string bvh;      // BVH text of the motion (empty when the run could not make one)
+  std::string glb;      // glTF binary of the motion (empty when the run could not make one)
   std::string summary;  // one line for the user ("refined 120 frames, mean residual 3.1")
 };
 

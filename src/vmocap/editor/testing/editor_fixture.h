@@ -93,6 +93,7 @@ struct FakeRunner {
       progress(TrackStage::kRefine, f, kFrames);
     }
     out.bvh = "HIERARCHY\nROOT Hips\n";
+    out.glb = std::string("glTF\x02\0\0\0", 8);
     out.summary = "fake run";
     return out;
   }
@@ -121,6 +122,7 @@ class EditorServerTest : public ::testing::Test {
     options.video = video_;
     options.keys = keys_;
     options.max_body_bytes = max_body_bytes;
+    options.three_dir = three_dir_;
     server_ = std::make_unique<EditorServer>(options, runner_);
     thread_ = std::thread([this] { server_->Run(); });
   }
@@ -156,6 +158,7 @@ class EditorServerTest : public ::testing::Test {
   }
 
   fs::path folder_, video_, keys_;
+  fs::path three_dir_;  // EditorOptions::three_dir (empty: the default)
   FakeRunner runner_;
   std::unique_ptr<EditorServer> server_;
   std::thread thread_;
