@@ -2,25 +2,16 @@
 # End-to-end test of `vmocap edit` in a real headless browser (registered with CTest as editor_e2e).
 #   run_e2e.sh VMOCAP_BINARY WORK_DIR
 # Makes a synthetic clip, starts the editor on it, runs editor.test.mjs (playwright-core driving Debian's
-# /usr/bin/chromium), then stops the server. Exits 77 (CTest: skipped) when node, chromium or the npm
-# package cannot be had. VMOCAP_E2E_SHOTS=DIR keeps the screenshots there (default WORK_DIR/shots).
+# /usr/bin/chromium) and view3d.test.mjs (the 3D view of its result), then stops the server. Exits 77
+# (CTest: skipped) when node, chromium or the npm packages cannot be had. VMOCAP_E2E_SHOTS=DIR keeps the
+# screenshots there (default WORK_DIR/shots).
 set -euo pipefail
 SKIP=77
 VMOCAP=$(realpath "$1")
 WORK=$2
 HERE=$(cd "$(dirname "$0")" && pwd)
 
-command -v node >/dev/null || { echo "SKIP: node is not installed"; exit $SKIP; }
-NODE_MAJOR=$(node -p 'process.versions.node.split(".")[0]')
-((NODE_MAJOR >= 20)) || { echo "SKIP: node $(node --version) is too old for playwright-core (needs 20+)"; exit $SKIP; }
-[[ -x /usr/bin/chromium ]] || { echo "SKIP: /usr/bin/chromium is not installed (apt-get install chromium)"; exit $SKIP; }
-if [[ ! -f $HERE/node_modules/playwright-core/package.json ]]; then
-  echo "installing playwright-core into $HERE/node_modules"
-  if ! (cd "$HERE" && { npm ci --no-audit --no-fund --loglevel=error || npm install --no-audit --no-fund --loglevel=error; }); then
-    echo "SKIP: npm could not install playwright-core (offline?)"
-    exit $SKIP
-  fi
-fi
+source "$HERE/e2e_requirements.sh"
 
 rm -rf "$WORK"
 mkdir -p "$WORK"
@@ -61,6 +52,8 @@ echo "editor at $URL"
 
 VMOCAP_EDIT_URL=$URL VMOCAP_KEYS=$WORK/keys.json VMOCAP_SHOTS=$SHOTS VMOCAP_E2E_TRACK=1 \
   node "$HERE/editor.test.mjs"
+# The 3D view of the result just tracked (three.js from web/node_modules, as vmocap.sh installs it).
+VMOCAP_EDIT_URL=$URL VMOCAP_SHOTS=$SHOTS node "$HERE/view3d.test.mjs"
 
 # The server stops cleanly on SIGTERM.
 trap - EXIT
