@@ -55,6 +55,11 @@ const std::vector<BenchVariant>& Variants() {
        InitialTrajectoryKind::kDetector,
        false},
       {"3d-detector", "3d, detector", MotionMode::k3d, InitialTrajectoryKind::kDetector, false},
+      {"3d-detector-refine",
+       "3d, detector + refine",
+       MotionMode::k3d,
+       InitialTrajectoryKind::kDetector,
+       true},
   };
   return variants;
 }

@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -123,6 +124,17 @@ DetectionsFile RunDetector(VideoReader& video,
   }
   status.Finish();
   return std::move(*result);
+}
+
+InitialTrajectoryKind AutoInitialTrajectory(const std::string& prefix) {
+  try {
+    DetectorInstall::Default().Check();
+    return InitialTrajectoryKind::kDetector;
+  } catch (const InputError& e) {
+    std::cerr << prefix << ": the pose detector is not installed, so the initial trajectory is "
+              << "template-ik (--init auto): " << e.what() << "\n";
+    return InitialTrajectoryKind::kTemplateIk;
+  }
 }
 
 std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections,

@@ -7,6 +7,7 @@
 
 #include "vmocap/detect/detections.h"
 #include "vmocap/detect/pose_detector.h"
+#include "vmocap/pipeline/track_pipeline.h"
 #include "vmocap/trajectory/detector_trajectory.h"
 #include "vmocap/video/video_io.h"
 
@@ -19,6 +20,10 @@ DetectionsFile RunDetector(VideoReader& video,
                            const DetectOptions& options,
                            const std::string& prefix,
                            DetectTiming* timing = nullptr);
+
+// The default initial trajectory (`--init auto`): the detector where it is installed
+// (DetectorInstall::Default), else template-ik, saying so and why on stderr as "PREFIX: ...".
+InitialTrajectoryKind AutoInitialTrajectory(const std::string& prefix);
 
 // Returns `detections` (read from `source`, named in errors) as the detector trajectory's input.
 // Throws InputError when their image size is not `video`'s or a frame is beyond its end.

@@ -5,6 +5,7 @@
 //   measurement (CONTRACT.md).
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -31,7 +32,7 @@ namespace {
 
 void SetupTrack(CLI::App& app) {
   struct Args {
-    std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
+    std::string video, keys, out, init = "auto", mode = "3d", bvh, overlay;
     std::string csv, gltf, bvh_units = "cm", frames, detections, detector_model = "full";
     bool no_refine = false, refine = false, suggest_keyframes = false, limb_search = false;
     bool foot_lock = false, smooth = false;
@@ -49,8 +50,9 @@ void SetupTrack(CLI::App& app) {
   cmd->add_option(
       "--init",
       args->init,
-      "initial trajectory: linear, template-ik (default) or detector (MediaPipe Pose's "
-      "landmarks lifted onto the model; runs vmocap detect unless --detections is given)");
+      "initial trajectory: linear, template-ik, detector (MediaPipe Pose's landmarks lifted "
+      "onto the model; runs vmocap detect unless --detections is given) or auto (default: "
+      "detector where it is installed, else template-ik)");
   cmd->add_option("--detections",
                   args->detections,
                   "detections.json of this video (vmocap detect) for --init detector (implies it)");
@@ -63,7 +65,9 @@ void SetupTrack(CLI::App& app) {
                 args->refine,
                 "refine also the detector trajectory (--init detector skips the refinement by "
                 "default: on realistic footage it loses more than it gains there)");
-  cmd->add_option("--mode", args->mode, "motion model: planar (default, the paper's) or 3d");
+  cmd->add_option("--mode",
+                  args->mode,
+                  "motion model: 3d (default) or planar (the paper's, in the image plane)");
   cmd->add_option("--height",
                   args->height_m,
                   "the person's standing height in metres (default 1.7): the scale of every 3D "
@@ -109,9 +113,14 @@ void SetupTrack(CLI::App& app) {
   AddThreadsOption(cmd, &args->threads, kMaxTrackThreads);
   cmd->callback([args, cmd] {
     TrackOptions options;
-    options.init = ParseInitialTrajectory(args->init, "--init");
+    // auto: the detector where it is installed (docs/ACCURACY.md: it carries the limbs that the
+    // template matching loses on real footage), else the paper's template-ik.
+    const bool auto_init = args->init == "auto";
+    options.init = auto_init ? (args->detections.empty() ? AutoInitialTrajectory("vmocap track")
+                                                         : InitialTrajectoryKind::kDetector)
+                             : ParseInitialTrajectory(args->init, "--init");
     if (!args->detections.empty()) {
-      if (cmd->count("--init") > 0 && options.init != InitialTrajectoryKind::kDetector) {
+      if (!auto_init && options.init != InitialTrajectoryKind::kDetector) {
         throw InputError("command line",
                          "--detections",
                          "the detector's landmarks are the detector initial trajectory's: not with "
@@ -147,7 +156,7 @@ void SetupTrack(CLI::App& app) {
     if (args->limb_search) {
       // The search turns limbs about the optical axis; 3D mode was measured worse with it.
       if (options.mode != MotionMode::kPlanar) {
-        throw InputError("command line", "--limb-search", "planar mode only, not with --mode 3d");
+        throw InputError("command line", "--limb-search", "planar mode only (--mode planar)");
       }
       options.refinement.limb_search.range_deg = kLimbSearchDeg;
     }
@@ -173,6 +182,7 @@ void SetupTrack(CLI::App& app) {
     const std::filesystem::path csv = output(args->csv, "--csv");
     const std::filesystem::path gltf = output(args->gltf, "--gltf");
     const KeysFile keys = ReadKeysFile(args->keys);
+    std::future<DetectionsFile> detecting;
     if (options.init == InitialTrajectoryKind::kDetector) {
       VideoReader video(args->video);
       if (!args->detections.empty()) {
@@ -185,8 +195,15 @@ void SetupTrack(CLI::App& app) {
         detect.last_frame =
             keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
         CheckKeyframesInVideo(keys, video.num_frames(), args->keys);
-        options.detections =
-            ObservationsOf(RunDetector(video, detect, "vmocap track"), args->video, video);
+        // The detector (chromium, a core of its own) runs while the keyframes are fitted.
+        detecting = std::async(std::launch::async, [video_path = args->video, detect] {
+          VideoReader reader(video_path);
+          return RunDetector(reader, detect, "vmocap track");
+        });
+        options.detections_later = [&detecting, video_path = args->video] {
+          const VideoReader reader(video_path);
+          return ObservationsOf(detecting.get(), video_path, reader);
+        };
       }
     }
     StageProgress progress;

@@ -182,5 +182,6 @@ expect 2 "--fps: expected a frame rate in 1..1000" -- "$VMOCAP" synth --motion b
 cat >"$R/scrambled.json" <<'JSON'
 {"camera":{"cx":31.5,"cy":23.5,"fx":55.4256,"fy":55.4256},"keyframes":[{"frame":0,"joints":{"chest":[-38.2,74.03],"head_top":[82.64,-11.27],"l_ankle":[31.12,16.73],"l_elbow":[61.11,65.58],"l_hand_tip":[-45.98,-43.92],"l_hip":[96.47,14.32],"l_knee":[82.36,-47.7],"l_shoulder":[21.51,55.9],"l_toe":[-20.08,88.12],"l_wrist":[109.07,-43.6],"neck":[-59.11,29.96],"pelvis":[116.32,6.89],"r_ankle":[-22.41,12.78],"r_elbow":[-58.42,-16.08],"r_knee":[20.07,23.4],"r_toe":[-19.25,-14.76]}},{"frame":8,"joints":{"chest":[-21.99,18.18],"head_top":[-8.36,-44.91],"l_ankle":[96.81,32.13],"l_elbow":[59.32,-21.23],"l_hand_tip":[126.57,75.83],"l_hip":[-40.79,-0.09],"l_knee":[74.53,54.41],"l_shoulder":[115.8,12.78],"l_toe":[95.37,48.52],"l_wrist":[-5.75,36.61],"neck":[105.44,73.85],"pelvis":[33.01,36.82],"r_ankle":[-57.37,-13.05],"r_toe":[89.1,11.66]}}],"version":1,"video":"video.mp4"}
 JSON
-expect 2 "scrambled.json: keyframes" -- "$VMOCAP" track "$V" --keys "$R/scrambled.json" --out "$R/r.json" --no-refine
+expect 2 "scrambled.json: keyframes" -- "$VMOCAP" track "$V" --keys "$R/scrambled.json" --out "$R/r.json" \
+  --mode planar --init template-ik --no-refine
 ! grep -q "InitGoogleLogging\|trust_region\|^[EWF][0-9]" "$TMP/stderr" || fail "glog printed: $(head -2 "$TMP/stderr")"

@@ -39,8 +39,10 @@ void TrackOptions::Check() const {
       << "constant_velocity_weight " << *constant_velocity_weight;
   VMOCAP_CHECK(!given_tracks || init == InitialTrajectoryKind::kTemplateIk)
       << "given_tracks replace template matching: template-ik only";
-  VMOCAP_CHECK(detections.empty() == (init != InitialTrajectoryKind::kDetector))
+  VMOCAP_CHECK((detections.empty() && !detections_later) ==
+               (init != InitialTrajectoryKind::kDetector))
       << "detections are the detector initial trajectory's input, and only its";
+  VMOCAP_CHECK(detections.empty() || !detections_later) << "detections or detections_later";
   detector.Check();
   if (detector_smoothing) detector_smoothing->Check();
   world.Check();

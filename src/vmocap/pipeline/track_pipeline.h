@@ -115,6 +115,9 @@ struct TrackOptions {
   // they are lifted (`detector.mode` is set from `mode`). The lifted trajectory is smoothed with
   // `detector_smoothing` (keyframes exact) before the refinement; unset: not smoothed.
   std::vector<LandmarkObservation> detections;
+  // kDetector with `detections` empty: returns them, called once after the keyframe fit, so that a
+  // caller can run the detector while the keyframes are fitted (vmocap track). Exceptions pass.
+  std::function<std::vector<LandmarkObservation>()> detections_later;
   DetectorTrajectoryOptions detector;
   std::optional<SmoothingOptions> detector_smoothing = SmoothingOptions{};
 

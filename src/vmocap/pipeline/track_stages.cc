@@ -222,11 +222,13 @@ InitialTrajectory DetectorInitialTrajectory(const FittedBody& body,
   DetectorTrajectoryOptions detector = options.detector;
   detector.mode = options.mode;
   DetectorTrajectoryStats stats;
+  const std::vector<LandmarkObservation> later =
+      options.detections_later ? options.detections_later() : std::vector<LandmarkObservation>{};
   Trajectory trajectory = DetectorTrajectory(body.model,
                                              camera,
                                              body.fit.keyframes,
                                              body.last_frame,
-                                             options.detections,
+                                             options.detections_later ? later : options.detections,
                                              exclude,
                                              detector,
                                              &stats);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "vmocap/core/error.h"
+#include "vmocap/core/parallel.h"
 #include "vmocap/trajectory/joint_limits_internal.h"
 #include "vmocap/trajectory/keyframe_fit3d_internal.h"
 #include "vmocap/trajectory/limb_symmetry.h"
@@ -337,25 +338,37 @@ void ChooseDepthSides(double height_m,
       ContinuityCost(pose_of(best), keyframe.frame, neighbours);
   const std::vector<Flip> flips = Flips();
   const int trial_iterations = std::min(max_iterations, kTrialIterations);
+  const int num_flips = static_cast<int>(flips.size());
   for (int round = 0; round < 4; ++round) {
+    // Every flip of `best` is tried, the even ones and the odd ones on two threads; the choice is
+    // made in flip order afterwards, as one thread would.
+    std::vector<std::optional<KeyframeState>> candidates(num_flips);
+    std::vector<double> costs(num_flips, 0);
+    const auto try_flips = [&](int first) {
+      for (int f = first; f < num_flips; f += 2) {
+        const Flip& flip = flips[f];
+        std::optional<BodyPose> pose = pose_of(best);
+        const bool lean = flip.front() == kLean;
+        for (Part part : flip) {
+          if (part == kLean) continue;
+          if (Excluded(keys.exclude, part) || (!lean && keyframe.depth[Index(part)])) pose.reset();
+          if (pose) pose = Mirrored(model, *pose, part, lean);
+        }
+        if (!pose) continue;
+        KeyframeState candidate = StateFromPose(*pose, best.facing);
+        costs[f] =
+            KeyframeCost(height_m, camera, in, keys.exclude, shape, &candidate, trial_iterations) +
+            ContinuityCost(pose_of(candidate), keyframe.frame, neighbours);
+        candidates[f] = candidate;
+      }
+    };
+    RunAtOnce([&] { try_flips(0); }, [&] { try_flips(1); });
     KeyframeState round_best = best;
     double round_cost = best_cost;
-    for (const Flip& flip : flips) {
-      std::optional<BodyPose> pose = pose_of(best);
-      const bool lean = flip.front() == kLean;
-      for (Part part : flip) {
-        if (part == kLean) continue;
-        if (Excluded(keys.exclude, part) || (!lean && keyframe.depth[Index(part)])) pose.reset();
-        if (pose) pose = Mirrored(model, *pose, part, lean);
-      }
-      if (!pose) continue;
-      KeyframeState candidate = StateFromPose(*pose, best.facing);
-      const double cost =
-          KeyframeCost(height_m, camera, in, keys.exclude, shape, &candidate, trial_iterations) +
-          ContinuityCost(pose_of(candidate), keyframe.frame, neighbours);
-      if (cost < round_cost - kMinGain) {
-        round_cost = cost;
-        round_best = candidate;
+    for (int f = 0; f < num_flips; ++f) {
+      if (candidates[f] && costs[f] < round_cost - kMinGain) {
+        round_cost = costs[f];
+        round_best = *candidates[f];
       }
     }
     if (round_cost >= best_cost - kMinGain) break;
