@@ -21,11 +21,12 @@ namespace fs = std::filesystem;
 void SetupDetect(CLI::App& app) {
   struct Args {
     std::string video, out, model = "full", frames;
+    double fps = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "detect", "Run MediaPipe Pose on every frame (headless chromium): detections.json");
-  cmd->add_option("video", args->video, "the video")->required();
+  AddVideoInput(cmd, &args->video, &args->fps);
   cmd->add_option("--out", args->out, "detections.json to write")->required();
   cmd->add_option("--model",
                   args->model,
@@ -39,7 +40,8 @@ void SetupDetect(CLI::App& app) {
     if (!args->frames.empty()) {
       std::tie(options.first_frame, options.last_frame) = ParseFrameRange(args->frames);
     }
-    VideoReader video(args->video);
+    const VideoSource source(args->video, args->fps);
+    VideoReader video(source);
     if (options.last_frame >= video.num_frames()) {
       throw InputError("command line",
                        "--frames",
@@ -47,7 +49,7 @@ void SetupDetect(CLI::App& app) {
                            std::to_string(video.num_frames()) + " frames (0.." +
                            std::to_string(video.num_frames() - 1) + ")");
     }
-    OutputFiles outputs({args->video});
+    OutputFiles outputs(InputsOf(source, {}));
     const fs::path out = outputs.Add(args->out, "--out");
     DetectTiming timing;
     const DetectionsFile detections = RunDetector(video, options, "vmocap detect", &timing);

@@ -2,13 +2,9 @@
 // (detect_run.h).
 #include "detect_run.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
@@ -19,54 +15,31 @@
 namespace vmocap::cli {
 namespace {
 
-// The run's progress on stderr: ProgressReporter's refreshed line on a terminal, else (a log, CI) a
-// line per stage and one every few seconds while detecting.
+// The run's progress on stderr: a line as each stage starts, and the frames detected through
+// ProgressReporter (a refreshed line on a terminal, a line every few seconds in a log).
 class DetectStatus {
  public:
-  explicit DetectStatus(std::string prefix)
-      : prefix_(std::move(prefix)),
-        terminal_(::isatty(STDERR_FILENO) && std::getenv("CI") == nullptr) {}
+  explicit DetectStatus(std::string prefix) : prefix_(std::move(prefix)) {}
 
   void Update(const std::string& stage, int done, int total) {
-    const auto now = std::chrono::steady_clock::now();
     if (stage != stage_) {
       reporter_.reset();
       stage_ = stage;
-      stage_start_ = now;
-      last_line_ = now;
-      if (stage == "detecting" && terminal_) {
+      if (stage == "detecting") {
+        std::fprintf(stderr, "%s: detecting %d frames\n", prefix_.c_str(), total);
         reporter_ = std::make_unique<ProgressReporter>(prefix_ + ": detecting", total);
       } else {
         std::fprintf(stderr, "%s: %s\n", prefix_.c_str(), stage.c_str());
       }
     }
-    if (stage != "detecting") return;
-    if (reporter_) {
-      reporter_->Update(done);
-    } else if (done == total || now - last_line_ >= std::chrono::seconds(5)) {
-      if (done == last_done_ || done == 0) return;
-      last_line_ = now;
-      last_done_ = done;
-      const double elapsed_s = std::chrono::duration<double>(now - stage_start_).count();
-      const double fps = elapsed_s > 0 ? done / elapsed_s : 0.0;
-      std::fprintf(stderr,
-                   "%s: detecting: %d/%d frames, %.1f fps, ETA %.0f s\n",
-                   prefix_.c_str(),
-                   done,
-                   total,
-                   fps,
-                   fps > 0 ? (total - done) / fps : 0.0);
-    }
+    if (reporter_) reporter_->Update(done);
   }
   void Finish() { reporter_.reset(); }
 
  private:
   std::string prefix_;
-  bool terminal_;
   std::unique_ptr<ProgressReporter> reporter_;
   std::string stage_;
-  std::chrono::steady_clock::time_point stage_start_, last_line_;
-  int last_done_ = -1;
 };
 
 // The signal that interrupted the run (SIGINT, SIGTERM), 0 while none has.

@@ -1,4 +1,5 @@
-// vmocap edit VIDEO [--keys keys.json] [--port N] [--host H]: the keyframe editor in the browser.
+// vmocap edit VIDEO [--fps F] [--keys keys.json] [--port N] [--host H]: the keyframe editor in the
+// browser.
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
@@ -21,26 +22,43 @@ namespace fs = std::filesystem;
 
 // Tracks with the library behind `vmocap track` (default options: template matching + IK initial
 // trajectory, gradient refinement, planar motion) and exports the BVH from the same result.
-editor::TrackOutput TrackWithPipeline(const fs::path& video,
+editor::TrackOutput TrackWithPipeline(const VideoSource& video,
                                       const KeysFile& keys,
                                       const TrackProgress& progress) {
   const TrackResult result = RunTrack(video, keys, "keys (editor)", TrackOptions{}, progress);
   editor::TrackOutput output;
   output.result = result.motion;
   output.bvh = ExportBvh(result.model, result.world.poses, result.motion.fps, BvhPoseFrame::kScene);
-  output.summary = result.summary;
+  output.summary = result.summary + "; " + FitQualityLine(result.fit_quality);
   return output;
+}
+
+// The keys file when --keys is not given: NAME.keys.json in the current folder (never beside the
+// video, in a folder the user may not own), NAME the video's stem or the images' folder's name.
+fs::path DefaultKeysPath(const fs::path& video) {
+  const fs::path normal = video.lexically_normal();
+  fs::path name = normal.has_filename() ? normal.stem() : normal.parent_path().filename();
+  if (normal.has_filename() && !fs::is_directory(normal) &&
+      name.string().find('%') != std::string::npos) {
+    name = normal.parent_path().filename();  // a pattern: its folder's name
+  }
+  if (name.empty() || name == "." || name == "..") name = "images";
+  return name.string() + ".keys.json";
 }
 
 void SetupEdit(CLI::App& app) {
   struct Args {
     std::string video, keys, host = "127.0.0.1";
     int port = 0;
+    double fps = 0;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("edit", "Keyframe editor in the browser (a local web server)");
-  cmd->add_option("video", args->video, "the video to place keyframes on")->required();
-  cmd->add_option("--keys", args->keys, "keys.json to edit (default: VIDEO's name + .keys.json)");
+  AddVideoInput(cmd, &args->video, &args->fps);
+  cmd->add_option("--keys",
+                  args->keys,
+                  "keys.json to edit and save (default: NAME.keys.json in the current folder, "
+                  "NAME the video's)");
   cmd->add_option("--port", args->port, "port to listen on (default: any free port)")
       ->check(CLI::Range(0, 65535));
   cmd->add_option(
@@ -48,8 +66,14 @@ void SetupEdit(CLI::App& app) {
       args->host,
       "address to bind (default 127.0.0.1; anything else exposes the editor to the network)");
   cmd->callback([args] {
-    fs::path keys = args->keys;
-    if (keys.empty()) keys = fs::path(args->video).replace_extension(".keys.json");
+    const fs::path keys = args->keys.empty() ? DefaultKeysPath(args->video) : fs::path(args->keys);
+    std::error_code ec;
+    const fs::path beside = fs::path(args->video).replace_extension(".keys.json");
+    if (args->keys.empty() && fs::exists(beside, ec) && !fs::equivalent(beside, keys, ec)) {
+      std::printf("vmocap edit: note: %s exists beside the video; --keys %s edits it\n",
+                  beside.c_str(),
+                  beside.c_str());
+    }
     // Stop on Ctrl-C or SIGTERM: a thread waits for the signal and stops the server cleanly.
     sigset_t stop_signals;
     sigemptyset(&stop_signals);
@@ -58,12 +82,19 @@ void SetupEdit(CLI::App& app) {
     pthread_sigmask(SIG_BLOCK, &stop_signals, nullptr);
     editor::EditorOptions options;
     options.video = args->video;
+    options.fps = args->fps;
     options.keys = keys;
     options.host = args->host;
     options.port = args->port;
-    editor::EditorServer server(options, TrackWithPipeline);
+    const double fps = args->fps;
+    editor::EditorServer server(
+        options, [fps](const fs::path& video, const KeysFile& keys, const TrackProgress& progress) {
+          return TrackWithPipeline(VideoSource(video, fps), keys, progress);
+        });
     std::printf("vmocap edit: serving %s\n", server.url().c_str());
-    std::printf("vmocap edit: keys file %s (Ctrl-C to stop)\n", fs::absolute(keys).c_str());
+    std::printf("vmocap edit: saving keyframes to %s (%s; --keys chooses) - Ctrl-C to stop\n",
+                fs::absolute(keys).lexically_normal().c_str(),
+                fs::exists(keys, ec) ? "it exists: its keyframes are loaded" : "a new file");
     std::fflush(stdout);
     std::thread waiter([&server, stop_signals] {
       int signal = 0;

@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 struct PointsArguments {
   std::string video, keys, out, points, overlay, truth, refresh = "keyframe", tracker = "model",
                                                         mode = "planar";
+  double fps = 0;
   int threads = kMaxTrackThreads;
 };
 
@@ -56,7 +57,8 @@ void RunPoints(const PointsArguments& args) {
                      "(expected --tracker model with --mode 3d)");
   }
   // Every output is checked before the work and staged: all of them appear, or none.
-  OutputFiles outputs({args.video, args.keys, args.truth});
+  const VideoSource source(args.video, args.fps);
+  OutputFiles outputs(InputsOf(source, {args.keys, args.truth}));
   const fs::path out = outputs.Add(args.out, "--out");
   const fs::path overlay = args.overlay.empty() ? "" : outputs.Add(args.overlay, "--overlay");
   const KeysFile keys = ReadKeysFile(args.keys);
@@ -76,7 +78,7 @@ void RunPoints(const PointsArguments& args) {
   std::optional<MotionFile> truth;
   if (!args.truth.empty()) truth = ReadMotionFile(args.truth);  // read before the long work
 
-  VideoReader video(args.video);
+  VideoReader video(source);
   TracksFile file;
   file.video = args.video;
   file.width = video.width();
@@ -100,7 +102,7 @@ void RunPoints(const PointsArguments& args) {
     file.tracks = TrackPoints(video, keys, points, options, args.keys);
   } else if (args.tracker == "model") {
     StageProgress progress;
-    TrackResult result = RunTrack(args.video, keys, args.keys, track_options, progress.Callback());
+    TrackResult result = RunTrack(source, keys, args.keys, track_options, progress.Callback());
     progress.Finish();
     VMOCAP_CHECK(result.tracks.has_value());
     file.tracks = std::move(*result.tracks);
@@ -149,7 +151,7 @@ void SetupPoints(CLI::App& app) {
   auto args = std::make_shared<PointsArguments>();
   CLI::App* command = app.add_subcommand(
       "points", "Track the head, hands and feet by template matching (writes tracks.json)");
-  command->add_option("video", args->video, "Input video")->required();
+  AddVideoInput(command, &args->video, &args->fps);
   command->add_option("--keys", args->keys, "Keyframes (keys.json)")->required();
   command->add_option("--out", args->out, "Output tracks.json")->required();
   command->add_option("--points",

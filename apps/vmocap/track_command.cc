@@ -27,6 +27,9 @@
 namespace vmocap::cli {
 namespace {
 
+// --suggest-keyframes: how many frames, at least how far from a keyframe and from each other.
+constexpr int kSuggestions = 3, kSuggestionSpacing = 10;
+
 void SetupTrack(CLI::App& app) {
   struct Args {
     std::string video, keys, out, init = "template-ik", mode = "planar", bvh, overlay;
@@ -35,13 +38,14 @@ void SetupTrack(CLI::App& app) {
     bool foot_lock = false, smooth = false;
     double smooth_hz = SmoothingOptions{}.cutoff_hz;
     int threads = kMaxTrackThreads;
+    double fps = 0;
     double height_m = KeyframeFitOptions{}.nominal_height_m;
     std::optional<double> fov_deg;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd =
       app.add_subcommand("track", "Measure the motion in VIDEO from the keyframes in keys.json");
-  cmd->add_option("video", args->video, "input video")->required();
+  AddVideoInput(cmd, &args->video, &args->fps);
   cmd->add_option("--keys", args->keys, "keyframes (keys.json)")->required();
   cmd->add_option("--out", args->out, "result.json to write")->required();
   cmd->add_option(
@@ -157,7 +161,8 @@ void SetupTrack(CLI::App& app) {
       options.smoothing = SmoothingOptions{args->smooth_hz};
     if (!args->frames.empty()) options.output_frames = ParseFrameRange(args->frames, "--frames");
     // Every output is checked before the work and staged: all of them appear, or none.
-    OutputFiles outputs({args->video, args->keys, args->detections});
+    const VideoSource source(args->video, args->fps);
+    OutputFiles outputs(InputsOf(source, {args->keys, args->detections}));
     auto output = [&](const std::string& path, const std::string& option) {
       return path.empty() ? std::filesystem::path() : outputs.Add(path, option);
     };
@@ -167,7 +172,7 @@ void SetupTrack(CLI::App& app) {
     const std::filesystem::path csv = output(args->csv, "--csv");
     const KeysFile keys = ReadKeysFile(args->keys);
     if (options.init == InitialTrajectoryKind::kDetector) {
-      VideoReader video(args->video);
+      VideoReader video(source);
       if (!args->detections.empty()) {
         options.detections =
             ObservationsOf(ReadDetectionsFile(args->detections), args->detections, video);
@@ -183,8 +188,7 @@ void SetupTrack(CLI::App& app) {
       }
     }
     StageProgress progress;
-    const TrackResult result =
-        RunTrack(args->video, keys, args->keys, options, progress.Callback());
+    const TrackResult result = RunTrack(source, keys, args->keys, options, progress.Callback());
     progress.Finish();
     WriteFileAtomically(out, MotionToJson(result.motion));
     if (!bvh.empty()) {
@@ -199,7 +203,7 @@ void SetupTrack(CLI::App& app) {
     if (!overlay.empty()) {
       ProgressReporter overlay_progress("overlay",
                                         static_cast<int>(result.trajectory.poses.size()));
-      WriteOverlayVideo(args->video,
+      WriteOverlayVideo(source,
                         overlay,
                         result.model,
                         result.camera,
@@ -209,6 +213,7 @@ void SetupTrack(CLI::App& app) {
     }
     outputs.Commit();
     std::cerr << "vmocap track: " << result.summary << "\n";
+    std::cerr << "vmocap track: " << FitQualityLine(result.fit_quality) << "\n";
     if (const auto& d = result.detector) {
       std::fprintf(
           stderr,
@@ -226,8 +231,13 @@ void SetupTrack(CLI::App& app) {
       // ranking the editor's strip shows.
       std::vector<int> keyframes;
       for (const Keyframe& k : keys.keyframes) keyframes.push_back(k.frame);
+      const std::vector<int> suggested =
+          SuggestKeyframes(result.motion, keyframes, kSuggestions, kSuggestionSpacing);
       std::cout << "suggested keyframes:";
-      for (int frame : SuggestKeyframes(result.motion, keyframes, 3, 10)) std::cout << " " << frame;
+      for (int frame : suggested) std::cout << " " << frame;
+      if (suggested.empty()) {
+        std::cout << " none: " << WhyNoSuggestion(result.motion, keyframes, kSuggestionSpacing);
+      }
       std::cout << "\n";
     }
   });

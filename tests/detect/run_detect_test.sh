@@ -47,8 +47,9 @@ echo "vmocap detect $VIDEO --frames $FRAMES --model lite"
 "$VMOCAP" detect "$VIDEO" --out "$WORK/detections.json" --model lite --frames "$FRAMES" 2>"$WORK/stderr1.txt" || {
   cat "$WORK/stderr1.txt"; echo "FAIL: vmocap detect failed"; exit 1; }
 cat "$WORK/stderr1.txt"
-# Progress reaches stderr even though it is not a terminal here.
-grep -q "detecting: .* frames, .* fps, ETA" "$WORK/stderr1.txt" || { echo "FAIL: no progress on stderr"; exit 1; }
+# Progress reaches stderr even though it is not a terminal here (the frame counts every few seconds:
+# not in a run this short).
+grep -q "vmocap detect: detecting [0-9]* frames" "$WORK/stderr1.txt" || { echo "FAIL: no progress on stderr"; exit 1; }
 node "$HERE/compare_detections.mjs" "$WORK/detections.json" "$TRUTH" --min-found 1 "${LIMITS[@]}"
 node -e '
   const d = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));

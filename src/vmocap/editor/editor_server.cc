@@ -86,7 +86,7 @@ json Point(const Eigen::Vector2d& p) { return json::array({p.x(), p.y()}); }
 struct EditorServer::Impl {
   Impl(EditorOptions options_in, TrackRunner runner)
       : options(std::move(options_in)),
-        frames(options.video, options.frame_cache_bytes),
+        frames(VideoSource(options.video, options.fps), options.frame_cache_bytes),
         keys(options.keys, options.video, frames.num_frames()),
         job(std::move(runner)),
         model(BodyDimensions::ForHeight(kModelHeightM)) {}
@@ -136,7 +136,7 @@ json EditorServer::Impl::Info() const {
   const auto default_pixels = DefaultLandmarks(model, camera);
   for (int l = 0; l < kNumLandmarks; ++l)
     defaults[LandmarkName(LandmarkAt(l))] = Point(default_pixels[l]);
-  return {{"video", options.video.filename().string()},
+  return {{"video", frames.name()},
           {"video_path", fs::absolute(options.video).string()},
           {"keys_path", fs::absolute(options.keys).string()},
           {"width", frames.width()},
@@ -345,7 +345,7 @@ void EditorServer::Impl::Routes() {
               {"has_bvh", !output->bvh.empty()}});
   });
 
-  const std::string stem = options.video.stem().string();
+  const std::string stem = fs::path(frames.name()).stem().string();
   server.Get("/api/export/result.json", [this, stem](const Request&, Response& res) {
     const auto output = job.output();
     if (!output) return SendError(res, 404, "no tracking result yet: run Track first");

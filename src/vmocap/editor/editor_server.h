@@ -30,7 +30,8 @@ namespace vmocap::editor {
 
 // How to start the editor.
 struct EditorOptions {
-  std::filesystem::path video;           // the edited video
+  std::filesystem::path video;           // the edited video (file, image folder or pattern)
+  double fps = 0;                        // images' frame rate (VideoSource::fps); 0 for a video
   std::filesystem::path keys;            // keys.json: read when present, written by Save
   std::string host = "127.0.0.1";        // interface to bind; loopback unless the user asks
   int port = 0;                          // 0: any free port

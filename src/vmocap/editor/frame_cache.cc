@@ -13,7 +13,7 @@ constexpr int kJpegQuality =
     92;  // high enough that edges the user aligns landmarks with stay crisp
 }  // namespace
 
-FrameCache::FrameCache(const std::filesystem::path& video, std::size_t budget_bytes)
+FrameCache::FrameCache(const VideoSource& video, std::size_t budget_bytes)
     : reader_(video), budget_bytes_(budget_bytes) {}
 
 std::shared_ptr<const std::string> FrameCache::Jpeg(int index) {

@@ -18,12 +18,13 @@ namespace vmocap::editor {
 class FrameCache {
  public:
   // Opens `video` (InputError when unreadable); keeps at most about `budget_bytes` of JPEG data.
-  FrameCache(const std::filesystem::path& video, std::size_t budget_bytes);
+  FrameCache(const VideoSource& video, std::size_t budget_bytes);
 
   int num_frames() const { return reader_.num_frames(); }
   int width() const { return reader_.width(); }
   int height() const { return reader_.height(); }
   double fps() const { return reader_.fps(); }
+  std::string name() const { return reader_.name(); }  // VideoReader::name
 
   // Returns the JPEG bytes of frame `index` (0 <= index < num_frames(), checked).
   std::shared_ptr<const std::string> Jpeg(int index);

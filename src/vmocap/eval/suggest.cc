@@ -93,4 +93,26 @@ std::vector<int> SuggestKeyframes(const MotionFile& result,
   return chosen;
 }
 
+std::string WhyNoSuggestion(const MotionFile& result,
+                            const std::vector<int>& keyframes,
+                            int min_spacing) {
+  bool rated = false, eligible = false;
+  for (const MotionFrame& f : result.frames) {
+    if (!f.confidence && !f.residual) continue;
+    rated = true;
+    eligible = eligible || std::all_of(keyframes.begin(), keyframes.end(), [&](int k) {
+                 return std::abs(k - f.frame) >= min_spacing;
+               });
+  }
+  if (!rated) return "the result has no per-frame confidence or residual to rank the frames by";
+  const std::string spacing = std::to_string(min_spacing);
+  if (!eligible) {
+    return "every frame is within " + std::to_string(min_spacing - 1) +
+           " frames of a keyframe (a suggestion is at least " + spacing +
+           " from one): the clip is short or keyed densely";
+  }
+  return "every frame at least " + spacing +
+         " frames from a keyframe is fully confident (confidence 1, or no residual)";
+}
+
 }  // namespace vmocap

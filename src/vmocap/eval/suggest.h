@@ -2,6 +2,7 @@
 // method trusts least.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "vmocap/core/motion_files.h"
@@ -17,5 +18,11 @@ std::vector<int> SuggestKeyframes(const MotionFile& result,
                                   const std::vector<int>& keyframes,
                                   int count,
                                   int min_spacing);
+
+// Returns why SuggestKeyframes(result, keyframes, count, min_spacing) suggests nothing, e.g. "every
+// frame is within 9 frames of a keyframe (a suggestion is at least 10 from one)"; for the user.
+std::string WhyNoSuggestion(const MotionFile& result,
+                            const std::vector<int>& keyframes,
+                            int min_spacing);
 
 }  // namespace vmocap

@@ -52,5 +52,20 @@ TEST(SuggestKeyframes, NothingToSuggestWithoutFigures) {
   EXPECT_TRUE(SuggestKeyframes(MotionFile{}, {}, 3, 1).empty());
 }
 
+TEST(SuggestKeyframes, WhyNoSuggestionSaysWhatIsMissing) {
+  EXPECT_NE(WhyNoSuggestion(WithConfidence({-1, -1, -1}), {}, 1).find("no per-frame confidence"),
+            std::string::npos);
+  // Frames 10..30 keyed at 10, 20, 30: none is 10 frames from a keyframe.
+  const MotionFile poor = WithConfidence(std::vector<double>(21, 0.5));
+  EXPECT_TRUE(SuggestKeyframes(poor, {10, 20, 30}, 3, 10).empty());
+  EXPECT_EQ(WhyNoSuggestion(poor, {10, 20, 30}, 10),
+            "every frame is within 9 frames of a keyframe (a suggestion is at least 10 from one): "
+            "the clip is short or keyed densely");
+  // Fully confident frames far from the keyframes.
+  const MotionFile sure = WithConfidence(std::vector<double>(21, 1.0));
+  EXPECT_TRUE(SuggestKeyframes(sure, {10, 30}, 3, 2).empty());
+  EXPECT_NE(WhyNoSuggestion(sure, {10, 30}, 2).find("fully confident"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace vmocap

@@ -144,7 +144,7 @@ void DrawModelOverlay(const BodyModel& model,
   }
 }
 
-void WriteOverlayVideo(const std::filesystem::path& video_path,
+void WriteOverlayVideo(const VideoSource& video_path,
                        const std::filesystem::path& out,
                        const BodyModel& model,
                        const PinholeCamera& camera,

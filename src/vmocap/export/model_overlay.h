@@ -11,6 +11,7 @@
 #include "vmocap/body/motion.h"
 #include "vmocap/core/camera.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/video/video_io.h"
 
 namespace vmocap {
 
@@ -27,7 +28,7 @@ void DrawModelOverlay(const BodyModel& model,
 // Writes `out` (mp4, atomically): the frames `trajectory` covers, read from `video` one at a time,
 // with the model drawn over them and the keyframes of `keys` marked. `progress(done, total)` after
 // each frame.
-void WriteOverlayVideo(const std::filesystem::path& video,
+void WriteOverlayVideo(const VideoSource& video,
                        const std::filesystem::path& out,
                        const BodyModel& model,
                        const PinholeCamera& camera,

@@ -141,7 +141,7 @@ PinholeCamera CameraFor(const KeysFile& keys,
   return camera;
 }
 
-TrackResult RunTrack(const std::filesystem::path& video_path,
+TrackResult RunTrack(const VideoSource& video_path,
                      const KeysFile& keys,
                      const std::string& keys_path,
                      const TrackOptions& options,
@@ -227,7 +227,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
   if (matched && !rematch) tracks = std::move(matched->tracks);
 
   report(TrackStage::kOutput, 0, 1);
-  TrackResult result = MakeTrackResult(video_path.filename().string(),
+  TrackResult result = MakeTrackResult(video.name(),
                                        video.fps(),
                                        std::move(body),
                                        camera,
@@ -235,6 +235,7 @@ TrackResult RunTrack(const std::filesystem::path& video_path,
                                        std::move(tracks),
                                        output_options);
   result.detector = initial.detector;
+  result.fit_quality = AssessFit(result.fit, keys, options.mode);
   report(TrackStage::kOutput, 1, 1);
   return result;
 }

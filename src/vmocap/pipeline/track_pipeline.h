@@ -26,8 +26,10 @@
 #include "vmocap/refine/refine_trajectory.h"
 #include "vmocap/track/template_tracker.h"
 #include "vmocap/trajectory/detector_trajectory.h"
+#include "vmocap/trajectory/fit_quality.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
+#include "vmocap/video/video_io.h"
 #include "vmocap/world/smoothing.h"
 #include "vmocap/world/world_motion.h"
 
@@ -150,7 +152,8 @@ struct TrackResult {
   WorldMotion world;
   // kDetector: how the detector's landmarks were lifted onto the model.
   std::optional<DetectorTrajectoryStats> detector;
-  std::string summary;  // one line for the user
+  std::string summary;     // one line for the user
+  FitQuality fit_quality;  // the keyframe fit's RMS against the body's height, and its worst
 };
 
 // Runs the track job on `video` with keyframes `keys` (read from `keys_path`, named in errors),
@@ -158,7 +161,7 @@ struct TrackResult {
 // unreadable video, a keyframe at or beyond the video's end, a keyframe with too few landmarks to
 // fit, a tracked point whose landmarks no keyframe gives, output_frames outside the tracked frames
 // (checked before any work).
-TrackResult RunTrack(const std::filesystem::path& video,
+TrackResult RunTrack(const VideoSource& video,
                      const KeysFile& keys,
                      const std::string& keys_path,
                      const TrackOptions& options = {},

@@ -369,7 +369,8 @@ TrackResult MakeTrackResult(const std::string& video_name,
                      std::move(tracks),
                      std::move(world),
                      std::nullopt,
-                     summary};
+                     summary,
+                     FitQuality{}};  // RunTrack assesses the fit against the keys
 }
 
 }  // namespace vmocap

@@ -1,31 +1,123 @@
-// Streaming video reading and atomic MP4 writing over OpenCV's videoio (video_io.h).
+// Streaming video and image sequence reading, atomic MP4 writing over OpenCV's videoio
+// (video_io.h).
 #include "vmocap/video/video_io.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <optional>
+#include <vector>
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
+#include "vmocap/video/image_sequence.h"
+#include "vmocap/video/video_io_internal.h"
 
 namespace vmocap {
 namespace fs = std::filesystem;
 
+namespace {
+
+// Reads the frames of an image sequence, checking that they share one size and decode.
+struct ImageFrames {
+  ImageSequence sequence;
+
+  void Read(int index, int width, int height, const fs::path& shown, cv::Mat* frame) const {
+    const fs::path& file = sequence.files[index];
+    *frame = cv::imread(file.string(), cv::IMREAD_COLOR);
+    if (frame->empty()) {
+      throw InputError(shown.string(), file.filename().string(), "cannot be decoded as an image");
+    }
+    if (width > 0 && (frame->cols != width || frame->rows != height)) {
+      throw InputError(shown.string(),
+                       file.filename().string(),
+                       "is " + std::to_string(frame->cols) + "x" + std::to_string(frame->rows) +
+                           ", expected the first image's size " + std::to_string(width) + "x" +
+                           std::to_string(height) + " (one size for every frame)");
+    }
+  }
+};
+
+void CheckFrameSize(const fs::path& path, int width, int height) {
+  if (width > kMaxVideoSidePx || height > kMaxVideoSidePx) {
+    throw InputError(path.string(),
+                     "",
+                     std::to_string(width) + "x" + std::to_string(height) +
+                         " frames are larger than the limit of " + std::to_string(kMaxVideoSidePx) +
+                         " px a side (docs/FORMATS.md)");
+  }
+}
+
+}  // namespace
+
+FrameTiming MeasureFrameTiming(const std::vector<double>& times_ms, double fps) {
+  FrameTiming timing;
+  std::vector<double> steps;
+  for (size_t i = 1; i < times_ms.size(); ++i) {
+    if (times_ms[i] > times_ms[i - 1]) steps.push_back(times_ms[i] - times_ms[i - 1]);
+  }
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 10, steps.end());
+    timing.fast_fps = 1000 / steps[steps.size() / 10];
+  }
+  for (size_t i = 1; i < times_ms.size(); ++i) {
+    if (!(times_ms[i] > 0)) continue;
+    const double off = (times_ms[i] - times_ms[0]) * fps / 1000 - static_cast<double>(i);
+    if (std::abs(off) >= 0.5) {
+      timing.off_beat_frame = static_cast<int>(i);
+      timing.off_beat_frames = off;
+      break;
+    }
+  }
+  return timing;
+}
+
 struct VideoReader::Impl {
   cv::VideoCapture capture;
   int next_index = 0;  // the frame the next capture.read() returns
+  std::optional<ImageFrames> images;
 };
 
-VideoReader::VideoReader(const fs::path& path) : path_(path), impl_(std::make_unique<Impl>()) {
+VideoReader::VideoReader(const VideoSource& source)
+    : path_(source.path), impl_(std::make_unique<Impl>()) {
+  const fs::path& path = source.path;
+  if (source.fps != 0 && !(source.fps > 0 && source.fps <= kMaxFps)) {
+    throw InputError("command line", "--fps", "expected a frame rate above 0 and at most 1000");
+  }
+  if (IsImageSequence(path)) {
+    if (source.fps == 0) {
+      throw InputError(
+          path.string(), "--fps", "images carry no frame rate: give it with --fps (e.g. --fps 30)");
+    }
+    impl_->images = ImageFrames{ListImageSequence(path)};
+    fps_ = source.fps;
+    num_frames_ = static_cast<int>(impl_->images->sequence.files.size());
+    cv::Mat frame;
+    for (int i = 0; i < num_frames_; ++i) {
+      impl_->images->Read(i, width_, height_, path, &frame);
+      if (i == 0) {
+        width_ = frame.cols;
+        height_ = frame.rows;
+        CheckFrameSize(path, width_, height_);
+      }
+    }
+    return;
+  }
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
   if (!fs::exists(status)) throw InputError(path.string(), "", "no such video file");
   // FFmpeg would wait forever on a FIFO with no writer, and a device has no end.
   if (!fs::is_regular_file(status)) {
+    throw InputError(
+        path.string(), "", "is a device, FIFO or socket, expected a regular video file");
+  }
+  if (source.fps != 0) {
     throw InputError(path.string(),
-                     "",
-                     fs::is_directory(status)
-                         ? "is a folder, expected a video file"
-                         : "is a device, FIFO or socket, expected a regular video file");
+                     "--fps",
+                     "is a video file, which has its own frame rate: --fps is for a folder or a "
+                     "pattern of images");
   }
   if (!impl_->capture.open(path.string(), cv::CAP_FFMPEG) || !impl_->capture.isOpened()) {
     throw InputError(
@@ -34,24 +126,32 @@ VideoReader::VideoReader(const fs::path& path) : path_(path), impl_(std::make_un
   width_ = static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_WIDTH));
   height_ = static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_HEIGHT));
   fps_ = impl_->capture.get(cv::CAP_PROP_FPS);
-  if (!(fps_ > 0 && fps_ < 1000)) fps_ = 30.0;
+  if (!(fps_ > 0 && fps_ < kMaxFps)) fps_ = 30.0;
   // Checked before the frames are counted (decoded).
-  if (width_ > kMaxVideoSidePx || height_ > kMaxVideoSidePx) {
-    throw InputError(path.string(),
-                     "",
-                     std::to_string(width_) + "x" + std::to_string(height_) +
-                         " frames are larger than the limit of " + std::to_string(kMaxVideoSidePx) +
-                         " px a side (docs/FORMATS.md)");
-  }
-  num_frames_ = static_cast<int>(impl_->capture.get(cv::CAP_PROP_FRAME_COUNT));
+  CheckFrameSize(path, width_, height_);
   // Containers' frame counts are estimates; count by decoding once (cheap next to tracking) so that
-  // range checks on keyframes are exact.
-  cv::Mat frame;
-  int counted = 0;
-  while (impl_->capture.grab()) ++counted;
-  num_frames_ = counted;
+  // range checks on keyframes are exact. The timestamps tell a variable frame rate.
+  std::vector<double> times_ms;
+  while (impl_->capture.grab()) times_ms.push_back(impl_->capture.get(cv::CAP_PROP_POS_MSEC));
+  num_frames_ = static_cast<int>(times_ms.size());
   if (num_frames_ == 0 || width_ <= 0 || height_ <= 0) {
     throw InputError(path.string(), "", "holds no decodable video frames");
+  }
+  const FrameTiming timing = MeasureFrameTiming(times_ms, fps_);
+  if (timing.off_beat_frame >= 0) {
+    char problem[400];
+    std::snprintf(problem,
+                  sizeof problem,
+                  "has a variable frame rate: frame %d is shown at %.0f ms, %+.1f frames off its "
+                  "time at the video's nominal %.4g fps (vmocap needs one frame every 1/fps s). "
+                  "Convert it to a constant rate first, e.g. ffmpeg -i %s -r %.0f constant.mp4",
+                  timing.off_beat_frame,
+                  times_ms[timing.off_beat_frame] - times_ms[0],
+                  timing.off_beat_frames,
+                  fps_,
+                  path.filename().string().c_str(),
+                  std::round(std::min(timing.fast_fps, kMaxFps)));
+    throw InputError(path.string(), "", problem);
   }
   impl_->capture.open(path.string(), cv::CAP_FFMPEG);
   impl_->next_index = 0;
@@ -59,11 +159,26 @@ VideoReader::VideoReader(const fs::path& path) : path_(path), impl_(std::make_un
 
 VideoReader::~VideoReader() = default;
 
+std::vector<fs::path> InputFiles(const VideoSource& source) {
+  if (IsImageSequence(source.path)) return ListImageSequence(source.path).files;
+  return {source.path};
+}
+
+std::string VideoReader::name() const {
+  const fs::path normal = path_.lexically_normal();
+  if (normal.has_filename()) return normal.filename().string();
+  return normal.parent_path().filename().string();  // a folder given as "imgs/"
+}
+
 void VideoReader::Read(int index, cv::Mat* frame) {
   if (index < 0 || index >= num_frames_) {
     throw InputError(path_.string(),
                      "frame " + std::to_string(index),
                      "beyond the video (expected 0.." + std::to_string(num_frames_ - 1) + ")");
+  }
+  if (impl_->images) {
+    impl_->images->Read(index, width_, height_, path_, frame);
+    return;
   }
   if (index != impl_->next_index) {
     // Seeking by frame index is not exact in every container: reopen and decode forward from the
