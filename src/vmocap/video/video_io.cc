@@ -62,13 +62,24 @@ FrameTiming MeasureFrameTiming(const std::vector<double>& times_ms, double fps) 
     std::nth_element(steps.begin(), steps.begin() + steps.size() / 10, steps.end());
     timing.fast_fps = 1000 / steps[steps.size() / 10];
   }
-  for (size_t i = 1; i < times_ms.size(); ++i) {
-    if (!(times_ms[i] > 0)) continue;
-    const double off = (times_ms[i] - times_ms[0]) * fps / 1000 - static_cast<double>(i);
-    if (std::abs(off) >= 0.5) {
-      timing.off_beat_frame = static_cast<int>(i);
-      timing.off_beat_frames = off;
-      break;
+  // Each frame's time against the constant rate's, in frames, measured from their median: a
+  // constant offset of every timestamp (a stream starting late) is no variable rate.
+  std::vector<std::pair<int, double>> offsets;
+  for (size_t i = 0; i < times_ms.size(); ++i) {
+    if (i > 0 && !(times_ms[i] > 0)) continue;
+    offsets.emplace_back(static_cast<int>(i), times_ms[i] * fps / 1000 - static_cast<double>(i));
+  }
+  if (offsets.empty()) return timing;
+  std::vector<double> sorted;
+  for (const auto& [frame, off] : offsets) sorted.push_back(off);
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  for (const auto& [frame, off] : offsets) {
+    const double d = off - median;
+    if (std::abs(d) >= 0.5 &&
+        (timing.off_beat_frame < 0 || std::abs(d) > std::abs(timing.off_beat_frames))) {
+      timing.off_beat_frame = frame;
+      timing.off_beat_frames = d;
     }
   }
   return timing;

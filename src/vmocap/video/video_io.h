@@ -36,9 +36,9 @@ class VideoReader {
   // Opens `source`; throws InputError naming the path (and --fps for a missing or unwanted frame
   // rate) when it is missing, not a regular file (a FIFO or device would never end), not a
   // readable video, has frames above kMaxVideoSidePx, or a variable frame rate (a frame shown half
-  // a frame or more away from a constant rate's time, by the container's timestamps: the message
-  // says how to convert it). An image sequence must also run without a gap in its numbers and
-  // have images of one size (every image is decoded once here; image_sequence.h).
+  // a frame or more from a constant rate's time, by the container's timestamps: the message says
+  // how to convert it). An image sequence must also run without a gap in its numbers and have
+  // images of one size (every image is decoded once here; image_sequence.h).
   explicit VideoReader(const VideoSource& source);
   ~VideoReader();
   VideoReader(const VideoReader&) = delete;

@@ -7,8 +7,9 @@ namespace vmocap {
 
 // How a video's frames' timestamps depart from its nominal frame rate.
 struct FrameTiming {
-  // The first frame shown half a frame or more from the time a constant rate gives it (frame 0's
-  // time plus i / fps), -1 when there is none (a constant frame rate).
+  // The frame shown farthest from the time a constant rate gives it (i / fps plus the median
+  // offset of all frames), when that is half a frame or more; -1 when there is none (a constant
+  // frame rate).
   int off_beat_frame = -1;
   double off_beat_frames = 0;  // how far from it, in frames (+: late)
   // The rate of the video's quicker stretches: 1000 / the lower decile of the times between

@@ -170,7 +170,7 @@ TEST(Video, ImageSequenceErrorsNameTheProblem) {
   fs::remove_all(dir);
 }
 
-TEST(Video, FrameTimingFindsTheFirstOffBeatFrame) {
+TEST(Video, FrameTimingFindsTheFarthestOffBeatFrame) {
   // Constant 30 fps with millisecond rounding, the last two frames without a timestamp: on the
   // beat.
   std::vector<double> times;
@@ -178,19 +178,26 @@ TEST(Video, FrameTimingFindsTheFirstOffBeatFrame) {
   times.push_back(0);
   times.push_back(0);
   EXPECT_EQ(MeasureFrameTiming(times, 30).off_beat_frame, -1);
-  // 30 fps, then 15 fps from frame 30: frame 31 is a frame late.
+  // Every timestamp 50 ms late (a stream starting late): on the beat.
+  std::vector<double> late;
+  for (int i = 0; i < 30; ++i) late.push_back(50 + 1000.0 * i / 30);
+  EXPECT_EQ(MeasureFrameTiming(late, 30).off_beat_frame, -1);
+  // 30 fps, then 15 fps from frame 30: the last frame is 29 frames late.
   times.clear();
   for (int i = 0; i < 60; ++i)
     times.push_back(i < 30 ? 1000.0 * i / 30 : 1000 + 1000.0 * (i - 30) / 15);
   FrameTiming timing = MeasureFrameTiming(times, 30);
-  EXPECT_EQ(timing.off_beat_frame, 31);
-  EXPECT_NEAR(timing.off_beat_frames, 1.0, 1e-9);
+  EXPECT_EQ(timing.off_beat_frame, 59);
+  EXPECT_NEAR(timing.off_beat_frames, 29.0, 1e-9);
   EXPECT_NEAR(timing.fast_fps, 30, 1e-9);
-  // One dropped frame at 25 fps; timestamps of 25 fps at a nominal 30 (late frames).
-  EXPECT_EQ(MeasureFrameTiming({0, 40, 80, 160, 200}, 25).off_beat_frame, 3);
-  timing = MeasureFrameTiming({0, 40, 80, 120}, 30);
-  EXPECT_EQ(timing.off_beat_frame, 3);
-  EXPECT_NEAR(timing.off_beat_frames, 0.6, 1e-9);
+  // One dropped frame at 25 fps (frames 0-2 early against the median); timestamps of 25 fps at a
+  // nominal 30: the ends are off, the earliest of equals reported.
+  timing = MeasureFrameTiming({0, 40, 80, 160, 200, 240, 280}, 25);
+  EXPECT_EQ(timing.off_beat_frame, 0);
+  EXPECT_NEAR(timing.off_beat_frames, -1.0, 1e-9);
+  timing = MeasureFrameTiming({0, 40, 80, 120, 160, 200, 240}, 30);
+  EXPECT_EQ(timing.off_beat_frame, 0);
+  EXPECT_NEAR(timing.off_beat_frames, -0.6, 1e-9);
   EXPECT_EQ(MeasureFrameTiming({0, 0, 0, 0}, 30).off_beat_frame, -1);
 }
 
