@@ -38,6 +38,14 @@ expect 2 "detect.html: the detector's page is missing" -- \
 touch "$TMP/assets_without_package/"{detect.html,detect.js,pose_detector.js}
 expect 2 "pose.js: the npm package @mediapipe/pose is not installed: .*npm ci" -- \
   env VMOCAP_CHROMIUM=/bin/true VMOCAP_DETECT_DIR="$TMP/assets_without_package" "$VMOCAP" detect "$V" --out "$OUT"
+# A folder of images is a video too (with --fps): it opens, and the run then needs chromium.
+if command -v ffmpeg >/dev/null; then
+  mkdir -p "$TMP/imgs"
+  ffmpeg -v error -i "$V" "$TMP/imgs/%03d.png"
+  expect 2 "imgs: --fps: images carry no frame rate" -- "$VMOCAP" detect "$TMP/imgs" --out "$OUT"
+  expect 2 "/nonexistent/chromium: chromium is not installed there" -- \
+    env VMOCAP_CHROMIUM=/nonexistent/chromium "$VMOCAP" detect "$TMP/imgs/%03d.png" --fps 30 --out "$OUT"
+fi
 [[ ! -e $OUT ]] || { echo "FAIL: a failed run wrote $OUT"; failures=$((failures + 1)); }
 
 echo "detect_cli: $passes passed, $failures failed"
