@@ -33,3 +33,10 @@ else
   echo "FAIL: vmocap synth for the bench cases"
   failures=$((failures + 1))
 fi
+
+# --init auto without the detector: template-ik, said on stderr.
+if [[ -f $TMP/renders/walk/video.mp4 ]]; then
+  expect 0 "the pose detector is not installed, so the initial trajectory is template-ik .*chromium" -- \
+    "$VMOCAP" track "$TMP/renders/walk/video.mp4" --keys "$TMP/renders/walk/keys.json" --out "$TMP/auto.json" \
+    --no-refine
+fi

@@ -11,6 +11,11 @@ passes=0
 # shellcheck source=../cli/expect.sh
 source "$(dirname "${BASH_SOURCE[0]}")/expect.sh"
 
+# `vmocap track`'s default --init auto runs the detector (chromium) where it is installed; these cases
+# test everything else, so they see no chromium and fall back to template-ik (tests/detect runs the
+# detector itself).
+export VMOCAP_CHROMIUM=/nonexistent/chromium
+
 # A tiny valid result/truth pair.
 python3 - "$TMP" <<'PY'
 import json, sys

@@ -202,6 +202,8 @@ TrackResult RunTrack(const VideoSource& video_path,
   std::optional<PointTracks> tracks;  // TrackResult::tracks
   if (!options.refine) {
     motion.trajectory = std::move(initial.trajectory);
+    // The detector's agreement with the model ranks the frames for the keyframe suggestions.
+    if (initial.detector) motion.confidence = initial.detector->confidence;
   } else {
     const RefinementSetup setup = SetupRefinement(body, keys.exclude, options);
     motion = Refine(video, body, camera, setup, initial, refine_progress(0));

@@ -129,7 +129,7 @@ RefinementSetup SetupRefinement(const FittedBody& body,
 struct TrackedMotion {
   Trajectory trajectory;
   std::vector<double> residual;    // per frame, gray levels (RefinedTrajectory); empty: not refined
-  std::vector<double> confidence;  // per frame, 0..1; empty: not refined
+  std::vector<double> confidence;  // per frame, 0..1; empty: neither refined nor the detector's
   bool refined = false;
 };
 

@@ -19,6 +19,7 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(swap_margin >= 0) << "swap_margin " << swap_margin;
   VMOCAP_CHECK(blend_frames >= 1) << "blend_frames " << blend_frames;
   VMOCAP_CHECK(head_fraction >= 0 && head_fraction <= 1) << "head_fraction " << head_fraction;
+  VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
   ik.Check();
 }
@@ -131,6 +132,7 @@ struct FrameFit {
   BodyPose pose;
   bool held = true;  // too few landmarks: `start` unchanged
   double rms_px = 0;
+  double mean_score = 0;  // of the landmarks the fit used
 };
 
 FrameFit FitFrame(const BodyModel& model,
@@ -188,7 +190,7 @@ FrameFit FitFrame(const BodyModel& model,
            (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).squaredNorm();
     weights += t.weight;
   }
-  return {pose, false, std::sqrt(sum / weights)};
+  return {pose, false, std::sqrt(sum / weights), weights / kept.size()};
 }
 
 }  // namespace
@@ -229,6 +231,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   }
   Trajectory fitted = interpolated;
   DetectorTrajectoryStats counts;
+  counts.confidence.assign(interpolated.poses.size(), 1.0);
   double rms_sum = 0;
   // The detector's sides, per keyframe interval between the keyframes' landmarks.
   for (size_t k = 0; k < keyframes.size(); ++k) {
@@ -263,6 +266,8 @@ Trajectory DetectorTrajectory(const BodyModel& model,
           ++counts.frames_held;
         else
           rms_sum += fit.rms_px;
+        const double rms = fit.rms_px / (options.agreement_fraction * body_px);
+        counts.confidence[f - first] = fit.held ? 0 : fit.mean_score / (1 + rms * rms);
       }
       poses.push_back(fit.pose);
       previous = fit.pose;

@@ -68,6 +68,9 @@ struct DetectorTrajectoryOptions {
   // and hips leave the split of the trunk's bend between waist and chest open, and fitted freely
   // it wanders (docs/experiments/initial-trajectory.md#I7).
   bool hold_spine = true;
+  // The RMS, as a fraction of the body's height in the image, at which a frame's confidence is
+  // halved (> 0; DetectorTrajectoryStats::confidence).
+  double agreement_fraction = 0.02;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).
@@ -95,6 +98,10 @@ struct DetectorTrajectoryStats {
   int arm_swaps = 0;       // frames whose arms were taken with left and right swapped
   int leg_swaps = 0;       // the same for the legs
   double mean_rms_px = 0;  // mean RMS of the fitted (not held) frames' used landmarks
+  // Per trajectory frame, 0..1: how far the fitted model and the detector agree there, the mean
+  // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2);
+  // 1 at keyframes, 0 where the pose was held. What the keyframe suggestions rank frames by.
+  std::vector<double> confidence;
 };
 
 // Returns the trajectory for frames keyframes.front().frame .. last_frame of `model` seen by

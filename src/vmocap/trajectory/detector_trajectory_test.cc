@@ -122,6 +122,12 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   EXPECT_EQ(stats.leg_swaps, 3);
   EXPECT_EQ(stats.arm_swaps, 1);
   EXPECT_EQ(stats.frames_held, 2);  // frames 20 and 21
+  ASSERT_EQ(stats.confidence.size(), 31u);
+  EXPECT_EQ(stats.confidence[0], 1);
+  EXPECT_EQ(stats.confidence[30], 1);
+  EXPECT_EQ(stats.confidence[20], 0);
+  EXPECT_EQ(stats.confidence[21], 0);
+  EXPECT_NEAR(stats.confidence[10], 0.9, 0.02);  // the scores, where the model fits them
   // The wrist at frame 15 is where the truth is, not where the outlier was.
   const auto at15 = scene.Pixels(t.at(15)), truth15 = scene.Pixels(scene.truth[15]);
   EXPECT_LT((at15[Index(Landmark::kRWrist)] - truth15[Index(Landmark::kRWrist)]).norm(), 1.0);
@@ -269,6 +275,29 @@ TEST(DetectorTrajectory, TurnsTheHandToTheKnuckles) {
   const double with = tip_error(observations), without = tip_error(without_knuckles);
   EXPECT_LT(with, 0.5);
   EXPECT_GT(without, 3 * with + 1);
+}
+
+TEST(DetectorTrajectory, ConfidenceDropsWhereTheModelCannotFollowTheDetector) {
+  DetectorScene scene;
+  // Frame 12's landmarks scattered as no body can stand: each 12 px off in its own direction.
+  int i = 0;
+  for (auto& j : scene.observations[12].joints) {
+    if (!j) continue;
+    j->pixel += 12 * Eigen::Vector2d(std::cos(2.4 * i), std::sin(2.4 * i));
+    ++i;
+  }
+  DetectorTrajectoryStats stats;
+  DetectorTrajectory(scene.model,
+                     scene.camera,
+                     scene.keyframes,
+                     scene.num_frames - 1,
+                     scene.observations,
+                     {},
+                     {},
+                     &stats);
+  EXPECT_LT(stats.confidence[12], 0.5);
+  EXPECT_GT(stats.confidence[8], 0.85);
+  EXPECT_GT(stats.confidence[16], 0.85);
 }
 
 TEST(DetectorTrajectory, RejectsBadOptions) {
