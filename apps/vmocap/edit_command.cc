@@ -20,11 +20,15 @@ namespace {
 namespace fs = std::filesystem;
 
 // Tracks with the library behind `vmocap track` (default options: template matching + IK initial
-// trajectory, gradient refinement, planar motion) and exports the BVH from the same result.
+// trajectory, gradient refinement; planar or 3D motion as the page asks) and exports the BVH from
+// the same result.
 editor::TrackOutput TrackWithPipeline(const fs::path& video,
                                       const KeysFile& keys,
+                                      const editor::TrackSettings& settings,
                                       const TrackProgress& progress) {
-  const TrackResult result = RunTrack(video, keys, "keys (editor)", TrackOptions{}, progress);
+  TrackOptions options;
+  options.mode = settings.mode;
+  const TrackResult result = RunTrack(video, keys, "keys (editor)", options, progress);
   editor::TrackOutput output;
   output.result = result.motion;
   output.bvh = ExportBvh(result.model, result.world.poses, result.motion.fps, BvhPoseFrame::kScene);

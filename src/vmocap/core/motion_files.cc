@@ -191,6 +191,16 @@ void ReadDepthHints(const json& depth,
   }
 }
 
+// {part: "toward" | "away"} of the parts `depth` gives, as keys.json's hints and result.json's
+// keyframe_depth write them.
+json DepthToJson(const std::array<std::optional<DepthHint>, kNumParts>& depth) {
+  json out = json::object();
+  for (int p = 0; p < kNumParts; ++p) {
+    if (depth[p]) out[PartName(PartAt(p))] = *depth[p] == DepthHint::kToward ? "toward" : "away";
+  }
+  return out;
+}
+
 }  // namespace
 
 const char* DepthHintName(DepthHint hint) { return hint == DepthHint::kToward ? "toward" : "away"; }
@@ -292,10 +302,7 @@ std::string KeysToJson(const KeysFile& keys) {
         joints[LandmarkName(LandmarkAt(i))] = {key.joints[i]->x(), key.joints[i]->y()};
     }
     json frame = {{"frame", key.frame}, {"joints", joints}};
-    json depth = json::object();
-    for (int p = 0; p < kNumParts; ++p) {
-      if (key.depth[p]) depth[PartName(PartAt(p))] = DepthHintName(*key.depth[p]);
-    }
+    const json depth = DepthToJson(key.depth);
     if (!depth.empty()) frame["depth"] = depth;
     frames.push_back(frame);
   }
@@ -516,6 +523,13 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     json dimensions = json::object();
     for (const auto& [name, metres] : motion.dimensions) dimensions[name] = metres;
     j["dimensions"] = dimensions;
+  }
+  if (!motion.keyframe_depth.empty()) {
+    json keyframes = json::array();
+    for (const KeyframeDepth& k : motion.keyframe_depth) {
+      keyframes.push_back({{"frame", k.frame}, {"depth", DepthToJson(k.depth)}});
+    }
+    j["keyframe_depth"] = keyframes;
   }
   return j.dump(1) + "\n";
 }

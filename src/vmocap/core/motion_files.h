@@ -132,6 +132,14 @@ struct MotionFrame {
   std::optional<FootContacts> contacts;  // [vmocap] per foot point: resting on the floor
 };
 
+// [vmocap] result.json's "keyframe_depth": the depth side the 3D keyframe fit chose for each part
+// at one keyframe (as keys.json's hints say it), nullopt where the segment lies within
+// kDepthShownRad of the image plane (trajectory/keyframe_fit.h).
+struct KeyframeDepth {
+  int frame = 0;
+  std::array<std::optional<DepthHint>, kNumParts> depth;
+};
+
 // result.json or truth.json.
 struct MotionFile {
   int version = 1;
@@ -145,6 +153,9 @@ struct MotionFile {
   std::vector<std::pair<std::string, double>> dimensions;
   std::optional<std::string> world_up;  // [vmocap] "z" or "y": joints3d_world's up axis
   std::optional<CameraFromWorld> camera_from_world;  // [vmocap] the camera in the world frame
+  // [vmocap] --mode 3d: the fit's depth sides per keyframe, in frame order; written when not empty,
+  // not read.
+  std::vector<KeyframeDepth> keyframe_depth;
 };
 
 // Returns the motion in `path`. 2D: "joints" (all 20 landmarks required) or, in the truth layout,

@@ -309,11 +309,18 @@ void EditorServer::Impl::Routes() {
     SendJson(res, {{"discarded", true}});
   });
 
-  server.Post("/api/track", [this](const Request&, Response& res, const ContentReader& reader) {
+  server.Post("/api/track", [this](const Request& req, Response& res, const ContentReader& reader) {
+    TrackSettings settings;
+    const std::string mode = req.has_param("mode") ? req.get_param_value("mode") : "planar";
+    if (mode == "3d") {
+      settings.mode = MotionMode::k3d;
+    } else if (mode != "planar") {
+      return SendError(res, 400, "mode: expected planar or 3d, got " + mode.substr(0, 40));
+    }
     auto parsed = BodyKeys(reader, res, /*allow_no_keyframes=*/false);
     if (!parsed) return;
     parsed->video = options.video.string();
-    if (!job.Start(options.video, *parsed))
+    if (!job.Start(options.video, *parsed, settings))
       return SendError(res, 409, "tracking is already running");
     SendJson(res, {{"run", job.status().run}}, 202);
   });
@@ -326,6 +333,7 @@ void EditorServer::Impl::Routes() {
               {"progress", s.progress},
               {"stage", s.stage},
               {"message", s.message},
+              {"mode", s.settings.mode == MotionMode::k3d ? "3d" : "planar"},
               {"has_result", job.output() != nullptr}});
   });
 

@@ -10,9 +10,11 @@
 //   PUT  /api/keys                  keys.json body: validated, saved atomically (previous -> .bak)
 //   PUT  /api/autosave              keys.json body (may have no keyframes): written to .autosave
 //   DELETE /api/autosave            discards the autosave
-//   POST /api/track                 keys.json body: starts tracking in the background (409 if
-//   running) GET  /api/track                 {"state", "run", "progress", "stage", "message"} GET
-//   /api/result                {"run", "result": result.json, "suggested": [frames]} (404 before)
+//   POST /api/track[?mode=planar|3d] keys.json body: starts tracking in the background (409 if
+//                                   running); mode as `vmocap track --mode`, planar by default
+//   GET  /api/track                 {"state", "run", "progress", "stage", "message", "mode"}
+//   GET  /api/result                {"run", "result": result.json, "suggested": [frames]} (404
+//                                   before); result.keyframe_depth in 3D mode
 //   GET  /api/export/result.json    result.json as a download
 //   GET  /api/export/motion.bvh     BVH as a download
 // Bound to 127.0.0.1 unless another host is asked for; requests naming another Host (DNS rebinding)

@@ -336,6 +336,21 @@ TEST_F(EditorServerTest, TracksInTheBackgroundAndExportsTheResult) {
   EXPECT_EQ(bvh->body.rfind("HIERARCHY", 0), 0u);
 }
 
+TEST_F(EditorServerTest, TracksIn3dWhenThePageAsks) {
+  Start();
+  EXPECT_EQ(Client().Post("/api/track?mode=4d", KeysBody({0, 9}, 5), "application/json")->status,
+            400);
+  ASSERT_EQ(Client().Post("/api/track?mode=3d", KeysBody({0, 9}, 5), "application/json")->status,
+            202);
+  json status = WaitForTrack();
+  EXPECT_EQ(status["mode"], "3d");
+  EXPECT_EQ(status["message"], "fake 3d run");
+  ASSERT_EQ(Client().Post("/api/track", KeysBody({0, 9}, 5), "application/json")->status, 202);
+  status = WaitForTrack();
+  EXPECT_EQ(status["mode"], "planar");
+  EXPECT_EQ(status["message"], "fake run");
+}
+
 TEST_F(EditorServerTest, AFailedRunReportsItsError) {
   *runner_.fail = true;
   Start();

@@ -45,7 +45,9 @@ TrackJob::~TrackJob() {
   if (thread_.joinable()) thread_.join();
 }
 
-bool TrackJob::Start(const std::filesystem::path& video, const KeysFile& keys) {
+bool TrackJob::Start(const std::filesystem::path& video,
+                     const KeysFile& keys,
+                     const TrackSettings& settings) {
   std::lock_guard lock(mutex_);
   if (status_.state == State::kRunning) return false;
   if (thread_.joinable()) thread_.join();  // finished: its state is already final
@@ -54,11 +56,12 @@ bool TrackJob::Start(const std::filesystem::path& video, const KeysFile& keys) {
   status_.progress = 0;
   status_.stage = "starting";
   status_.message.clear();
-  thread_ = std::thread(&TrackJob::Run, this, video, keys);
+  status_.settings = settings;
+  thread_ = std::thread(&TrackJob::Run, this, video, keys, settings);
   return true;
 }
 
-void TrackJob::Run(std::filesystem::path video, KeysFile keys) {
+void TrackJob::Run(std::filesystem::path video, KeysFile keys, TrackSettings settings) {
   const TrackProgress progress = [this](TrackStage stage, int done, int total) {
     if (cancel_) throw Cancelled{};
     const std::optional<double> fraction = OverallProgress(stage, done, total);
@@ -69,7 +72,7 @@ void TrackJob::Run(std::filesystem::path video, KeysFile keys) {
   std::shared_ptr<const TrackOutput> output;
   std::string error;
   try {
-    output = std::make_shared<const TrackOutput>(runner_(video, keys, progress));
+    output = std::make_shared<const TrackOutput>(runner_(video, keys, settings, progress));
   } catch (const Cancelled&) {
     error = "cancelled";
   } catch (const InputError& e) {

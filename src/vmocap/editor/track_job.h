@@ -14,6 +14,7 @@
 
 #include "vmocap/core/motion_files.h"
 #include "vmocap/pipeline/track_stage.h"
+#include "vmocap/trajectory/keyframe_fit.h"
 
 namespace vmocap::editor {
 
@@ -24,10 +25,18 @@ struct TrackOutput {
   std::string summary;  // one line for the user ("refined 120 frames, mean residual 3.1")
 };
 
-// Runs tracking of `video` from `keys`, reporting its stages to `progress` as RunTrack does; throws
-// on failure (InputError for bad input). Injected so tests can run the server without the pipeline.
-using TrackRunner = std::function<TrackOutput(
-    const std::filesystem::path& video, const KeysFile& keys, const TrackProgress& progress)>;
+// How the page asks for a run to track (POST /api/track?mode=planar|3d).
+struct TrackSettings {
+  MotionMode mode = MotionMode::kPlanar;  // `vmocap track --mode`
+};
+
+// Runs tracking of `video` from `keys` with `settings`, reporting its stages to `progress` as
+// RunTrack does; throws on failure (InputError for bad input). Injected so tests can run the server
+// without the pipeline.
+using TrackRunner = std::function<TrackOutput(const std::filesystem::path& video,
+                                              const KeysFile& keys,
+                                              const TrackSettings& settings,
+                                              const TrackProgress& progress)>;
 
 // One background tracking job at a time.
 class TrackJob {
@@ -37,10 +46,11 @@ class TrackJob {
   // Snapshot of the job for the page.
   struct Status {
     State state = State::kIdle;
-    int run = 0;          // increments with every Start()
-    double progress = 0;  // 0..1 (OverallProgress)
-    std::string stage;    // "starting", a TrackStageName, "done" or "failed"
-    std::string message;  // summary when done, the error when failed
+    int run = 0;             // increments with every Start()
+    double progress = 0;     // 0..1 (OverallProgress)
+    std::string stage;       // "starting", a TrackStageName, "done" or "failed"
+    std::string message;     // summary when done, the error when failed
+    TrackSettings settings;  // of the last run started
   };
 
   explicit TrackJob(TrackRunner runner);
@@ -49,15 +59,17 @@ class TrackJob {
   TrackJob(const TrackJob&) = delete;
   TrackJob& operator=(const TrackJob&) = delete;
 
-  // Starts tracking `video` from `keys` in the background; returns false when a job is still
-  // running.
-  bool Start(const std::filesystem::path& video, const KeysFile& keys);
+  // Starts tracking `video` from `keys` with `settings` in the background; returns false when a
+  // job is still running.
+  bool Start(const std::filesystem::path& video,
+             const KeysFile& keys,
+             const TrackSettings& settings = {});
   Status status() const;
   // Returns the output of the last successful run, or nullptr.
   std::shared_ptr<const TrackOutput> output() const;
 
  private:
-  void Run(std::filesystem::path video, KeysFile keys);
+  void Run(std::filesystem::path video, KeysFile keys, TrackSettings settings);
 
   TrackRunner runner_;
   mutable std::mutex mutex_;

@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "vmocap/core/error.h"
 #include "vmocap/pipeline/track_stages.h"
@@ -193,12 +194,15 @@ TEST(TrackStageName, NamesTheProgressLines) {
   EXPECT_STREQ(TrackStageName(TrackStage::kOutput), "output");
 }
 
-// A grey 160x120 clip of `frames` frames and keys with the landmarks of a standing body at
-// `keyframes`.
+// A grey 160x120 clip of `frames` frames and keys with the landmarks of `pose` (default: a standing
+// body) at `keyframes`.
 struct TinyClip {
   std::filesystem::path video;
   KeysFile keys;
-  TinyClip(const std::string& name, int frames, const std::vector<int>& keyframes) {
+  TinyClip(const std::string& name,
+           int frames,
+           const std::vector<int>& keyframes,
+           BodyPose pose = StandingPose()) {
     video = std::filesystem::path(testing::TempDir()) /
             (name + "_" + std::to_string(::getpid()) + ".mp4");
     VideoWriter writer(video, 160, 120, 25);
@@ -207,8 +211,6 @@ struct TinyClip {
     writer.Close();
     const BodyModel model(BodyDimensions::ForHeight(1.7));
     const PinholeCamera camera = PinholeCamera::Default(160, 120);
-    BodyPose pose;
-    pose.root_position = Eigen::Vector3d(0, 0.1, 3.5);
     BodyKinematics k;
     ForwardKinematics(model, pose, &k);
     const Landmarks3d p = LandmarkPositions(model, k);
@@ -220,6 +222,11 @@ struct TinyClip {
     }
   }
   ~TinyClip() { std::filesystem::remove(video); }
+  static BodyPose StandingPose() {
+    BodyPose pose;
+    pose.root_position = Eigen::Vector3d(0, 0.1, 3.5);
+    return pose;
+  }
 };
 
 TEST(RunTrack, OneKeyframeCoversTheRestOfTheVideo) {
@@ -274,6 +281,46 @@ TEST(RunTrack, KeyframeBeyondTheVideoIsAnInputErrorNamingTheKeys) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "my_keys.json");
   }
+}
+
+// The depth side of `part` at `frame` in result.json's keyframe_depth, "" where none is given.
+std::string DepthSideIn(const nlohmann::json& result, int frame, const char* part) {
+  for (const nlohmann::json& k : result.at("keyframe_depth")) {
+    if (k.at("frame") == frame) return k.at("depth").value(part, "");
+  }
+  ADD_FAILURE() << "no keyframe_depth entry for frame " << frame;
+  return "";
+}
+
+TEST(RunTrack, In3dResultJsonGivesTheChosenDepthSidesAndAHintFlipsThem) {
+  // Both forearms turned half out of the image plane: each could point toward or away.
+  BodyPose pose = TinyClip::StandingPose();
+  pose.rotation[Index(Part::kRForearm)] = Eigen::AngleAxisd(-1.0, Eigen::Vector3d::UnitX());
+  pose.rotation[Index(Part::kLForearm)] = Eigen::AngleAxisd(-1.0, Eigen::Vector3d::UnitX());
+  TinyClip clip("vmocap_pipeline_depth", 6, {0, 5}, pose);
+  TrackOptions options;
+  options.init = InitialTrajectoryKind::kLinear;
+  options.refine = false;
+  options.mode = MotionMode::k3d;
+  const nlohmann::json chosen =
+      nlohmann::json::parse(MotionToJson(RunTrack(clip.video, clip.keys, "k", options).motion));
+  ASSERT_EQ(chosen.at("keyframe_depth").size(), 2u);
+  const std::string side = DepthSideIn(chosen, 0, "r_forearm");
+  ASSERT_TRUE(side == "toward" || side == "away") << side;
+  EXPECT_EQ(DepthSideIn(chosen, 5, "r_forearm"), side);
+
+  // A hint for the other side at keyframe 0 flips that keyframe's choice.
+  const DepthHint other = side == "toward" ? DepthHint::kAway : DepthHint::kToward;
+  clip.keys.keyframes[0].depth[Index(Part::kRForearm)] = other;
+  const nlohmann::json hinted =
+      nlohmann::json::parse(MotionToJson(RunTrack(clip.video, clip.keys, "k", options).motion));
+  EXPECT_EQ(DepthSideIn(hinted, 0, "r_forearm"), DepthHintName(other));
+
+  // Planar results carry no keyframe_depth.
+  options.mode = MotionMode::kPlanar;
+  const nlohmann::json planar =
+      nlohmann::json::parse(MotionToJson(RunTrack(clip.video, clip.keys, "k", options).motion));
+  EXPECT_FALSE(planar.contains("keyframe_depth"));
 }
 
 }  // namespace

@@ -349,7 +349,14 @@ TrackResult MakeTrackResult(const std::string& video_name,
       body.model, camera, motion.trajectory, video_name, fps, motion.residual, motion.confidence);
   AddWorldFields(body.model, world, &file);
   // The fitted lengths; in 3D mode only, so that planar results stay as they were.
-  if (options.mode == MotionMode::k3d) file.dimensions = body.fit.dimensions.Named();
+  if (options.mode == MotionMode::k3d) {
+    file.dimensions = body.fit.dimensions.Named();
+    // The depth side chosen per keyframe and part, for the editor's depth buttons.
+    for (const FittedKeyframe& k : body.fit.keyframes) {
+      if (k.frame >= motion.trajectory.first_frame && k.frame <= motion.trajectory.last_frame())
+        file.keyframe_depth.push_back({k.frame, k.depth});
+    }
+  }
   char summary[256];
   std::snprintf(summary,
                 sizeof summary,

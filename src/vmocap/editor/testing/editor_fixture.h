@@ -68,6 +68,7 @@ struct FakeRunner {
 
   TrackOutput operator()(const fs::path& video,
                          const KeysFile& keys,
+                         const TrackSettings& settings,
                          const TrackProgress& progress) const {
     {
       std::unique_lock lock(*mutex);
@@ -93,7 +94,7 @@ struct FakeRunner {
       progress(TrackStage::kRefine, f, kFrames);
     }
     out.bvh = "HIERARCHY\nROOT Hips\n";
-    out.summary = "fake run";
+    out.summary = settings.mode == MotionMode::k3d ? "fake 3d run" : "fake run";
     return out;
   }
   void Hold() { *open = false; }
