@@ -9,6 +9,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "auto_pose_bench.h"
 #include "command.h"
 #include "experiment.h"
 
@@ -102,6 +103,30 @@ void SetupBench(CLI::App& app) {
   paper->callback([args] {
     std::filesystem::create_directories(args->out);
     RunPaperExperiments(args->out, args->width, args->height);
+  });
+  struct AutoPoseArgs {
+    std::vector<std::filesystem::path> clips, detections;
+    AutoPoseBenchOptions options;
+  };
+  auto auto_pose = std::make_shared<AutoPoseArgs>();
+  CLI::App* ap = bench->add_subcommand(
+      "auto-pose", "The editor's Auto-pose pre-fill against rendered clips' truth");
+  ap->add_option("--clip", auto_pose->clips, "a rendered clip's folder (keys.json, truth.json)")
+      ->required();
+  ap->add_option("--detections", auto_pose->detections, "its detections.json, one per --clip")
+      ->required();
+  ap->add_option("--key-every",
+                 auto_pose->options.key_every,
+                 "also keyframes from the truth every N frames (default 0: keys.json's only)");
+  ap->add_option("--swap-below",
+                 auto_pose->options.swap_below,
+                 "left/right swapped below this share of the unswapped distance (default 0.5)");
+  ap->add_option("--move",
+                 auto_pose->options.move_fraction,
+                 "a landmark is moved when off by more than this share "
+                 "of the body's height (default 0.02)");
+  ap->callback([auto_pose] {
+    RunAutoPoseBench(auto_pose->clips, auto_pose->detections, auto_pose->options);
   });
 }
 

@@ -25,8 +25,8 @@ export const getKeys = () => api('GET', '/api/keys');
 export const putKeys = (doc) => api('PUT', '/api/keys', doc);
 export const putAutosave = (doc) => api('PUT', '/api/autosave', doc);
 export const deleteAutosave = () => api('DELETE', '/api/autosave');
-// Starts tracking over the keyframes of `doc` on the server.
-export const postTrack = (doc) => api('POST', '/api/track', doc);
+// Starts tracking over the keyframes of `doc` on the server, in `mode` (planar | 3d; default planar).
+export const postTrack = (doc, mode) => api('POST', `/api/track${mode ? `?mode=${mode}` : ''}`, doc);
 // The tracking job: {state: idle|running|done|failed, progress, stage, message, has_result}.
 export const getTrack = () => api('GET', '/api/track');
 // The last tracking result: {run, result (result.json), suggested, summary, has_bvh}.

@@ -4,6 +4,8 @@
 import {deleteAutosave, getInfo, getKeys, putAutosaveOnUnload} from './api.js';
 import {$, toast} from './dom.js';
 import {createActions} from './actions.js';
+import {installAutoPose} from './auto_pose.js';
+import {installDepthPanel} from './depth.js';
 import {installOverlay, layoutStage} from './overlay.js';
 import {installPanels} from './panels.js';
 import {ALL_TOPICS, createEditorState, Store, Topic} from './state.js';
@@ -14,6 +16,7 @@ function installControls(store, actions, track) {
   const state = store.state;
   $('save').addEventListener('click', actions.save);
   $('track').addEventListener('click', () => track.start());
+  $('track-mode').addEventListener('change', (e) => { store.state.trackMode = e.target.value; });
   $('make-keyframe').addEventListener('click', () => actions.makeKeyframe(state.frame));
   $('delete-keyframe').addEventListener('click', () => actions.deleteKeyframe(state.frame));
   $('first').addEventListener('click', () => actions.setFrame(0));
@@ -105,6 +108,8 @@ async function main() {
   installStrip(store, (frame) => actions.setFrame(frame));
   const track = new TrackJob(store, actions.keysDocument);
   installControls(store, actions, track);
+  installDepthPanel(store, actions, track);
+  installAutoPose(store, actions);
   if (keys.autosave) showRestoredBanner(store, actions, keys.keys);
 
   store.notify(...ALL_TOPICS);  // every view draws once

@@ -13,7 +13,7 @@ export const Topic = Object.freeze({
   LAYOUT: 'layout',      // the size of the frame on screen
   SAVE: 'save',          // state.dirty, state.saveStatus
   PLAY: 'play',          // state.playing
-  TRACK: 'track',        // state.tracking, state.trackStatus
+  TRACK: 'track',        // state.tracking, state.trackStatus, state.trackMode
 });
 
 export const ALL_TOPICS = Object.freeze(Object.values(Topic));
@@ -39,6 +39,8 @@ export function createEditorState() {
     playing: false,
     tracking: false,
     trackStatus: null,     // the last /api/track answer
+    trackMode: 'planar',   // planar | 3d: how Track runs (`vmocap track --mode`)
+    resultDepth: new Map(),  // frame -> {part: "toward" | "away"}: the last 3D result's keyframe_depth
   };
 }
 

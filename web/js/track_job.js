@@ -2,12 +2,15 @@
 // progress bar, and loading the result when it is done.
 
 import {getResult, getTrack, postTrack} from './api.js';
+import {depthSides} from './depth.js';
 import {$, toast} from './dom.js';
 import {Topic} from './state.js';
 
 // The progress bar, the stage line and the Track button.
 function renderProgress(state) {
   $('track').disabled = state.tracking;
+  $('track-mode').disabled = state.tracking;
+  $('track-mode').value = state.trackMode;
   const status = state.trackStatus;
   if (!status) return;
   const bar = $('progress');
@@ -36,7 +39,7 @@ export class TrackJob {
     if (state.tracking) return;
     if (state.keyframes.size === 0) { toast('Tracking needs keyframes: fit the model at the start and end', true); return; }
     try {
-      await postTrack(this.keysDocument());
+      await postTrack(this.keysDocument(), state.trackMode);
     } catch (e) {
       toast('Track: ' + e.message, true);
       return;
@@ -53,6 +56,7 @@ export class TrackJob {
     const status = await getTrack();
     state.trackStatus = status;
     if (status.state === 'running') state.tracking = true;
+    if (status.mode) state.trackMode = status.mode;
     this.store.notify(Topic.TRACK);
     if (status.state === 'running') this.poll();
     if (status.has_result) await this.loadResult();
@@ -92,6 +96,7 @@ export class TrackJob {
     for (const f of r.result.frames) state.result.set(f.frame, f);
     state.resultRun = r.run;
     state.suggested = r.suggested || [];
+    state.resultDepth = depthSides(r.result);
     state.hasBvh = r.has_bvh;
     this.store.notify(Topic.RESULT);
   }

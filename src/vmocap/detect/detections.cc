@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
@@ -123,6 +124,22 @@ bool FrameDetection::found() const {
 
 const std::array<std::string_view, kNumMediaPipeLandmarks>& MediaPipeLandmarkNames() {
   return kMediaPipeNames;
+}
+
+MediaPipePose MediaPipePoseFromJson(const json& value) {
+  if (!value.is_array() || value.size() != kNumMediaPipeLandmarks) {
+    throw std::runtime_error("the page posted a pose that is not 33 landmarks");
+  }
+  MediaPipePose pose;
+  for (int i = 0; i < kNumMediaPipeLandmarks; ++i) {
+    const json& p = value[i];
+    if (!p.is_array() || p.size() != 4 ||
+        !std::all_of(p.begin(), p.end(), [](const json& v) { return v.is_number(); })) {
+      throw std::runtime_error("the page posted a landmark that is not [x, y, z, visibility]");
+    }
+    pose[i] = {p[0].get<double>(), p[1].get<double>(), p[2].get<double>(), p[3].get<double>()};
+  }
+  return pose;
 }
 
 FrameDetection FrameFromMediaPipe(

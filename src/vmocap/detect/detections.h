@@ -7,6 +7,7 @@
 #include <array>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -73,6 +74,10 @@ struct MediaPipeLandmark {
   double visibility = 0;       // 0..1
 };
 using MediaPipePose = std::array<MediaPipeLandmark, kNumMediaPipeLandmarks>;
+
+// Returns the pose in `value`, as the detector's page posts it (33 x [x, y, z, visibility]); throws
+// std::runtime_error otherwise.
+MediaPipePose MediaPipePoseFromJson(const nlohmann::json& value);
 
 // Returns frame `frame`'s detection from MediaPipe's image and world landmarks in a `width` x
 // `height` image: the subject's left_*/right_* shoulders, elbows, wrists, hips, knees, ankles and

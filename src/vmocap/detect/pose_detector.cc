@@ -71,23 +71,6 @@ std::string RandomToken() {
   return token;
 }
 
-// Returns the pose in `value` (33 x [x, y, z, visibility]); throws std::runtime_error otherwise.
-MediaPipePose PoseFromJson(const json& value) {
-  if (!value.is_array() || value.size() != kNumMediaPipeLandmarks) {
-    throw std::runtime_error("the page posted a pose that is not 33 landmarks");
-  }
-  MediaPipePose pose;
-  for (int i = 0; i < kNumMediaPipeLandmarks; ++i) {
-    const json& p = value[i];
-    if (!p.is_array() || p.size() != 4 ||
-        !std::all_of(p.begin(), p.end(), [](const json& v) { return v.is_number(); })) {
-      throw std::runtime_error("the page posted a landmark that is not [x, y, z, visibility]");
-    }
-    pose[i] = {p[0].get<double>(), p[1].get<double>(), p[2].get<double>(), p[3].get<double>()};
-  }
-  return pose;
-}
-
 // The state shared by the server's handlers and the waiting caller.
 class DetectJob {
  public:
@@ -122,8 +105,8 @@ class DetectJob {
     detection.frame = frames_[k];
     if (!landmarks.is_null()) {
       detection = FrameFromMediaPipe(frames_[k],
-                                     PoseFromJson(landmarks.at("image")),
-                                     PoseFromJson(landmarks.at("world")),
+                                     MediaPipePoseFromJson(landmarks.at("image")),
+                                     MediaPipePoseFromJson(landmarks.at("world")),
                                      video_.width(),
                                      video_.height());
     }
@@ -307,6 +290,10 @@ fs::path DetectorInstall::PackageDir() const {
 
 void DetectorInstall::Check() const {
   CheckChromiumInstalled(chromium);
+  CheckPackage();
+}
+
+void DetectorInstall::CheckPackage() const {
   for (const char* name : kPageFiles) {
     if (!fs::is_regular_file(assets_dir / name)) {
       throw InputError((assets_dir / name).string(),

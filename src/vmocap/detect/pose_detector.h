@@ -39,6 +39,8 @@ struct DetectorInstall {
   // Throws InputError naming what is missing and how to install it: chromium, the page's files, or
   // the npm package (its pose.js and the three models).
   void Check() const;
+  // As Check() without chromium: what a page that runs the detector itself (the editor's) needs.
+  void CheckPackage() const;
   // Returns "@mediapipe/pose@VERSION" from the installed package's package.json.
   std::string PackageVersion() const;
 };

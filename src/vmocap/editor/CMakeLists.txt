@@ -17,13 +17,13 @@ add_custom_command(
   VERBATIM)
 
 vmocap_module(editor
-  SOURCES editor_server.cc frame_cache.cc keys_store.cc model_overlay.cc track_job.cc
+  SOURCES auto_pose.cc editor_server.cc frame_cache.cc keys_store.cc model_overlay.cc track_job.cc
           ${VMOCAP_WEB_ASSETS_CC}
-  DEPS vmocap_core vmocap_video vmocap_body vmocap_eval vmocap_pipeline opencv::core opencv::imgcodecs nlohmann_json::nlohmann_json
+  DEPS vmocap_core vmocap_video vmocap_body vmocap_detect vmocap_eval vmocap_pipeline opencv::core opencv::imgcodecs nlohmann_json::nlohmann_json
        PkgConfig::CPPHTTPLIB Threads::Threads)
 
 vmocap_test(editor_test
-  SOURCES editor_server_test.cc editor_limits_test.cc model_overlay_test.cc track_job_test.cc
+  SOURCES auto_pose_test.cc editor_server_test.cc editor_limits_test.cc model_overlay_test.cc track_job_test.cc
   DEPS vmocap_editor opencv::imgcodecs)
 
 # End-to-end test in a real headless browser (tests/e2e): Debian's chromium driven by playwright-core.

@@ -12,8 +12,11 @@
 
 #include "vmocap/body/body_model.h"
 #include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
 #include "vmocap/core/landmarks.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/detect/pose_detector.h"
+#include "vmocap/editor/auto_pose.h"
 #include "vmocap/editor/frame_cache.h"
 #include "vmocap/editor/keys_store.h"
 #include "vmocap/editor/model_overlay.h"
@@ -46,7 +49,7 @@ constexpr time_t kIdleTimeoutS = 5;
 // through BodyKeys (bounded whatever the transfer encoding) and every other request may carry none.
 bool IsBodyRoute(const httplib::Request& req) {
   return (req.method == "PUT" && (req.path == "/api/keys" || req.path == "/api/autosave")) ||
-         (req.method == "POST" && req.path == "/api/track");
+         (req.method == "POST" && (req.path == "/api/track" || req.path == "/api/auto-pose"));
 }
 
 bool HasBody(const httplib::Request& req) {
@@ -81,6 +84,44 @@ json ToJson(const KeysFile& keys) { return json::parse(KeysToJson(keys)); }
 
 json Point(const Eigen::Vector2d& p) { return json::array({p.x(), p.y()}); }
 
+// The detector's files for the page (Auto-pose): pose_detector.js from the detect/ folder and the
+// npm package's files, by plain file name only; 404 for anything else.
+void ServeDetectorFile(const fs::path& path, httplib::Response& res) {
+  std::string content;
+  try {
+    content = ReadTextFile(path);
+  } catch (const std::exception&) {
+    return SendError(res, 404, "not found: " + path.filename().string());
+  }
+  const std::string name = path.filename().string();
+  const auto ends = [&](const std::string& ext) {
+    return name.size() >= ext.size() &&
+           name.compare(name.size() - ext.size(), ext.size(), ext) == 0;
+  };
+  const char* type = ends(".js")     ? "text/javascript; charset=utf-8"
+                     : ends(".wasm") ? "application/wasm"
+                                     : "application/octet-stream";
+  res.set_header("Cache-Control", "private, max-age=3600");
+  res.set_content(std::move(content), type);
+}
+
+// The Auto-pose answer for `pose` (nullopt: no person found).
+json AutoPoseJson(const std::optional<AutoPose>& pose) {
+  if (!pose) return {{"found", false}};
+  json joints = json::object(), scores = json::object(), estimated = json::array();
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    const std::string& name = LandmarkName(LandmarkAt(l));
+    joints[name] = Point(*pose->joints[l]);
+    scores[name] = pose->score[l];
+    if (pose->estimated[l]) estimated.push_back(name);
+  }
+  return {{"found", true},
+          {"joints", joints},
+          {"scores", scores},
+          {"estimated", estimated},
+          {"swapped", {{"arms", pose->swapped_arms}, {"legs", pose->swapped_legs}}}};
+}
+
 }  // namespace
 
 struct EditorServer::Impl {
@@ -93,18 +134,26 @@ struct EditorServer::Impl {
 
   json Info() const;
   void Routes();
-  // Returns the validated keys of a request body (read through `reader`, at most max_body_bytes
-  // whatever the transfer encoding), or sends 400 and returns nullopt.
+  // Returns a request body (read through `reader`, at most max_body_bytes whatever the transfer
+  // encoding), or sends 400 and returns nullopt.
+  std::optional<std::string> Body(const httplib::ContentReader& reader, httplib::Response& res);
+  // Returns the validated keys of a request body (read as Body does), or sends 400 and returns
+  // nullopt.
   std::optional<KeysFile> BodyKeys(const httplib::ContentReader& reader,
                                    httplib::Response& res,
                                    bool allow_no_keyframes);
   bool AllowedHost(const httplib::Request& req) const;
+  // POST /api/auto-pose: {"frame", "image", "world" (MediaPipe's 33 landmarks each, as
+  // pose_detector.js gives them), "keys" (the page's keys document)} -> AutoPoseJson.
+  void AutoPoseRoute(const httplib::ContentReader& reader, httplib::Response& res);
 
   EditorOptions options;
   FrameCache frames;
   KeysStore keys;
   TrackJob job;
   BodyModel model;
+  DetectorInstall detector = DetectorInstall::Default();
+  std::string detector_missing;  // why Auto-pose cannot run (empty: it can)
   httplib::Server server;
   int port = 0;
   std::string info_json;  // constant: built once
@@ -148,7 +197,50 @@ json EditorServer::Impl::Info() const {
           {"skeleton", skeleton},
           {"outlines", outlines},
           {"torso_length_m", TorsoLengthM(model)},
-          {"default_joints", defaults}};
+          {"default_joints", defaults},
+          {"auto_pose",
+           {{"available", detector_missing.empty()},
+            {"message", detector_missing},
+            {"module", "/detector/pose_detector.js"},
+            {"package", "/detector/pose/"}}}};
+}
+
+void EditorServer::Impl::AutoPoseRoute(const httplib::ContentReader& reader,
+                                       httplib::Response& res) {
+  const std::optional<std::string> body = Body(reader, res);
+  if (!body) return;
+  json request;
+  try {
+    request = json::parse(*body);
+  } catch (const json::exception&) {
+    return SendError(res, 400, "request body: not JSON");
+  }
+  if (!request.is_object() || !request.contains("frame") || !request["frame"].is_number_integer() ||
+      !request.contains("keys")) {
+    return SendError(res, 400, "request body: expected {frame, image, world, keys}");
+  }
+  const int frame = request["frame"].get<int>();
+  if (frame < 0 || frame >= frames.num_frames())
+    return SendError(res, 400, "frame: beyond the video");
+  FrameDetection detection;
+  try {
+    detection = FrameFromMediaPipe(frame,
+                                   MediaPipePoseFromJson(request.at("image")),
+                                   MediaPipePoseFromJson(request.at("world")),
+                                   frames.width(),
+                                   frames.height());
+  } catch (const std::exception& e) {
+    return SendError(res, 400, std::string("image, world: ") + e.what());
+  }
+  KeysFile context;
+  try {
+    context = keys.Parse(request["keys"].dump(), "request body keys", true);
+  } catch (const InputError& e) {
+    return SendError(res, 400, e.what());
+  }
+  std::optional<AutoPose> pose = AutoPoseFromDetection(detection);
+  if (pose) CheckLeftRight(NeighbourReference(context.keyframes, frame), &*pose);
+  SendJson(res, AutoPoseJson(pose));
 }
 
 bool EditorServer::Impl::AllowedHost(const httplib::Request& req) const {
@@ -162,9 +254,8 @@ bool EditorServer::Impl::AllowedHost(const httplib::Request& req) const {
   return false;
 }
 
-std::optional<KeysFile> EditorServer::Impl::BodyKeys(const httplib::ContentReader& reader,
-                                                     httplib::Response& res,
-                                                     bool allow_no_keyframes) {
+std::optional<std::string> EditorServer::Impl::Body(const httplib::ContentReader& reader,
+                                                    httplib::Response& res) {
   std::string body;
   bool too_large = false;
   const bool complete = reader([&](const char* data, size_t length) {
@@ -183,8 +274,16 @@ std::optional<KeysFile> EditorServer::Impl::BodyKeys(const httplib::ContentReade
     SendError(res, 400, "request body could not be read");
     return std::nullopt;
   }
+  return body;
+}
+
+std::optional<KeysFile> EditorServer::Impl::BodyKeys(const httplib::ContentReader& reader,
+                                                     httplib::Response& res,
+                                                     bool allow_no_keyframes) {
+  const std::optional<std::string> body = Body(reader, res);
+  if (!body) return std::nullopt;
   try {
-    return keys.Parse(body, "request body", allow_no_keyframes);
+    return keys.Parse(*body, "request body", allow_no_keyframes);
   } catch (const InputError& e) {
     SendError(res, 400, e.what());
     return std::nullopt;
@@ -259,6 +358,19 @@ void EditorServer::Impl::Routes() {
     res.set_content(
         asset->content.data(), asset->content.size(), std::string(asset->content_type).c_str());
   });
+
+  // The detector for Auto-pose, run in the page: its module and the npm package, served locally.
+  server.Get("/detector/pose_detector.js", [this](const Request&, Response& res) {
+    ServeDetectorFile(detector.assets_dir / "pose_detector.js", res);
+  });
+  server.Get(R"(/detector/pose/([A-Za-z0-9_][A-Za-z0-9_.\-]*))",
+             [this](const Request& req, Response& res) {
+               ServeDetectorFile(detector.PackageDir() / req.matches[1].str(), res);
+             });
+  server.Post("/api/auto-pose",
+              [this](const Request&, Response& res, const httplib::ContentReader& reader) {
+                AutoPoseRoute(reader, res);
+              });
 
   server.Get("/api/info", [this](const Request&, Response& res) {
     res.set_header("Cache-Control", "no-store");
@@ -371,6 +483,11 @@ void EditorServer::Impl::Routes() {
 EditorServer::EditorServer(EditorOptions options, TrackRunner runner)
     : impl_(std::make_unique<Impl>(std::move(options), std::move(runner))) {
   Impl& s = *impl_;
+  try {
+    s.detector.CheckPackage();
+  } catch (const InputError& e) {
+    s.detector_missing = e.what();
+  }
   s.info_json = s.Info().dump();
   s.Routes();
   if (s.options.port == 0) {

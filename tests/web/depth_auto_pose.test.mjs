@@ -1,0 +1,32 @@
+// Unit tests of web/js/depth.js (result.json's keyframe_depth, the side a click sets) and of Auto-pose's
+// message (web/js/auto_pose.js).
+import assert from 'node:assert/strict';
+import {test} from 'node:test';
+
+import {autoPoseMessage} from '../../web/js/auto_pose.js';
+import {depthSides, flippedHint} from '../../web/js/depth.js';
+
+test('keyframe_depth becomes a map by frame; a planar result has none', () => {
+  const sides = depthSides({keyframe_depth: [{frame: 0, depth: {r_forearm: 'away'}}, {frame: 9, depth: {}}]});
+  assert.deepEqual([...sides.keys()], [0, 9]);
+  assert.deepEqual(sides.get(0), {r_forearm: 'away'});
+  assert.equal(depthSides({frames: []}).size, 0);
+  assert.equal(depthSides(null).size, 0);
+});
+
+test('a click flips the hint, else the fit\'s choice; a segment in the plane goes toward', () => {
+  assert.equal(flippedHint('away', undefined), 'toward');
+  assert.equal(flippedHint('toward', undefined), 'away');
+  assert.equal(flippedHint('toward', 'toward'), 'away');
+  assert.equal(flippedHint('away', 'toward'), 'away');  // the hint wins over a stale result
+  assert.equal(flippedHint(undefined, undefined), 'toward');
+});
+
+test('the Auto-pose message names the estimates and any left/right swap', () => {
+  const r = {found: true, joints: {a: [0, 0], b: [1, 1]}, estimated: ['head_top'], swapped: {arms: false, legs: true}};
+  const text = autoPoseMessage(r);
+  assert.match(text, /placed 2 landmarks \(1 estimated: head_top\)/);
+  assert.match(text, /legs swapped/);
+  assert.doesNotMatch(autoPoseMessage({...r, swapped: {arms: false, legs: false}}), /swapped/);
+  assert.match(autoPoseMessage({found: false}), /no person/);
+});

@@ -1,0 +1,82 @@
+// Depth sides at a keyframe (issue 19): after a Track in 3D mode, result.json's keyframe_depth says which
+// way the fit turned each part's segment (toward or away from the camera); the Depth panel shows it per
+// part and flips it in one click (button data-testid depth-<part>), which writes the keyframe's depth hint
+// (keys.json `depth`, docs/FORMATS.md) and tracks again in 3D.
+
+import {$} from './dom.js';
+import {pretty} from './geometry.js';
+import {Topic} from './state.js';
+
+// result.json's keyframe_depth as a Map frame -> {part: "toward" | "away"} (empty for a planar result).
+export function depthSides(result) {
+  const sides = new Map();
+  for (const k of (result && result.keyframe_depth) || []) sides.set(k.frame, {...k.depth});
+  return sides;
+}
+
+// The hint a click sets: the other side of the one the user hinted, else of the one the fit chose;
+// "toward" where the segment lies in the image plane (no side chosen).
+export function flippedHint(chosen, hint) {
+  const current = hint || chosen;
+  if (!current) return 'toward';
+  return current === 'toward' ? 'away' : 'toward';
+}
+
+const ARROW = {toward: '↙ toward', away: '↗ away'};
+
+function renderDepthPanel(state, onFlip) {
+  const list = $('depth-list');
+  const note = $('depth-note');
+  const sides = state.resultDepth && state.resultDepth.get(state.frame);
+  const isKey = state.keyframes.has(state.frame);
+  list.dataset.run = String(state.resultRun);
+  if (!isKey || !sides) {
+    list.textContent = '';
+    list.dataset.state = 'empty';
+    note.textContent = !isKey ? 'Depth sides are shown at a keyframe.'
+      : 'Track in 3D mode to see which way each part points in depth here.';
+    return;
+  }
+  list.dataset.state = 'ready';
+  note.textContent = 'Which way each part points from its joint (the trunk: its left side). Click to flip it; the track runs again.';
+  if (!list.childElementCount) {
+    for (const part of state.info.parts) {
+      const b = document.createElement('button');
+      b.className = 'btn small depth';
+      b.dataset.testid = `depth-${part}`;
+      b.dataset.part = part;
+      b.addEventListener('click', () => onFlip(part));
+      list.appendChild(b);
+    }
+  }
+  const hints = state.depth.get(state.frame) || {};
+  for (const b of list.children) {
+    const part = b.dataset.part;
+    const side = sides[part] || 'none';
+    b.dataset.side = side;
+    b.dataset.hinted = String(!!hints[part]);
+    b.disabled = state.tracking;
+    b.textContent = `${pretty(part)}: ${ARROW[side] || 'in plane'}${hints[part] ? ' ●' : ''}`;
+    b.title = (hints[part] ? `Your hint: ${hints[part]}. ` : 'Chosen by the fit. ') +
+      `Click to make it ${flippedHint(sides[part], hints[part])} and track again in 3D.`;
+  }
+}
+
+// Subscribes the Depth panel. A click writes the hint into the keyframe and starts a 3D track.
+//   actions: {markDirty(...topics)}; track: {start()}
+export function installDepthPanel(store, actions, track) {
+  const state = store.state;
+  const onFlip = (part) => {
+    const frame = state.frame;
+    if (!state.keyframes.has(frame) || state.tracking) return;
+    const sides = (state.resultDepth && state.resultDepth.get(frame)) || {};
+    const hints = {...(state.depth.get(frame) || {})};
+    hints[part] = flippedHint(sides[part], hints[part]);
+    state.depth.set(frame, hints);
+    actions.markDirty(Topic.KEYS);
+    state.trackMode = '3d';
+    store.notify(Topic.TRACK);
+    track.start();
+  };
+  store.subscribe('depth-panel', [Topic.FRAME, Topic.KEYS, Topic.RESULT, Topic.TRACK], (s) => renderDepthPanel(s, onFlip));
+}
