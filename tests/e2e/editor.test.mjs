@@ -19,11 +19,85 @@ assert.ok(url && keysPath, 'VMOCAP_EDIT_URL and VMOCAP_KEYS must be set');
 const byTestId = (id) => `[data-testid="${id}"]`;
 const log = (...a) => console.log('[e2e]', ...a);
 
+// Waits for the tracking run after `run` to end, and returns its result's run number.
+async function waitForRunAfter(page, run) {
+  let status;
+  for (let i = 0; i < 480; ++i) {
+    status = await page.evaluate(() => fetch('/api/track').then((x) => x.json()));
+    if (status.run > run && status.state !== 'running') break;
+    await page.waitForTimeout(500);
+  }
+  assert.equal(status.state, 'done', `tracking ended: ${status.message}`);
+  await page.waitForFunction((r) => Number(document.querySelector('#depth-list').dataset.run) === r, status.run);
+  return status.run;
+}
+
+// Track in 3D, then at the first keyframe flip one part's depth side: the hint lands in the keys and the
+// re-track follows it.
+async function depthButtonFlipsTheSide(page, info) {
+  const first = JSON.parse(fs.readFileSync(keysPath, 'utf8')).keyframes[0].frame;
+  let run = (await page.evaluate(() => fetch('/api/track').then((x) => x.json()))).run;
+  await page.locator(byTestId('track-mode')).selectOption('3d');
+  await page.locator(byTestId('track')).click();
+  run = await waitForRunAfter(page, run);
+  await page.locator(byTestId('frame-number')).fill(String(first));
+  await page.locator(byTestId('frame-number')).press('Enter');
+  await page.waitForSelector(`${byTestId('depth-list')}[data-state="ready"]`);
+  const sides = await page.evaluate(() => Object.fromEntries(
+    [...document.querySelectorAll('#depth-list button')].map((b) => [b.dataset.part, b.dataset.side])));
+  assert.deepEqual(Object.keys(sides), info.parts, 'one depth button per part');
+  // The right forearm when the fit gave it a side, else the first part that has one.
+  const part = sides.r_forearm !== 'none' ? 'r_forearm' : Object.keys(sides).find((p) => sides[p] !== 'none');
+  assert.ok(part, `some part leaves the image plane: ${JSON.stringify(sides)}`);
+  const expected = sides[part] === 'toward' ? 'away' : 'toward';
+  const button = page.locator(byTestId(`depth-${part}`));
+  await button.click();
+  run = await waitForRunAfter(page, run);
+  assert.equal(await button.getAttribute('data-side'), expected, `depth-${part} after the re-track`);
+  assert.equal(await button.getAttribute('data-hinted'), 'true');
+  await page.locator(byTestId('save')).click();
+  await page.waitForSelector(`${byTestId('save-state')}[data-state="saved"]`);
+  const saved = JSON.parse(fs.readFileSync(keysPath, 'utf8')).keyframes.find((k) => k.frame === first);
+  assert.equal(saved.depth && saved.depth[part], expected, `hint saved: ${JSON.stringify(saved.depth)}`);
+  log(`depth-${part}: ${sides[part]} -> ${expected}, saved and re-tracked (run ${run})`);
+  await page.screenshot({ path: path.join(shots, 'editor_depth.png') });
+}
+
+// Auto-pose on a frame that is not a keyframe fills its 20 landmarks (skipped without the npm package).
+async function autoPoseFillsTheFrame(page, info) {
+  const button = page.locator(byTestId('auto-pose'));
+  if (!info.auto_pose.available) {
+    assert.equal(await button.isDisabled(), true, 'Auto-pose disabled without the package');
+    assert.match(await button.getAttribute('title'), /@mediapipe\/pose/);
+    log(`SKIP auto-pose: ${info.auto_pose.message}`);
+    return;
+  }
+  const keyed = new Set(JSON.parse(fs.readFileSync(keysPath, 'utf8')).keyframes.map((k) => k.frame));
+  let frame = Math.floor(info.num_frames / 3);
+  while (keyed.has(frame)) ++frame;
+  await page.locator(byTestId('frame-number')).fill(String(frame));
+  await page.locator(byTestId('frame-number')).press('Enter');
+  await page.waitForFunction((f) => document.querySelector('#frame').src.endsWith(`/api/frame/${f}.jpg`), frame);
+  await button.click();
+  await page.waitForSelector(`${byTestId('auto-pose')}:is([data-state="done"], [data-state="none"], [data-state="failed"])`,
+                             { timeout: 180000 });
+  const note = await page.locator(byTestId('auto-pose-note')).textContent();
+  assert.equal(await button.getAttribute('data-state'), 'done', `auto-pose: ${note}`);
+  await page.waitForSelector(byTestId(`keyframe-${frame}`));
+  const joints = await page.evaluate(async (f) => (await import('/js/main.js')).store.state.keyframes.get(f), frame);
+  assert.deepEqual(Object.keys(joints).sort(), [...info.landmarks].sort(), 'all 20 landmarks filled');
+  for (const [name, p] of Object.entries(joints)) {
+    assert.ok(p.every(Number.isFinite) && p[0] > -info.width && p[0] < 2 * info.width, `${name} ${p}`);
+  }
+  log(`auto-pose at frame ${frame}: ${note}`);
+  await page.screenshot({ path: path.join(shots, 'editor_auto_pose.png') });
+}
+
 const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'vmocap-e2e-chromium-'));
 const context = await chromium.launchPersistentContext(userDataDir, {
   executablePath: '/usr/bin/chromium',
   headless: true,
-  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--enable-unsafe-swiftshader', '--disable-quic', '--no-first-run',
          '--disable-background-networking', '--disable-component-update', '--disable-sync'],
   viewport: { width: 1440, height: 900 },
   acceptDownloads: true,
@@ -138,7 +212,7 @@ try {
   assert.equal(await page.locator(byTestId('scrubber')).inputValue(), String(target + 1));
   const countsAfter = await renders();
   const ran = Object.keys(countsAfter).filter((v) => countsAfter[v] !== countsBefore[v]).sort();
-  assert.deepEqual(ran, ['frame-kind', 'frame-panel', 'keyframe-list', 'landmark-list', 'overlay', 'strip', 'transport'],
+  assert.deepEqual(ran, ['depth-panel', 'frame-kind', 'frame-panel', 'keyframe-list', 'landmark-list', 'overlay', 'strip', 'transport'],
                    'views redrawn by a frame step');
   assert.ok(ran.every((v) => countsAfter[v] === countsBefore[v] + 1), 'each once');
   const kept = await page.evaluate((sel) => ({
@@ -178,7 +252,11 @@ try {
     const [download] = await Promise.all([page.waitForEvent('download'), page.locator(byTestId('export-result')).click()]);
     const exported = JSON.parse(fs.readFileSync(await download.path(), 'utf8'));
     assert.ok(exported.frames.length > 0, 'result.json exported');
+
+    await depthButtonFlipsTheSide(page, info);
   }
+
+  await autoPoseFillsTheFrame(page, info);
 
   assert.deepEqual(foreign, [], 'no requests outside the editor server');
   assert.deepEqual(pageErrors, [], 'no errors in the page');

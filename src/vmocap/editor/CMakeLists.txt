@@ -31,7 +31,7 @@ vmocap_test(editor_test
 if(VMOCAP_BUILD_TESTS)
   add_test(NAME editor_e2e
     COMMAND ${PROJECT_SOURCE_DIR}/tests/e2e/run_e2e.sh $<TARGET_FILE:vmocap> ${CMAKE_CURRENT_BINARY_DIR}/e2e)
-  set_tests_properties(editor_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS e2e)
+  set_tests_properties(editor_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS e2e)
   # Unit tests of the page's DOM-free modules (web/js: trajectory, keys, geometry, state store) with
   # node's own test runner, no npm packages; skipped when node is absent.
   find_program(VMOCAP_NODE node)
