@@ -15,6 +15,11 @@
 //   GET  /api/track                 {"state", "run", "progress", "stage", "message", "mode"}
 //   GET  /api/result                {"run", "result": result.json, "suggested": [frames]} (404
 //                                   before); result.keyframe_depth in 3D mode
+//   POST /api/auto-pose             {"frame", "image", "world" (MediaPipe's 33 landmarks from the
+//                                   page's detector), "keys"}: the 20 landmarks (auto_pose.h)
+//   GET  /detector/pose_detector.js, /detector/pose/<file>: the detector's module and npm package
+//                                   (detect/), for Auto-pose; /api/info's auto_pose says whether
+//                                   they are installed
 //   GET  /api/export/result.json    result.json as a download
 //   GET  /api/export/motion.bvh     BVH as a download
 // Bound to 127.0.0.1 unless another host is asked for; requests naming another Host (DNS rebinding)

@@ -336,6 +336,45 @@ TEST_F(EditorServerTest, TracksInTheBackgroundAndExportsTheResult) {
   EXPECT_EQ(bvh->body.rfind("HIERARCHY", 0), 0u);
 }
 
+// MediaPipe's 33 landmarks as the page posts them: a person standing in the middle of the image.
+json MediaPipeLandmarks() {
+  json rows = json::array();
+  for (int i = 0; i < 33; ++i) rows.push_back({0.4 + 0.2 * (i % 2), 0.1 + 0.025 * i, 0.0, 0.9});
+  return rows;
+}
+
+TEST_F(EditorServerTest, AutoPoseCompletesTheDetectorsLandmarks) {
+  Start();
+  const json info = json::parse(Client().Get("/api/info")->body);
+  ASSERT_TRUE(info.contains("auto_pose"));
+  EXPECT_EQ(info["auto_pose"]["available"].get<bool>(),
+            info["auto_pose"]["message"].get<std::string>().empty());
+  const json keys = json::parse(KeysBody({0, 9}, 5));
+  const json body = {{"frame", 4},
+                     {"image", MediaPipeLandmarks()},
+                     {"world", MediaPipeLandmarks()},
+                     {"keys", keys}};
+  auto r = Client().Post("/api/auto-pose", body.dump(), "application/json");
+  ASSERT_EQ(r->status, 200) << r->body;
+  const json pose = json::parse(r->body);
+  EXPECT_TRUE(pose["found"].get<bool>());
+  EXPECT_EQ(pose["joints"].size(), 20u);
+  EXPECT_EQ(pose["estimated"], json({"head_top", "chest", "l_hand_tip", "r_hand_tip"}));
+  EXPECT_TRUE(pose["swapped"].contains("legs"));
+  // Bad requests name what is wrong.
+  json bad = body;
+  bad["image"] = json::array({1, 2});
+  r = Client().Post("/api/auto-pose", bad.dump(), "application/json");
+  EXPECT_EQ(r->status, 400);
+  EXPECT_NE(r->body.find("33 landmarks"), std::string::npos) << r->body;
+  bad = body;
+  bad["frame"] = 99;
+  EXPECT_EQ(Client().Post("/api/auto-pose", bad.dump(), "application/json")->status, 400);
+  EXPECT_EQ(Client().Post("/api/auto-pose", "[]", "application/json")->status, 400);
+  // Only the package's plain file names are served.
+  EXPECT_EQ(Client().Get("/detector/pose/..%2Fpackage.json")->status, 404);
+}
+
 TEST_F(EditorServerTest, TracksIn3dWhenThePageAsks) {
   Start();
   EXPECT_EQ(Client().Post("/api/track?mode=4d", KeysBody({0, 9}, 5), "application/json")->status,
