@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "auto_pose_bench.h"
+#include "bench_clips.h"
 #include "command.h"
 #include "experiment.h"
 
@@ -50,9 +51,10 @@ void RunPaperExperiments(const std::filesystem::path& out, int width, int height
          "landmarks (px) | PCK@5% | time (s) |\n"
       << "|---|---|---|---|---|---|---|---|---|\n";
   for (const Experiment& e : experiments) {
-    const SyntheticClip clip =
-        MakeClip(e.motion, out / e.name, CameraView::kSide, width, height, e.frames, e.exclude);
-    const int n = static_cast<int>(clip.synth.truth.frames.size());
+    const MeasuredClip clip = Measured(
+        MakeClip(e.motion, out / e.name, CameraView::kSide, width, height, e.frames, e.exclude),
+        e.name);
+    const int n = static_cast<int>(clip.truth.frames.size());
     for (const Variant& v : variants) {
       TrackOptions options;
       options.init = v.init;
@@ -128,6 +130,7 @@ void SetupBench(CLI::App& app) {
   ap->callback([auto_pose] {
     RunAutoPoseBench(auto_pose->clips, auto_pose->detections, auto_pose->options);
   });
+  SetupBenchClips(bench);
 }
 
 }  // namespace

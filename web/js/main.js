@@ -11,6 +11,7 @@ import {installPanels} from './panels.js';
 import {ALL_TOPICS, createEditorState, Store, Topic} from './state.js';
 import {installStrip} from './strip.js';
 import {TrackJob} from './track_job.js';
+import {installView3d} from './view3d.js';
 
 function installControls(store, actions, track) {
   const state = store.state;
@@ -106,6 +107,7 @@ async function main() {
   installOverlay(store, actions);
   installPanels(store, actions);
   installStrip(store, (frame) => actions.setFrame(frame));
+  installView3d(store);
   const track = new TrackJob(store, actions.keysDocument);
   installControls(store, actions, track);
   installDepthPanel(store, actions, track);

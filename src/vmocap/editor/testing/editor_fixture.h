@@ -94,6 +94,7 @@ struct FakeRunner {
       progress(TrackStage::kRefine, f, kFrames);
     }
     out.bvh = "HIERARCHY\nROOT Hips\n";
+    out.glb = std::string("glTF\x02\0\0\0", 8);
     out.summary = settings.mode == MotionMode::k3d ? "fake 3d run" : "fake run";
     return out;
   }
@@ -122,6 +123,7 @@ class EditorServerTest : public ::testing::Test {
     options.video = video_;
     options.keys = keys_;
     options.max_body_bytes = max_body_bytes;
+    options.three_dir = three_dir_;
     server_ = std::make_unique<EditorServer>(options, runner_);
     thread_ = std::thread([this] { server_->Run(); });
   }
@@ -157,6 +159,7 @@ class EditorServerTest : public ::testing::Test {
   }
 
   fs::path folder_, video_, keys_;
+  fs::path three_dir_;  // EditorOptions::three_dir (empty: the default)
   FakeRunner runner_;
   std::unique_ptr<EditorServer> server_;
   std::thread thread_;
