@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "vmocap/core/error.h"
+
 namespace vmocap::editor {
 namespace {
 
@@ -124,6 +126,53 @@ void CheckLeftRight(const Landmarks2d& reference, AutoPose* pose, double below) 
   };
   check(kArms, &pose->swapped_arms);
   check(kLegs, &pose->swapped_legs);
+}
+
+nlohmann::json AutoPoseAnswer(const std::string& body,
+                              int width,
+                              int height,
+                              int num_frames,
+                              const std::function<KeysFile(const std::string&)>& parse_keys) {
+  using nlohmann::json;
+  const std::string source = "request body";
+  json request;
+  try {
+    request = json::parse(body);
+  } catch (const json::exception&) {
+    throw InputError(source, "", "not JSON");
+  }
+  if (!request.is_object() || !request.contains("keys") || !request.contains("frame") ||
+      !request["frame"].is_number_integer()) {
+    throw InputError(source, "", "expected {frame, image, world, keys}");
+  }
+  const int frame = request["frame"].get<int>();
+  if (frame < 0 || frame >= num_frames) throw InputError(source, "frame", "beyond the video");
+  FrameDetection detection;
+  try {
+    detection = FrameFromMediaPipe(frame,
+                                   MediaPipePoseFromJson(request.at("image")),
+                                   MediaPipePoseFromJson(request.at("world")),
+                                   width,
+                                   height);
+  } catch (const std::exception& e) {
+    throw InputError(source, "image, world", e.what());
+  }
+  const KeysFile keys = parse_keys(request["keys"].dump());
+  std::optional<AutoPose> pose = AutoPoseFromDetection(detection);
+  if (!pose) return {{"found", false}};
+  CheckLeftRight(NeighbourReference(keys.keyframes, frame), &*pose);
+  json joints = json::object(), scores = json::object(), estimated = json::array();
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    const std::string& name = LandmarkName(LandmarkAt(l));
+    joints[name] = {pose->joints[l]->x(), pose->joints[l]->y()};
+    scores[name] = pose->score[l];
+    if (pose->estimated[l]) estimated.push_back(name);
+  }
+  return {{"found", true},
+          {"joints", joints},
+          {"scores", scores},
+          {"estimated", estimated},
+          {"swapped", {{"arms", pose->swapped_arms}, {"legs", pose->swapped_legs}}}};
 }
 
 }  // namespace vmocap::editor

@@ -7,7 +7,10 @@
 #pragma once
 
 #include <array>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "vmocap/core/motion_files.h"
@@ -45,5 +48,17 @@ Landmarks2d NeighbourReference(const std::vector<Keyframe>& keyframes, int frame
 // their sum of squared distances over the landmarks `reference` gives below `below` times the
 // unexchanged one's. Records what it swapped.
 void CheckLeftRight(const Landmarks2d& reference, AutoPose* pose, double below = kSwapBelow);
+
+// Returns the editor's answer to POST /api/auto-pose `body`: {"frame", "image", "world"
+// (MediaPipe's 33 landmarks each, as detect/pose_detector.js gives them), "keys" (the page's keys
+// document, read by `parse_keys`)} in a `width` x `height` video of `num_frames` frames ->
+// {"found": false} or {"found": true, "joints", "scores", "estimated": [names], "swapped": {"arms",
+// "legs"}}: AutoPoseFromDetection of FrameFromMediaPipe's mapping, checked against the keys'
+// neighbouring keyframes. Throws InputError naming the field for a bad request.
+nlohmann::json AutoPoseAnswer(const std::string& body,
+                              int width,
+                              int height,
+                              int num_frames,
+                              const std::function<KeysFile(const std::string&)>& parse_keys);
 
 }  // namespace vmocap::editor

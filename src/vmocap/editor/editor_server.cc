@@ -123,23 +123,6 @@ void ServeDetectorFile(const fs::path& path, httplib::Response& res) {
   res.set_content(std::move(*content), type);
 }
 
-// The Auto-pose answer for `pose` (nullopt: no person found).
-json AutoPoseJson(const std::optional<AutoPose>& pose) {
-  if (!pose) return {{"found", false}};
-  json joints = json::object(), scores = json::object(), estimated = json::array();
-  for (int l = 0; l < kNumLandmarks; ++l) {
-    const std::string& name = LandmarkName(LandmarkAt(l));
-    joints[name] = Point(*pose->joints[l]);
-    scores[name] = pose->score[l];
-    if (pose->estimated[l]) estimated.push_back(name);
-  }
-  return {{"found", true},
-          {"joints", joints},
-          {"scores", scores},
-          {"estimated", estimated},
-          {"swapped", {{"arms", pose->swapped_arms}, {"legs", pose->swapped_legs}}}};
-}
-
 }  // namespace
 
 struct EditorServer::Impl {
@@ -162,9 +145,6 @@ struct EditorServer::Impl {
                                    httplib::Response& res,
                                    bool allow_no_keyframes);
   bool AllowedHost(const httplib::Request& req) const;
-  // POST /api/auto-pose: {"frame", "image", "world" (MediaPipe's 33 landmarks each, as
-  // pose_detector.js gives them), "keys" (the page's keys document)} -> AutoPoseJson.
-  void AutoPoseRoute(const httplib::ContentReader& reader, httplib::Response& res);
 
   EditorOptions options;
   FrameCache frames;
@@ -223,44 +203,6 @@ json EditorServer::Impl::Info() const {
             {"message", detector_missing},
             {"module", "/detector/pose_detector.js"},
             {"package", "/detector/pose/"}}}};
-}
-
-void EditorServer::Impl::AutoPoseRoute(const httplib::ContentReader& reader,
-                                       httplib::Response& res) {
-  const std::optional<std::string> body = Body(reader, res);
-  if (!body) return;
-  json request;
-  try {
-    request = json::parse(*body);
-  } catch (const json::exception&) {
-    return SendError(res, 400, "request body: not JSON");
-  }
-  if (!request.is_object() || !request.contains("frame") || !request["frame"].is_number_integer() ||
-      !request.contains("keys")) {
-    return SendError(res, 400, "request body: expected {frame, image, world, keys}");
-  }
-  const int frame = request["frame"].get<int>();
-  if (frame < 0 || frame >= frames.num_frames())
-    return SendError(res, 400, "frame: beyond the video");
-  FrameDetection detection;
-  try {
-    detection = FrameFromMediaPipe(frame,
-                                   MediaPipePoseFromJson(request.at("image")),
-                                   MediaPipePoseFromJson(request.at("world")),
-                                   frames.width(),
-                                   frames.height());
-  } catch (const std::exception& e) {
-    return SendError(res, 400, std::string("image, world: ") + e.what());
-  }
-  KeysFile context;
-  try {
-    context = keys.Parse(request["keys"].dump(), "request body keys", true);
-  } catch (const InputError& e) {
-    return SendError(res, 400, e.what());
-  }
-  std::optional<AutoPose> pose = AutoPoseFromDetection(detection);
-  if (pose) CheckLeftRight(NeighbourReference(context.keyframes, frame), &*pose);
-  SendJson(res, AutoPoseJson(pose));
 }
 
 bool EditorServer::Impl::AllowedHost(const httplib::Request& req) const {
@@ -389,7 +331,15 @@ void EditorServer::Impl::Routes() {
              });
   server.Post("/api/auto-pose",
               [this](const Request&, Response& res, const httplib::ContentReader& reader) {
-                AutoPoseRoute(reader, res);
+                const std::optional<std::string> body = Body(reader, res);
+                if (!body) return;
+                const auto parse_keys = [this](const std::string& text) {
+                  return keys.Parse(text, "request body keys", /*allow_no_keyframes=*/true);
+                };
+                SendJson(
+                    res,
+                    AutoPoseAnswer(
+                        *body, frames.width(), frames.height(), frames.num_frames(), parse_keys));
               });
 
   server.Get("/api/info", [this](const Request&, Response& res) {
