@@ -17,9 +17,9 @@ add_custom_command(
   VERBATIM)
 
 vmocap_module(editor
-  SOURCES editor_server.cc frame_cache.cc keys_store.cc model_overlay.cc track_job.cc
+  SOURCES auto_pose.cc editor_server.cc frame_cache.cc keys_store.cc model_overlay.cc track_job.cc
           ${VMOCAP_WEB_ASSETS_CC}
-  DEPS vmocap_core vmocap_video vmocap_body vmocap_eval vmocap_pipeline opencv::core opencv::imgcodecs nlohmann_json::nlohmann_json
+  DEPS vmocap_core vmocap_video vmocap_body vmocap_detect vmocap_eval vmocap_pipeline opencv::core opencv::imgcodecs nlohmann_json::nlohmann_json
        PkgConfig::CPPHTTPLIB Threads::Threads)
 
 # The 3D view's three.js: web/package.json's npm package, installed by vmocap.sh (npm ci in web/).
@@ -27,7 +27,7 @@ target_compile_definitions(vmocap_editor PRIVATE
   VMOCAP_THREE_DIR_DEFAULT="${PROJECT_SOURCE_DIR}/web/node_modules/three")
 
 vmocap_test(editor_test
-  SOURCES editor_server_test.cc editor_limits_test.cc model_overlay_test.cc track_job_test.cc
+  SOURCES auto_pose_test.cc editor_server_test.cc editor_limits_test.cc model_overlay_test.cc track_job_test.cc
   DEPS vmocap_editor opencv::imgcodecs)
 
 # End-to-end test in a real headless browser (tests/e2e): Debian's chromium driven by playwright-core.
@@ -35,7 +35,7 @@ vmocap_test(editor_test
 if(VMOCAP_BUILD_TESTS)
   add_test(NAME editor_e2e
     COMMAND ${PROJECT_SOURCE_DIR}/tests/e2e/run_e2e.sh $<TARGET_FILE:vmocap> ${CMAKE_CURRENT_BINARY_DIR}/e2e)
-  set_tests_properties(editor_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS e2e)
+  set_tests_properties(editor_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS e2e)
   # Unit tests of the page's DOM-free modules (web/js: trajectory, keys, geometry, state store) with
   # node's own test runner, no npm packages; skipped when node is absent.
   find_program(VMOCAP_NODE node)

@@ -17,6 +17,8 @@
 #include "vmocap/core/error.h"
 #include "vmocap/core/landmarks.h"
 #include "vmocap/core/motion_files.h"
+#include "vmocap/detect/pose_detector.h"
+#include "vmocap/editor/auto_pose.h"
 #include "vmocap/editor/frame_cache.h"
 #include "vmocap/editor/keys_store.h"
 #include "vmocap/editor/model_overlay.h"
@@ -49,7 +51,7 @@ constexpr time_t kIdleTimeoutS = 5;
 // through BodyKeys (bounded whatever the transfer encoding) and every other request may carry none.
 bool IsBodyRoute(const httplib::Request& req) {
   return (req.method == "PUT" && (req.path == "/api/keys" || req.path == "/api/autosave")) ||
-         (req.method == "POST" && req.path == "/api/track");
+         (req.method == "POST" && (req.path == "/api/track" || req.path == "/api/auto-pose"));
 }
 
 bool HasBody(const httplib::Request& req) {
@@ -104,6 +106,23 @@ fs::path ThreeDir(const fs::path& given) {
   return env && *env ? fs::path(env) : fs::path(VMOCAP_THREE_DIR_DEFAULT);
 }
 
+// The detector's files for the page (Auto-pose): pose_detector.js from the detect/ folder and the
+// npm package's files, by plain file name only; 404 for anything else.
+void ServeDetectorFile(const fs::path& path, httplib::Response& res) {
+  std::optional<std::string> content = ReadFile(path);
+  if (!content) return SendError(res, 404, "not found: " + path.filename().string());
+  const std::string name = path.filename().string();
+  const auto ends = [&](const std::string& ext) {
+    return name.size() >= ext.size() &&
+           name.compare(name.size() - ext.size(), ext.size(), ext) == 0;
+  };
+  const char* type = ends(".js")     ? "text/javascript; charset=utf-8"
+                     : ends(".wasm") ? "application/wasm"
+                                     : "application/octet-stream";
+  res.set_header("Cache-Control", "private, max-age=3600");
+  res.set_content(std::move(*content), type);
+}
+
 }  // namespace
 
 struct EditorServer::Impl {
@@ -117,8 +136,11 @@ struct EditorServer::Impl {
 
   json Info() const;
   void Routes();
-  // Returns the validated keys of a request body (read through `reader`, at most max_body_bytes
-  // whatever the transfer encoding), or sends 400 and returns nullopt.
+  // Returns a request body (read through `reader`, at most max_body_bytes whatever the transfer
+  // encoding), or sends 400 and returns nullopt.
+  std::optional<std::string> Body(const httplib::ContentReader& reader, httplib::Response& res);
+  // Returns the validated keys of a request body (read as Body does), or sends 400 and returns
+  // nullopt.
   std::optional<KeysFile> BodyKeys(const httplib::ContentReader& reader,
                                    httplib::Response& res,
                                    bool allow_no_keyframes);
@@ -129,7 +151,9 @@ struct EditorServer::Impl {
   KeysStore keys;
   TrackJob job;
   BodyModel model;
-  fs::path three_dir;  // three.js's npm package, served under /vendor/three/
+  DetectorInstall detector = DetectorInstall::Default();
+  std::string detector_missing;  // why Auto-pose cannot run (empty: it can)
+  fs::path three_dir;            // three.js's npm package, served under /vendor/three/
   httplib::Server server;
   int port = 0;
   std::string info_json;  // constant: built once
@@ -173,7 +197,12 @@ json EditorServer::Impl::Info() const {
           {"skeleton", skeleton},
           {"outlines", outlines},
           {"torso_length_m", TorsoLengthM(model)},
-          {"default_joints", defaults}};
+          {"default_joints", defaults},
+          {"auto_pose",
+           {{"available", detector_missing.empty()},
+            {"message", detector_missing},
+            {"module", "/detector/pose_detector.js"},
+            {"package", "/detector/pose/"}}}};
 }
 
 bool EditorServer::Impl::AllowedHost(const httplib::Request& req) const {
@@ -187,9 +216,8 @@ bool EditorServer::Impl::AllowedHost(const httplib::Request& req) const {
   return false;
 }
 
-std::optional<KeysFile> EditorServer::Impl::BodyKeys(const httplib::ContentReader& reader,
-                                                     httplib::Response& res,
-                                                     bool allow_no_keyframes) {
+std::optional<std::string> EditorServer::Impl::Body(const httplib::ContentReader& reader,
+                                                    httplib::Response& res) {
   std::string body;
   bool too_large = false;
   const bool complete = reader([&](const char* data, size_t length) {
@@ -208,8 +236,16 @@ std::optional<KeysFile> EditorServer::Impl::BodyKeys(const httplib::ContentReade
     SendError(res, 400, "request body could not be read");
     return std::nullopt;
   }
+  return body;
+}
+
+std::optional<KeysFile> EditorServer::Impl::BodyKeys(const httplib::ContentReader& reader,
+                                                     httplib::Response& res,
+                                                     bool allow_no_keyframes) {
+  const std::optional<std::string> body = Body(reader, res);
+  if (!body) return std::nullopt;
   try {
-    return keys.Parse(body, "request body", allow_no_keyframes);
+    return keys.Parse(*body, "request body", allow_no_keyframes);
   } catch (const InputError& e) {
     SendError(res, 400, e.what());
     return std::nullopt;
@@ -285,6 +321,27 @@ void EditorServer::Impl::Routes() {
         asset->content.data(), asset->content.size(), std::string(asset->content_type).c_str());
   });
 
+  // The detector for Auto-pose, run in the page: its module and the npm package, served locally.
+  server.Get("/detector/pose_detector.js", [this](const Request&, Response& res) {
+    ServeDetectorFile(detector.assets_dir / "pose_detector.js", res);
+  });
+  server.Get(R"(/detector/pose/([A-Za-z0-9_][A-Za-z0-9_.\-]*))",
+             [this](const Request& req, Response& res) {
+               ServeDetectorFile(detector.PackageDir() / req.matches[1].str(), res);
+             });
+  server.Post("/api/auto-pose",
+              [this](const Request&, Response& res, const httplib::ContentReader& reader) {
+                const std::optional<std::string> body = Body(reader, res);
+                if (!body) return;
+                const auto parse_keys = [this](const std::string& text) {
+                  return keys.Parse(text, "request body keys", /*allow_no_keyframes=*/true);
+                };
+                SendJson(
+                    res,
+                    AutoPoseAnswer(
+                        *body, frames.width(), frames.height(), frames.num_frames(), parse_keys));
+              });
+
   server.Get("/api/info", [this](const Request&, Response& res) {
     res.set_header("Cache-Control", "no-store");
     res.set_content(info_json, "application/json");
@@ -334,11 +391,18 @@ void EditorServer::Impl::Routes() {
     SendJson(res, {{"discarded", true}});
   });
 
-  server.Post("/api/track", [this](const Request&, Response& res, const ContentReader& reader) {
+  server.Post("/api/track", [this](const Request& req, Response& res, const ContentReader& reader) {
+    TrackSettings settings;
+    const std::string mode = req.has_param("mode") ? req.get_param_value("mode") : "planar";
+    if (mode == "3d") {
+      settings.mode = MotionMode::k3d;
+    } else if (mode != "planar") {
+      return SendError(res, 400, "mode: expected planar or 3d, got " + mode.substr(0, 40));
+    }
     auto parsed = BodyKeys(reader, res, /*allow_no_keyframes=*/false);
     if (!parsed) return;
     parsed->video = options.video.string();
-    if (!job.Start(options.video, *parsed))
+    if (!job.Start(options.video, *parsed, settings))
       return SendError(res, 409, "tracking is already running");
     SendJson(res, {{"run", job.status().run}}, 202);
   });
@@ -351,6 +415,7 @@ void EditorServer::Impl::Routes() {
               {"progress", s.progress},
               {"stage", s.stage},
               {"message", s.message},
+              {"mode", s.settings.mode == MotionMode::k3d ? "3d" : "planar"},
               {"has_result", job.output() != nullptr}});
   });
 
@@ -411,6 +476,11 @@ void EditorServer::Impl::Routes() {
 EditorServer::EditorServer(EditorOptions options, TrackRunner runner)
     : impl_(std::make_unique<Impl>(std::move(options), std::move(runner))) {
   Impl& s = *impl_;
+  try {
+    s.detector.CheckPackage();
+  } catch (const InputError& e) {
+    s.detector_missing = e.what();
+  }
   s.info_json = s.Info().dump();
   s.Routes();
   if (s.options.port == 0) {

@@ -10,9 +10,16 @@
 //   PUT  /api/keys                  keys.json body: validated, saved atomically (previous -> .bak)
 //   PUT  /api/autosave              keys.json body (may have no keyframes): written to .autosave
 //   DELETE /api/autosave            discards the autosave
-//   POST /api/track                 keys.json body: starts tracking in the background (409 if
-//   running) GET  /api/track                 {"state", "run", "progress", "stage", "message"} GET
-//   /api/result                {"run", "result": result.json, "suggested": [frames]} (404 before)
+//   POST /api/track[?mode=planar|3d] keys.json body: starts tracking in the background (409 if
+//                                   running); mode as `vmocap track --mode`, planar by default
+//   GET  /api/track                 {"state", "run", "progress", "stage", "message", "mode"}
+//   GET  /api/result                {"run", "result": result.json, "suggested": [frames]} (404
+//                                   before); result.keyframe_depth in 3D mode
+//   POST /api/auto-pose             {"frame", "image", "world" (MediaPipe's 33 landmarks from the
+//                                   page's detector), "keys"}: the 20 landmarks (auto_pose.h)
+//   GET  /detector/pose_detector.js, /detector/pose/<file>: the detector's module and npm package
+//                                   (detect/), for Auto-pose; /api/info's auto_pose says whether
+//                                   they are installed
 //   GET  /api/export/result.json    result.json as a download
 //   GET  /api/export/motion.bvh     BVH as a download
 //   GET  /api/export/motion.glb     glTF binary (gltf/gltf_export.h) as a download; the 3D view's

@@ -68,6 +68,7 @@ struct FakeRunner {
 
   TrackOutput operator()(const fs::path& video,
                          const KeysFile& keys,
+                         const TrackSettings& settings,
                          const TrackProgress& progress) const {
     {
       std::unique_lock lock(*mutex);
@@ -94,7 +95,7 @@ struct FakeRunner {
     }
     out.bvh = "HIERARCHY\nROOT Hips\n";
     out.glb = std::string("glTF\x02\0\0\0", 8);
-    out.summary = "fake run";
+    out.summary = settings.mode == MotionMode::k3d ? "fake 3d run" : "fake run";
     return out;
   }
   void Hold() { *open = false; }
