@@ -94,10 +94,14 @@ void SetupEdit(CLI::App& app) {
     options.host = args->host;
     options.port = args->port;
     const double fps = args->fps;
-    editor::EditorServer server(
-        options, [fps](const fs::path& video, const KeysFile& keys, const TrackProgress& progress) {
-          return TrackWithPipeline(VideoSource(video, fps), keys, progress);
-        });
+    editor::EditorServer server(options,
+                                [fps](const fs::path& video,
+                                      const KeysFile& keys,
+                                      const editor::TrackSettings& settings,
+                                      const TrackProgress& progress) {
+                                  return TrackWithPipeline(
+                                      VideoSource(video, fps), keys, settings, progress);
+                                });
     std::printf("vmocap edit: serving %s\n", server.url().c_str());
     std::printf("vmocap edit: saving keyframes to %s (%s; --keys chooses) - Ctrl-C to stop\n",
                 fs::absolute(keys).lexically_normal().c_str(),
