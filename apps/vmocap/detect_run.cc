@@ -135,7 +135,8 @@ std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections
     observation.frame = frame.frame;
     for (int i = 0; i < kNumLandmarks; ++i) {
       if (frame.joints[i])
-        observation.joints[i] = ObservedLandmark{frame.joints[i]->pixel, frame.joints[i]->score};
+        observation.joints[i] = ObservedLandmark{
+            frame.joints[i]->pixel, frame.joints[i]->score, frame.joints3d_world[i]};
     }
     // The hands' knuckles in the hand_tip entries (LandmarkObservation).
     for (const auto& [side, tip] : {std::pair<std::string, Landmark>{"left", Landmark::kLHandTip},
@@ -145,14 +146,16 @@ std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections
       if (index != frame.extra_joints.end() && pinky != frame.extra_joints.end()) {
         observation.joints[Index(tip)] =
             ObservedLandmark{(index->second.pixel + pinky->second.pixel) / 2,
-                             std::min(index->second.score, pinky->second.score)};
+                             std::min(index->second.score, pinky->second.score),
+                             std::nullopt};
       }
     }
     const auto left = frame.extra_joints.find("left_ear");
     const auto right = frame.extra_joints.find("right_ear");
     if (left != frame.extra_joints.end() && right != frame.extra_joints.end()) {
       observation.head = ObservedLandmark{(left->second.pixel + right->second.pixel) / 2,
-                                          std::min(left->second.score, right->second.score)};
+                                          std::min(left->second.score, right->second.score),
+                                          std::nullopt};
     }
     observations.push_back(observation);
   }

@@ -120,9 +120,9 @@ void SetupTrack(CLI::App& app) {
     // auto: the detector where it is installed (docs/ACCURACY.md: it carries the limbs that the
     // template matching loses on real footage), else the paper's template-ik.
     const bool auto_init = args->init == "auto";
-    options.init = auto_init ? (args->detections.empty() ? AutoInitialTrajectory("vmocap track")
-                                                         : InitialTrajectoryKind::kDetector)
-                             : ParseInitialTrajectory(args->init, "--init");
+    // (auto without --detections is resolved once the inputs are read: a bad input fails first.)
+    options.init =
+        auto_init ? InitialTrajectoryKind::kDetector : ParseInitialTrajectory(args->init, "--init");
     if (!args->detections.empty()) {
       if (!auto_init && options.init != InitialTrajectoryKind::kDetector) {
         throw InputError("command line",
@@ -143,10 +143,6 @@ void SetupTrack(CLI::App& app) {
     if (args->refine && args->no_refine) {
       throw InputError("command line", "--refine", "not with --no-refine");
     }
-    // The detector trajectory is refined only on request
-    // (docs/experiments/initial-trajectory.md#I6).
-    options.refine =
-        options.init == InitialTrajectoryKind::kDetector ? args->refine : !args->no_refine;
     options.mode = ParseMotionMode(args->mode, "--mode");
     UseThreads(args->threads, &options);
     if (!(args->height_m >= 0.5 && args->height_m <= 2.5)) {
@@ -187,6 +183,11 @@ void SetupTrack(CLI::App& app) {
     const std::filesystem::path csv = output(args->csv, "--csv");
     const std::filesystem::path gltf = output(args->gltf, "--gltf");
     const KeysFile keys = ReadKeysFile(args->keys);
+    if (auto_init && args->detections.empty()) options.init = AutoInitialTrajectory("vmocap track");
+    // The detector trajectory is refined only on request
+    // (docs/experiments/initial-trajectory.md#I6).
+    options.refine =
+        options.init == InitialTrajectoryKind::kDetector ? args->refine : !args->no_refine;
     std::future<DetectionsFile> detecting;
     if (options.init == InitialTrajectoryKind::kDetector) {
       VideoReader video(source);

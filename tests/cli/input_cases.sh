@@ -41,7 +41,7 @@ keys["keyframes"][1]["joints"]["r_wrist"][0] += 80
 json.dump(keys, open(sys.argv[1] + "/off.json", "w"))
 PY
   expect 0 "% of the body's height \([0-9]+ px\): poor .*; worst keyframe: frame 19, [0-9.]+ px RMS, r_wrist [0-9.]+ px off" \
-    -- "$VMOCAP" track "$I/video.mp4" --keys "$I/off.json" --init linear --no-refine --out "$I/off_result.json"
+    -- "$VMOCAP" track "$I/video.mp4" --keys "$I/off.json" --init linear --no-refine --mode planar --out "$I/off_result.json"
   # points reads images too.
   "$VMOCAP" points "$I/imgs" --fps 30 --keys "$I/keys.json" --out "$I/tracks.json" --tracker appearance \
     --points head >/dev/null 2>&1

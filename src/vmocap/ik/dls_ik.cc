@@ -14,6 +14,7 @@ double SquaredError(const BodyModel& model,
                     const PinholeCamera& camera,
                     const BodyPose& pose,
                     const std::vector<PixelTarget>& targets,
+                    const std::vector<DepthTarget>& depths,
                     BodyKinematics* kinematics) {
   ForwardKinematics(model, pose, kinematics);
   double sum = 0;
@@ -21,6 +22,11 @@ double SquaredError(const BodyModel& model,
     const Eigen::Vector2d r =
         t.pixel - camera.Project(kinematics->ToCamera(t.part, t.point_in_part));
     sum += t.weight * t.weight * r.squaredNorm();
+  }
+  for (const DepthTarget& d : depths) {
+    const double r = d.dz - (kinematics->ToCamera(d.part_b, d.point_b).z() -
+                             kinematics->ToCamera(d.part_a, d.point_a).z());
+    sum += d.weight * d.weight * r * r;
   }
   return sum;
 }
@@ -39,19 +45,22 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
                                    const DofMask& mask,
                                    const std::vector<PixelTarget>& targets,
                                    const DlsIkOptions& options,
-                                   DlsIkSummary* summary) {
+                                   DlsIkSummary* summary,
+                                   const std::vector<DepthTarget>& depths) {
   options.Check();
   const PoseParameterization parameterization(mask);
   const int n = parameterization.num_parameters();
   const int num_targets = static_cast<int>(targets.size());
   BodyPose current = pose;
   BodyKinematics k;
-  double error = SquaredError(model, camera, current, targets, &k);
+  double error = SquaredError(model, camera, current, targets, depths, &k);
   const double initial_error = error;
   double lambda2 = options.damping;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_point_x(3, n);
-  Eigen::MatrixXd J(2 * num_targets, n);
-  Eigen::VectorXd residual(2 * num_targets);
+  const int num_depths = static_cast<int>(depths.size());
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_other_x(3, n);
+  Eigen::MatrixXd J(2 * num_targets + num_depths, n);
+  Eigen::VectorXd residual(2 * num_targets + num_depths);
   int iteration = 0;
   for (; iteration < options.max_iterations && n > 0 && num_targets > 0; ++iteration) {
     for (int i = 0; i < num_targets; ++i) {
@@ -60,6 +69,15 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
       parameterization.PointJacobian(model, k, t.part, p, J_point_x);
       J.middleRows<2>(2 * i) = t.weight * camera.ProjectJacobian(p) * J_point_x;
       residual.segment<2>(2 * i) = t.weight * (t.pixel - camera.Project(p));
+    }
+    for (int i = 0; i < num_depths; ++i) {
+      const DepthTarget& d = depths[i];
+      const Eigen::Vector3d a = k.ToCamera(d.part_a, d.point_a);
+      const Eigen::Vector3d b = k.ToCamera(d.part_b, d.point_b);
+      parameterization.PointJacobian(model, k, d.part_a, a, J_point_x);
+      parameterization.PointJacobian(model, k, d.part_b, b, J_other_x);
+      J.row(2 * num_targets + i) = d.weight * (J_other_x.row(2) - J_point_x.row(2));
+      residual(2 * num_targets + i) = d.weight * (d.dz - (b.z() - a.z()));
     }
     const Eigen::MatrixXd JtJ = J.transpose() * J;
     const Eigen::VectorXd Jtr = J.transpose() * residual;
@@ -70,7 +88,7 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
       const Eigen::VectorXd dx = A.ldlt().solve(Jtr);
       const BodyPose trial = parameterization.Apply(current, dx);
       BodyKinematics trial_k;
-      const double trial_error = SquaredError(model, camera, trial, targets, &trial_k);
+      const double trial_error = SquaredError(model, camera, trial, targets, depths, &trial_k);
       if (std::isfinite(trial_error) && trial_error < error) {
         current = trial;
         k = trial_k;

@@ -24,6 +24,15 @@ struct PixelTarget {
   double weight = 1;  // multiplies the pixel residual
 };
 
+// How far point b lies behind point a along the optical axis (camera z), and the weight of its
+// residual: weight * (dz - (z_b - z_a)), in pixel units when weight is pixels per metre.
+struct DepthTarget {
+  Part part_a = Part::kWaist, part_b = Part::kWaist;
+  Eigen::Vector3d point_a = Eigen::Vector3d::Zero(), point_b = Eigen::Vector3d::Zero();  // metres
+  double dz = 0;                                                                         // metres
+  double weight = 1;  // pixels per metre
+};
+
 // Options of SolveDampedLeastSquaresIk.
 struct DlsIkOptions {
   int max_iterations = 100;  // Levenberg-Marquardt iterations at most (>= 0)
@@ -44,7 +53,8 @@ struct DlsIkSummary {
 };
 
 // Returns `pose` with the DOFs active in `mask` changed to minimise the weighted pixel error of
-// `targets` seen by `camera`. Parameters the targets do not constrain stay near `pose` (the damping
+// `targets` seen by `camera`, plus that of `depths` (relative depths, e.g. a learned detector's).
+// Parameters the targets do not constrain stay near `pose` (the damping
 // penalises every step). Converges locally: from 2D targets a link lying in the image plane is a
 // stationary point (the fold of its projection), so start from a nearby pose that is not folded
 // (e.g. interpolated between keyframes). Fills `summary` when not null. Calls options.Check().
@@ -54,6 +64,7 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
                                    const DofMask& mask,
                                    const std::vector<PixelTarget>& targets,
                                    const DlsIkOptions& options = {},
-                                   DlsIkSummary* summary = nullptr);
+                                   DlsIkSummary* summary = nullptr,
+                                   const std::vector<DepthTarget>& depths = {});
 
 }  // namespace vmocap

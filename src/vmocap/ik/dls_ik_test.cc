@@ -57,6 +57,45 @@ TEST(SolveDampedLeastSquaresIk, ReachesPixelTargetsOfANearbyPoseIn3d) {
   }
 }
 
+// The pixels of a forearm leave its depth open (towards or away from the camera); a depth target
+// (a detector's 3D) picks it and the pixels still fit.
+TEST(SolveDampedLeastSquaresIk, ADepthTargetSetsWhatThePixelsLeaveOpen) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  BodyPose start;
+  start.root_position = Eigen::Vector3d(0, 0, 3);
+  start.rotation[Index(Part::kRForearm)] = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX());
+  DofMask mask = DofMask::Full3d();
+  mask.root_translation = {false, false, false};
+  for (int i = 0; i < kNumParts; ++i)
+    if (PartAt(i) != Part::kRForearm) mask.Freeze(PartAt(i));
+  BodyKinematics k;
+  ForwardKinematics(model, start, &k);
+  const LandmarkAnchor& elbow = model.anchor(Landmark::kRElbow);
+  const LandmarkAnchor& wrist = model.anchor(Landmark::kRWrist);
+  const std::vector<PixelTarget> targets = {
+      {wrist.part,
+       wrist.point_in_part,
+       camera.Project(k.ToCamera(wrist.part, wrist.point_in_part))}};
+  const double dz = k.ToCamera(wrist.part, wrist.point_in_part).z() -
+                    k.ToCamera(elbow.part, elbow.point_in_part).z();
+  ASSERT_LT(dz, -0.05);  // the start's wrist is nearer the camera than its elbow
+  // The same pixels with the wrist as far behind the elbow: the other solution.
+  const std::vector<DepthTarget> depths = {
+      {elbow.part, wrist.part, elbow.point_in_part, wrist.point_in_part, -dz, 200}};
+  DlsIkOptions options;
+  options.max_iterations = 200;
+  DlsIkSummary summary;
+  const BodyPose solved =
+      SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options, &summary, depths);
+  ForwardKinematics(model, solved, &k);
+  const double solved_dz = k.ToCamera(wrist.part, wrist.point_in_part).z() -
+                           k.ToCamera(elbow.part, elbow.point_in_part).z();
+  EXPECT_NEAR(solved_dz, -dz, 0.01);
+  EXPECT_LT((camera.Project(k.ToCamera(wrist.part, wrist.point_in_part)) - targets[0].pixel).norm(),
+            1.0);
+}
+
 TEST(SolveDampedLeastSquaresIk, WithoutTargetsReturnsThePose) {
   const BodyModel model(BodyDimensions::ForHeight(1.7));
   BodyPose pose;

@@ -19,6 +19,7 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(swap_margin >= 0) << "swap_margin " << swap_margin;
   VMOCAP_CHECK(blend_frames >= 1) << "blend_frames " << blend_frames;
   VMOCAP_CHECK(head_fraction >= 0 && head_fraction <= 1) << "head_fraction " << head_fraction;
+  VMOCAP_CHECK(depth_weight >= 0) << "depth_weight " << depth_weight;
   VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
   ik.Check();
@@ -127,6 +128,53 @@ int MatchSides(const std::array<Landmark, N>& left,
   return swapped;
 }
 
+// The segments whose depth the detector's 3D landmarks give: start and end landmark.
+constexpr std::pair<Landmark, Landmark> kDepthSegments[] = {
+    {Landmark::kLShoulder, Landmark::kLElbow},
+    {Landmark::kLElbow, Landmark::kLWrist},
+    {Landmark::kRShoulder, Landmark::kRElbow},
+    {Landmark::kRElbow, Landmark::kRWrist},
+    {Landmark::kLHip, Landmark::kLKnee},
+    {Landmark::kLKnee, Landmark::kLAnkle},
+    {Landmark::kRHip, Landmark::kRKnee},
+    {Landmark::kRKnee, Landmark::kRAnkle},
+    {Landmark::kLAnkle, Landmark::kLToe},
+    {Landmark::kRAnkle, Landmark::kRToe},
+    {Landmark::kLShoulder, Landmark::kRShoulder},
+    {Landmark::kLHip, Landmark::kRHip}};
+
+// The depth targets of `joints` for a body posed as `kinematics`: each segment's end behind its
+// start by the model's length times the detector's 3D direction's depth component, weighted by
+// depth_weight, the camera's pixels per metre at the body and the lower of the two scores.
+std::vector<DepthTarget> DepthTargets(const BodyModel& model,
+                                      const PinholeCamera& camera,
+                                      const BodyKinematics& kinematics,
+                                      const Observed& joints,
+                                      const DetectorTrajectoryOptions& options) {
+  std::vector<DepthTarget> depths;
+  if (options.mode != MotionMode::k3d || options.depth_weight <= 0) return depths;
+  for (const auto& [a, b] : kDepthSegments) {
+    const auto& ja = joints[Index(a)];
+    const auto& jb = joints[Index(b)];
+    if (!ja || !jb || !ja->world || !jb->world) continue;
+    const double score = std::min(ja->score, jb->score);
+    const Eigen::Vector3d seen = *jb->world - *ja->world;
+    if (score < options.min_score || seen.norm() < 1e-6) continue;
+    const LandmarkAnchor& anchor_a = model.anchor(a);
+    const LandmarkAnchor& anchor_b = model.anchor(b);
+    const Eigen::Vector3d pa = kinematics.ToCamera(anchor_a.part, anchor_a.point_in_part);
+    const Eigen::Vector3d pb = kinematics.ToCamera(anchor_b.part, anchor_b.point_in_part);
+    const double px_per_m = camera.fx / std::max(0.1, (pa.z() + pb.z()) / 2);
+    depths.push_back({anchor_a.part,
+                      anchor_b.part,
+                      anchor_a.point_in_part,
+                      anchor_b.point_in_part,
+                      (pb - pa).norm() * seen.normalized().z(),
+                      options.depth_weight * px_per_m * score});
+  }
+  return depths;
+}
+
 // The pose of one frame: `start` moved to fit the usable landmarks of `joints`.
 struct FrameFit {
   BodyPose pose;
@@ -161,11 +209,14 @@ FrameFit FitFrame(const BodyModel& model,
                        head->pixel,
                        head->score});
   }
-  BodyPose pose = SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options.ik);
+  BodyKinematics kinematics;
+  ForwardKinematics(model, start, &kinematics);
+  const std::vector<DepthTarget> depths = DepthTargets(model, camera, kinematics, joints, options);
+  BodyPose pose =
+      SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options.ik, nullptr, depths);
 
   // One round without the outliers (a landmark the detector put on the wrong limb or the
   // background), from the first fit.
-  BodyKinematics kinematics;
   ForwardKinematics(model, pose, &kinematics);
   std::vector<double> residual;
   for (const PixelTarget& t : targets)
@@ -179,7 +230,7 @@ FrameFit FitFrame(const BodyModel& model,
   for (size_t i = 0; i < targets.size(); ++i)
     if (residual[i] <= limit) kept.push_back(targets[i]);
   if (kept.size() < targets.size() && static_cast<int>(kept.size()) >= options.min_landmarks)
-    pose = SolveDampedLeastSquaresIk(model, camera, start, mask, kept, options.ik);
+    pose = SolveDampedLeastSquaresIk(model, camera, start, mask, kept, options.ik, nullptr, depths);
   else
     kept = targets;
 

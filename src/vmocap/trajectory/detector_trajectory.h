@@ -31,6 +31,9 @@ namespace vmocap {
 struct ObservedLandmark {
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
   double score = 0;  // 0..1: the detector's confidence that the point is visible there
+  // The detector's 3D estimate, metres, axes as the camera's (MediaPipe's world landmarks: origin
+  // between the hips); only differences of its depth (z) are used.
+  std::optional<Eigen::Vector3d> world;
 };
 
 // A detector's landmarks in one video frame (any subset of the 20; none: no person found).
@@ -71,6 +74,10 @@ struct DetectorTrajectoryOptions {
   // The RMS, as a fraction of the body's height in the image, at which a frame's confidence is
   // halved (> 0; DetectorTrajectoryStats::confidence).
   double agreement_fraction = 0.02;
+  // 3D mode: each limb segment's depth (how far its end lies behind its start) is pulled to the
+  // detector's 3D landmarks' direction at the model's length, with this weight relative to a
+  // landmark's pixel residual (>= 0; 0: not used; docs/experiments/initial-trajectory.md#I8).
+  double depth_weight = 0.5;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).

@@ -36,7 +36,8 @@ struct DetectorScene {
       o.frame = f;
       const auto pixels = Pixels(truth[f]);
       for (int i = 0; i < kNumLandmarks; ++i)
-        if (DetectorHas(LandmarkAt(i))) o.joints[i] = ObservedLandmark{pixels[i], 0.9};
+        if (DetectorHas(LandmarkAt(i)))
+          o.joints[i] = ObservedLandmark{pixels[i], 0.9, std::nullopt};
       observations.push_back(o);
     }
   }
@@ -200,7 +201,8 @@ TEST(DetectorTrajectory, TurnsTheHeadToTheHeadsMiddleWhenGiven) {
     ForwardKinematics(scene.model, scene.truth[f], &k);
     observations[f].head = ObservedLandmark{
         scene.camera.Project(k.ToCamera(Part::kHead, 0.5 * scene.model.end_in_part(Part::kHead))),
-        0.9};
+        0.9,
+        std::nullopt};
   }
   std::vector<LandmarkObservation> without_head = observations;
   for (auto& o : without_head) o.head.reset();
@@ -255,7 +257,8 @@ TEST(DetectorTrajectory, TurnsTheHandToTheKnuckles) {
       observations[f].joints[Index(tip)] =
           ObservedLandmark{scene.camera.Project(k.ToCamera(
                                hand, options.hand_fraction * scene.model.end_in_part(hand))),
-                           0.9};
+                           0.9,
+                           std::nullopt};
     }
   }
   std::vector<LandmarkObservation> without_knuckles = observations;
