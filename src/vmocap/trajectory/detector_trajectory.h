@@ -77,7 +77,7 @@ struct DetectorTrajectoryOptions {
   // 3D mode: each limb segment's depth (how far its end lies behind its start) is pulled to the
   // detector's 3D landmarks' direction at the model's length, with this weight relative to a
   // landmark's pixel residual (>= 0; 0: not used; docs/experiments/initial-trajectory.md#I8).
-  double depth_weight = 0.5;
+  double depth_weight = 0.25;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).
