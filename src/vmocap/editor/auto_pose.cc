@@ -11,11 +11,9 @@ namespace {
 
 using L = Landmark;
 
-// The estimates' proportions: the crown about 0.6 of the shoulders-to-ears distance above the
-// ears, the fingertips about twice the wrist-to-knuckle distance from the wrist (head and hand
-// anatomy). MediaPipe's shoulders and hips are not the contract's joints: along the trunk line from
-// its hips' midpoint (0) to its shoulders' midpoint (1) the contract's pelvis, chest and neck base
-// lie at about 0.14, 0.7 and 0.8 on every render (docs/experiments/detector.md#D1).
+// The estimates' proportions (head and hand anatomy; the trunk's, from MediaPipe's hips' midpoint
+// at 0 to its shoulders' midpoint at 1, as measured in docs/experiments/detector.md#D1): MediaPipe
+// gives no crown, fingertips, pelvis, chest or neck base of the contract's.
 constexpr double kCrownBeyondEars = 0.6;
 constexpr double kTipPerKnuckle = 2.0;
 constexpr double kPelvisAlongTrunk = 0.14, kChestAlongTrunk = 0.7, kNeckAlongTrunk = 0.8;
