@@ -1,5 +1,6 @@
-// vmocap detect VIDEO --out detections.json [--model lite|full|heavy] [--frames A:B]: MediaPipe
-// Pose on every frame in headless chromium, written as detections.json (docs/DETECT.md).
+// vmocap detect VIDEO --out detections.json [--model lite|full|heavy] [--max-side PX] [--frames
+// A:B]: MediaPipe Pose on every frame in headless chromium, written as detections.json
+// (docs/DETECT.md).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -22,6 +23,7 @@ void SetupDetect(CLI::App& app) {
   struct Args {
     std::string video, out, model = "full", frames;
     double fps = 0;
+    int max_side = DetectOptions().max_side;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -33,10 +35,18 @@ void SetupDetect(CLI::App& app) {
                   "MediaPipe Pose's landmark model: lite (fastest), full or heavy (most accurate)")
       ->capture_default_str();
   cmd->add_option(
+         "--max-side",
+         args->max_side,
+         "scale frames down to this longer side (pixels) before the detector sees them; 0: "
+         "the video's size (the landmarks are in the video's pixels either way)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option(
       "--frames", args->frames, "video frames A:B to detect (0-based, inclusive; default all)");
   cmd->callback([args] {
     DetectOptions options;
     options.model = ParsePoseModel(args->model);
+    options.max_side = args->max_side;
     if (!args->frames.empty()) {
       std::tie(options.first_frame, options.last_frame) = ParseFrameRange(args->frames);
     }

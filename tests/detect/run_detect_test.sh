@@ -72,6 +72,19 @@ node -e '
   console.log("format: OK");
 ' "$WORK/detections.json" "$FRAMES"
 
+# Frames scaled down before the detector (--max-side): the landmarks stay in the video's pixels.
+"$VMOCAP" detect "$VIDEO" --out "$WORK/detections_small.json" --model lite --frames "$FRAMES" --max-side 320 \
+  2>/dev/null >/dev/null || { echo "FAIL: vmocap detect --max-side 320 failed"; exit 1; }
+node -e '
+  const d = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+  const [w, h] = d.input_size || [];
+  const longer = Math.max(d.width, d.height);
+  if (Math.max(w, h) !== Math.min(320, longer) || Math.abs(w / h - d.width / d.height) > 0.02)
+    { console.error(`FAIL: input_size ${d.input_size} for ${d.width}x${d.height}`); process.exit(1); }
+' "$WORK/detections_small.json"
+node "$HERE/compare_detections.mjs" "$WORK/detections_small.json" "$TRUTH" --min-found 1 "${LIMITS[@]}"
+echo "scaled input: OK"
+
 # The same input gives the same bytes.
 "$VMOCAP" detect "$VIDEO" --out "$WORK/detections2.json" --model lite --frames "$FRAMES" 2>/dev/null >/dev/null
 cmp "$WORK/detections.json" "$WORK/detections2.json" || { echo "FAIL: a second run wrote different output"; exit 1; }

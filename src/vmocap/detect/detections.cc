@@ -175,6 +175,8 @@ std::string DetectionsToJson(const DetectionsFile& detections) {
   j["detector"] = detections.detector;
   j["package"] = detections.package;
   j["model"] = detections.model;
+  if (detections.input_width > 0)
+    j["input_size"] = {detections.input_width, detections.input_height};
   json frames = json::array();
   for (const FrameDetection& frame : detections.frames) {
     json f;
@@ -209,6 +211,15 @@ DetectionsFile DetectionsFromJson(const std::string& text, const fs::path& path)
   if (j.contains("width")) d.width = static_cast<int>(Number(j["width"], path, "width"));
   if (j.contains("height")) d.height = static_cast<int>(Number(j["height"], path, "height"));
   if (j.contains("fps")) d.fps = Number(j["fps"], path, "fps");
+  if (j.contains("input_size")) {
+    const json& size = j["input_size"];
+    if (!size.is_array() || size.size() != 2) {
+      throw InputError(
+          path.string(), "input_size", "expected [width, height], got " + Excerpt(size));
+    }
+    d.input_width = static_cast<int>(Number(size[0], path, "input_size[0]"));
+    d.input_height = static_cast<int>(Number(size[1], path, "input_size[1]"));
+  }
   const json& frames = Field(j, "frames", path, "");
   if (!frames.is_array()) throw InputError(path.string(), "frames", "expected an array");
   for (size_t i = 0; i < frames.size(); ++i) {

@@ -50,6 +50,9 @@ struct DetectionsFile {
   std::string detector;  // "mediapipe-pose"
   std::string package;   // the detector's package and version, "@mediapipe/pose@0.5.1675469404"
   std::string model;     // "lite", "full" or "heavy"
+  // The size of the frames the detector was given (the video's, or scaled down: max_side); 0 when
+  // not recorded (files written before it was).
+  int input_width = 0, input_height = 0;
   std::vector<FrameDetection> frames;  // increasing frame order, one entry per frame processed
 };
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "vmocap/core/error.h"
+#include "vmocap/detect/pose_detector.h"
 
 namespace vmocap {
 namespace {
@@ -87,12 +88,16 @@ DetectionsFile Sample() {
 }
 
 TEST(DetectionsJson, RoundTripsExactly) {
-  const DetectionsFile d = Sample();
+  DetectionsFile d = Sample();
+  d.input_width = 480;
+  d.input_height = 360;
   const std::string text = DetectionsToJson(d);
   const DetectionsFile back = DetectionsFromJson(text, "detections.json");
   EXPECT_EQ(DetectionsToJson(back), text);
   EXPECT_EQ(back.model, "lite");
   EXPECT_EQ(back.width, 640);
+  EXPECT_EQ(back.input_width, 480);
+  EXPECT_EQ(back.input_height, 360);
   ASSERT_EQ(back.frames.size(), 2u);
   EXPECT_TRUE(back.frames[0].found());
   EXPECT_FALSE(back.frames[1].found());
@@ -100,6 +105,17 @@ TEST(DetectionsJson, RoundTripsExactly) {
             d.frames[0].joints[Index(Landmark::kLKnee)]->pixel);
   EXPECT_THAT(text, HasSubstr("\"l_knee\""));
   EXPECT_THAT(text, HasSubstr("\"joints3d_world\""));
+}
+
+TEST(DetectorInputSize, ScalesTheLongerSideDownKeepingTheAspect) {
+  EXPECT_EQ(DetectorInputSize(1080, 1920, 640), std::make_pair(360, 640));
+  EXPECT_EQ(DetectorInputSize(1920, 1080, 640), std::make_pair(640, 360));
+  EXPECT_EQ(DetectorInputSize(1280, 720, 960), std::make_pair(960, 540));
+  EXPECT_EQ(DetectorInputSize(1088, 1920, 640), std::make_pair(363, 640));  // 362.67 rounded
+  EXPECT_EQ(DetectorInputSize(640, 480, 640), std::make_pair(640, 480));    // no larger: kept
+  EXPECT_EQ(DetectorInputSize(320, 240, 640), std::make_pair(320, 240));    // never scaled up
+  EXPECT_EQ(DetectorInputSize(1080, 1920, 0), std::make_pair(1080, 1920));  // 0: no limit
+  EXPECT_EQ(DetectorInputSize(4000, 2, 100), std::make_pair(100, 1));       // at least 1
 }
 
 void ExpectBad(const std::string& text, const std::string& place) {
@@ -123,6 +139,8 @@ TEST(DetectionsJson, RejectsBadInputNamingThePlace) {
   ExpectBad(R"({"frames": [{"frame": 0, "joints": {"neck": [1, 2, 1.5]}}]})",
             "frames[0].joints.neck[2]");
   ExpectBad(R"({"frames": [{"frame": 0}]})", "frames[0].joints");
+  ExpectBad(R"({"input_size": [640], "frames": []})", "input_size");
+  ExpectBad(R"({"input_size": [640, "x"], "frames": []})", "input_size[1]");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdlib>
 #include <exception>
@@ -17,6 +18,7 @@
 #include <regex>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "vmocap/core/error.h"
@@ -74,26 +76,27 @@ std::string RandomToken() {
 // The state shared by the server's handlers and the waiting caller.
 class DetectJob {
  public:
-  DetectJob(VideoReader& video, std::vector<int> frames, PoseModel model)
-      : video_(video), frames_(std::move(frames)), model_(model) {
+  DetectJob(VideoReader& video, std::vector<int> frames, PoseModel model, cv::Size input)
+      : video_(video), frames_(std::move(frames)), model_(model), input_(input) {
     results.resize(frames_.size());
   }
 
   std::string JobJson() const {
     json j;
     j["model"] = PoseModelName(model_);
-    j["width"] = video_.width();
-    j["height"] = video_.height();
+    j["width"] = input_.width;
+    j["height"] = input_.height;
     j["fps"] = video_.fps();
     j["frames"] = frames_;
     return j.dump();
   }
 
-  // Returns frame k of the job as RGBA bytes.
+  // Returns frame k of the job as RGBA bytes at the input size.
   std::string FrameRgba(int k) {
     std::lock_guard<std::mutex> lock(video_mutex_);
     cv::Mat bgr, rgba;
     video_.Read(frames_[k], &bgr);
+    if (bgr.size() != input_) cv::resize(bgr, bgr, input_, 0, 0, cv::INTER_AREA);
     cv::cvtColor(bgr, rgba, cv::COLOR_BGR2RGBA);
     return std::string(reinterpret_cast<const char*>(rgba.data), rgba.total() * rgba.elemSize());
   }
@@ -153,6 +156,7 @@ class DetectJob {
   std::mutex video_mutex_;
   const std::vector<int> frames_;
   const PoseModel model_;
+  const cv::Size input_;
 };
 
 void ServeFile(const fs::path& path, httplib::Response& res) {
@@ -254,6 +258,14 @@ double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).coun
 
 }  // namespace
 
+std::pair<int, int> DetectorInputSize(int width, int height, int max_side) {
+  const int longer = std::max(width, height);
+  if (max_side <= 0 || longer <= max_side) return {width, height};
+  const double s = static_cast<double>(max_side) / longer;
+  return {std::max(1, static_cast<int>(std::lround(width * s))),
+          std::max(1, static_cast<int>(std::lround(height * s)))};
+}
+
 PoseModel ParsePoseModel(std::string_view name) {
   if (name == "lite") return PoseModel::kLite;
   if (name == "full") return PoseModel::kFull;
@@ -330,6 +342,7 @@ void DetectOptions::Check() const {
       << "last_frame " << last_frame << " first_frame " << first_frame;
   VMOCAP_CHECK(startup_timeout_s > 0) << "startup_timeout_s " << startup_timeout_s;
   VMOCAP_CHECK(frame_timeout_s > 0) << "frame_timeout_s " << frame_timeout_s;
+  VMOCAP_CHECK(max_side >= 0) << "max_side " << max_side;
 }
 
 DetectionsFile DetectPoses(VideoReader& video,
@@ -355,10 +368,13 @@ DetectionsFile DetectPoses(VideoReader& video,
   out.detector = "mediapipe-pose";
   out.package = install.PackageVersion();
   out.model = PoseModelName(options.model);
+  std::tie(out.input_width, out.input_height) =
+      DetectorInputSize(video.width(), video.height(), options.max_side);
+  const cv::Size input(out.input_width, out.input_height);
 
   std::vector<int> frames;
   for (int f = options.first_frame; f <= last; ++f) frames.push_back(f);
-  DetectJob job(video, frames, options.model);
+  DetectJob job(video, frames, options.model, input);
   httplib::Server server;
   const std::string token = RandomToken();
   AddRoutes(server, token, install, job);

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "vmocap/detect/detections.h"
 #include "vmocap/video/video_io.h"
@@ -49,15 +50,25 @@ struct DetectOptions {
   PoseModel model = PoseModel::kFull;
   int first_frame = 0;  // the first video frame to detect
   int last_frame = -1;  // the last one (inclusive); -1: the video's last frame
+  // The longer side (pixels) of the frames the detector is given: larger frames are scaled down
+  // (area averaging) first; 0 gives every frame at the video's size. MediaPipe crops the person
+  // to 256x256 itself, so a phone video's full size costs time and adds nothing
+  // (docs/experiments/speed.md#S11). The landmarks are always in the video's pixels.
+  int max_side = 640;
   // Seconds chromium may take to start and load the model, and then to detect each frame, before
   // the run fails (generous: a loaded 2-core machine runs heavy at over 1 s per frame).
   double startup_timeout_s = 300;
   double frame_timeout_s = 120;
 
   // Throws (VMOCAP_CHECK) on first_frame < 0, last_frame < first_frame (other than -1), timeouts <=
-  // 0.
+  // 0, max_side < 0.
   void Check() const;
 };
+
+// Returns the size the detector is given `width` x `height` frames at: scaled down, aspect kept
+// (each side rounded, at least 1), so that the longer side is at most `max_side`; unchanged when
+// they are no larger or `max_side` is 0.
+std::pair<int, int> DetectorInputSize(int width, int height, int max_side);
 
 // Reports progress: `stage` ("starting chromium", "loading the model", "detecting"), `done` of
 // `total` steps (frames while detecting, else 0 of 1), about ten times a second. Returns false to

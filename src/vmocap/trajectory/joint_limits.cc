@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <span>
 
 #include "vmocap/trajectory/joint_limits_internal.h"
 
@@ -81,34 +82,76 @@ double* HingeLimits(const Eigen::Quaterniond& q,
 
 }  // namespace
 
-void JointLimitResiduals(const BodyPose& pose, double* residual) {
-  auto q = [&](Part part) { return pose.rotation[Index(part)]; };
-  // Spine, neck and head: flexion (+x brings the top forward), twist (y), side bend (z).
-  residual = RotationVectorLimits(q(Part::kChest), {-0.5, 1.0}, {-0.7, 0.7}, {-0.6, 0.6}, residual);
-  residual = RotationVectorLimits(q(Part::kNeck), {-0.8, 1.0}, {-0.8, 0.8}, {-0.7, 0.7}, residual);
-  residual = RotationVectorLimits(q(Part::kHead), {-0.6, 0.8}, {-0.8, 0.8}, {-0.5, 0.5}, residual);
-  for (int side = 0; side < 2; ++side) {
-    const double outward = side == 0 ? 1.0 : -1.0;  // the subject's left is +x
-    const Part thigh = side == 0 ? Part::kLThigh : Part::kRThigh;
-    const Part upper_arm = side == 0 ? Part::kLUpperArm : Part::kRUpperArm;
-    // Hip: forward flexion, abduction (outward), twist.
-    const Swing hip = SwingTwist(q(thigh));
-    *residual++ = Beyond(std::atan2(-hip.direction.z(), hip.direction.y()), {-0.7, 2.4});
-    *residual++ =
-        Beyond(std::asin(std::clamp(outward * hip.direction.x(), -1.0, 1.0)), {-0.6, 1.2});
-    *residual++ = Beyond(hip.twist, {-0.8, 0.8});
-    *residual++ = Beyond(UpperArmTwist(q(upper_arm), outward), {-2.0, 2.0});
+double* PartLimitResiduals(Part part, const Eigen::Quaterniond& q, double* residual) {
+  // Left parts are +x outward (the subject's left), right parts -x.
+  const bool left = part == Part::kLThigh || part == Part::kLShin || part == Part::kLFoot ||
+                    part == Part::kLUpperArm || part == Part::kLForearm || part == Part::kLHand;
+  const double outward = left ? 1.0 : -1.0;
+  switch (part) {
+    // Spine, neck and head: flexion (+x brings the top forward), twist (y), side bend (z).
+    case Part::kChest:
+      return RotationVectorLimits(q, {-0.5, 1.0}, {-0.7, 0.7}, {-0.6, 0.6}, residual);
+    case Part::kNeck:
+      return RotationVectorLimits(q, {-0.8, 1.0}, {-0.8, 0.8}, {-0.7, 0.7}, residual);
+    case Part::kHead:
+      return RotationVectorLimits(q, {-0.6, 0.8}, {-0.8, 0.8}, {-0.5, 0.5}, residual);
+    case Part::kLThigh:
+    case Part::kRThigh: {
+      // Hip: forward flexion, abduction (outward), twist.
+      const Swing hip = SwingTwist(q);
+      *residual++ = Beyond(std::atan2(-hip.direction.z(), hip.direction.y()), {-0.7, 2.4});
+      *residual++ =
+          Beyond(std::asin(std::clamp(outward * hip.direction.x(), -1.0, 1.0)), {-0.6, 1.2});
+      *residual++ = Beyond(hip.twist, {-0.8, 0.8});
+      return residual;
+    }
+    case Part::kLUpperArm:
+    case Part::kRUpperArm:
+      *residual++ = Beyond(UpperArmTwist(q, outward), {-2.0, 2.0});
+      return residual;
     // Knee and elbow: hinges; the forearm twists (pronation) about itself.
-    residual = HingeLimits(
-        q(PartAt(Index(thigh) + 1)), 1.0, {-0.15, 2.6}, {-0.25, 0.25}, {-0.4, 0.4}, residual);
-    residual = HingeLimits(
-        q(PartAt(Index(upper_arm) + 1)), -1.0, {-0.15, 2.7}, {-0.4, 0.4}, {-1.8, 1.8}, residual);
+    case Part::kLShin:
+    case Part::kRShin:
+      return HingeLimits(q, 1.0, {-0.15, 2.6}, {-0.25, 0.25}, {-0.4, 0.4}, residual);
+    case Part::kLForearm:
+    case Part::kRForearm:
+      return HingeLimits(q, -1.0, {-0.15, 2.7}, {-0.4, 0.4}, {-1.8, 1.8}, residual);
     // Wrist and ankle: flexion (x), twist (y), deviation (z).
-    residual = RotationVectorLimits(
-        q(PartAt(Index(upper_arm) + 2)), {-1.3, 1.3}, {-0.5, 0.5}, {-0.7, 0.7}, residual);
-    residual = RotationVectorLimits(
-        q(PartAt(Index(thigh) + 2)), {-0.5, 0.9}, {-0.4, 0.4}, {-0.5, 0.5}, residual);
+    case Part::kLHand:
+    case Part::kRHand:
+      return RotationVectorLimits(q, {-1.3, 1.3}, {-0.5, 0.5}, {-0.7, 0.7}, residual);
+    case Part::kLFoot:
+    case Part::kRFoot:
+      return RotationVectorLimits(q, {-0.5, 0.9}, {-0.4, 0.4}, {-0.5, 0.5}, residual);
+    case Part::kWaist:
+      return residual;  // the root: no joint
   }
+  return residual;
+}
+
+std::span<const Part> LimitResidualParts() {
+  using P = Part;
+  static constexpr Part kOrder[] = {P::kChest,
+                                    P::kNeck,
+                                    P::kHead,
+                                    P::kLThigh,
+                                    P::kLUpperArm,
+                                    P::kLShin,
+                                    P::kLForearm,
+                                    P::kLHand,
+                                    P::kLFoot,
+                                    P::kRThigh,
+                                    P::kRUpperArm,
+                                    P::kRShin,
+                                    P::kRForearm,
+                                    P::kRHand,
+                                    P::kRFoot};
+  return kOrder;
+}
+
+void JointLimitResiduals(const BodyPose& pose, double* residual) {
+  for (Part part : LimitResidualParts())
+    residual = PartLimitResiduals(part, pose.rotation[Index(part)], residual);
 }
 
 void PlausibilityResiduals(const BodyPose& pose, double* residual) {
@@ -135,38 +178,83 @@ void PlausibilityResiduals(const BodyPose& pose, double* residual) {
   }
 }
 
-void NaturalnessResiduals(const BodyPose& pose, double* residual) {
-  auto q = [&](Part part) { return pose.rotation[Index(part)]; };
-  auto vector = [&](Part part, Eigen::Vector3d centre, Eigen::Vector3d spread) {
-    const Eigen::Vector3d w = RotationVector(q(part));
+double* PartNaturalnessResiduals(Part part, const Eigen::Quaterniond& q, double* residual) {
+  auto vector = [&](Eigen::Vector3d centre, Eigen::Vector3d spread) {
+    const Eigen::Vector3d w = RotationVector(q);
     for (int c = 0; c < 3; ++c) *residual++ = (w[c] - centre[c]) / spread[c];
+    return residual;
   };
-  auto hinge = [&](Part part, double back_sign, Eigen::Vector3d centre, Eigen::Vector3d spread) {
-    const Swing s = SwingTwist(q(part));
+  auto hinge = [&](double back_sign, Eigen::Vector3d centre, Eigen::Vector3d spread) {
+    const Swing s = SwingTwist(q);
     const Eigen::Vector3d angles(std::atan2(back_sign * s.direction.z(), s.direction.y()),
                                  std::asin(std::clamp(s.direction.x(), -1.0, 1.0)),
                                  s.twist);
     for (int c = 0; c < 3; ++c) *residual++ = (angles[c] - centre[c]) / spread[c];
+    return residual;
   };
-  vector(Part::kChest, {0.1, 0, 0}, {0.3, 0.3, 0.2});
-  vector(Part::kNeck, {0, 0, 0}, {0.4, 0.4, 0.3});
-  vector(Part::kHead, {0, 0, 0}, {0.4, 0.4, 0.3});
-  for (int side = 0; side < 2; ++side) {
-    const double outward = side == 0 ? 1.0 : -1.0;
-    const Part thigh = side == 0 ? Part::kLThigh : Part::kRThigh;
-    const Part upper_arm = side == 0 ? Part::kLUpperArm : Part::kRUpperArm;
-    // The hip: forward flexion, abduction (outward), twist.
-    const Swing hip = SwingTwist(q(thigh));
-    *residual++ = (std::atan2(-hip.direction.z(), hip.direction.y()) - 0.2) / 0.8;
-    *residual++ = (std::asin(std::clamp(outward * hip.direction.x(), -1.0, 1.0)) - 0.05) / 0.25;
-    *residual++ = hip.twist / 0.3;
-    hinge(PartAt(Index(thigh) + 1), 1.0, {0.4, 0, 0}, {1.0, 0.1, 0.15});
-    vector(PartAt(Index(thigh) + 2), {0, 0, 0}, {0.3, 0.2, 0.2});
-    *residual++ = Eigen::AngleAxisd(q(upper_arm)).angle() / 1.5;
-    *residual++ = UpperArmTwist(q(upper_arm), outward) / 0.8;
-    hinge(PartAt(Index(upper_arm) + 1), -1.0, {0.5, 0, 0}, {1.0, 0.15, 0.8});
-    vector(PartAt(Index(upper_arm) + 2), {0, 0, 0}, {0.5, 0.3, 0.3});
+  const bool left = part == Part::kLThigh || part == Part::kLUpperArm;
+  const double outward = left ? 1.0 : -1.0;
+  switch (part) {
+    case Part::kChest:
+      return vector({0.1, 0, 0}, {0.3, 0.3, 0.2});
+    case Part::kNeck:
+    case Part::kHead:
+      return vector({0, 0, 0}, {0.4, 0.4, 0.3});
+    case Part::kLThigh:
+    case Part::kRThigh: {
+      // The hip: forward flexion, abduction (outward), twist.
+      const Swing hip = SwingTwist(q);
+      *residual++ = (std::atan2(-hip.direction.z(), hip.direction.y()) - 0.2) / 0.8;
+      *residual++ = (std::asin(std::clamp(outward * hip.direction.x(), -1.0, 1.0)) - 0.05) / 0.25;
+      *residual++ = hip.twist / 0.3;
+      return residual;
+    }
+    case Part::kLShin:
+    case Part::kRShin:
+      return hinge(1.0, {0.4, 0, 0}, {1.0, 0.1, 0.15});
+    case Part::kLFoot:
+    case Part::kRFoot:
+      return vector({0, 0, 0}, {0.3, 0.2, 0.2});
+    case Part::kLUpperArm:
+    case Part::kRUpperArm:
+      *residual++ = Eigen::AngleAxisd(q).angle() / 1.5;
+      *residual++ = UpperArmTwist(q, outward) / 0.8;
+      return residual;
+    case Part::kLForearm:
+    case Part::kRForearm:
+      return hinge(-1.0, {0.5, 0, 0}, {1.0, 0.15, 0.8});
+    case Part::kLHand:
+    case Part::kRHand:
+      return vector({0, 0, 0}, {0.5, 0.3, 0.3});
+    case Part::kWaist:
+      return residual;
   }
+  return residual;
+}
+
+std::span<const Part> NaturalnessResidualParts() {
+  using P = Part;
+  static constexpr Part kOrder[] = {P::kChest,
+                                    P::kNeck,
+                                    P::kHead,
+                                    P::kLThigh,
+                                    P::kLShin,
+                                    P::kLFoot,
+                                    P::kLUpperArm,
+                                    P::kLForearm,
+                                    P::kLHand,
+                                    P::kRThigh,
+                                    P::kRShin,
+                                    P::kRFoot,
+                                    P::kRUpperArm,
+                                    P::kRForearm,
+                                    P::kRHand};
+  return kOrder;
+}
+
+void NaturalnessResiduals(const BodyPose& pose, double* residual) {
+  for (Part part : NaturalnessResidualParts())
+    residual = PartNaturalnessResiduals(part, pose.rotation[Index(part)], residual);
 }
 
 void PenetrationResiduals(const BodyModel& model, const BodyKinematics& k, double* residual) {

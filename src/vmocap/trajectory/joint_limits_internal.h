@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 
 #include "vmocap/body/body_model.h"
 
@@ -27,6 +28,16 @@ void PlausibilityResiduals(const BodyPose& pose, double* residual);
 // Writes the naturalness residuals of `pose`: each joint angle against a relaxed pose, in units of
 // its usual spread (twists and sideways bends spread little, flexions much).
 void NaturalnessResiduals(const BodyPose& pose, double* residual);
+// The same residuals part by part: each limit and naturalness residual depends on one part's
+// rotation relative to its parent (`q`) alone, so a caller that changes one part recomputes only
+// its block. Each writes `part`'s block and returns its end; the whole-pose functions above write
+// the blocks in the order of LimitResidualParts() and NaturalnessResidualParts() (all parts but the
+// waist).
+double* PartLimitResiduals(Part part, const Eigen::Quaterniond& q, double* residual);
+double* PartNaturalnessResiduals(Part part, const Eigen::Quaterniond& q, double* residual);
+std::span<const Part> LimitResidualParts();
+std::span<const Part> NaturalnessResidualParts();
+
 // Writes the penetration residuals of a pose's `kinematics` on `model`: how deep (a fraction of the
 // part's radius) each elbow and wrist lies inside the waist's and the chest's solids, and how far
 // (a fraction of the hip width) the knees and the ankles cross over, left of right.

@@ -161,13 +161,18 @@ BodyPose PoseFromParameters(const double* root,
                             const Eigen::Matrix3d& facing) {
   BodyPose pose;
   pose.root_position = Eigen::Vector3d(root[0], root[1], root[2]);
-  for (int i = 0; i < kNumParts; ++i) {
-    const Eigen::Matrix3d r =
-        Exp(Eigen::Vector3d(rotation[3 * i], rotation[3 * i + 1], rotation[3 * i + 2]));
-    pose.rotation[i] =
-        Eigen::Quaterniond(i == 0 ? Eigen::Matrix3d(r * facing) : facing.transpose() * r * facing);
-  }
+  for (int i = 0; i < kNumParts; ++i)
+    pose.rotation[i] = PartRotationFromParameters(i, rotation, facing);
   return pose;
+}
+
+Eigen::Quaterniond PartRotationFromParameters(int part,
+                                              const double* rotation,
+                                              const Eigen::Matrix3d& facing) {
+  const double* v = rotation + 3 * part;
+  const Eigen::Matrix3d r = Exp(Eigen::Vector3d(v[0], v[1], v[2]));
+  return Eigen::Quaterniond(part == 0 ? Eigen::Matrix3d(r * facing)
+                                      : Eigen::Matrix3d(facing.transpose() * r * facing));
 }
 
 ceres::Solver::Options SolverOptions(int max_iterations) {

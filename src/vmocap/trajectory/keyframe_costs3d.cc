@@ -1,9 +1,11 @@
 // The Ceres costs of the 3D keyframe fit: reprojection, joint limits, plausibility, depth hints.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <memory>
 #include <optional>
 
+#include "vmocap/core/error.h"
 #include "vmocap/trajectory/joint_limits_internal.h"
 #include "vmocap/trajectory/keyframe_fit3d_internal.h"
 #include "vmocap/trajectory/limb_symmetry.h"
@@ -57,6 +59,69 @@ struct Keyframe3dResidual {
   // The model of the last shape evaluated (numeric differentiation mostly varies the pose).
   mutable Shape cached_shape;
   mutable std::optional<BodyModel> cached_model;
+  // Per part, the rotation parameters last evaluated and what they alone decide: the part's
+  // rotation and its limit and naturalness residuals. Numeric differentiation moves one parameter
+  // at a time, so most evaluations recompute one or two parts' blocks, not sixteen (the values are
+  // the same as computing every block).
+  struct PartCache {
+    bool valid = false;
+    std::array<double, 3> parameters{};
+    Eigen::Quaterniond rotation;
+  };
+  mutable std::array<PartCache, kNumParts> part_cache;
+  mutable std::array<double, kNumLimitResiduals> limit_cache{};
+  mutable std::array<double, kNumNaturalnessResiduals> naturalness_cache{};
+
+  // The offsets of each part's block in the limit and naturalness residuals.
+  struct Offsets {
+    std::array<int, kNumParts> limit{}, naturalness{};
+  };
+  static const Offsets& BlockOffsets() {
+    static const Offsets offsets = [] {
+      Offsets o;
+      std::array<double, kNumLimitResiduals + kNumNaturalnessResiduals> scratch{};
+      const Eigen::Quaterniond identity = Eigen::Quaterniond::Identity();
+      int at = 0;
+      for (Part part : LimitResidualParts()) {
+        o.limit[Index(part)] = at;
+        at = static_cast<int>(PartLimitResiduals(part, identity, scratch.data() + at) -
+                              scratch.data());
+      }
+      VMOCAP_CHECK(at == kNumLimitResiduals) << at;
+      at = 0;
+      for (Part part : NaturalnessResidualParts()) {
+        o.naturalness[Index(part)] = at;
+        at = static_cast<int>(PartNaturalnessResiduals(part, identity, scratch.data() + at) -
+                              scratch.data());
+      }
+      VMOCAP_CHECK(at == kNumNaturalnessResiduals) << at;
+      return o;
+    }();
+    return offsets;
+  }
+
+  // The pose of `root` and `rotation`, recomputing the cached blocks of the parts that moved.
+  BodyPose CachedPose(const double* root, const double* rotation) const {
+    const Offsets& offsets = BlockOffsets();
+    BodyPose pose;
+    pose.root_position = Eigen::Vector3d(root[0], root[1], root[2]);
+    for (int i = 0; i < kNumParts; ++i) {
+      PartCache& c = part_cache[i];
+      const double* v = rotation + 3 * i;
+      if (!c.valid || !std::equal(v, v + 3, c.parameters.begin())) {
+        c.valid = true;
+        std::copy(v, v + 3, c.parameters.begin());
+        c.rotation = PartRotationFromParameters(i, rotation, facing);
+        if (i != Index(Part::kWaist)) {
+          PartLimitResiduals(PartAt(i), c.rotation, limit_cache.data() + offsets.limit[i]);
+          PartNaturalnessResiduals(
+              PartAt(i), c.rotation, naturalness_cache.data() + offsets.naturalness[i]);
+        }
+      }
+      pose.rotation[i] = c.rotation;
+    }
+    return pose;
+  }
 
   bool operator()(const double* shape,
                   const double* root,
@@ -68,7 +133,7 @@ struct Keyframe3dResidual {
       cached_model.emplace(DimensionsFromShape(shape, height_m));
     }
     const BodyModel& model = *cached_model;
-    const BodyPose pose = PoseFromParameters(root, rotation, facing);
+    const BodyPose pose = CachedPose(root, rotation);
     BodyKinematics k;
     ForwardKinematics(model, pose, &k);
     for (const auto& [landmark, pixel] : observed) {
@@ -79,12 +144,10 @@ struct Keyframe3dResidual {
       *residual++ = r.x();
       *residual++ = r.y();
     }
-    JointLimitResiduals(pose, residual);
-    for (int i = 0; i < kNumLimitResiduals; ++i) *residual++ *= kLimitPxPerRad;
+    for (double r : limit_cache) *residual++ = r * kLimitPxPerRad;
     PlausibilityResiduals(pose, residual);
     for (int i = 0; i < kNumPlausibilityResiduals; ++i) *residual++ *= kPlausibilityPxPerRad;
-    NaturalnessResiduals(pose, residual);
-    for (int i = 0; i < kNumNaturalnessResiduals; ++i) *residual++ *= kNaturalnessPx;
+    for (double r : naturalness_cache) *residual++ = r * kNaturalnessPx;
     PenetrationResiduals(model, k, residual);
     for (int i = 0; i < kNumPenetrationResiduals; ++i) *residual++ *= kPenetrationPx;
     for (Part part : in_plane) {

@@ -55,6 +55,10 @@ BodyDimensions DimensionsFromFactors(const BodyDimensions& nominal, const double
 BodyPose PoseFromParameters(const double* root,
                             const double* rotation,
                             const Eigen::Matrix3d& facing);
+// PoseFromParameters' rotation of part index `part` alone.
+Eigen::Quaterniond PartRotationFromParameters(int part,
+                                              const double* rotation,
+                                              const Eigen::Matrix3d& facing);
 
 // Adds to `problem` the reprojection residuals of `keyframe`'s `measured` landmarks, the pose prior
 // and, where the landmarks leave a limb's angles free, the mirrored-twin prior (limbs with a part
