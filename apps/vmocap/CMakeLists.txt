@@ -7,7 +7,7 @@ vmocap_test(cli_options_test
   DEPS vmocap_cli_options)
 
 file(GLOB VMOCAP_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc)
-add_executable(vmocap main.cc auto_pose_bench.cc experiment.cc bench_clips.cc detect_run.cc ${VMOCAP_COMMAND_SOURCES})
+add_executable(vmocap main.cc auto_pose_bench.cc experiment.cc bench_clips.cc bench_speed.cc detect_run.cc ${VMOCAP_COMMAND_SOURCES})
 target_link_libraries(vmocap PRIVATE vmocap_cli_options)
 target_compile_definitions(vmocap PRIVATE VMOCAP_VERSION="${PROJECT_VERSION}")
 # Every module library the commands use; a module that is not there yet is skipped.

@@ -11,6 +11,7 @@
 
 #include "auto_pose_bench.h"
 #include "bench_clips.h"
+#include "bench_speed.h"
 #include "command.h"
 #include "experiment.h"
 
@@ -131,6 +132,7 @@ void SetupBench(CLI::App& app) {
     RunAutoPoseBench(auto_pose->clips, auto_pose->detections, auto_pose->options);
   });
   SetupBenchClips(bench);
+  SetupBenchSpeed(bench);
 }
 
 }  // namespace

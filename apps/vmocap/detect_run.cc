@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -98,6 +99,22 @@ DetectionsFile RunDetector(VideoReader& video,
   }
   status.Finish();
   return std::move(*result);
+}
+
+BackgroundDetection::BackgroundDetection(const VideoSource& source,
+                                         const DetectOptions& options,
+                                         std::string prefix)
+    : source_(source) {
+  running_ = std::async(std::launch::async, [this, options, prefix = std::move(prefix)] {
+    VideoReader reader(source_);
+    return RunDetector(reader, options, prefix, &timing_);
+  });
+}
+
+std::vector<LandmarkObservation> BackgroundDetection::Get() {
+  const DetectionsFile detections = running_.get();
+  const VideoReader reader(source_);
+  return ObservationsOf(detections, source_.path.string(), reader);
 }
 
 InitialTrajectoryKind AutoInitialTrajectory(const std::string& prefix) {

@@ -2,6 +2,7 @@
 // cleanly), and its detections as the track job's input.
 #pragma once
 
+#include <future>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,24 @@ DetectionsFile RunDetector(VideoReader& video,
                            const DetectOptions& options,
                            const std::string& prefix,
                            DetectTiming* timing = nullptr);
+
+// The detector run on a thread of its own (chromium takes a core of its own) while the caller
+// works: vmocap track fits the keyframes meanwhile. Get() is TrackOptions::detections_later.
+class BackgroundDetection {
+ public:
+  // Starts RunDetector over `options`' frames of `source`, progress lines prefixed by `prefix`.
+  BackgroundDetection(const VideoSource& source, const DetectOptions& options, std::string prefix);
+  // Waits for the run and returns its detections as the detector trajectory's input (once);
+  // rethrows the run's error.
+  std::vector<LandmarkObservation> Get();
+  // The run's timing; valid after Get().
+  const DetectTiming& timing() const { return timing_; }
+
+ private:
+  VideoSource source_;
+  DetectTiming timing_;
+  std::future<DetectionsFile> running_;
+};
 
 // The default initial trajectory (`--init auto`): the detector where it is installed
 // (DetectorInstall::Default), else template-ik, saying so and why on stderr as "PREFIX: ...".

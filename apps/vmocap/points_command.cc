@@ -97,6 +97,7 @@ void RunPoints(const PointsArguments& args) {
     throw InputError("--refresh", args.refresh, "expected keyframe, drift-check or every-frame");
   }
   track_options.mode = mode;
+  track_options.final_tracks = true;
   UseThreads(args.threads, &track_options);
   if (args.tracker == "appearance") {
     file.tracks = TrackPoints(video, keys, points, options, args.keys);

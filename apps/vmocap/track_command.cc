@@ -5,7 +5,6 @@
 //   measurement (CONTRACT.md).
 #include <cmath>
 #include <cstdio>
-#include <future>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -188,7 +187,7 @@ void SetupTrack(CLI::App& app) {
     // (docs/experiments/initial-trajectory.md#I6).
     options.refine =
         options.init == InitialTrajectoryKind::kDetector ? args->refine : !args->no_refine;
-    std::future<DetectionsFile> detecting;
+    std::optional<BackgroundDetection> detecting;
     if (options.init == InitialTrajectoryKind::kDetector) {
       VideoReader video(source);
       if (!args->detections.empty()) {
@@ -201,15 +200,9 @@ void SetupTrack(CLI::App& app) {
         detect.last_frame =
             keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
         CheckKeyframesInVideo(keys, video.num_frames(), args->keys);
-        // The detector (chromium, a core of its own) runs while the keyframes are fitted.
-        detecting = std::async(std::launch::async, [video_path = args->video, detect] {
-          VideoReader reader(video_path);
-          return RunDetector(reader, detect, "vmocap track");
-        });
-        options.detections_later = [&detecting, video_path = args->video] {
-          const VideoReader reader(video_path);
-          return ObservationsOf(detecting.get(), video_path, reader);
-        };
+        // The detector runs while the keyframes are fitted.
+        detecting.emplace(source, detect, "vmocap track");
+        options.detections_later = [&detecting] { return detecting->Get(); };
       }
     }
     StageProgress progress;

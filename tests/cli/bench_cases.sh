@@ -34,6 +34,25 @@ else
   failures=$((failures + 1))
 fi
 
+# vmocap bench speed: a tiny synthetic clip, its rows and stage times; the detector's variant needs
+# chromium (cli_test.sh points VMOCAP_CHROMIUM nowhere).
+expect 2 "--variants: expected planar-tik" -- "$VMOCAP" bench speed --variants bogus --out "$TMP/speed"
+expect 2 "--frames: expected at least 2" -- "$VMOCAP" bench speed --frames 1 --out "$TMP/speed"
+expect 2 "chromium is not installed" -- "$VMOCAP" bench speed --variants 3d-detector --out "$TMP/speed"
+expect 0 "\| walk 96x64 \| 96x64 \| 12 \| planar-tik \| [0-9.]+ \| [0-9.]+ \|" -- "$VMOCAP" bench speed \
+  --sizes 96x64 --frames 12 --variants planar-tik,3d-linear --out "$TMP/speed" --json "$TMP/speed.json"
+python3 - "$TMP/speed.json" <<'PY' || { echo "FAIL: bench speed rows"; failures=$((failures + 1)); }
+import json, sys
+rows = json.load(open(sys.argv[1]))
+assert [(r["clip"], r["variant"], r["frames"]) for r in rows] == [
+    ("walk 96x64", "planar-tik", 12), ("walk 96x64", "3d-linear", 12)], rows
+tik, linear = rows
+assert all(tik["stage_s"][s] > 0 for s in ["fit", "track", "initial", "refine", "retrack", "output"]), tik
+assert sum(tik["stage_s"].values()) <= tik["total_s"] and 0 < tik["decode_s"] < tik["total_s"], tik
+assert linear["stage_s"]["refine"] == 0 and linear["stage_s"]["track"] == 0, linear
+assert "detector_ms_per_frame" not in tik, tik
+PY
+
 # --init auto without the detector: template-ik, said on stderr.
 if [[ -f $TMP/renders/walk/video.mp4 ]]; then
   expect 0 "the pose detector is not installed, so the initial trajectory is template-ik .*chromium" -- \

@@ -3,6 +3,8 @@
 #include "vmocap/pipeline/track_pipeline.h"
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -149,7 +151,20 @@ TrackResult RunTrack(const VideoSource& video_path,
                      const TrackOptions& options,
                      const TrackProgress& progress) {
   options.Check();
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point run_start = Clock::now();
+  TrackTiming timing;
+  // A stage's wall time runs from its report of 0 steps done to that of all (the refinement, whose
+  // passes the matching along the model interleaves, is timed around each pass instead).
+  std::array<Clock::time_point, kNumTrackStages> stage_start;
+  const auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
   const auto report = [&](TrackStage stage, int done, int total) {
+    const int i = static_cast<int>(stage);
+    if (stage != TrackStage::kRefine && done == 0) stage_start[i] = Clock::now();
+    if (stage != TrackStage::kRefine && done == total)
+      timing.stage_s[i] += seconds_since(stage_start[i]);
     if (progress) progress(stage, done, total);
   };
   VideoReader video(video_path);
@@ -185,10 +200,12 @@ TrackResult RunTrack(const VideoSource& video_path,
 
   std::optional<MatchedPoints> matched;
   InitialTrajectory initial;
+  Clock::time_point initial_start = Clock::now();
   if (template_ik) {
     report(TrackStage::kMatch, 0, 1);
     matched = MatchPoints(video, keys, keys_path, body, options, rematch);
     report(TrackStage::kMatch, 1, 1);
+    initial_start = Clock::now();
     initial =
         TemplateIkInitialTrajectory(body, camera, matched->targets, keys.exclude, options.mode);
   } else if (options.init == InitialTrajectoryKind::kDetector) {
@@ -196,6 +213,7 @@ TrackResult RunTrack(const VideoSource& video_path,
   } else {
     initial = LinearInitialTrajectory(body);
   }
+  stage_start[static_cast<int>(TrackStage::kInitial)] = initial_start;
   report(TrackStage::kInitial, 1, 1);
 
   TrackedMotion motion;
@@ -206,26 +224,34 @@ TrackResult RunTrack(const VideoSource& video_path,
     if (initial.detector) motion.confidence = initial.detector->confidence;
   } else {
     const RefinementSetup setup = SetupRefinement(body, keys.exclude, options);
+    Clock::time_point refine_start = Clock::now();
     motion = Refine(video, body, camera, setup, initial, refine_progress(0));
+    timing.stage_s[static_cast<int>(TrackStage::kRefine)] += seconds_since(refine_start);
     if (rematch) {
       // The refined model knows where each point is and what covers it; matching along it replaces
       // the appearance-only tracks (which lose a turning hand and cannot tell hidden from changed).
       // Both matchings along a model offer the appearance-only tracks as alternatives.
       report(TrackStage::kRematch, 0, 1);
-      const MatchedPoints along = MatchAlongModel(
+      MatchedPoints along = MatchAlongModel(
           video, keys, keys_path, body, camera, *matched, motion.trajectory, options.tracker);
       report(TrackStage::kRematch, 1, 1);
       const InitialTrajectory again =
           TemplateIkInitialTrajectory(body, camera, along.targets, keys.exclude, options.mode);
+      refine_start = Clock::now();
       motion = Refine(video, body, camera, setup, again, refine_progress(1));
-      // The tracks reported are matched along the final model: the first refinement can be far
-      // off where its start was (docs/experiments/pipeline.md#P9).
-      report(TrackStage::kRematch, 0, 1);
-      tracks =
-          MatchAlongModel(
-              video, keys, keys_path, body, camera, *matched, motion.trajectory, options.tracker)
-              .tracks;
-      report(TrackStage::kRematch, 1, 1);
+      timing.stage_s[static_cast<int>(TrackStage::kRefine)] += seconds_since(refine_start);
+      // The tracks reported: along the final model on request, since the first refinement can be
+      // far off where its start was (docs/experiments/pipeline.md#P9).
+      if (options.final_tracks) {
+        report(TrackStage::kRematch, 0, 1);
+        tracks =
+            MatchAlongModel(
+                video, keys, keys_path, body, camera, *matched, motion.trajectory, options.tracker)
+                .tracks;
+        report(TrackStage::kRematch, 1, 1);
+      } else {
+        tracks = std::move(along.tracks);
+      }
     }
   }
   if (matched && !rematch) tracks = std::move(matched->tracks);
@@ -241,6 +267,9 @@ TrackResult RunTrack(const VideoSource& video_path,
   result.detector = initial.detector;
   result.fit_quality = AssessFit(result.fit, keys, options.mode);
   report(TrackStage::kOutput, 1, 1);
+  timing.decode_s = video.decode_seconds();
+  timing.total_s = std::chrono::duration<double>(Clock::now() - run_start).count();
+  result.timing = timing;
   return result;
 }
 

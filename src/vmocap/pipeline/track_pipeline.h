@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -112,6 +113,10 @@ struct TrackOptions {
   // truth's anchors); nothing is then matched again along the refined model. Empty: the video is
   // tracked.
   GivenTracks given_tracks;
+  // Template-ik with the refinement: TrackResult::tracks matched once more along the final refined
+  // model (vmocap points --tracker model writes them). Unset, that third matching is skipped (it
+  // changes no pose) and the tracks are those the second refinement started from.
+  bool final_tracks = false;
 
   // kDetector: the detector's landmarks per video frame (vmocap detect's detections.json), and how
   // they are lifted (`detector.mode` is set from `mode`). The lifted trajectory is smoothed with
@@ -140,6 +145,13 @@ struct TrackOptions {
 };
 
 // What RunTrack produces.
+// Wall time of a run's stages (seconds; not part of the output, which does not depend on it).
+struct TrackTiming {
+  std::array<double, kNumTrackStages> stage_s{};  // by TrackStage; a stage that did not run: 0
+  double decode_s = 0;  // decoding the video, counted inside the stages that read frames
+  double total_s = 0;   // the whole of RunTrack
+};
+
 struct TrackResult {
   MotionFile motion;      // result.json: frames first..last keyframe (to the video's end with one)
   Trajectory trajectory;  // camera-frame poses of those frames
@@ -148,8 +160,9 @@ struct TrackResult {
   KeyframeFit fit;       // per-keyframe fit (facing, measured landmarks, reprojection error)
   bool refined = false;  // the gradient refinement ran
   // The template tracks (template-ik, video tracked): with the refinement, matched along the final
-  // refined model (the second refinement started from those along the first); without it, the
-  // appearance-only tracks the initial trajectory was built from.
+  // refined model with TrackOptions::final_tracks, else along the first (those the second
+  // refinement started from); without it, the appearance-only tracks the initial trajectory was
+  // built from.
   std::optional<PointTracks> tracks;
   // The output frames' motion on a level floor (result.json's world fields come from it).
   WorldMotion world;
@@ -157,6 +170,7 @@ struct TrackResult {
   std::optional<DetectorTrajectoryStats> detector;
   std::string summary;     // one line for the user
   FitQuality fit_quality;  // the keyframe fit's RMS against the body's height, and its worst
+  TrackTiming timing;
 };
 
 // Runs the track job on `video` with keyframes `keys` (read from `keys_path`, named in errors),

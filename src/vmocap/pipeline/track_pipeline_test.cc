@@ -263,6 +263,10 @@ TEST(RunTrack, ReportsItsStagesInOrder) {
             (std::vector<S>{S::kFit, S::kInitial, S::kRefine, S::kOutput}));
   options.init = InitialTrajectoryKind::kTemplateIk;
   EXPECT_EQ(StagesRun(clip, options),
+            (std::vector<S>{
+                S::kFit, S::kMatch, S::kInitial, S::kRefine, S::kRematch, S::kRefine, S::kOutput}));
+  options.final_tracks = true;  // the tracks matched once more, along the final model
+  EXPECT_EQ(StagesRun(clip, options),
             (std::vector<S>{S::kFit,
                             S::kMatch,
                             S::kInitial,
@@ -271,6 +275,29 @@ TEST(RunTrack, ReportsItsStagesInOrder) {
                             S::kRefine,
                             S::kRematch,
                             S::kOutput}));
+}
+
+TEST(RunTrack, TimesTheStagesThatRanWithinTheWholeRun) {
+  const TinyClip clip("vmocap_pipeline_timing", 6, {0, 5});
+  TrackOptions options;
+  options.init = InitialTrajectoryKind::kTemplateIk;
+  const TrackTiming t = RunTrack(clip.video, clip.keys, "keys.json", options).timing;
+  auto stage = [&](TrackStage s) { return t.stage_s[static_cast<int>(s)]; };
+  double sum = 0;
+  for (double s : t.stage_s) {
+    EXPECT_GT(s, 0);  // template-ik + refine runs every stage
+    sum += s;
+  }
+  EXPECT_LE(sum, t.total_s);
+  EXPECT_GT(t.decode_s, 0);
+  EXPECT_LT(t.decode_s,
+            stage(TrackStage::kMatch) + stage(TrackStage::kRefine) + stage(TrackStage::kRematch));
+  options.init = InitialTrajectoryKind::kLinear;
+  options.refine = false;
+  const TrackTiming linear = RunTrack(clip.video, clip.keys, "keys.json", options).timing;
+  EXPECT_EQ(linear.stage_s[static_cast<int>(TrackStage::kMatch)], 0);
+  EXPECT_EQ(linear.stage_s[static_cast<int>(TrackStage::kRefine)], 0);
+  EXPECT_EQ(linear.decode_s, 0);  // no stage read a frame
 }
 
 TEST(RunTrack, KeyframeBeyondTheVideoIsAnInputErrorNamingTheKeys) {

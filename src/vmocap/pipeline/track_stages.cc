@@ -379,7 +379,8 @@ TrackResult MakeTrackResult(const std::string& video_name,
                      std::move(world),
                      std::nullopt,
                      summary,
-                     FitQuality{}};  // RunTrack assesses the fit against the keys
+                     FitQuality{},    // RunTrack assesses the fit against the keys
+                     TrackTiming{}};  // and times the run
 }
 
 }  // namespace vmocap

@@ -3,6 +3,7 @@
 #include "vmocap/video/video_io.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgcodecs.hpp>
@@ -187,8 +188,14 @@ void VideoReader::Read(int index, cv::Mat* frame) {
                      "frame " + std::to_string(index),
                      "beyond the video (expected 0.." + std::to_string(num_frames_ - 1) + ")");
   }
+  const auto start = std::chrono::steady_clock::now();
+  const auto count = [&] {
+    decode_seconds_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   if (impl_->images) {
     impl_->images->Read(index, width_, height_, path_, frame);
+    count();
     return;
   }
   if (index != impl_->next_index) {
@@ -207,6 +214,7 @@ void VideoReader::Read(int index, cv::Mat* frame) {
     throw InputError(path_.string(), "frame " + std::to_string(index), "cannot be decoded");
   }
   ++impl_->next_index;
+  count();
 }
 
 struct VideoWriter::Impl {

@@ -56,6 +56,8 @@ class VideoReader {
   // Decodes frame `index` (0-based) into `frame` (BGR). Sequential indices do not seek. Throws
   // InputError when the frame cannot be decoded.
   void Read(int index, cv::Mat* frame);
+  // Returns the wall time spent in Read so far (seconds): what decoding (and seeking) cost.
+  double decode_seconds() const { return decode_seconds_; }
 
  private:
   std::filesystem::path path_;
@@ -63,6 +65,7 @@ class VideoReader {
   std::unique_ptr<Impl> impl_;
   int width_ = 0, height_ = 0, num_frames_ = 0;
   double fps_ = 0;
+  double decode_seconds_ = 0;
 };
 
 // Returns the files `source` reads: the video file, or every image of a sequence (so that no output
