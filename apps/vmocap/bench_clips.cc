@@ -296,17 +296,8 @@ void RunRenders(const BenchArgs& args) {
 
 void RunReal(const BenchArgs& args) {
   const auto variants = SelectVariants(args.variants, !args.detections.empty() || args.detect);
-  const fs::path keys_dir = args.keys_dir, data = args.data;
-  if (!fs::is_directory(keys_dir)) throw InputError(keys_dir.string(), "", "is not a folder");
-  std::vector<fs::path> keys_files;
-  for (const auto& entry : fs::directory_iterator(keys_dir)) {
-    const std::string file = entry.path().filename().string();
-    if (file.size() > 10 && file.substr(file.size() - 10) == "_keys.json") {
-      keys_files.push_back(entry.path());
-    }
-  }
-  std::sort(keys_files.begin(), keys_files.end());
-  if (keys_files.empty()) throw InputError(keys_dir.string(), "", "holds no *_keys.json");
+  const fs::path data = args.data;
+  const std::vector<fs::path> keys_files = RealKeysFiles(args.keys_dir);
   fs::create_directories(args.out);
   // The 12 limb joints: the references' head and trunk landmarks are not the model's.
   std::array<bool, kNumLandmarks> excluded;
@@ -357,6 +348,20 @@ void RunReal(const BenchArgs& args) {
 }
 
 }  // namespace
+
+std::vector<fs::path> RealKeysFiles(const fs::path& keys_dir) {
+  if (!fs::is_directory(keys_dir)) throw InputError(keys_dir.string(), "", "is not a folder");
+  std::vector<fs::path> keys_files;
+  for (const auto& entry : fs::directory_iterator(keys_dir)) {
+    const std::string file = entry.path().filename().string();
+    if (file.size() > 10 && file.substr(file.size() - 10) == "_keys.json") {
+      keys_files.push_back(entry.path());
+    }
+  }
+  std::sort(keys_files.begin(), keys_files.end());
+  if (keys_files.empty()) throw InputError(keys_dir.string(), "", "holds no *_keys.json");
+  return keys_files;
+}
 
 void SetupBenchClips(CLI::App* bench) {
   auto args = std::make_shared<BenchArgs>();

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_clips.h"
 #include "detect_run.h"
 #include "experiment.h"
 #include "options_parse.h"
@@ -94,15 +95,7 @@ std::vector<SpeedClip> SyntheticClips(const SpeedArgs& args) {
 
 // The real clips: KEYS_DIR/*_keys.json with their videos in DATA/video.
 std::vector<SpeedClip> RealClips(const SpeedArgs& args) {
-  std::vector<fs::path> keys_files;
-  if (!fs::is_directory(args.keys_dir))
-    throw InputError(args.keys_dir, "--keys-dir", "is not a folder");
-  for (const auto& entry : fs::directory_iterator(args.keys_dir)) {
-    const std::string file = entry.path().filename().string();
-    if (file.size() > 10 && file.substr(file.size() - 10) == "_keys.json")
-      keys_files.push_back(entry.path());
-  }
-  std::sort(keys_files.begin(), keys_files.end());
+  const std::vector<fs::path> keys_files = RealKeysFiles(args.keys_dir);
   std::vector<SpeedClip> clips;
   for (const fs::path& keys_path : keys_files) {
     KeysFile keys = ReadKeysFile(keys_path);
