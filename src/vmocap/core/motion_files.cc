@@ -476,7 +476,10 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     j["camera_from_world"] = {
         {"R", r}, {"t", {pose.translation.x(), pose.translation.y(), pose.translation.z()}}};
   }
-  json frames = json::array();
+  // The frames are written one at a time into the text (the same bytes as dumping one tree): a
+  // whole clip's tree takes several times the text's memory (tens of MB for a few thousand frames).
+  j["frames"] = json::array();
+  std::string frames_text;
   for (const MotionFrame& frame : motion.frames) {
     json f;
     f["frame"] = frame.frame;
@@ -516,9 +519,20 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
       for (int k = 0; k < kNumFootPoints; ++k) c[kFootPointNames[k]] = (*frame.contacts)[k];
       f["contacts"] = c;
     }
-    frames.push_back(f);
+    // An element of the top-level "frames" array: its lines indented by two more spaces.
+    const std::string text = f.dump(1);
+    if (frames_text.empty()) {
+      // Room for every frame and the rest of the file, so that neither the frames nor the header
+      // put in front of them below copy the text (pages reserved but not written cost nothing).
+      frames_text.reserve(2 * (text.size() + 64) * motion.frames.size() + 65536);
+    }
+    frames_text += frames_text.empty() ? "[\n  " : ",\n  ";
+    for (char c : text) {
+      frames_text += c;
+      if (c == '\n') frames_text += "  ";
+    }
   }
-  j["frames"] = frames;
+  if (!frames_text.empty()) frames_text += "\n ]";
   if (!motion.dimensions.empty()) {
     json dimensions = json::object();
     for (const auto& [name, metres] : motion.dimensions) dimensions[name] = metres;
@@ -531,7 +545,17 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     }
     j["keyframe_depth"] = keyframes;
   }
-  return j.dump(1) + "\n";
+  std::string text = j.dump(1) + "\n";
+  if (frames_text.empty()) return text;
+  // The one unescaped top-level "frames" key (a string's quotes are escaped): its [] becomes the
+  // frames' text, the rest of the file put around that text in place.
+  const std::string empty = "\n \"frames\": []";
+  const size_t at = text.find(empty);
+  VMOCAP_CHECK(at != std::string::npos) << "no frames array in the result text";
+  const size_t split = at + empty.size() - 2;
+  frames_text.insert(0, text, 0, split);
+  frames_text.append(text, split + 2, std::string::npos);
+  return frames_text;
 }
 
 }  // namespace vmocap

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
@@ -253,6 +254,33 @@ TEST_F(MotionFilesTest, WorldFieldsRoundTrip) {
   const MotionFile plain_back = ReadMotionFile(Write("plain.json", MotionToJson(plain)));
   EXPECT_FALSE(plain_back.world_up || plain_back.camera_from_world ||
                plain_back.frames[0].joints3d_world || plain_back.frames[0].contacts);
+}
+
+// MotionToJson writes the frames one at a time into the text; the bytes are those of the whole
+// document dumped at once (nlohmann's dump(1), keys sorted), which parsing and dumping reproduces.
+TEST_F(MotionFilesTest, FramesWrittenOneByOneGiveTheWholeDocumentsText) {
+  MotionFile m;
+  m.video = "a \"frames\": [] name.mp4";  // the key's text inside a string must not be matched
+  m.fps = 30;
+  m.dimensions = {{"hip_width", 0.3}};
+  m.keyframe_depth = {{0, {}}};
+  for (int i = 0; i < 3; ++i) {
+    MotionFrame f;
+    f.frame = i;
+    for (int l = 0; l < kNumLandmarks; ++l) f.joints[l] = Eigen::Vector2d(l + i, 0.5 * l);
+    f.confidence = 0.25 * i;
+    f.contacts = FootContacts{i == 0, false, true, false};
+    m.frames.push_back(f);
+  }
+  for (bool as_truth : {false, true}) {
+    const std::string text = MotionToJson(m, as_truth);
+    EXPECT_EQ(text, nlohmann::json::parse(text).dump(1) + "\n");
+    EXPECT_EQ(ReadMotionFile(Write("whole.json", text)).frames.size(), 3u);
+  }
+  MotionFile empty;
+  const std::string text = MotionToJson(empty);
+  EXPECT_NE(text.find("\"frames\": []"), std::string::npos) << text;
+  EXPECT_EQ(text, nlohmann::json::parse(text).dump(1) + "\n");
 }
 
 TEST_F(MotionFilesTest, BadWorldFieldsNameTheField) {

@@ -67,8 +67,9 @@ inline constexpr int kMinRefinementLevels = 4;
 // (docs/experiments/pipeline.md#P3).
 inline constexpr double kCoarsestLevelBodyPx = 64;
 // The derived finest level is the coarsest on which the body is still at least this tall, pixels:
-// finer levels of a large body add time and memory, not accuracy (docs/experiments/pipeline.md#P4).
-inline constexpr double kFinestLevelBodyPx = 400;
+// finer levels of a large body add time and memory, not accuracy (docs/experiments/pipeline.md#P4,
+// P13).
+inline constexpr double kFinestLevelBodyPx = 250;
 
 // Video frames first..last, inclusive; an unset end is the first / last frame tracked.
 struct FrameRange {
