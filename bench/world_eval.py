@@ -13,7 +13,8 @@
 #   own_contact_frames        frames with a contact in result.json (per foot, summed)
 #   own_height_cm_mean/max    our lowest foot point in our contact frames (|height|, cm)
 #   own_within_2cm            fraction of those within 2 cm of the floor
-#   own_skate_mm              our contact point's horizontal move per contact frame (mean, mm)
+#   own_skate_mm              our contact point's horizontal move per contact frame (mean, mm;
+#                             the same point in both frames: score_contacts)
 #   truth_*                   the same over the truth's contact frames (a foot whose ankle or toe is
 #                             within 3 cm of its lowest and moves under 0.3 m/s)
 #   contact_agree             fraction of frames where our and the truth's contacts agree (per foot)
@@ -66,14 +67,21 @@ def foot_series(world, side):
     return world[:, NAMES.index(side + "_ankle")], world[:, NAMES.index(side + "_toe")]
 
 
-def score_contacts(prefix, contact, low, point, out):
-    """Heights of the lowest foot point and skate of the contact point over contact frames."""
+def score_contacts(prefix, contact, low, heel, toe, ankle, tip, out):
+    """Heights of the lowest foot point over contact frames, and the skate between consecutive
+    contact frames: the horizontal step of the point in contact in both (the ankle for the heel,
+    the toe), the smaller where both or, as the foot rolls from heel to toe, neither is. (Measuring
+    the ankle in one frame and the toe in the next counted a foot's length as skate.)"""
     heights, skate = [], []
     for side in "lr":
         c = contact[side]
         heights += list(np.abs(low[side][c]))
         both = c[1:] & c[:-1]
-        step = np.linalg.norm(np.diff(point[side][:, :2], axis=0), axis=1)
+        a_step = np.linalg.norm(np.diff(ankle[side][:, :2], axis=0), axis=1)
+        t_step = np.linalg.norm(np.diff(tip[side][:, :2], axis=0), axis=1)
+        h2 = heel[side][1:] & heel[side][:-1]
+        t2 = toe[side][1:] & toe[side][:-1]
+        step = np.where(h2 & ~t2, a_step, np.where(t2 & ~h2, t_step, np.minimum(a_step, t_step)))
         skate += list(step[both])
     heights = np.array(heights)
     out[prefix + "contact_frames"] = int(len(heights))
@@ -109,12 +117,12 @@ def main():
         flat = np.array([f["contacts"][s + "_heel"] and f["contacts"][s + "_toe"] for f in frames])
         drops += list((a[:, 2] - t[:, 2])[flat])
     drop = float(np.median(drops)) if drops else 0.066
-    low, point = {}, {}
+    toe = {s: np.array([f["contacts"][s + "_toe"] for f in frames]) for s in "lr"}
+    low, ankle, tip = {}, {}, {}
     for s in "lr":
-        a, t = foot_series(world, s)
-        low[s] = np.minimum(a[:, 2] - drop, t[:, 2])
-        point[s] = np.where(heel[s][:, None], a, t)
-    score_contacts("own_", own, low, point, out)
+        ankle[s], tip[s] = foot_series(world, s)
+        low[s] = np.minimum(ankle[s][:, 2] - drop, tip[s][:, 2])
+    score_contacts("own_", own, low, heel, toe, ankle, tip, out)
     out["foot_drop_m"] = round(drop, 4)
     if truth:
         tf = truth["frames"][: len(frames)]
@@ -124,13 +132,13 @@ def main():
         up_true = r_true @ np.array([0, 0, 1.0])
         out["tilt_err_deg"] = round(float(np.degrees(np.arccos(np.clip(up @ up_true, -1, 1)))), 2)
         tw = points(tf, "joints3d_world")
-        tcontact = {}
+        tcontact, theel, ttoe = {}, {}, {}
         for s in "lr":
             a, t = foot_series(tw, s)
-            ca = (a[:, 2] < a[:, 2].min() + 0.03) & (hspeed(a, fps) < 0.3)
-            ct = (t[:, 2] < t[:, 2].min() + 0.03) & (hspeed(t, fps) < 0.3)
-            tcontact[s] = ca | ct
-        score_contacts("truth_", tcontact, low, point, out)
+            theel[s] = (a[:, 2] < a[:, 2].min() + 0.03) & (hspeed(a, fps) < 0.3)
+            ttoe[s] = (t[:, 2] < t[:, 2].min() + 0.03) & (hspeed(t, fps) < 0.3)
+            tcontact[s] = theel[s] | ttoe[s]
+        score_contacts("truth_", tcontact, low, theel, ttoe, ankle, tip, out)
         agree = [float((own[s] == tcontact[s]).mean()) for s in "lr"]
         out["contact_agree"] = round(float(np.mean(agree)), 3)
         j2 = points(frames, "joints", NAMES[1:])
