@@ -6,9 +6,11 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "command.h"
+#include "detect_run.h"
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/motion_files.h"
@@ -21,15 +23,26 @@ namespace vmocap::cli {
 namespace {
 namespace fs = std::filesystem;
 
-// Tracks with the library behind `vmocap track` (default options: template matching + IK initial
-// trajectory, gradient refinement; planar or 3D motion as the page asks) and exports the BVH and
-// glTF from the same result.
+// Tracks as `vmocap track` does by default (its --init auto: `init`, the detector where it is
+// installed, run while the keyframes are fitted and not refined; else template-ik + refine), in
+// planar or 3D motion as the page asks, and exports the BVH and glTF from the same result.
 editor::TrackOutput TrackWithPipeline(const VideoSource& video,
                                       const KeysFile& keys,
                                       const editor::TrackSettings& settings,
+                                      InitialTrajectoryKind init,
                                       const TrackProgress& progress) {
   TrackOptions options;
   options.mode = settings.mode;
+  options.init = init;
+  std::optional<BackgroundDetection> detecting;
+  if (init == InitialTrajectoryKind::kDetector && !keys.keyframes.empty()) {
+    options.refine = false;
+    DetectOptions detect;
+    detect.first_frame = keys.keyframes.front().frame;
+    detect.last_frame = keys.keyframes.size() > 1 ? keys.keyframes.back().frame : -1;
+    detecting.emplace(video, detect, "vmocap edit");
+    options.detections_later = [&detecting] { return detecting->Get(); };
+  }
   const TrackResult result = RunTrack(video, keys, "keys (editor)", options, progress);
   editor::TrackOutput output;
   output.result = result.motion;
@@ -94,13 +107,14 @@ void SetupEdit(CLI::App& app) {
     options.host = args->host;
     options.port = args->port;
     const double fps = args->fps;
+    const InitialTrajectoryKind init = AutoInitialTrajectory("vmocap edit");
     editor::EditorServer server(options,
-                                [fps](const fs::path& video,
-                                      const KeysFile& keys,
-                                      const editor::TrackSettings& settings,
-                                      const TrackProgress& progress) {
+                                [fps, init](const fs::path& video,
+                                            const KeysFile& keys,
+                                            const editor::TrackSettings& settings,
+                                            const TrackProgress& progress) {
                                   return TrackWithPipeline(
-                                      VideoSource(video, fps), keys, settings, progress);
+                                      VideoSource(video, fps), keys, settings, init, progress);
                                 });
     std::printf("vmocap edit: serving %s\n", server.url().c_str());
     std::printf("vmocap edit: saving keyframes to %s (%s; --keys chooses) - Ctrl-C to stop\n",

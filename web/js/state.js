@@ -39,7 +39,7 @@ export function createEditorState() {
     playing: false,
     tracking: false,
     trackStatus: null,     // the last /api/track answer
-    trackMode: 'planar',   // planar | 3d: how Track runs (`vmocap track --mode`)
+    trackMode: '3d',       // planar | 3d: how Track runs (`vmocap track --mode`; 3d its default)
     resultDepth: new Map(),  // frame -> {part: "toward" | "away"}: the last 3D result's keyframe_depth
   };
 }
