@@ -1,4 +1,4 @@
-// BVH import onto the 16-part body model (docs/FORMATS.md, "BVH", says the same at more length).
+// BVH import onto the 16-part body model (docs/formats/bvh.md says the same at more length).
 //
 // ImportBvh maps a BVH of a human (CMU "3dsMax" and "MotionBuilder" joint names, FAIR / Mixamo-like
 // names, and vmocap's own export, export/bvh_export.h) onto the body model by joint-name patterns,
@@ -35,10 +35,10 @@ struct BvhImportInfo {
 // along +x). fps = 1 / the file's Frame Time. Dimensions: segment lengths are the BVH joint
 // distances averaged over the frames, widths are BodyDimensions::ForHeight proportions. Unit: the
 // known unit that gives the rest pose the most adult-like height; where none is plausible the
-// figure is scaled to the default height ("fitted"; the bounds are in docs/FORMATS.md, BVH import).
-// Throws InputError (file, line or joint, expectation) for a missing, unreadable, truncated or
-// non-BVH file, NaN or infinite values, a frame with the wrong number of values, no frames, and a
-// hierarchy without a recognisable human joint (it names which one).
+// figure is scaled to the default height ("fitted"; the bounds are in docs/formats/bvh.md, BVH
+// import). Throws InputError (file, line or joint, expectation) for a missing, unreadable,
+// truncated or non-BVH file, NaN or infinite values, a frame with the wrong number of values, no
+// frames, and a hierarchy without a recognisable human joint (it names which one).
 MotionClip ImportBvh(const std::filesystem::path& path, BvhImportInfo* info = nullptr);
 
 }  // namespace vmocap

@@ -1,4 +1,4 @@
-// BVH export of the 16-part body model's motion (docs/FORMATS.md, "BVH", says the same at more
+// BVH export of the 16-part body model's motion (docs/formats/bvh.md says the same at more
 // length; bvh/bvh_import.h reads the result back).
 #pragma once
 
