@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "vmocap/core/error.h"
+#include "vmocap/trajectory/detector_trajectory.h"
 
 namespace vmocap::editor {
 namespace {
@@ -15,7 +16,7 @@ using L = Landmark;
 // at 0 to its shoulders' midpoint at 1, as measured in docs/experiments/detector.md#D1): MediaPipe
 // gives no crown, fingertips, pelvis, chest or neck base of the contract's.
 constexpr double kCrownBeyondEars = 0.6;
-constexpr double kTipPerKnuckle = 2.0;
+constexpr double kTipPerKnuckle = 1.0 / kKnuckleFractionOfHand;
 constexpr double kPelvisAlongTrunk = 0.14, kChestAlongTrunk = 0.7, kNeckAlongTrunk = 0.8;
 
 // The limb landmarks that CheckLeftRight swaps together: left, right.

@@ -37,6 +37,11 @@ struct ObservedLandmark {
 };
 
 // A detector's landmarks in one video frame (any subset of the 20; none: no person found).
+// Where MediaPipe's hand knuckles (the midpoint of its index and pinky knuckles) lie on the hand:
+// this fraction of the way from the wrist to the hand's tip (docs/experiments/initial-trajectory.md
+// I7). The detector trajectory places them there; the editor's Auto-pose puts the tip beyond them.
+inline constexpr double kKnuckleFractionOfHand = 0.55;
+
 struct LandmarkObservation {
   int frame = 0;
   std::array<std::optional<ObservedLandmark>, kNumLandmarks> joints;
@@ -66,7 +71,7 @@ struct DetectorTrajectoryOptions {
   double head_fraction = 0.5;
   // Where a hand_tip observation (the knuckles) sits on the model: this fraction of the way from
   // the wrist to the hand's tip (0..1).
-  double hand_fraction = 0.55;
+  double hand_fraction = kKnuckleFractionOfHand;
   // The chest's and the neck's bend follow the keyframes' interpolation: the detector's shoulders
   // and hips leave the split of the trunk's bend between waist and chest open, and fitted freely
   // it wanders (docs/experiments/initial-trajectory.md#I7).
