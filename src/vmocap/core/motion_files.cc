@@ -477,7 +477,7 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
         {"R", r}, {"t", {pose.translation.x(), pose.translation.y(), pose.translation.z()}}};
   }
   // The frames are written one at a time into the text (the same bytes as dumping one tree): a
-  // whole clip's tree takes several times the text's memory (tens of MB for a few thousand frames).
+  // whole clip's tree takes several times the text's memory (docs/experiments/speed.md#S14).
   j["frames"] = json::array();
   std::string frames_text;
   for (const MotionFrame& frame : motion.frames) {
