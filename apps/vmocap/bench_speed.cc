@@ -111,11 +111,20 @@ std::vector<SpeedClip> RealClips(const SpeedArgs& args) {
 
 void RunSpeed(const SpeedArgs& args) {
   if (args.frames < 2) throw InputError("command line", "--frames", "expected at least 2");
-  const std::vector<SpeedVariant> variants = SelectSpeedVariants(args.variants);
-  const bool detector = std::any_of(variants.begin(), variants.end(), [](const SpeedVariant& v) {
+  std::vector<SpeedVariant> variants = SelectSpeedVariants(args.variants);
+  const auto is_detector = [](const SpeedVariant& v) {
     return v.init == InitialTrajectoryKind::kDetector;
-  });
-  if (detector) DetectorInstall::Default().Check();
+  };
+  if (std::any_of(variants.begin(), variants.end(), is_detector)) {
+    try {
+      DetectorInstall::Default().Check();
+    } catch (const InputError& e) {
+      if (!args.variants.empty()) throw;  // asked for by name
+      // The default list: the rest, saying why.
+      std::fprintf(stderr, "vmocap bench speed: without the detector's variant: %s\n", e.what());
+      variants.erase(std::remove_if(variants.begin(), variants.end(), is_detector), variants.end());
+    }
+  }
   fs::create_directories(args.out);
   std::vector<SpeedClip> clips = SyntheticClips(args);
   if (args.real) {

@@ -39,6 +39,8 @@ fi
 expect 2 "--variants: expected planar-tik" -- "$VMOCAP" bench speed --variants bogus --out "$TMP/speed"
 expect 2 "--frames: expected at least 2" -- "$VMOCAP" bench speed --frames 1 --out "$TMP/speed"
 expect 2 "chromium is not installed" -- "$VMOCAP" bench speed --variants 3d-detector --out "$TMP/speed"
+expect 0 "without the detector's variant: .*chromium is not installed" -- "$VMOCAP" bench speed \
+  --sizes 64x48 --frames 4 --out "$TMP/speed_default"
 expect 0 "\| walk 96x64 \| 96x64 \| 12 \| planar-tik \| [0-9.]+ \| [0-9.]+ \|" -- "$VMOCAP" bench speed \
   --sizes 96x64 --frames 12 --variants planar-tik,3d-linear --out "$TMP/speed" --json "$TMP/speed.json"
 python3 - "$TMP/speed.json" <<'PY' || { echo "FAIL: bench speed rows"; failures=$((failures + 1)); }
