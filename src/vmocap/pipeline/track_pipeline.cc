@@ -200,12 +200,13 @@ TrackResult RunTrack(const VideoSource& video_path,
 
   std::optional<MatchedPoints> matched;
   InitialTrajectory initial;
-  Clock::time_point initial_start = Clock::now();
   if (template_ik) {
     report(TrackStage::kMatch, 0, 1);
     matched = MatchPoints(video, keys, keys_path, body, options, rematch);
     report(TrackStage::kMatch, 1, 1);
-    initial_start = Clock::now();
+  }
+  report(TrackStage::kInitial, 0, 1);
+  if (template_ik) {
     initial =
         TemplateIkInitialTrajectory(body, camera, matched->targets, keys.exclude, options.mode);
   } else if (options.init == InitialTrajectoryKind::kDetector) {
@@ -213,7 +214,6 @@ TrackResult RunTrack(const VideoSource& video_path,
   } else {
     initial = LinearInitialTrajectory(body);
   }
-  stage_start[static_cast<int>(TrackStage::kInitial)] = initial_start;
   report(TrackStage::kInitial, 1, 1);
 
   TrackedMotion motion;

@@ -49,6 +49,16 @@ struct DetectorScene {
     for (int i = 0; i < kNumLandmarks; ++i) p[i] = camera.Project(l[i]);
     return p;
   }
+  // The observations with each landmark seen where `truth` (changed since) puts it.
+  std::vector<LandmarkObservation> Reobserved() const {
+    std::vector<LandmarkObservation> out = observations;
+    for (int f = 0; f < num_frames; ++f) {
+      const auto pixels = Pixels(truth[f]);
+      for (int i = 0; i < kNumLandmarks; ++i)
+        if (out[f].joints[i]) out[f].joints[i]->pixel = pixels[i];
+    }
+    return out;
+  }
   // Mean distance of the detector's landmarks (and the hand tips) of `t` from the truth, pixels.
   double MeanError(const Trajectory& t) const {
     double sum = 0;
@@ -191,12 +201,9 @@ TEST(DetectorTrajectory, TurnsTheHeadToTheHeadsMiddleWhenGiven) {
     }
     return sum / 31;
   };
-  std::vector<LandmarkObservation> observations = scene.observations;
+  // Re-observe the body (its head changed) and add the head's middle.
+  std::vector<LandmarkObservation> observations = scene.Reobserved();
   for (int f = 0; f < scene.num_frames; ++f) {
-    // Re-observe the body (its head changed) and add the head's middle.
-    const auto pixels = scene.Pixels(scene.truth[f]);
-    for (int i = 0; i < kNumLandmarks; ++i)
-      if (observations[f].joints[i]) observations[f].joints[i]->pixel = pixels[i];
     BodyKinematics k;
     ForwardKinematics(scene.model, scene.truth[f], &k);
     observations[f].head = ObservedLandmark{
@@ -245,11 +252,8 @@ TEST(DetectorTrajectory, TurnsTheHandToTheKnuckles) {
   scene.keyframes = {testing::ExactKeyframe(scene.model, scene.camera, 0, scene.truth[0]),
                      testing::ExactKeyframe(scene.model, scene.camera, 30, scene.truth[30])};
   const DetectorTrajectoryOptions options;
-  std::vector<LandmarkObservation> observations = scene.observations;
+  std::vector<LandmarkObservation> observations = scene.Reobserved();
   for (int f = 0; f < scene.num_frames; ++f) {
-    const auto pixels = scene.Pixels(scene.truth[f]);
-    for (int i = 0; i < kNumLandmarks; ++i)
-      if (observations[f].joints[i]) observations[f].joints[i]->pixel = pixels[i];
     BodyKinematics k;
     ForwardKinematics(scene.model, scene.truth[f], &k);
     for (Part hand : {Part::kLHand, Part::kRHand}) {

@@ -13,6 +13,14 @@ struct Range {
   double low, high;
 };
 
+// +1 for a part of the subject's left arm or leg (outward is +x), -1 for the right's and the trunk.
+double Outward(Part part) {
+  const int i = Index(part);
+  const bool left = (i >= Index(Part::kLUpperArm) && i <= Index(Part::kLHand)) ||
+                    (i >= Index(Part::kLThigh) && i <= Index(Part::kLFoot));
+  return left ? 1.0 : -1.0;
+}
+
 // Radians of `value` outside `range`.
 double Beyond(double value, Range range) {
   return std::max(0.0, range.low - value) + std::max(0.0, value - range.high);
@@ -83,10 +91,7 @@ double* HingeLimits(const Eigen::Quaterniond& q,
 }  // namespace
 
 double* PartLimitResiduals(Part part, const Eigen::Quaterniond& q, double* residual) {
-  // Left parts are +x outward (the subject's left), right parts -x.
-  const bool left = part == Part::kLThigh || part == Part::kLShin || part == Part::kLFoot ||
-                    part == Part::kLUpperArm || part == Part::kLForearm || part == Part::kLHand;
-  const double outward = left ? 1.0 : -1.0;
+  const double outward = Outward(part);
   switch (part) {
     // Spine, neck and head: flexion (+x brings the top forward), twist (y), side bend (z).
     case Part::kChest:
@@ -192,8 +197,7 @@ double* PartNaturalnessResiduals(Part part, const Eigen::Quaterniond& q, double*
     for (int c = 0; c < 3; ++c) *residual++ = (angles[c] - centre[c]) / spread[c];
     return residual;
   };
-  const bool left = part == Part::kLThigh || part == Part::kLUpperArm;
-  const double outward = left ? 1.0 : -1.0;
+  const double outward = Outward(part);
   switch (part) {
     case Part::kChest:
       return vector({0.1, 0, 0}, {0.3, 0.3, 0.2});
