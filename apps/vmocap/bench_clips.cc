@@ -21,17 +21,9 @@
 #include "vmocap/core/landmarks.h"
 
 namespace vmocap::cli {
-namespace {
 namespace fs = std::filesystem;
 
-struct BenchVariant {
-  std::string id, label;
-  MotionMode mode;
-  InitialTrajectoryKind init;
-  bool refine;
-};
-
-const std::vector<BenchVariant>& Variants() {
+const std::vector<BenchVariant>& BenchVariants() {
   static const std::vector<BenchVariant> variants = {
       {"planar-linear",
        "planar, linear",
@@ -64,6 +56,8 @@ const std::vector<BenchVariant>& Variants() {
   return variants;
 }
 
+namespace {
+
 struct BenchArgs {
   std::string dir, out = "out/bench", variants, clips, detections, keys_dir = "examples/real";
   std::string data = "../shared/data", json;
@@ -75,20 +69,21 @@ struct BenchArgs {
 std::vector<BenchVariant> SelectVariants(const std::string& list, bool detections) {
   std::vector<BenchVariant> selected;
   if (list.empty()) {
-    for (const BenchVariant& v : Variants()) {
+    for (const BenchVariant& v : BenchVariants()) {
       if (v.init != InitialTrajectoryKind::kDetector || detections) selected.push_back(v);
     }
     return selected;
   }
   std::string known;
-  for (const BenchVariant& v : Variants()) known += (known.empty() ? "" : ", ") + v.id;
+  for (const BenchVariant& v : BenchVariants()) known += (known.empty() ? "" : ", ") + v.id;
   size_t start = 0;
   while (start <= list.size()) {
     const size_t end = std::min(list.find(',', start), list.size());
     const std::string id = list.substr(start, end - start);
-    const auto it = std::find_if(
-        Variants().begin(), Variants().end(), [&](const BenchVariant& v) { return v.id == id; });
-    if (it == Variants().end()) {
+    const auto it = std::find_if(BenchVariants().begin(),
+                                 BenchVariants().end(),
+                                 [&](const BenchVariant& v) { return v.id == id; });
+    if (it == BenchVariants().end()) {
       throw InputError("command line", "--variants", "expected " + known + ", got \"" + id + "\"");
     }
     if (it->init == InitialTrajectoryKind::kDetector && !detections) {
@@ -371,7 +366,7 @@ void SetupBenchClips(CLI::App* bench) {
                     "folder for each variant's result.json and the overlay strips of the 5 worst "
                     "frames (default out/bench)");
     std::string ids;
-    for (const BenchVariant& v : Variants()) ids += (ids.empty() ? "" : ",") + v.id;
+    for (const BenchVariant& v : BenchVariants()) ids += (ids.empty() ? "" : ",") + v.id;
     cmd->add_option("--variants",
                     args->variants,
                     "comma-separated variants (default all of " + ids +

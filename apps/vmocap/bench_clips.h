@@ -4,9 +4,23 @@
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
+#include <string>
 #include <vector>
 
+#include "vmocap/pipeline/track_pipeline.h"
+
 namespace vmocap::cli {
+
+// A tracker variant the benches run: `vmocap track` with this mode, initial trajectory and
+// refinement.
+struct BenchVariant {
+  std::string id, label;  // "3d-detector", "3d, detector"
+  MotionMode mode;
+  InitialTrajectoryKind init;
+  bool refine;
+};
+// Every variant, in the order the tables list them.
+const std::vector<BenchVariant>& BenchVariants();
 
 // Adds the `renders` and `real` subcommands to `bench`.
 void SetupBenchClips(CLI::App* bench);

@@ -26,23 +26,6 @@ namespace vmocap::cli {
 namespace {
 namespace fs = std::filesystem;
 
-struct SpeedVariant {
-  std::string id;
-  MotionMode mode;
-  InitialTrajectoryKind init;
-  bool refine;
-};
-
-const std::vector<SpeedVariant>& SpeedVariants() {
-  static const std::vector<SpeedVariant> variants = {
-      {"planar-tik", MotionMode::kPlanar, InitialTrajectoryKind::kTemplateIk, true},
-      {"3d-tik", MotionMode::k3d, InitialTrajectoryKind::kTemplateIk, true},
-      {"3d-linear", MotionMode::k3d, InitialTrajectoryKind::kLinear, false},
-      {"3d-detector", MotionMode::k3d, InitialTrajectoryKind::kDetector, false},
-  };
-  return variants;
-}
-
 struct SpeedArgs {
   std::string sizes = "640x480,1920x1080", variants, out = "out/speed", json;
   std::string keys_dir = "examples/real", data = "../shared/data";
@@ -57,16 +40,21 @@ struct SpeedClip {
   std::string keys_path;
 };
 
-std::vector<SpeedVariant> SelectSpeedVariants(const std::string& list) {
+// The variants bench speed times (of BenchVariants), by id.
+constexpr const char* kSpeedVariants[] = {"planar-tik", "3d-tik", "3d-linear", "3d-detector"};
+
+// The variants named in `list` (comma-separated ids; empty: all of kSpeedVariants).
+std::vector<BenchVariant> SelectSpeedVariants(const std::string& list) {
   std::string known;
-  for (const SpeedVariant& v : SpeedVariants()) known += (known.empty() ? "" : ",") + v.id;
-  std::vector<SpeedVariant> selected;
+  for (const char* id : kSpeedVariants) known += (known.empty() ? "" : ",") + std::string(id);
+  std::vector<BenchVariant> selected;
   std::stringstream ids(list.empty() ? known : list);
   for (std::string id; std::getline(ids, id, ',');) {
-    const auto it = std::find_if(SpeedVariants().begin(),
-                                 SpeedVariants().end(),
-                                 [&](const SpeedVariant& v) { return v.id == id; });
-    if (it == SpeedVariants().end()) {
+    const auto it = std::find_if(BenchVariants().begin(),
+                                 BenchVariants().end(),
+                                 [&](const BenchVariant& v) { return v.id == id; });
+    if (it == BenchVariants().end() ||
+        ("," + known + ",").find("," + id + ",") == std::string::npos) {
       throw InputError("command line", "--variants", "expected " + known + ", got \"" + id + "\"");
     }
     selected.push_back(*it);
@@ -111,8 +99,8 @@ std::vector<SpeedClip> RealClips(const SpeedArgs& args) {
 
 void RunSpeed(const SpeedArgs& args) {
   if (args.frames < 2) throw InputError("command line", "--frames", "expected at least 2");
-  std::vector<SpeedVariant> variants = SelectSpeedVariants(args.variants);
-  const auto is_detector = [](const SpeedVariant& v) {
+  std::vector<BenchVariant> variants = SelectSpeedVariants(args.variants);
+  const auto is_detector = [](const BenchVariant& v) {
     return v.init == InitialTrajectoryKind::kDetector;
   };
   if (std::any_of(variants.begin(), variants.end(), is_detector)) {
@@ -138,7 +126,7 @@ void RunSpeed(const SpeedArgs& args) {
   std::fflush(stdout);
   nlohmann::json rows = nlohmann::json::array();
   for (const SpeedClip& clip : clips) {
-    for (const SpeedVariant& v : variants) {
+    for (const BenchVariant& v : variants) {
       std::fprintf(stderr, "vmocap bench speed: %s, %s\n", clip.name.c_str(), v.id.c_str());
       TrackOptions options;
       options.mode = v.mode;
@@ -221,7 +209,7 @@ void SetupBenchSpeed(CLI::App* bench) {
       ->capture_default_str();
   cmd->add_option("--frames", args->frames, "frames of each synthetic clip")->capture_default_str();
   std::string ids;
-  for (const SpeedVariant& v : SpeedVariants()) ids += (ids.empty() ? "" : ",") + v.id;
+  for (const char* id : kSpeedVariants) ids += (ids.empty() ? "" : ",") + std::string(id);
   cmd->add_option(
       "--variants",
       args->variants,
