@@ -67,6 +67,16 @@ def foot_series(world, side):
     return world[:, NAMES.index(side + "_ankle")], world[:, NAMES.index(side + "_toe")]
 
 
+def heel_height(ankle, toe, frames, side):
+    """Height (z) of the model's heel point per frame: result.json's feet_world where it has it,
+    else the ankle less the median ankle-to-toe height where the foot is flat (an estimate)."""
+    if all("feet_world" in f for f in frames):
+        return np.array([f["feet_world"][side + "_heel"][2] for f in frames])
+    flat = np.array([f["contacts"][side + "_heel"] and f["contacts"][side + "_toe"] for f in frames])
+    drop = float(np.median((ankle[:, 2] - toe[:, 2])[flat])) if flat.any() else 0.066
+    return ankle[:, 2] - drop
+
+
 def score_contacts(prefix, contact, low, heel, toe, ankle, tip, out):
     """Heights of the lowest foot point over contact frames, and the skate between consecutive
     contact frames: the horizontal step of the point in contact in both (the ankle for the heel,
@@ -110,20 +120,12 @@ def main():
     own = {s: np.array([f["contacts"][s + "_heel"] or f["contacts"][s + "_toe"] for f in frames])
            for s in "lr"}
     heel = {s: np.array([f["contacts"][s + "_heel"] for f in frames]) for s in "lr"}
-    # The model's sole is foot_drop below the ankle: measured where both heel and toe rest.
-    drops = []
-    for s in "lr":
-        a, t = foot_series(world, s)
-        flat = np.array([f["contacts"][s + "_heel"] and f["contacts"][s + "_toe"] for f in frames])
-        drops += list((a[:, 2] - t[:, 2])[flat])
-    drop = float(np.median(drops)) if drops else 0.066
     toe = {s: np.array([f["contacts"][s + "_toe"] for f in frames]) for s in "lr"}
     low, ankle, tip = {}, {}, {}
     for s in "lr":
         ankle[s], tip[s] = foot_series(world, s)
-        low[s] = np.minimum(ankle[s][:, 2] - drop, tip[s][:, 2])
+        low[s] = np.minimum(heel_height(ankle[s], tip[s], frames, s), tip[s][:, 2])
     score_contacts("own_", own, low, heel, toe, ankle, tip, out)
-    out["foot_drop_m"] = round(drop, 4)
     if truth:
         tf = truth["frames"][: len(frames)]
         first = frames[0]["frame"]

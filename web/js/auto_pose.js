@@ -22,13 +22,15 @@ function loadScript(src) {
   });
 }
 
-// The detector, loaded once on first use (the full model, each frame on its own: no smoothing).
+// The detector, loaded once on first use: the heavy model (one frame per click, so its 3x cost is a
+// fraction of a second; its pre-fill is closer than full's, docs/experiments/detector.md#D4), each
+// frame on its own (no smoothing).
 function detector(info) {
   if (!detectorPromise) {
     const {module, package: packageBase} = info.auto_pose;
     detectorPromise = loadScript(packageBase + 'pose.js')
       .then(() => import(module))
-      .then((m) => m.createPoseDetector({model: 'full', packageBase, width: info.width, height: info.height, video: false}));
+      .then((m) => m.createPoseDetector({model: 'heavy', packageBase, width: info.width, height: info.height, video: false}));
     detectorPromise.catch(() => { detectorPromise = null; });
   }
   return detectorPromise;

@@ -106,7 +106,7 @@ CameraTiltDegrees ReadCameraTilt(const json& j, const fs::path& path) {
 }
 
 // The world-frame fields of a result.json frame: "joints3d_world" (all 20 or ignored, as
-// "joints3d") and "contacts".
+// "joints3d"), "contacts" and "feet_world".
 void ReadWorldFields(const json& f,
                      const fs::path& path,
                      const std::string& where,
@@ -139,6 +139,19 @@ void ReadWorldFields(const json& f,
       contacts[it - kFootPointNames.begin()] = value.get<bool>();
     }
     frame->contacts = contacts;
+  }
+  if (f.contains("feet_world")) {
+    const json& c = f["feet_world"];
+    const std::string field = where + ".feet_world";
+    if (!c.is_object() || c.size() != kNumFootPoints)
+      throw InputError(path.string(), field, "expected {\"l_heel\": [x, y, z], ...} for all 4");
+    std::array<Eigen::Vector3d, kNumFootPoints> feet;
+    for (int k = 0; k < kNumFootPoints; ++k) {
+      if (!c.contains(kFootPointNames[k]))
+        throw InputError(path.string(), field + "." + kFootPointNames[k], "missing");
+      feet[k] = Point3(c[kFootPointNames[k]], path, field + "." + kFootPointNames[k]);
+    }
+    frame->feet_world = feet;
   }
 }
 
@@ -518,6 +531,14 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
       json c = json::object();
       for (int k = 0; k < kNumFootPoints; ++k) c[kFootPointNames[k]] = (*frame.contacts)[k];
       f["contacts"] = c;
+    }
+    if (frame.feet_world) {
+      json c = json::object();
+      for (int k = 0; k < kNumFootPoints; ++k) {
+        const Eigen::Vector3d& p = (*frame.feet_world)[k];
+        c[kFootPointNames[k]] = {p.x(), p.y(), p.z()};
+      }
+      f["feet_world"] = c;
     }
     // An element of the top-level "frames" array: its lines indented by two more spaces.
     const std::string text = f.dump(1);

@@ -130,6 +130,9 @@ struct MotionFrame {
   // [vmocap] world frame (MotionFile::world_up), metres, floor at height 0; all 20 or none
   std::optional<Landmarks3d> joints3d_world;
   std::optional<FootContacts> contacts;  // [vmocap] per foot point: resting on the floor
+  // [vmocap] per foot point (kFootPointNames' order), world frame, metres: where it touches the
+  // floor in a contact (the heels are on the sole, not landmarks)
+  std::optional<std::array<Eigen::Vector3d, kNumFootPoints>> feet_world;
 };
 
 // [vmocap] result.json's "keyframe_depth": the depth side the 3D keyframe fit chose for each part

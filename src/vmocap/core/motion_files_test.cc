@@ -238,6 +238,7 @@ TEST_F(MotionFilesTest, WorldFieldsRoundTrip) {
   }
   f.joints3d_world = p3;
   f.contacts = FootContacts{true, false, false, true};
+  f.feet_world = {{{0.1, 0.2, 0.0}, {0.1, 0.4, 0.01}, {-0.1, 0.2, 0.12}, {-0.1, 0.4, 0.1}}};
   m.frames = {f};
   const std::string text = MotionToJson(m);
   EXPECT_NE(text.find("\"l_heel\": true"), std::string::npos) << text.substr(0, 400);
@@ -248,12 +249,15 @@ TEST_F(MotionFilesTest, WorldFieldsRoundTrip) {
   EXPECT_EQ(back.camera_from_world->translation, pose.translation);
   EXPECT_EQ((*back.frames[0].joints3d_world)[4], p3[4]);
   EXPECT_EQ(*back.frames[0].contacts, (FootContacts{true, false, false, true}));
+  ASSERT_TRUE(back.frames[0].feet_world.has_value());
+  EXPECT_EQ((*back.frames[0].feet_world)[2], Eigen::Vector3d(-0.1, 0.2, 0.12));
   // Files without them (the contract's result.json) read as before.
   MotionFile plain;
   plain.frames = {MotionFrame{}};
   const MotionFile plain_back = ReadMotionFile(Write("plain.json", MotionToJson(plain)));
   EXPECT_FALSE(plain_back.world_up || plain_back.camera_from_world ||
-               plain_back.frames[0].joints3d_world || plain_back.frames[0].contacts);
+               plain_back.frames[0].joints3d_world || plain_back.frames[0].contacts ||
+               plain_back.frames[0].feet_world);
 }
 
 // MotionToJson writes the frames one at a time into the text; the bytes are those of the whole
@@ -303,6 +307,13 @@ TEST_F(MotionFilesTest, BadWorldFieldsNameTheField) {
   EXPECT_NE(error("", R"(, "contacts": {"l_knee": true})").find("frames[0].contacts.l_knee"),
             std::string::npos);
   EXPECT_NE(error("", R"(, "contacts": {"l_toe": 1})").find("expected true/false"),
+            std::string::npos);
+  EXPECT_NE(error("", R"(, "feet_world": {"l_heel": [0, 0, 0]})").find("frames[0].feet_world"),
+            std::string::npos);
+  EXPECT_NE(error("",
+                  R"(, "feet_world": {"l_heel": [0, 0], "l_toe": [0, 0, 0], "r_heel": [0, 0, 0],)"
+                  R"( "r_toe": [0, 0, 0]})")
+                .find("frames[0].feet_world.l_heel"),
             std::string::npos);
   EXPECT_NE(error(R"("camera_from_world": {"R": [[1, 0], [0, 1]], "t": [0, 0, 0]}, )", "")
                 .find("camera_from_world.R"),

@@ -63,13 +63,93 @@ Eigen::Vector3d PointOf(const BodyModel& model, const BodyPose& pose, int point)
   return FootPoints(model, k)[point];
 }
 
-// Moves the ankle of `side` by `correction` (the resting point moves with it).
+Part FootOf(int side) { return side == 0 ? Part::kLFoot : Part::kRFoot; }
+
+// Out of the leg's reach, a centimetre of the ankle's height off its target counts as this many
+// centimetres along the floor: a planted foot gives way mostly along the floor rather than being
+// lifted off it by a stretched leg (1 would be the nearest reachable point).
+constexpr double kHeightOverSlide = 3.0;  // docs/experiments/world.md#W5
+
+// Returns the point the leg from `hip` (length `leg`) reaches nearest to `target` in the metric
+// above: in the vertical plane through both, the angle from the vertical minimising the weighted
+// squared distance (golden-section search).
+Eigen::Vector3d ReachableTarget(const Eigen::Vector3d& hip,
+                                double leg,
+                                const Eigen::Vector3d& target) {
+  const Eigen::Vector3d offset = target - hip;
+  if (offset.norm() <= leg) return target;
+  Eigen::Vector2d across(offset.x(), offset.z());  // horizontal; scene y is down
+  const double h = across.norm(), v = offset.y();
+  if (h > 1e-12) across /= h;
+  const auto cost = [&](double angle) {
+    const double dh = leg * std::sin(angle) - h, dv = leg * std::cos(angle) - v;
+    return dh * dh + kHeightOverSlide * kHeightOverSlide * dv * dv;
+  };
+  // Between straight down (0) and the unweighted nearest point's angle, where the weighted one
+  // lies: there the ankle is higher than the target, lower down it would not reach as far.
+  double lo = 0, hi = std::atan2(h, v);
+  constexpr double kGolden = 0.6180339887498949;
+  for (int i = 0; i < 60; ++i) {
+    const double a = hi - kGolden * (hi - lo), b = lo + kGolden * (hi - lo);
+    if (cost(a) < cost(b)) {
+      hi = b;
+    } else {
+      lo = a;
+    }
+  }
+  const double angle = 0.5 * (lo + hi);
+  return hip + Eigen::Vector3d(leg * std::sin(angle) * across.x(),
+                               leg * std::cos(angle),
+                               leg * std::sin(angle) * across.y());
+}
+
+// Moves the ankle of `side` by `correction` (the resting point moves with it); beyond the leg's
+// reach, to ReachableTarget.
 void Correct(const BodyModel& model, int side, const Eigen::Vector3d& correction, BodyPose* pose) {
   if (correction.squaredNorm() == 0) return;
-  const Part foot = side == 0 ? Part::kLFoot : Part::kRFoot;
+  const Part foot = FootOf(side);
   BodyKinematics k;
   ForwardKinematics(model, *pose, &k);
-  ReachWithLeg(model, foot, k.joint_position[Index(foot)] + correction, pose);
+  const Eigen::Vector3d& hip = k.joint_position[Index(foot) - 2];
+  const Eigen::Vector3d& knee = k.joint_position[Index(foot) - 1];
+  const Eigen::Vector3d& ankle = k.joint_position[Index(foot)];
+  const double leg = ((knee - hip).norm() + (ankle - knee).norm()) * (1 - 1e-6);
+  ReachWithLeg(model, foot, ReachableTarget(hip, leg, ankle + correction), pose);
+}
+
+constexpr double kFloorToleranceM = 1e-3;  // a point this far below the floor counts as on it
+
+// Keeps the other resting point of the foot of `side` (the toe when `anchor` is the heel, and the
+// reverse) from going below the floor (scene y = 0): the foot is pitched about the anchor until
+// that point is on the floor, the anchor held where it is. The lock holds one point; a foot turned
+// toe-down while its heel is held would otherwise push the toe through the floor.
+void KeepFootAboveFloor(const BodyModel& model, int side, int anchor, BodyPose* pose) {
+  const int other = anchor % 2 == 0 ? anchor + 1 : anchor - 1;
+  const Part foot = FootOf(side);
+  BodyKinematics k;
+  ForwardKinematics(model, *pose, &k);
+  std::array<Eigen::Vector3d, 4> points = FootPoints(model, k);
+  const Eigen::Vector3d held = points[anchor];
+  const Eigen::Vector3d along = points[other] - held;
+  if (points[other].y() <= 0 || held.y() > kFloorToleranceM) return;
+  // The turn in the vertical plane through `along` that lifts its end to the floor.
+  const double length = along.norm();
+  const Eigen::Vector2d flat(along.x(), along.z());
+  const double wanted_drop = std::clamp(-held.y(), -length, length);  // y of the end above `held`
+  const double flat_length = std::sqrt(length * length - wanted_drop * wanted_drop);
+  Eigen::Vector3d wanted(0, wanted_drop, 0);
+  if (flat.norm() > 1e-12) {
+    wanted.x() = flat_length * flat.x() / flat.norm();
+    wanted.z() = flat_length * flat.y() / flat.norm();
+  }
+  const Eigen::Matrix3d turn = Eigen::Quaterniond::FromTwoVectors(along, wanted).toRotationMatrix();
+  const int shin = Index(foot) - 1;
+  const Eigen::Matrix3d world_foot = turn * k.camera_from_part[Index(foot)];
+  pose->rotation[Index(foot)] =
+      Eigen::Quaterniond(k.camera_from_part[shin].transpose() * world_foot).normalized();
+  // The turn was about the ankle: bring the anchor back with the leg.
+  ForwardKinematics(model, *pose, &k);
+  Correct(model, side, held - FootPoints(model, k)[anchor], pose);
 }
 
 // Smoothstep weight of a frame `distance` frames outside a run, 0 beyond `blend` frames.
@@ -204,6 +284,7 @@ std::vector<BodyPose> LockFeet(const BodyModel& model,
         if (i == run.first) run.correction_first = correction;
         if (i == run.last) run.correction_last = correction;
         Correct(model, side, correction, &out[i]);
+        KeepFootAboveFloor(model, side, run.point, &out[i]);
       }
     }
     // Ease in and out: frames between runs take the nearer runs' edge corrections, fading with
@@ -226,7 +307,14 @@ std::vector<BodyPose> LockFeet(const BodyModel& model,
       for (int i = run.first; i <= run.last; ++i) in_run[i] = true;
     }
     for (int i = 0; i < n; ++i) {
-      if (!in_run[i] && !is_pinned[i]) Correct(model, side, ease[i], &out[i]);
+      if (in_run[i] || is_pinned[i]) continue;
+      Correct(model, side, ease[i], &out[i]);
+      // A swinging foot eased toward a run's correction can dip below the floor: lifted back.
+      BodyKinematics eased;
+      ForwardKinematics(model, out[i], &eased);
+      const std::array<Eigen::Vector3d, 4> points = FootPoints(model, eased);
+      const double below = std::max(points[2 * side].y(), points[2 * side + 1].y());
+      if (below > kFloorToleranceM) Correct(model, side, Eigen::Vector3d(0, -below, 0), &out[i]);
     }
   }
   return out;

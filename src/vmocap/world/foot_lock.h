@@ -35,7 +35,10 @@ struct FootLockOptions {
 // place: the point where it is at a frame in `pinned` (indices into poses, e.g. keyframes) within
 // the run, else where the previous run of the same foot left it when the runs touch (heel to toe),
 // else its mean position over the run, on the floor. Pinned frames are returned unchanged; a place
-// out of the leg's reach is approached as far as the leg reaches. Calls options.Check().
+// out of the leg's reach gives way mostly along the floor (the reachable point nearest it, height
+// weighted over distance along the floor); a foot held by one point is pitched about it where its
+// other point would go below the floor, and a foot eased between runs is lifted where it would.
+// Calls options.Check().
 std::vector<BodyPose> LockFeet(const BodyModel& model,
                                const std::vector<BodyPose>& poses,
                                const std::vector<FootContacts>& contacts,

@@ -140,9 +140,68 @@ TEST(FootLockTest, APlantedFootIsHeldStillAndPinnedFramesStay) {
   const auto [skate_before, worst_before] = skate(skating);
   const auto [skate_after, worst_after] = skate(locked);
   EXPECT_GT(skate_before, 0.01);
-  EXPECT_LT(skate_after, 0.001);
+  // Where the wobbled hip leaves the held place out of the straightened leg's reach, the foot
+  // gives way along the floor (kHeightOverSlide) rather than rising: a little skate remains.
+  EXPECT_LT(skate_after, 0.0025);
   // Runs holding a pinned frame move only by what the pinned frame itself allows.
-  EXPECT_LT(worst_after, 0.03) << worst_before;
+  EXPECT_LT(worst_after, 0.04) << worst_before;
+}
+
+// A held place out of the leg's reach: the foot stays nearer the floor than the leg stretched
+// straight at the place would hold it, giving way along the floor instead.
+TEST(FootLockTest, AnOutOfReachPlaceKeepsTheFootNearTheFloor) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  const BodyPose standing = testing::StandingPose(model);
+  std::vector<BodyPose> poses(12, standing);
+  std::vector<FootContacts> contacts(12, FootContacts{true, true, false, false});
+  // The body drifts 20 cm forward over the run while the left foot is held where frame 0 has it.
+  for (int i = 0; i < 12; ++i) poses[i].root_position.z() -= 0.2 * i / 11.0;
+  const std::vector<BodyPose> locked = LockFeet(model, poses, contacts, {0}, 30);
+  const std::vector<std::array<Eigen::Vector3d, 4>> points = PointsOf(model, locked);
+  // The plain stretch: the last frame's ankle sent straight at the held place.
+  BodyPose stretched = poses[11];
+  BodyKinematics k;
+  ForwardKinematics(model, stretched, &k);
+  const Eigen::Vector3d held = points[0][0];
+  EXPECT_FALSE(ReachWithLeg(model,
+                            Part::kLFoot,
+                            k.joint_position[Index(Part::kLFoot)] + held - FootPoints(model, k)[0],
+                            &stretched));
+  ForwardKinematics(model, stretched, &k);
+  const double stretched_lift = -FootPoints(model, k)[0].y();  // scene y is down
+  const double lift = -std::max(points[11][0].y(), points[11][1].y());
+  EXPECT_GT(stretched_lift, 0.015);
+  EXPECT_LT(lift, 0.8 * stretched_lift);
+  for (int i = 0; i < 12; ++i) {
+    EXPECT_LT(-std::max(points[i][0].y(), points[i][1].y()), 0.02) << "frame " << i;
+  }
+  // The far frames could not reach: the foot moved with the body, less than the body.
+  const double moved = (points[11][0] - held).norm();
+  EXPECT_GT(moved, 0.005);
+  EXPECT_LT(moved, 0.2);
+}
+
+// A foot held by its heel and turned toe-down is pitched up about the heel: the toe does not go
+// through the floor.
+TEST(FootLockTest, AHeldHeelKeepsTheToeOutOfTheFloor) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  BodyPose pose = testing::StandingPose(model);
+  pose.rotation[Index(Part::kLFoot)] =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()));
+  BodyKinematics k;
+  ForwardKinematics(model, pose, &k);
+  pose.root_position.y() -= FootPoints(model, k)[0].y();  // the heel on the floor
+  const std::vector<BodyPose> poses(10, pose);
+  const std::vector<std::array<Eigen::Vector3d, 4>> before = PointsOf(model, poses);
+  ASSERT_GT(before[0][1].y(), before[0][0].y() + 0.02) << "the toe is the lower point";
+  std::vector<FootContacts> contacts(10, FootContacts{true, false, false, false});  // the heel
+  const std::vector<BodyPose> locked = LockFeet(model, poses, contacts, {}, 30);
+  const std::vector<std::array<Eigen::Vector3d, 4>> after = PointsOf(model, locked);
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_NEAR(after[i][0].y(), 0, 1e-6) << "the heel on the floor, frame " << i;
+    EXPECT_NEAR(after[i][1].y(), 0, 1e-6) << "the toe up to the floor, frame " << i;
+    EXPECT_NEAR((after[i][0] - before[i][0]).norm(), 0, 0.01) << "the heel held, frame " << i;
+  }
 }
 
 TEST(FootLockTest, HeldFeetStandOnTheFloor) {
@@ -164,6 +223,10 @@ TEST(FootLockTest, HeldFeetStandOnTheFloor) {
       }
       if (lowest != -HUGE_VAL) {
         EXPECT_NEAR(lowest, 0, 0.015) << "frame " << i << " side " << side;
+      }
+      // No foot goes through the floor, in contact or swinging between contacts.
+      for (int p = 2 * side; p < 2 * side + 2; ++p) {
+        EXPECT_LE(points[i][p].y(), 0.001) << "frame " << i << " point " << p;
       }
     }
   }

@@ -95,6 +95,9 @@ void AddWorldFields(const BodyModel& model, const WorldMotion& motion, MotionFil
     for (Eigen::Vector3d& p : world) p = WorldFromScene(p);
     frame.joints3d_world = world;
     frame.contacts = motion.contacts[i];
+    std::array<Eigen::Vector3d, kNumFootPoints> feet = FootPoints(model, k);
+    for (Eigen::Vector3d& p : feet) p = WorldFromScene(p);
+    frame.feet_world = feet;
   }
 }
 
