@@ -129,6 +129,10 @@ std::vector<std::array<PointGuide, kNumTrackedPoints>> GuidesFromTrajectory(
   return guides;
 }
 
+// The refinement of a detector trajectory holds its segments' depths (from the keyframes and the
+// detector's 3D) this firmly (RefineOptions::Solve::depth_hold_weight; refinement.md#R25).
+constexpr double kDetectorDepthHold = 1e5;
+
 // The largest width or height (pixels) of the fitted body's landmarks over all keyframes.
 double LargestKeyframeExtentPx(const KeyframeFit& fit) {
   double extent = 0;
@@ -290,14 +294,26 @@ TrackedMotion Refine(VideoReader& video,
                      const RefinementSetup& setup,
                      const InitialTrajectory& start,
                      const RefineProgress& progress) {
+  // The detector trajectory's landmarks stay in the refinement as soft observations.
+  std::optional<FrameObservations> observations;
+  if (start.detector && !start.detector->targets.empty()) {
+    observations.emplace(start.detector->targets.size());
+    for (size_t i = 0; i < observations->size(); ++i) {
+      for (const PixelTarget& t : start.detector->targets[i])
+        (*observations)[i].push_back({t.part, t.point_in_part, t.pixel, t.weight});
+    }
+  }
+  RefineOptions refine = setup.options;
+  if (observations) refine.solve.depth_hold_weight = kDetectorDepthHold;
   RefinedTrajectory result = RefineTrajectory(video,
                                               body.model,
                                               camera,
                                               setup.mask,
                                               start.trajectory,
                                               setup.keyframes,
-                                              setup.options,
-                                              progress);
+                                              refine,
+                                              progress,
+                                              observations ? &*observations : nullptr);
   FollowTwinsAfterRefinement(
       body.fit.keyframes, start.twin_followers, start.trajectory, &result.trajectory);
   return TrackedMotion{

@@ -77,7 +77,15 @@ void GradientTracker::SwapReferenceAndAnchor() {
 
 StepSummary GradientTracker::Track(const ImagePyramid& target,
                                    const BodyPose& prior,
-                                   BodyPose* pose) {
+                                   BodyPose* pose,
+                                   const std::vector<PointObservation>* observations) {
+  observations_ = observations && !observations->empty() && options_.solve.observation_weight > 0
+                      ? observations
+                      : nullptr;
+  struct Forget {  // the observations are the caller's, for this call only
+    const std::vector<PointObservation>** held;
+    ~Forget() { *held = nullptr; }
+  } forget{&observations_};
   const StepSummary first = TrackOnce(target, prior, pose);
   if (options_.limb_search.range_deg <= 0 || first.iterations == 0) return first;
   // A limb the solve left in a wrong basin (a forearm swung 20 degrees past the prediction, its

@@ -100,9 +100,14 @@ class GradientTracker {
 
   // Estimates the pose in `target` starting from `*pose` (the prediction), pulled weakly toward
   // `prior`, then re-aligns it against the anchor (when set and options.anchor.levels > 0), then
-  // tries the limb angle search's restart (options.limb_search.range_deg > 0). Writes the estimate
-  // to `*pose`; the summary describes the final alignment (the anchor's when kept).
-  StepSummary Track(const ImagePyramid& target, const BodyPose& prior, BodyPose* pose);
+  // tries the limb angle search's restart (options.limb_search.range_deg > 0). With
+  // `observations` (the target frame's; kept only during the call) every solve also pulls toward
+  // them (Solve::observation_weight). Writes the estimate to `*pose`; the summary describes the
+  // final alignment (the anchor's when kept).
+  StepSummary Track(const ImagePyramid& target,
+                    const BodyPose& prior,
+                    BodyPose* pose,
+                    const std::vector<PointObservation>* observations = nullptr);
 
   // Returns the equations of every usable model pixel at `level` for the target at `pose` (no
   // weights).
@@ -134,6 +139,22 @@ class GradientTracker {
   // Writes the per-part residuals of the current pixels to `summary` (pixel_equations.cc).
   void SummarizeParts(StepSummary* summary) const;
   int EffectiveLevels(const ImagePyramid& target) const;
+  // Adds the current observations' equations at `kinematics` to the per-part sums of SolveLevels
+  // (level_solver.cc); sets has_terms for the parts they fall on.
+  void AddObservations(const BodyKinematics& kinematics,
+                       double level_scale,
+                       std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
+                       std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
+                       std::array<bool, kNumParts>* has_terms) const;
+  // Adds the depth hold's equations (Solve::depth_hold_weight `weight`) toward `prior`: each
+  // rasterised part's segment depth (level_solver.cc).
+  void AddDepthHold(const BodyKinematics& kinematics,
+                    const BodyKinematics& prior,
+                    double level_scale,
+                    double weight,
+                    std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
+                    std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
+                    std::array<bool, kNumParts>* has_terms) const;
   // One coarse-to-fine solve from `*pose` and the anchor re-alignment (Track without the limb
   // angle search).
   StepSummary TrackOnce(const ImagePyramid& target, const BodyPose& prior, BodyPose* pose);
@@ -168,6 +189,7 @@ class GradientTracker {
   std::vector<PartRaster> anchor_rasters_;
   std::vector<Pixel> pixels_;
   std::vector<float> scratch_;
+  const std::vector<PointObservation>* observations_ = nullptr;  // during Track only
   TrackerTimes times_;
 };
 

@@ -220,6 +220,44 @@ TEST_F(GradientTrackerTest, AnchorRemovesTheDriftOfTheReferencePose) {
                                   << without_anchor_px << " px";
 }
 
+// Where the image shows nothing (a uniform gray frame: no gradients), soft observations of the
+// landmarks move the model toward them, by their weight against the prior's.
+TEST_F(GradientTrackerTest, ObservationsPullTheModelWhereTheImageShowsNothing) {
+  const DofMask mask = DofMask::Planar();
+  RefineOptions options;
+  const BodyPose start = StandingPose();
+  const BodyPose truth = MovedPose(PoseParameterization(mask), start);
+  const double initial_px = LandmarkError(model_, camera_, start, truth).first;
+  ASSERT_GT(initial_px, 2.0);
+  BodyKinematics k;
+  ForwardKinematics(model_, truth, &k);
+  std::vector<PointObservation> seen;
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    const LandmarkAnchor& anchor = model_.anchor(LandmarkAt(l));
+    seen.push_back({anchor.part,
+                    anchor.point_in_part,
+                    camera_.Project(k.ToCamera(anchor.part, anchor.point_in_part)),
+                    1.0});
+  }
+  const cv::Mat gray(testing::kHeight, testing::kWidth, CV_8U, cv::Scalar(128));
+  ImagePyramid reference, target;
+  reference.Build(gray, options.pyramid.levels);
+  target.Build(gray.clone(), options.pyramid.levels);
+  auto track = [&](const std::vector<PointObservation>* observations, double weight) {
+    options.solve.observation_weight = weight;
+    GradientTracker tracker(model_, camera_, mask, options);
+    tracker.SetReference(reference, start);
+    BodyPose estimate = start;
+    tracker.Track(target, start, &estimate, observations);
+    return LandmarkError(model_, camera_, estimate, truth).first;
+  };
+  EXPECT_NEAR(track(nullptr, 1000), initial_px, 1e-9) << "nothing seen: the prior holds";
+  EXPECT_NEAR(track(&seen, 0), initial_px, 1e-9) << "weight 0: observations unused";
+  const double weak_px = track(&seen, 100), strong_px = track(&seen, 1000);
+  EXPECT_LT(strong_px, 0.3 * initial_px);
+  EXPECT_LT(strong_px, weak_px);
+}
+
 TEST(PoseOffset, RecoversTheIncrementBetweenTwoPoses) {
   const BodyModel model(BodyDimensions::ForHeight(1.7));
   const PoseParameterization param(DofMask::Full3d());

@@ -80,6 +80,71 @@ Eigen::VectorXd PoseOffset(const PoseParameterization& param,
   return x;
 }
 
+void GradientTracker::AddObservations(const BodyKinematics& kinematics,
+                                      double level_scale,
+                                      std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
+                                      std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
+                                      std::array<bool, kNumParts>* has_terms) const {
+  // Each observation is two equations like a pixel's (file comment of gradient_tracker.h): the
+  // projection's x and y, in level pixels, with g the projection's gradient along that axis. Its
+  // weight in gray levels squared per level pixel squared matches the pixels' sum, which also
+  // shrinks 4x a level.
+  const double huber_level_px = options_.solve.observation_huber_px * level_scale;
+  for (const PointObservation& o : *observations_) {
+    if (o.weight <= 0) continue;
+    const Eigen::Vector3d p = kinematics.ToCamera(o.part, o.point_in_part);
+    if (p.z() <= 1e-6) continue;
+    const double inv_z = 1.0 / p.z();
+    const double fx = camera_.fx * level_scale, fy = camera_.fy * level_scale;
+    const Eigen::Vector2d error =
+        level_scale * (camera_.Project(p) - o.pixel);  // level pixels, current minus observed
+    const double distance = error.norm();
+    const double robust = distance <= huber_level_px ? 1.0 : huber_level_px / distance;
+    const double w = options_.solve.observation_weight * o.weight * robust;
+    const int part = Index(o.part);
+    for (int axis = 0; axis < 2; ++axis) {
+      Eigen::Vector3d g = Eigen::Vector3d::Zero();  // d(projection[axis]) / d(point)
+      g[axis] = (axis == 0 ? fx : fy) * inv_z;
+      g.z() = -(axis == 0 ? fx * p.x() : fy * p.y()) * inv_z * inv_z;
+      Eigen::Matrix<double, 6, 1> sv;
+      sv << g, p.cross(g);
+      (*S)[part].selfadjointView<Eigen::Lower>().rankUpdate(sv, w);
+      (*bs)[part] += (w * error[axis]) * sv;
+    }
+    (*has_terms)[part] = true;
+  }
+}
+
+void GradientTracker::AddDepthHold(const BodyKinematics& kinematics,
+                                   const BodyKinematics& prior,
+                                   double level_scale,
+                                   double weight,
+                                   std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
+                                   std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
+                                   std::array<bool, kNumParts>* has_terms) const {
+  // Each part's segment keeps the depth its end has behind its start in the prior pose: the one
+  // thing the image gradients hardly see. Residual: the depth difference in level pixels (times
+  // f / z); a rotation w of the part changes it by w . (d x e_z), d the segment.
+  const double f = 0.5 * (camera_.fx + camera_.fy) * level_scale;
+  for (int i = 1; i < kNumParts; ++i) {
+    if (!(part_mask_ & (1u << i))) continue;
+    const Part part = PartAt(i);
+    const Eigen::Vector3d d =
+        kinematics.ToCamera(part, model_.end_in_part(part)) - kinematics.joint_position[i];
+    const Eigen::Vector3d d0 =
+        prior.ToCamera(part, model_.end_in_part(part)) - prior.joint_position[i];
+    const double z = kinematics.joint_position[i].z();
+    if (d.squaredNorm() < 1e-8 || z <= 1e-6) continue;
+    const double px_per_m = f / z;
+    const double error = px_per_m * (d.z() - d0.z());
+    Eigen::Matrix<double, 6, 1> sv;
+    sv << Eigen::Vector3d::Zero(), px_per_m * d.cross(Eigen::Vector3d::UnitZ());
+    (*S)[i].selfadjointView<Eigen::Lower>().rankUpdate(sv, weight);
+    (*bs)[i] += (weight * error) * sv;
+    (*has_terms)[i] = true;
+  }
+}
+
 void GradientTracker::SolveLevels(const ImagePyramid& target,
                                   const BodyPose& prior,
                                   int top_level,
@@ -92,7 +157,9 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
   const Eigen::VectorXd prior_diagonal =
       options_.solve.prior_weight * pixels_per_unit.array().square();
 
-  BodyKinematics kinematics;
+  BodyKinematics kinematics, prior_kinematics;
+  ForwardKinematics(model_, prior, &prior_kinematics);
+  const double depth_hold = options_.solve.depth_hold_weight;
   Eigen::MatrixXd H(n_params, n_params);
   Eigen::VectorXd gradient(n_params);
   std::array<Eigen::Matrix<double, 6, 6>, kNumParts> S;
@@ -136,6 +203,10 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
         bs[px.part] += (w * px.residual) * sd;
         ++counts[px.part];
       }
+      std::array<bool, kNumParts> has_terms{};
+      if (observations_) AddObservations(kinematics, level_scale, &S, &bs, &has_terms);
+      if (depth_hold > 0)
+        AddDepthHold(kinematics, prior_kinematics, level_scale, depth_hold, &S, &bs, &has_terms);
       const double accumulated = ThreadCpuSeconds();
       times_.accumulate_s += (accumulated - start);
 
@@ -146,7 +217,7 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
       H.setZero();
       gradient.setZero();
       for (int p = 0; p < kNumParts; ++p) {
-        if (counts[p] == 0) continue;
+        if (counts[p] == 0 && !has_terms[p]) continue;
         const int k = PartTwists(model_, param_, kinematics, PartAt(p), &twists, &columns);
         const Eigen::Matrix<double, 6, 6> Sp = S[p].selfadjointView<Eigen::Lower>();
         const Eigen::

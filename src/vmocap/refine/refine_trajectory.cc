@@ -46,10 +46,12 @@ class IntervalRefiner {
                   const PinholeCamera& camera,
                   const DofMask& mask,
                   const Trajectory& initial,
-                  const RefineOptions& options)
+                  const RefineOptions& options,
+                  const FrameObservations* observations)
       : model_(model),
         initial_(initial),
         options_(options),
+        observations_(observations),
         tracker_(model, camera, mask, options) {}
 
   // Starts a pass into `*pass` at keyframe `frame` (gray image `image`), from its initial pose.
@@ -83,7 +85,9 @@ class IntervalRefiner {
           w * PoseOffset(param, model_, pass.poses[i - 2], pass.poses[i - 1]) + (1 - w) * motion;
     }
     BodyPose pose = param.Apply(pass.poses.back(), motion);
-    pass.steps.push_back(tracker_.Track(target_, initial_here, &pose));
+    const std::vector<PointObservation>* seen =
+        observations_ ? &(*observations_)[frame - initial_.first_frame] : nullptr;
+    pass.steps.push_back(tracker_.Track(target_, initial_here, &pose, seen));
     pass.poses.push_back(pose);
     // The appearance is the frame just tracked (R2).
     std::swap(reference_, target_);
@@ -103,6 +107,7 @@ class IntervalRefiner {
   const BodyModel& model_;
   const Trajectory& initial_;
   RefineOptions options_;
+  const FrameObservations* observations_;
   GradientTracker tracker_;
   ImagePyramid reference_, target_, anchor_;
   Pass* pass_ = nullptr;
@@ -127,6 +132,9 @@ void RefineOptions::Solve::Check() const {
   VMOCAP_CHECK(min_part_pixels >= 0) << "solve.min_part_pixels " << min_part_pixels;
   VMOCAP_CHECK(visibility_tolerance_m > 0)
       << "solve.visibility_tolerance_m " << visibility_tolerance_m;
+  VMOCAP_CHECK(observation_weight >= 0) << "solve.observation_weight " << observation_weight;
+  VMOCAP_CHECK(observation_huber_px > 0) << "solve.observation_huber_px " << observation_huber_px;
+  VMOCAP_CHECK(depth_hold_weight >= 0) << "solve.depth_hold_weight " << depth_hold_weight;
 }
 
 void RefineOptions::Anchor::Check() const {
@@ -191,9 +199,12 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const Trajectory& initial,
                                    const std::vector<int>& keyframes,
                                    const RefineOptions& options,
-                                   const RefineProgress& progress) {
+                                   const RefineProgress& progress,
+                                   const FrameObservations* observations) {
   options.Check();
   VMOCAP_CHECK(!initial.poses.empty());
+  VMOCAP_CHECK(!observations || observations->size() == initial.poses.size())
+      << observations->size() << " frames of observations for " << initial.poses.size();
   VMOCAP_CHECK(initial.first_frame >= 0 && initial.last_frame() < video.num_frames())
       << "frames " << initial.first_frame << ".." << initial.last_frame() << " of "
       << video.num_frames();
@@ -224,9 +235,10 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
 
   // One refiner per direction when the forward and backward passes of an interval run at once
   // (each holds its pyramids and raster buffers); one for both otherwise.
-  IntervalRefiner forward_refiner(model, camera, mask, initial, options);
+  IntervalRefiner forward_refiner(model, camera, mask, initial, options, observations);
   std::optional<IntervalRefiner> second_refiner;
-  if (options.parallel_passes) second_refiner.emplace(model, camera, mask, initial, options);
+  if (options.parallel_passes)
+    second_refiner.emplace(model, camera, mask, initial, options, observations);
   IntervalRefiner& backward_refiner = second_refiner ? *second_refiner : forward_refiner;
   Pass forward, backward;
 

@@ -62,6 +62,16 @@ struct RefineOptions {
     // A surface point is visible in the reference when nothing is nearer there by more than this,
     // metres (parts overlap at the joints, so the depth decides, not the part).
     double visibility_tolerance_m = 0.03;
+    // Pull of a frame's PointObservations (a detector's landmarks), gray levels squared per
+    // squared full-resolution pixel of an observation's error at weight 1; beyond
+    // observation_huber_px the pull grows linearly (Huber), so a landmark on the wrong limb cannot
+    // drag the model.
+    double observation_weight = 1000.0;  // docs/experiments/refinement.md#R25
+    double observation_huber_px = 8.0;
+    // Pull of each part's segment toward the depth its end has behind its start in the prior
+    // pose, gray levels squared per squared full-resolution pixel of depth difference (times f/z):
+    // holds what the image gradients hardly see in 3D (0: off; R25).
+    double depth_hold_weight = 0.0;
     void Check() const;
   };
   // Re-alignment of each step against the pass's keyframe appearance (the anchor), which bounds
@@ -126,6 +136,18 @@ struct RefineOptions {
   void Check() const;
 };
 
+// A soft 2D observation of a model point in one frame, e.g. a detector's landmark: each frame step
+// pulls the point's projection toward `pixel` beside the image gradients (Solve::
+// observation_weight times `weight`).
+struct PointObservation {
+  Part part = Part::kWaist;
+  Eigen::Vector3d point_in_part = Eigen::Vector3d::Zero();  // metres, in the part's frame
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();          // full-resolution pixels
+  double weight = 1;                                        // >= 0, e.g. the detector's score
+};
+// Per frame of a trajectory (index: frame - first_frame), that frame's observations.
+using FrameObservations = std::vector<std::vector<PointObservation>>;
+
 // CPU time of the refinement's stages, seconds (accumulated over calls). Thread CPU time, not wall
 // time, so the split stays meaningful on a loaded machine.
 struct TrackerTimes {
@@ -168,7 +190,9 @@ using RefineProgress = std::function<void(int done, int total)>;
 // The result does not depend on options.parallel_passes. Frames are read once, in order, by the
 // keyframe-interval sweep (video/keyframe_sweep.h): only the current interval's gray frames are
 // held (one frame after the last keyframe). With no keyframe in range the initial trajectory is
-// returned with confidence 0. Throws what `video` throws for an undecodable frame.
+// returned with confidence 0. With `observations` (one entry per frame of `initial`, VMOCAP_CHECK)
+// each frame step also pulls toward that frame's. Throws what `video` throws for an undecodable
+// frame.
 RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const BodyModel& model,
                                    const PinholeCamera& camera,
@@ -176,6 +200,7 @@ RefinedTrajectory RefineTrajectory(VideoReader& video,
                                    const Trajectory& initial,
                                    const std::vector<int>& keyframes,
                                    const RefineOptions& options,
-                                   const RefineProgress& progress = {});
+                                   const RefineProgress& progress = {},
+                                   const FrameObservations* observations = nullptr);
 
 }  // namespace vmocap

@@ -181,6 +181,7 @@ struct FrameFit {
   bool held = true;  // too few landmarks: `start` unchanged
   double rms_px = 0;
   double mean_score = 0;  // of the landmarks the fit used
+  std::vector<PixelTarget> used;
 };
 
 FrameFit FitFrame(const BodyModel& model,
@@ -202,7 +203,7 @@ FrameFit FitFrame(const BodyModel& model,
                        joint->pixel,
                        joint->score});
   }
-  if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0};
+  if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0, 0, {}};
   if (head && head->score >= options.min_score) {
     targets.push_back({Part::kHead,
                        options.head_fraction * model.end_in_part(Part::kHead),
@@ -241,7 +242,8 @@ FrameFit FitFrame(const BodyModel& model,
            (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).squaredNorm();
     weights += t.weight;
   }
-  return {pose, false, std::sqrt(sum / weights), weights / kept.size()};
+  const double rms = std::sqrt(sum / weights), mean_score = weights / kept.size();
+  return {pose, false, rms, mean_score, std::move(kept)};
 }
 
 }  // namespace
@@ -283,6 +285,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   Trajectory fitted = interpolated;
   DetectorTrajectoryStats counts;
   counts.confidence.assign(interpolated.poses.size(), 1.0);
+  counts.targets.resize(interpolated.poses.size());
   double rms_sum = 0;
   // The detector's sides, per keyframe interval between the keyframes' landmarks.
   for (size_t k = 0; k < keyframes.size(); ++k) {
@@ -310,7 +313,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
         previous.rotation[Index(part)] = interpolated.at(f).rotation[Index(part)];
       const FrameFit fit =
           joints ? FitFrame(model, camera, previous, mask, *joints, heads[f - first], options)
-                 : FrameFit{previous, true, 0};
+                 : FrameFit{previous, true, 0, 0, {}};
       if (count) {
         ++counts.frames;
         if (fit.held)
@@ -319,6 +322,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
           rms_sum += fit.rms_px;
         const double rms = fit.rms_px / (options.agreement_fraction * body_px);
         counts.confidence[f - first] = fit.held ? 0 : fit.mean_score / (1 + rms * rms);
+        if (!fit.held) counts.targets[f - first] = fit.used;
       }
       poses.push_back(fit.pose);
       previous = fit.pose;

@@ -114,6 +114,10 @@ struct DetectorTrajectoryStats {
   // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2);
   // 1 at keyframes, 0 where the pose was held. What the keyframe suggestions rank frames by.
   std::vector<double> confidence;
+  // Per trajectory frame: the landmarks the frame's fit used, on the model (sides relabelled,
+  // outliers dropped; weight: the detector's score); empty at keyframes and held frames. What the
+  // refinement can pull toward (RefineTrajectory's observations).
+  std::vector<std::vector<PixelTarget>> targets;
 };
 
 // Returns the trajectory for frames keyframes.front().frame .. last_frame of `model` seen by

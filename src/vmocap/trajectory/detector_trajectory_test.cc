@@ -139,6 +139,25 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   EXPECT_EQ(stats.confidence[20], 0);
   EXPECT_EQ(stats.confidence[21], 0);
   EXPECT_NEAR(stats.confidence[10], 0.9, 0.02);  // the scores, where the model fits them
+  // The landmarks each fit used, for the refinement: none at the keyframes and held frames, the
+  // relabelled sides (frame 5: the swapped left hip is taken as the right one), no outlier.
+  ASSERT_EQ(stats.targets.size(), 31u);
+  for (int f : {0, 20, 21, 30}) EXPECT_TRUE(stats.targets[f].empty()) << "frame " << f;
+  EXPECT_GE(stats.targets[10].size(), 12u);  // most of the landmarks
+  const auto used = [&](int frame, Part part) {
+    int n = 0;
+    for (const PixelTarget& t : stats.targets[frame]) n += t.part == part;
+    return n;
+  };
+  EXPECT_EQ(used(15, Part::kRForearm), used(14, Part::kRForearm) - 1) << "the outlier wrist";
+  for (const PixelTarget& target : stats.targets[5]) {
+    if (target.part != Part::kRThigh) continue;
+    BodyKinematics k;
+    ForwardKinematics(scene.model, scene.truth[5], &k);
+    EXPECT_LT(
+        (scene.camera.Project(k.ToCamera(target.part, target.point_in_part)) - target.pixel).norm(),
+        1.0);
+  }
   // The wrist at frame 15 is where the truth is, not where the outlier was.
   const auto at15 = scene.Pixels(t.at(15)), truth15 = scene.Pixels(scene.truth[15]);
   EXPECT_LT((at15[Index(Landmark::kRWrist)] - truth15[Index(Landmark::kRWrist)]).norm(), 1.0);
