@@ -22,9 +22,8 @@ function loadScript(src) {
   });
 }
 
-// The detector, loaded once on first use: the heavy model (one frame per click, so its 3x cost is a
-// fraction of a second; its pre-fill is closer than full's, docs/experiments/detector.md#D4), each
-// frame on its own (no smoothing).
+// The detector, loaded once on first use: the heavy model (one frame per click; why:
+// docs/experiments/detector.md#D4), each frame on its own (no smoothing).
 function detector(info) {
   if (!detectorPromise) {
     const {module, package: packageBase} = info.auto_pose;

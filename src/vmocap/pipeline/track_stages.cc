@@ -304,7 +304,8 @@ TrackedMotion Refine(VideoReader& video,
     }
   }
   RefineOptions refine = setup.options;
-  if (observations) refine.solve.depth_hold_weight = kDetectorDepthHold;
+  if (observations && refine.solve.depth_hold_weight == 0)
+    refine.solve.depth_hold_weight = kDetectorDepthHold;
   RefinedTrajectory result = RefineTrajectory(video,
                                               body.model,
                                               camera,

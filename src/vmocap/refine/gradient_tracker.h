@@ -102,8 +102,9 @@ class GradientTracker {
   // `prior`, then re-aligns it against the anchor (when set and options.anchor.levels > 0), then
   // tries the limb angle search's restart (options.limb_search.range_deg > 0). With
   // `observations` (the target frame's; kept only during the call) every solve also pulls toward
-  // them (Solve::observation_weight). Writes the estimate to `*pose`; the summary describes the
-  // final alignment (the anchor's when kept).
+  // them (Solve::observation_weight; the limb search's restart is still judged by the pixels
+  // alone). Writes the estimate to `*pose`; the summary describes the final alignment (the
+  // anchor's when kept).
   StepSummary Track(const ImagePyramid& target,
                     const BodyPose& prior,
                     BodyPose* pose,
@@ -147,7 +148,7 @@ class GradientTracker {
                        std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
                        std::array<bool, kNumParts>* has_terms) const;
   // Adds the depth hold's equations (Solve::depth_hold_weight `weight`) toward `prior`: each
-  // rasterised part's segment depth (level_solver.cc).
+  // rasterised part's segment depth but the waist's (level_solver.cc).
   void AddDepthHold(const BodyKinematics& kinematics,
                     const BodyKinematics& prior,
                     double level_scale,

@@ -220,42 +220,108 @@ TEST_F(GradientTrackerTest, AnchorRemovesTheDriftOfTheReferencePose) {
                                   << without_anchor_px << " px";
 }
 
-// Where the image shows nothing (a uniform gray frame: no gradients), soft observations of the
-// landmarks move the model toward them, by their weight against the prior's.
-TEST_F(GradientTrackerTest, ObservationsPullTheModelWhereTheImageShowsNothing) {
-  const DofMask mask = DofMask::Planar();
-  RefineOptions options;
-  const BodyPose start = StandingPose();
-  const BodyPose truth = MovedPose(PoseParameterization(mask), start);
-  const double initial_px = LandmarkError(model_, camera_, start, truth).first;
-  ASSERT_GT(initial_px, 2.0);
+// The landmarks of `pose` where `camera` sees them, as observations of weight 1.
+std::vector<PointObservation> SeenLandmarks(const BodyModel& model,
+                                            const PinholeCamera& camera,
+                                            const BodyPose& pose) {
   BodyKinematics k;
-  ForwardKinematics(model_, truth, &k);
+  ForwardKinematics(model, pose, &k);
   std::vector<PointObservation> seen;
   for (int l = 0; l < kNumLandmarks; ++l) {
-    const LandmarkAnchor& anchor = model_.anchor(LandmarkAt(l));
+    const LandmarkAnchor& anchor = model.anchor(LandmarkAt(l));
     seen.push_back({anchor.part,
                     anchor.point_in_part,
-                    camera_.Project(k.ToCamera(anchor.part, anchor.point_in_part)),
+                    camera.Project(k.ToCamera(anchor.part, anchor.point_in_part)),
                     1.0});
   }
-  const cv::Mat gray(testing::kHeight, testing::kWidth, CV_8U, cv::Scalar(128));
+  return seen;
+}
+
+// A uniform gray frame: the image gives no gradients, only the prior and the observations act.
+struct BlankFrames {
+  explicit BlankFrames(int levels) {
+    const cv::Mat gray(testing::kHeight, testing::kWidth, CV_8U, cv::Scalar(128));
+    reference.Build(gray, levels);
+    target.Build(gray.clone(), levels);
+  }
   ImagePyramid reference, target;
-  reference.Build(gray, options.pyramid.levels);
-  target.Build(gray.clone(), options.pyramid.levels);
-  auto track = [&](const std::vector<PointObservation>* observations, double weight) {
-    options.solve.observation_weight = weight;
-    GradientTracker tracker(model_, camera_, mask, options);
-    tracker.SetReference(reference, start);
-    BodyPose estimate = start;
-    tracker.Track(target, start, &estimate, observations);
-    return LandmarkError(model_, camera_, estimate, truth).first;
+};
+
+// Where the image shows nothing, soft observations of the landmarks move the model toward them, by
+// their weight against the prior's; in the plane and in 3D.
+TEST_F(GradientTrackerTest, ObservationsPullTheModelWhereTheImageShowsNothing) {
+  for (const bool in_3d : {false, true}) {
+    const DofMask mask = in_3d ? DofMask::Full3d() : DofMask::Planar();
+    RefineOptions options;
+    const BodyPose start = StandingPose();
+    const PoseParameterization param(mask);
+    BodyPose truth = MovedPose(PoseParameterization(DofMask::Planar()), start);
+    if (in_3d) {
+      // Out of the image plane too: a step toward the camera and a forearm turned in depth.
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(param.num_parameters());
+      x[param.translation_column(2)] = -0.1;
+      x[param.rotation_column(Part::kRForearm, 0)] = 0.3;
+      truth = param.Apply(truth, x);
+    }
+    const double initial_px = LandmarkError(model_, camera_, start, truth).first;
+    ASSERT_GT(initial_px, 2.0);
+    const std::vector<PointObservation> seen = SeenLandmarks(model_, camera_, truth);
+    const BlankFrames frames(options.pyramid.levels);
+    auto track = [&](const std::vector<PointObservation>* observations, double weight) {
+      options.solve.observation_weight = weight;
+      GradientTracker tracker(model_, camera_, mask, options);
+      tracker.SetReference(frames.reference, start);
+      BodyPose estimate = start;
+      tracker.Track(frames.target, start, &estimate, observations);
+      return LandmarkError(model_, camera_, estimate, truth).first;
+    };
+    EXPECT_NEAR(track(nullptr, 1000), initial_px, 1e-9) << "nothing seen: the prior holds";
+    EXPECT_NEAR(track(&seen, 0), initial_px, 1e-9) << "weight 0: observations unused";
+    const double weak_px = track(&seen, 100), strong_px = track(&seen, 1000);
+    EXPECT_LT(strong_px, 0.3 * initial_px) << (in_3d ? "3D" : "planar");
+    EXPECT_LT(strong_px, weak_px);
+  }
+}
+
+// The depth hold: a forearm seen the same in the image whether it points toward or away from the
+// camera goes to the prior's side when the hold is on, and stays put without it (the prior's own
+// pull made negligible).
+TEST_F(GradientTrackerTest, DepthHoldTurnsASegmentToThePriorsDepth) {
+  const DofMask mask = DofMask::Full3d();
+  const PoseParameterization param(mask);
+  const BodyPose standing = StandingPose();
+  auto forearm_turned = [&](double rad) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(param.num_parameters());
+    x[param.rotation_column(Part::kLForearm, 0)] = rad;
+    return param.Apply(standing, x);
   };
-  EXPECT_NEAR(track(nullptr, 1000), initial_px, 1e-9) << "nothing seen: the prior holds";
-  EXPECT_NEAR(track(&seen, 0), initial_px, 1e-9) << "weight 0: observations unused";
-  const double weak_px = track(&seen, 100), strong_px = track(&seen, 1000);
-  EXPECT_LT(strong_px, 0.3 * initial_px);
-  EXPECT_LT(strong_px, weak_px);
+  // The forearm's depth extent, metres (its end behind its start).
+  auto depth_extent = [&](const BodyPose& pose) {
+    BodyKinematics k;
+    ForwardKinematics(model_, pose, &k);
+    return k.ToCamera(Part::kLForearm, model_.end_in_part(Part::kLForearm)).z() -
+           k.joint_position[Index(Part::kLForearm)].z();
+  };
+  const BodyPose start = forearm_turned(0.25), prior = forearm_turned(-0.25);
+  ASSERT_LT(depth_extent(start) * depth_extent(prior), 0) << "the two sides";
+  ASSERT_LT(LandmarkError(model_, camera_, start, prior).first, 1.0) << "seen alike";
+  const std::vector<PointObservation> seen = SeenLandmarks(model_, camera_, start);
+  RefineOptions options;
+  options.solve.prior_weight = 1e-3;
+  options.solve.observation_weight = 1e6;  // the image position pinned
+  const BlankFrames frames(options.pyramid.levels);
+  auto track = [&](double hold) {
+    options.solve.depth_hold_weight = hold;
+    GradientTracker tracker(model_, camera_, mask, options);
+    tracker.SetReference(frames.reference, start);
+    BodyPose estimate = start;
+    tracker.Track(frames.target, prior, &estimate, &seen);
+    return estimate;
+  };
+  const BodyPose free = track(0), held = track(1e5);
+  EXPECT_NEAR(depth_extent(free), depth_extent(start), 0.01);
+  EXPECT_NEAR(depth_extent(held), depth_extent(prior), 0.02);
+  EXPECT_LT(LandmarkError(model_, camera_, held, start).first, 1.0) << "the image position kept";
 }
 
 TEST(PoseOffset, RecoversTheIncrementBetweenTwoPoses) {

@@ -123,7 +123,8 @@ void GradientTracker::AddDepthHold(const BodyKinematics& kinematics,
                                    std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
                                    std::array<bool, kNumParts>* has_terms) const {
   // Each part's segment keeps the depth its end has behind its start in the prior pose: the one
-  // thing the image gradients hardly see. Residual: the depth difference in level pixels (times
+  // thing the image gradients hardly see. The waist (the root) is left out: its lean moves the
+  // whole body and the pixels see it. Residual: the depth difference in level pixels (times
   // f / z); a rotation w of the part changes it by w . (d x e_z), d the segment.
   const double f = 0.5 * (camera_.fx + camera_.fy) * level_scale;
   for (int i = 1; i < kNumParts; ++i) {

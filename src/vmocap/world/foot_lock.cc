@@ -309,11 +309,12 @@ std::vector<BodyPose> LockFeet(const BodyModel& model,
     for (int i = 0; i < n; ++i) {
       if (in_run[i] || is_pinned[i]) continue;
       Correct(model, side, ease[i], &out[i]);
-      // A swinging foot eased toward a run's correction can dip below the floor: lifted back.
-      BodyKinematics eased;
-      ForwardKinematics(model, out[i], &eased);
-      const std::array<Eigen::Vector3d, 4> points = FootPoints(model, eased);
-      const double below = std::max(points[2 * side].y(), points[2 * side + 1].y());
+      // A foot outside the runs below the floor (eased toward a run's correction, which a heel
+      // pitched up at the run's edge does not carry over) is lifted onto it.
+      BodyKinematics moved;
+      ForwardKinematics(model, out[i], &moved);
+      const std::array<Eigen::Vector3d, 4> feet = FootPoints(model, moved);
+      const double below = std::max(feet[2 * side].y(), feet[2 * side + 1].y());
       if (below > kFloorToleranceM) Correct(model, side, Eigen::Vector3d(0, -below, 0), &out[i]);
     }
   }
