@@ -20,6 +20,9 @@ struct ContactRun {
   int point = 0;
   Eigen::Vector3d correction_first = Eigen::Vector3d::Zero();  // applied at `first`
   Eigen::Vector3d correction_last = Eigen::Vector3d::Zero();   // applied at `last`
+  // The foot's turn (scene frame) KeepFootAboveFloor applied at `first` and at `last`.
+  Eigen::Quaterniond pitch_first = Eigen::Quaterniond::Identity();
+  Eigen::Quaterniond pitch_last = Eigen::Quaterniond::Identity();
 };
 
 // The runs of `side` (0 left, 1 right): per frame the lower of its resting points (heel, toe), the
@@ -119,19 +122,34 @@ void Correct(const BodyModel& model, int side, const Eigen::Vector3d& correction
 
 constexpr double kFloorToleranceM = 1e-3;  // a point this far below the floor counts as on it
 
+// Turns the foot of `side` in `pose` by `turn` (scene frame) about its ankle.
+void TurnFoot(const BodyModel& model,
+              int side,
+              const Eigen::Quaterniond& turn,
+              const BodyKinematics& k,
+              BodyPose* pose) {
+  const int foot = Index(FootOf(side)), shin = foot - 1;
+  const Eigen::Matrix3d world_foot = turn.toRotationMatrix() * k.camera_from_part[foot];
+  pose->rotation[foot] =
+      Eigen::Quaterniond(k.camera_from_part[shin].transpose() * world_foot).normalized();
+}
+
 // Keeps the other resting point of the foot of `side` (the toe when `anchor` is the heel, and the
 // reverse) from going below the floor (scene y = 0): the foot is pitched about the anchor until
 // that point is on the floor, the anchor held where it is. The lock holds one point; a foot turned
-// toe-down while its heel is held would otherwise push the toe through the floor.
-void KeepFootAboveFloor(const BodyModel& model, int side, int anchor, BodyPose* pose) {
+// toe-down while its heel is held would otherwise push the toe through the floor. Returns the turn
+// applied (identity when none was needed).
+Eigen::Quaterniond KeepFootAboveFloor(const BodyModel& model,
+                                      int side,
+                                      int anchor,
+                                      BodyPose* pose) {
   const int other = anchor % 2 == 0 ? anchor + 1 : anchor - 1;
-  const Part foot = FootOf(side);
   BodyKinematics k;
   ForwardKinematics(model, *pose, &k);
   std::array<Eigen::Vector3d, 4> points = FootPoints(model, k);
   const Eigen::Vector3d held = points[anchor];
   const Eigen::Vector3d along = points[other] - held;
-  if (points[other].y() <= 0 || held.y() > kFloorToleranceM) return;
+  if (points[other].y() <= 0 || held.y() > kFloorToleranceM) return Eigen::Quaterniond::Identity();
   // The turn in the vertical plane through `along` that lifts its end to the floor.
   const double length = along.norm();
   const Eigen::Vector2d flat(along.x(), along.z());
@@ -142,14 +160,12 @@ void KeepFootAboveFloor(const BodyModel& model, int side, int anchor, BodyPose* 
     wanted.x() = flat_length * flat.x() / flat.norm();
     wanted.z() = flat_length * flat.y() / flat.norm();
   }
-  const Eigen::Matrix3d turn = Eigen::Quaterniond::FromTwoVectors(along, wanted).toRotationMatrix();
-  const int shin = Index(foot) - 1;
-  const Eigen::Matrix3d world_foot = turn * k.camera_from_part[Index(foot)];
-  pose->rotation[Index(foot)] =
-      Eigen::Quaterniond(k.camera_from_part[shin].transpose() * world_foot).normalized();
+  const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(along, wanted);
+  TurnFoot(model, side, turn, k, pose);
   // The turn was about the ankle: bring the anchor back with the leg.
   ForwardKinematics(model, *pose, &k);
   Correct(model, side, held - FootPoints(model, k)[anchor], pose);
+  return turn;
 }
 
 // Smoothstep weight of a frame `distance` frames outside a run, 0 beyond `blend` frames.
@@ -284,22 +300,29 @@ std::vector<BodyPose> LockFeet(const BodyModel& model,
         if (i == run.first) run.correction_first = correction;
         if (i == run.last) run.correction_last = correction;
         Correct(model, side, correction, &out[i]);
-        KeepFootAboveFloor(model, side, run.point, &out[i]);
+        const Eigen::Quaterniond pitch = KeepFootAboveFloor(model, side, run.point, &out[i]);
+        if (i == run.first) run.pitch_first = pitch;
+        if (i == run.last) run.pitch_last = pitch;
       }
     }
     // Ease in and out: frames between runs take the nearer runs' edge corrections, fading with
     // the distance; a pinned frame stops the fade.
+    // The foot's pitch at a run's edge fades the same way.
     std::vector<Eigen::Vector3d> ease(n, Eigen::Vector3d::Zero());
+    std::vector<Eigen::Quaterniond> ease_pitch(n, Eigen::Quaterniond::Identity());
+    const Eigen::Quaterniond none = Eigen::Quaterniond::Identity();
     for (const ContactRun& run : runs) {
       for (int d = 1; d <= blend; ++d) {
         const int before = run.first - d;
         if (before < 0 || is_pinned[before]) break;
         ease[before] += EaseWeight(d, blend) * run.correction_first;
+        ease_pitch[before] = none.slerp(EaseWeight(d, blend), run.pitch_first) * ease_pitch[before];
       }
       for (int d = 1; d <= blend; ++d) {
         const int after = run.last + d;
         if (after >= n || is_pinned[after]) break;
         ease[after] += EaseWeight(d, blend) * run.correction_last;
+        ease_pitch[after] = none.slerp(EaseWeight(d, blend), run.pitch_last) * ease_pitch[after];
       }
     }
     std::vector<bool> in_run(n, false);
@@ -309,8 +332,13 @@ std::vector<BodyPose> LockFeet(const BodyModel& model,
     for (int i = 0; i < n; ++i) {
       if (in_run[i] || is_pinned[i]) continue;
       Correct(model, side, ease[i], &out[i]);
-      // A foot outside the runs below the floor (eased toward a run's correction, which a heel
-      // pitched up at the run's edge does not carry over) is lifted onto it.
+      if (!ease_pitch[i].isApprox(none)) {
+        BodyKinematics k;
+        ForwardKinematics(model, out[i], &k);
+        TurnFoot(model, side, ease_pitch[i], k, &out[i]);
+      }
+      // A foot outside the runs below the floor (e.g. eased toward a run's correction) is lifted
+      // onto it.
       BodyKinematics moved;
       ForwardKinematics(model, out[i], &moved);
       const std::array<Eigen::Vector3d, 4> feet = FootPoints(model, moved);

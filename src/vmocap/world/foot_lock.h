@@ -37,8 +37,8 @@ struct FootLockOptions {
 // else its mean position over the run, on the floor. Pinned frames are returned unchanged; a place
 // out of the leg's reach gives way mostly along the floor (the reachable point nearest it, height
 // weighted over distance along the floor); a foot held by one point is pitched about it where its
-// other point would go below the floor, and outside the runs a foot below the floor is lifted
-// onto it (the pitch itself is not eased: the foot's angle can step at a run's edge).
+// other point would go below the floor (eased in and out like the place), and outside the runs a
+// foot below the floor is lifted onto it.
 // Calls options.Check().
 std::vector<BodyPose> LockFeet(const BodyModel& model,
                                const std::vector<BodyPose>& poses,

@@ -204,6 +204,38 @@ TEST(FootLockTest, AHeldHeelKeepsTheToeOutOfTheFloor) {
   }
 }
 
+// The pitch that keeps a held heel's toe out of the floor eases in and out around the run like
+// the held place: the foot's angle has no step at the run's edges.
+TEST(FootLockTest, TheFootsPitchEasesInAndOutOfARun) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  BodyPose pose = testing::StandingPose(model);
+  pose.rotation[Index(Part::kLFoot)] =
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()));
+  BodyKinematics k;
+  ForwardKinematics(model, pose, &k);
+  pose.root_position.y() -= FootPoints(model, k)[0].y();  // the heel on the floor
+  const int n = 20, first = 8, last = 11;
+  std::vector<FootContacts> contacts(n, FootContacts{});
+  for (int i = first; i <= last; ++i) contacts[i] = FootContacts{true, false, false, false};
+  const std::vector<BodyPose> locked =
+      LockFeet(model, std::vector<BodyPose>(n, pose), contacts, {}, 30);
+  // The foot's angle below the horizontal, heel to toe (scene y is down).
+  std::vector<double> angle;
+  for (const auto& p : PointsOf(model, locked)) {
+    const Eigen::Vector3d along = p[1] - p[0];
+    angle.push_back(std::atan2(along.y(), std::hypot(along.x(), along.z())));
+  }
+  const double toe_down = angle[0];
+  ASSERT_GT(toe_down, 0.1);
+  for (int i = first; i <= last; ++i) EXPECT_NEAR(angle[i], 0, 1e-4) << "frame " << i;
+  for (int d = 1; d <= 4; ++d) {
+    EXPECT_GT(angle[first - d], angle[first - d + 1] + 1e-4) << "eased in, " << d << " before";
+    EXPECT_GT(angle[last + d], angle[last + d - 1] + 1e-4) << "eased out, " << d << " after";
+  }
+  EXPECT_NEAR(angle[first - 6], toe_down, 1e-9);
+  EXPECT_NEAR(angle[last + 6], toe_down, 1e-9);
+}
+
 TEST(FootLockTest, HeldFeetStandOnTheFloor) {
   const MotionClip clip = testing::FlatFootWalk();
   const BodyModel model(clip.dimensions);
