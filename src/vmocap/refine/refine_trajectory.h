@@ -67,7 +67,7 @@ struct RefineOptions {
     // observation_huber_px the pull grows linearly (Huber), so a landmark on the wrong limb cannot
     // drag the model.
     double observation_weight = 1000.0;  // docs/experiments/refinement.md#R25
-    double observation_huber_px = 8.0;
+    double observation_huber_px = 30.0;
     // Pull of each part's segment toward the depth its end has behind its start in the prior
     // pose, gray levels squared per squared full-resolution pixel of depth difference (times f/z):
     // holds what the image gradients hardly see in 3D (0: off; R25).
