@@ -295,14 +295,8 @@ TrackedMotion Refine(VideoReader& video,
                      const InitialTrajectory& start,
                      const RefineProgress& progress) {
   // The detector trajectory's landmarks stay in the refinement as soft observations.
-  std::optional<FrameObservations> observations;
-  if (start.detector && !start.detector->targets.empty()) {
-    observations.emplace(start.detector->targets.size());
-    for (size_t i = 0; i < observations->size(); ++i) {
-      for (const PixelTarget& t : start.detector->targets[i])
-        (*observations)[i].push_back({t.part, t.point_in_part, t.pixel, t.weight});
-    }
-  }
+  const FrameObservations* observations =
+      start.detector && !start.detector->targets.empty() ? &start.detector->targets : nullptr;
   RefineOptions refine = setup.options;
   if (observations && refine.solve.depth_hold_weight == 0)
     refine.solve.depth_hold_weight = kDetectorDepthHold;
@@ -314,7 +308,7 @@ TrackedMotion Refine(VideoReader& video,
                                               setup.keyframes,
                                               refine,
                                               progress,
-                                              observations ? &*observations : nullptr);
+                                              observations);
   FollowTwinsAfterRefinement(
       body.fit.keyframes, start.twin_followers, start.trajectory, &result.trajectory);
   return TrackedMotion{

@@ -78,12 +78,12 @@ void GradientTracker::SwapReferenceAndAnchor() {
 StepSummary GradientTracker::Track(const ImagePyramid& target,
                                    const BodyPose& prior,
                                    BodyPose* pose,
-                                   const std::vector<PointObservation>* observations) {
+                                   const std::vector<PixelTarget>* observations) {
   observations_ = observations && !observations->empty() && options_.solve.observation_weight > 0
                       ? observations
                       : nullptr;
   struct Forget {  // the observations are the caller's, for this call only
-    const std::vector<PointObservation>** held;
+    const std::vector<PixelTarget>** held;
     ~Forget() { *held = nullptr; }
   } forget{&observations_};
   const StepSummary first = TrackOnce(target, prior, pose);

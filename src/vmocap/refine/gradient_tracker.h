@@ -108,7 +108,7 @@ class GradientTracker {
   StepSummary Track(const ImagePyramid& target,
                     const BodyPose& prior,
                     BodyPose* pose,
-                    const std::vector<PointObservation>* observations = nullptr);
+                    const std::vector<PixelTarget>* observations = nullptr);
 
   // Returns the equations of every usable model pixel at `level` for the target at `pose` (no
   // weights).
@@ -147,12 +147,13 @@ class GradientTracker {
                        std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
                        std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
                        std::array<bool, kNumParts>* has_terms) const;
-  // Adds the depth hold's equations (Solve::depth_hold_weight `weight`) toward `prior`: each
-  // rasterised part's segment depth but the waist's (level_solver.cc).
+  // Each part's segment depth, metres: how far its end lies behind its start (camera z).
+  std::array<double, kNumParts> SegmentDepths(const BodyKinematics& kinematics) const;
+  // Adds the depth hold's equations (Solve::depth_hold_weight) toward `prior_depth`
+  // (SegmentDepths of the prior): each rasterised part's but the waist's (level_solver.cc).
   void AddDepthHold(const BodyKinematics& kinematics,
-                    const BodyKinematics& prior,
+                    const std::array<double, kNumParts>& prior_depth,
                     double level_scale,
-                    double weight,
                     std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
                     std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
                     std::array<bool, kNumParts>* has_terms) const;
@@ -190,7 +191,7 @@ class GradientTracker {
   std::vector<PartRaster> anchor_rasters_;
   std::vector<Pixel> pixels_;
   std::vector<float> scratch_;
-  const std::vector<PointObservation>* observations_ = nullptr;  // during Track only
+  const std::vector<PixelTarget>* observations_ = nullptr;  // during Track only
   TrackerTimes times_;
 };
 

@@ -221,12 +221,12 @@ TEST_F(GradientTrackerTest, AnchorRemovesTheDriftOfTheReferencePose) {
 }
 
 // The landmarks of `pose` where `camera` sees them, as observations of weight 1.
-std::vector<PointObservation> SeenLandmarks(const BodyModel& model,
-                                            const PinholeCamera& camera,
-                                            const BodyPose& pose) {
+std::vector<PixelTarget> SeenLandmarks(const BodyModel& model,
+                                       const PinholeCamera& camera,
+                                       const BodyPose& pose) {
   BodyKinematics k;
   ForwardKinematics(model, pose, &k);
-  std::vector<PointObservation> seen;
+  std::vector<PixelTarget> seen;
   for (int l = 0; l < kNumLandmarks; ++l) {
     const LandmarkAnchor& anchor = model.anchor(LandmarkAt(l));
     seen.push_back({anchor.part,
@@ -265,9 +265,9 @@ TEST_F(GradientTrackerTest, ObservationsPullTheModelWhereTheImageShowsNothing) {
     }
     const double initial_px = LandmarkError(model_, camera_, start, truth).first;
     ASSERT_GT(initial_px, 2.0);
-    const std::vector<PointObservation> seen = SeenLandmarks(model_, camera_, truth);
+    const std::vector<PixelTarget> seen = SeenLandmarks(model_, camera_, truth);
     const BlankFrames frames(options.pyramid.levels);
-    auto track = [&](const std::vector<PointObservation>* observations, double weight) {
+    auto track = [&](const std::vector<PixelTarget>* observations, double weight) {
       options.solve.observation_weight = weight;
       GradientTracker tracker(model_, camera_, mask, options);
       tracker.SetReference(frames.reference, start);
@@ -305,7 +305,7 @@ TEST_F(GradientTrackerTest, DepthHoldTurnsASegmentToThePriorsDepth) {
   const BodyPose start = forearm_turned(0.25), prior = forearm_turned(-0.25);
   ASSERT_LT(depth_extent(start) * depth_extent(prior), 0) << "the two sides";
   ASSERT_LT(LandmarkError(model_, camera_, start, prior).first, 1.0) << "seen alike";
-  const std::vector<PointObservation> seen = SeenLandmarks(model_, camera_, start);
+  const std::vector<PixelTarget> seen = SeenLandmarks(model_, camera_, start);
   RefineOptions options;
   options.solve.prior_weight = 1e-3;
   options.solve.observation_weight = 1e6;  // the image position pinned

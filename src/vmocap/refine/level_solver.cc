@@ -90,7 +90,7 @@ void GradientTracker::AddObservations(const BodyKinematics& kinematics,
   // weight in gray levels squared per level pixel squared matches the pixels' sum, which also
   // shrinks 4x a level.
   const double huber_level_px = options_.solve.observation_huber_px * level_scale;
-  for (const PointObservation& o : *observations_) {
+  for (const PixelTarget& o : *observations_) {
     if (o.weight <= 0) continue;
     const Eigen::Vector3d p = kinematics.ToCamera(o.part, o.point_in_part);
     if (p.z() <= 1e-6) continue;
@@ -115,10 +115,19 @@ void GradientTracker::AddObservations(const BodyKinematics& kinematics,
   }
 }
 
+std::array<double, kNumParts> GradientTracker::SegmentDepths(
+    const BodyKinematics& kinematics) const {
+  std::array<double, kNumParts> depth{};
+  for (int i = 0; i < kNumParts; ++i)
+    depth[i] = (kinematics.ToCamera(PartAt(i), model_.end_in_part(PartAt(i))) -
+                kinematics.joint_position[i])
+                   .z();
+  return depth;
+}
+
 void GradientTracker::AddDepthHold(const BodyKinematics& kinematics,
-                                   const BodyKinematics& prior,
+                                   const std::array<double, kNumParts>& prior_depth,
                                    double level_scale,
-                                   double weight,
                                    std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
                                    std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
                                    std::array<bool, kNumParts>* has_terms) const {
@@ -126,18 +135,16 @@ void GradientTracker::AddDepthHold(const BodyKinematics& kinematics,
   // thing the image gradients hardly see. The waist (the root) is left out: its lean moves the
   // whole body and the pixels see it. Residual: the depth difference in level pixels (times
   // f / z); a rotation w of the part changes it by w . (d x e_z), d the segment.
+  const double weight = options_.solve.depth_hold_weight;
   const double f = 0.5 * (camera_.fx + camera_.fy) * level_scale;
   for (int i = 1; i < kNumParts; ++i) {
     if (!(part_mask_ & (1u << i))) continue;
-    const Part part = PartAt(i);
-    const Eigen::Vector3d d =
-        kinematics.ToCamera(part, model_.end_in_part(part)) - kinematics.joint_position[i];
-    const Eigen::Vector3d d0 =
-        prior.ToCamera(part, model_.end_in_part(part)) - prior.joint_position[i];
+    const Eigen::Vector3d d = kinematics.ToCamera(PartAt(i), model_.end_in_part(PartAt(i))) -
+                              kinematics.joint_position[i];
     const double z = kinematics.joint_position[i].z();
     if (d.squaredNorm() < 1e-8 || z <= 1e-6) continue;
     const double px_per_m = f / z;
-    const double error = px_per_m * (d.z() - d0.z());
+    const double error = px_per_m * (d.z() - prior_depth[i]);
     Eigen::Matrix<double, 6, 1> sv;
     sv << Eigen::Vector3d::Zero(), px_per_m * d.cross(Eigen::Vector3d::UnitZ());
     (*S)[i].selfadjointView<Eigen::Lower>().rankUpdate(sv, weight);
@@ -158,9 +165,13 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
   const Eigen::VectorXd prior_diagonal =
       options_.solve.prior_weight * pixels_per_unit.array().square();
 
-  BodyKinematics kinematics, prior_kinematics;
-  ForwardKinematics(model_, prior, &prior_kinematics);
-  const double depth_hold = options_.solve.depth_hold_weight;
+  BodyKinematics kinematics;
+  const bool depth_hold = options_.solve.depth_hold_weight > 0;
+  std::array<double, kNumParts> prior_depth{};
+  if (depth_hold) {
+    ForwardKinematics(model_, prior, &kinematics);
+    prior_depth = SegmentDepths(kinematics);
+  }
   Eigen::MatrixXd H(n_params, n_params);
   Eigen::VectorXd gradient(n_params);
   std::array<Eigen::Matrix<double, 6, 6>, kNumParts> S;
@@ -206,8 +217,7 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
       }
       std::array<bool, kNumParts> has_terms{};
       if (observations_) AddObservations(kinematics, level_scale, &S, &bs, &has_terms);
-      if (depth_hold > 0)
-        AddDepthHold(kinematics, prior_kinematics, level_scale, depth_hold, &S, &bs, &has_terms);
+      if (depth_hold) AddDepthHold(kinematics, prior_depth, level_scale, &S, &bs, &has_terms);
       const double accumulated = ThreadCpuSeconds();
       times_.accumulate_s += (accumulated - start);
 

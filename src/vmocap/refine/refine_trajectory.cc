@@ -85,7 +85,7 @@ class IntervalRefiner {
           w * PoseOffset(param, model_, pass.poses[i - 2], pass.poses[i - 1]) + (1 - w) * motion;
     }
     BodyPose pose = param.Apply(pass.poses.back(), motion);
-    const std::vector<PointObservation>* seen =
+    const std::vector<PixelTarget>* seen =
         observations_ ? &(*observations_)[frame - initial_.first_frame] : nullptr;
     pass.steps.push_back(tracker_.Track(target_, initial_here, &pose, seen));
     pass.poses.push_back(pose);

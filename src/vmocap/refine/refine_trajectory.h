@@ -21,6 +21,7 @@
 #include "vmocap/body/body_model.h"
 #include "vmocap/body/motion.h"
 #include "vmocap/core/camera.h"
+#include "vmocap/ik/dls_ik.h"
 
 namespace vmocap {
 
@@ -62,8 +63,8 @@ struct RefineOptions {
     // A surface point is visible in the reference when nothing is nearer there by more than this,
     // metres (parts overlap at the joints, so the depth decides, not the part).
     double visibility_tolerance_m = 0.03;
-    // Pull of a frame's PointObservations (a detector's landmarks), gray levels squared per
-    // squared full-resolution pixel of an observation's error at weight 1; beyond
+    // Pull of a frame's observations (FrameObservations: a detector's landmarks), gray levels
+    // squared per squared full-resolution pixel of an observation's error at weight 1; beyond
     // observation_huber_px the pull grows linearly (Huber), so a landmark on the wrong limb cannot
     // drag the model.
     double observation_weight = 1000.0;  // docs/experiments/refinement.md#R25
@@ -136,17 +137,11 @@ struct RefineOptions {
   void Check() const;
 };
 
-// A soft 2D observation of a model point in one frame, e.g. a detector's landmark: each frame step
-// pulls the point's projection toward `pixel` beside the image gradients (Solve::
-// observation_weight times `weight`).
-struct PointObservation {
-  Part part = Part::kWaist;
-  Eigen::Vector3d point_in_part = Eigen::Vector3d::Zero();  // metres, in the part's frame
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();          // full-resolution pixels
-  double weight = 1;                                        // >= 0, e.g. the detector's score
-};
-// Per frame of a trajectory (index: frame - first_frame), that frame's observations.
-using FrameObservations = std::vector<std::vector<PointObservation>>;
+// Per frame of a trajectory (index: frame - first_frame), that frame's soft 2D observations of
+// model points, e.g. a detector's landmarks (ik/dls_ik.h's PixelTarget: full-resolution pixels,
+// weight >= 0 such as the detector's score): each frame step pulls the points' projections toward
+// them beside the image gradients (Solve::observation_weight times the weight).
+using FrameObservations = std::vector<std::vector<PixelTarget>>;
 
 // CPU time of the refinement's stages, seconds (accumulated over calls). Thread CPU time, not wall
 // time, so the split stays meaningful on a loaded machine.

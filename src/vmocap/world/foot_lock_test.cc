@@ -181,16 +181,23 @@ TEST(FootLockTest, AnOutOfReachPlaceKeepsTheFootNearTheFloor) {
   EXPECT_LT(moved, 0.2);
 }
 
-// A foot held by its heel and turned toe-down is pitched up about the heel: the toe does not go
-// through the floor.
-TEST(FootLockTest, AHeldHeelKeepsTheToeOutOfTheFloor) {
-  const BodyModel model(BodyDimensions::ForHeight(1.7));
+// A standing pose of `model` with the left foot turned toe-down and its heel on the floor: the
+// toe below it.
+BodyPose HeelDownToeBelow(const BodyModel& model) {
   BodyPose pose = testing::StandingPose(model);
   pose.rotation[Index(Part::kLFoot)] =
       Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()));
   BodyKinematics k;
   ForwardKinematics(model, pose, &k);
-  pose.root_position.y() -= FootPoints(model, k)[0].y();  // the heel on the floor
+  pose.root_position.y() -= FootPoints(model, k)[0].y();
+  return pose;
+}
+
+// A foot held by its heel and turned toe-down is pitched up about the heel: the toe does not go
+// through the floor.
+TEST(FootLockTest, AHeldHeelKeepsTheToeOutOfTheFloor) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  const BodyPose pose = HeelDownToeBelow(model);
   const std::vector<BodyPose> poses(10, pose);
   const std::vector<std::array<Eigen::Vector3d, 4>> before = PointsOf(model, poses);
   ASSERT_GT(before[0][1].y(), before[0][0].y() + 0.02) << "the toe is the lower point";
@@ -208,12 +215,7 @@ TEST(FootLockTest, AHeldHeelKeepsTheToeOutOfTheFloor) {
 // the held place: the foot's angle has no step at the run's edges.
 TEST(FootLockTest, TheFootsPitchEasesInAndOutOfARun) {
   const BodyModel model(BodyDimensions::ForHeight(1.7));
-  BodyPose pose = testing::StandingPose(model);
-  pose.rotation[Index(Part::kLFoot)] =
-      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()));
-  BodyKinematics k;
-  ForwardKinematics(model, pose, &k);
-  pose.root_position.y() -= FootPoints(model, k)[0].y();  // the heel on the floor
+  const BodyPose pose = HeelDownToeBelow(model);
   const int n = 20, first = 8, last = 11;
   std::vector<FootContacts> contacts(n, FootContacts{});
   for (int i = first; i <= last; ++i) contacts[i] = FootContacts{true, false, false, false};
