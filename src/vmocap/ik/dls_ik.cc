@@ -9,12 +9,18 @@
 namespace vmocap {
 namespace {
 
-// Returns the sum of squared weighted pixel residuals of `targets` for `pose`; fills `kinematics`.
+// Step of the prior's numeric derivatives (radians, metres).
+constexpr double kPriorStep = 1e-6;
+
+// Returns the sum of squared weighted pixel residuals of `targets`, `depths` and `prior` (its
+// residuals written to `prior_residual`) for `pose`; fills `kinematics`.
 double SquaredError(const BodyModel& model,
                     const PinholeCamera& camera,
                     const BodyPose& pose,
                     const std::vector<PixelTarget>& targets,
                     const std::vector<DepthTarget>& depths,
+                    const PoseResiduals* prior,
+                    Eigen::VectorXd* prior_residual,
                     BodyKinematics* kinematics) {
   ForwardKinematics(model, pose, kinematics);
   double sum = 0;
@@ -27,6 +33,11 @@ double SquaredError(const BodyModel& model,
     const double r = d.dz - (kinematics->ToCamera(d.part_b, d.point_b).z() -
                              kinematics->ToCamera(d.part_a, d.point_a).z());
     sum += d.weight * d.weight * r * r;
+  }
+  if (prior && prior->count > 0) {
+    prior_residual->resize(prior->count);
+    prior->evaluate(pose, prior_residual->data());
+    sum += prior_residual->squaredNorm();
   }
   return sum;
 }
@@ -46,21 +57,26 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
                                    const std::vector<PixelTarget>& targets,
                                    const DlsIkOptions& options,
                                    DlsIkSummary* summary,
-                                   const std::vector<DepthTarget>& depths) {
+                                   const std::vector<DepthTarget>& depths,
+                                   const PoseResiduals* prior) {
   options.Check();
   const PoseParameterization parameterization(mask);
   const int n = parameterization.num_parameters();
   const int num_targets = static_cast<int>(targets.size());
   BodyPose current = pose;
   BodyKinematics k;
-  double error = SquaredError(model, camera, current, targets, depths, &k);
+  if (prior && prior->count > 0 && !prior->evaluate) prior = nullptr;
+  const int num_prior = prior ? prior->count : 0;
+  Eigen::VectorXd prior_residual, trial_prior, stepped_prior(num_prior);
+  double error = SquaredError(model, camera, current, targets, depths, prior, &prior_residual, &k);
   const double initial_error = error;
   double lambda2 = options.damping;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_point_x(3, n);
   const int num_depths = static_cast<int>(depths.size());
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_other_x(3, n);
-  Eigen::MatrixXd J(2 * num_targets + num_depths, n);
-  Eigen::VectorXd residual(2 * num_targets + num_depths);
+  const int num_rows = 2 * num_targets + num_depths + num_prior;
+  Eigen::MatrixXd J(num_rows, n);
+  Eigen::VectorXd residual(num_rows);
   int iteration = 0;
   for (; iteration < options.max_iterations && n > 0 && num_targets > 0; ++iteration) {
     for (int i = 0; i < num_targets; ++i) {
@@ -79,6 +95,17 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
       J.row(2 * num_targets + i) = d.weight * (J_other_x.row(2) - J_point_x.row(2));
       residual(2 * num_targets + i) = d.weight * (d.dz - (b.z() - a.z()));
     }
+    if (num_prior > 0) {
+      // Forward differences along each parameter (the residuals are piecewise linear in angles).
+      const int row = 2 * num_targets + num_depths;
+      residual.segment(row, num_prior) = -prior_residual;
+      for (int c = 0; c < n; ++c) {
+        Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
+        step(c) = kPriorStep;
+        prior->evaluate(parameterization.Apply(current, step), stepped_prior.data());
+        J.block(row, c, num_prior, 1) = (stepped_prior - prior_residual) / kPriorStep;
+      }
+    }
     const Eigen::MatrixXd JtJ = J.transpose() * J;
     const Eigen::VectorXd Jtr = J.transpose() * residual;
     bool improved = false;
@@ -88,10 +115,12 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
       const Eigen::VectorXd dx = A.ldlt().solve(Jtr);
       const BodyPose trial = parameterization.Apply(current, dx);
       BodyKinematics trial_k;
-      const double trial_error = SquaredError(model, camera, trial, targets, depths, &trial_k);
+      const double trial_error =
+          SquaredError(model, camera, trial, targets, depths, prior, &trial_prior, &trial_k);
       if (std::isfinite(trial_error) && trial_error < error) {
         current = trial;
         k = trial_k;
+        prior_residual.swap(trial_prior);
         error = trial_error;
         lambda2 = std::max(lambda2 * 0.3, 1e-6);
         improved = true;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "vmocap/body/body_model.h"
@@ -33,6 +34,13 @@ struct DepthTarget {
   double weight = 1;  // pixels per metre
 };
 
+// Residuals of a pose alone (joint limits, say), in the units of a pixel residual; 0 where the
+// pose is acceptable. The solver differentiates them numerically.
+struct PoseResiduals {
+  int count = 0;
+  std::function<void(const BodyPose& pose, double* residuals)> evaluate;  // writes `count` values
+};
+
 // Options of SolveDampedLeastSquaresIk.
 struct DlsIkOptions {
   int max_iterations = 100;  // Levenberg-Marquardt iterations at most (>= 0)
@@ -53,7 +61,8 @@ struct DlsIkSummary {
 };
 
 // Returns `pose` with the DOFs active in `mask` changed to minimise the weighted pixel error of
-// `targets` seen by `camera`, plus that of `depths` (relative depths, e.g. a learned detector's).
+// `targets` seen by `camera`, plus that of `depths` (relative depths, e.g. a learned detector's)
+// and the squares of `prior`'s residuals when given (referenced during the call only).
 // Parameters the targets do not constrain stay near `pose` (the damping
 // penalises every step). Converges locally: from 2D targets a link lying in the image plane is a
 // stationary point (the fold of its projection), so start from a nearby pose that is not folded
@@ -65,6 +74,7 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
                                    const std::vector<PixelTarget>& targets,
                                    const DlsIkOptions& options = {},
                                    DlsIkSummary* summary = nullptr,
-                                   const std::vector<DepthTarget>& depths = {});
+                                   const std::vector<DepthTarget>& depths = {},
+                                   const PoseResiduals* prior = nullptr);
 
 }  // namespace vmocap

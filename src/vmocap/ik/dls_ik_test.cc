@@ -96,6 +96,50 @@ TEST(SolveDampedLeastSquaresIk, ADepthTargetSetsWhatThePixelsLeaveOpen) {
             1.0);
 }
 
+// A prior on the pose alone (here: the wrist not nearer the camera than the elbow, as a joint
+// limit would say) picks the side the pixels leave open, and the pixels still fit.
+TEST(SolveDampedLeastSquaresIk, APriorOnThePoseSetsWhatThePixelsLeaveOpen) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+  BodyPose start;
+  start.root_position = Eigen::Vector3d(0, 0, 3);
+  start.rotation[Index(Part::kRForearm)] = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX());
+  DofMask mask = DofMask::Full3d();
+  mask.root_translation = {false, false, false};
+  for (int i = 0; i < kNumParts; ++i)
+    if (PartAt(i) != Part::kRForearm) mask.Freeze(PartAt(i));
+  const LandmarkAnchor& elbow = model.anchor(Landmark::kRElbow);
+  const LandmarkAnchor& wrist = model.anchor(Landmark::kRWrist);
+  const auto wrist_behind_elbow = [&](const BodyPose& pose) {
+    BodyKinematics k;
+    ForwardKinematics(model, pose, &k);
+    return k.ToCamera(wrist.part, wrist.point_in_part).z() -
+           k.ToCamera(elbow.part, elbow.point_in_part).z();
+  };
+  BodyKinematics k;
+  ForwardKinematics(model, start, &k);
+  const std::vector<PixelTarget> targets = {
+      {wrist.part,
+       wrist.point_in_part,
+       camera.Project(k.ToCamera(wrist.part, wrist.point_in_part))}};
+  ASSERT_LT(wrist_behind_elbow(start), -0.05);
+  const PoseResiduals prior{1, [&](const BodyPose& pose, double* r) {
+                              r[0] = 500 * std::min(0.0, wrist_behind_elbow(pose));
+                            }};
+  DlsIkOptions options;
+  options.max_iterations = 200;
+  const BodyPose solved =
+      SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options, nullptr, {}, &prior);
+  EXPECT_GT(wrist_behind_elbow(solved), -0.01);
+  ForwardKinematics(model, solved, &k);
+  EXPECT_LT((camera.Project(k.ToCamera(wrist.part, wrist.point_in_part)) - targets[0].pixel).norm(),
+            1.0);
+  // Without it the start's side stays.
+  const BodyPose unheld =
+      SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options, nullptr);
+  EXPECT_LT(wrist_behind_elbow(unheld), -0.05);
+}
+
 TEST(SolveDampedLeastSquaresIk, WithoutTargetsReturnsThePose) {
   const BodyModel model(BodyDimensions::ForHeight(1.7));
   BodyPose pose;

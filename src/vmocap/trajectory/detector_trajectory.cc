@@ -7,6 +7,7 @@
 
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/interpolation.h"
+#include "vmocap/trajectory/joint_limits_internal.h"
 
 namespace vmocap {
 
@@ -20,6 +21,7 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(blend_frames >= 1) << "blend_frames " << blend_frames;
   VMOCAP_CHECK(head_fraction >= 0 && head_fraction <= 1) << "head_fraction " << head_fraction;
   VMOCAP_CHECK(depth_weight >= 0) << "depth_weight " << depth_weight;
+  VMOCAP_CHECK(limit_px_per_rad >= 0) << "limit_px_per_rad " << limit_px_per_rad;
   VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
   ik.Check();
@@ -159,7 +161,7 @@ std::vector<DepthTarget> DepthTargets(const BodyModel& model,
     if (!ja || !jb || !ja->world || !jb->world) continue;
     const double score = std::min(ja->score, jb->score);
     const Eigen::Vector3d seen = *jb->world - *ja->world;
-    if (score < options.min_score || seen.norm() < 1e-6) continue;
+    if (score <= 0 || score < options.min_score || seen.norm() < 1e-6) continue;
     const LandmarkAnchor& anchor_a = model.anchor(a);
     const LandmarkAnchor& anchor_b = model.anchor(b);
     const Eigen::Vector3d pa = kinematics.ToCamera(anchor_a.part, anchor_a.point_in_part);
@@ -173,6 +175,16 @@ std::vector<DepthTarget> DepthTargets(const BodyModel& model,
                       options.depth_weight * px_per_m * score});
   }
   return depths;
+}
+
+// 3D: the joint limits as residuals of a frame's fit (none in planar mode or at weight 0).
+PoseResiduals Limits(const DetectorTrajectoryOptions& options) {
+  if (options.mode != MotionMode::k3d || options.limit_px_per_rad <= 0) return {};
+  return {keyframe_internal::kNumLimitResiduals,
+          [weight = options.limit_px_per_rad](const BodyPose& pose, double* residuals) {
+            keyframe_internal::JointLimitResiduals(pose, residuals);
+            for (int i = 0; i < keyframe_internal::kNumLimitResiduals; ++i) residuals[i] *= weight;
+          }};
 }
 
 // The pose of one frame: `start` moved to fit the usable landmarks of `joints`.
@@ -194,7 +206,8 @@ FrameFit FitFrame(const BodyModel& model,
   std::vector<PixelTarget> targets;
   for (int i = 0; i < kNumLandmarks; ++i) {
     const auto& joint = joints[i];
-    if (!joint || joint->score < options.min_score || !options.use[i]) continue;
+    if (!joint || joint->score <= 0 || joint->score < options.min_score || !options.use[i])
+      continue;
     const Landmark landmark = LandmarkAt(i);
     const LandmarkAnchor& anchor = model.anchor(landmark);
     const bool knuckles = landmark == Landmark::kLHandTip || landmark == Landmark::kRHandTip;
@@ -204,7 +217,7 @@ FrameFit FitFrame(const BodyModel& model,
                        joint->score});
   }
   if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0, 0, {}};
-  if (head && head->score >= options.min_score) {
+  if (head && head->score > 0 && head->score >= options.min_score) {
     targets.push_back({Part::kHead,
                        options.head_fraction * model.end_in_part(Part::kHead),
                        head->pixel,
@@ -213,8 +226,9 @@ FrameFit FitFrame(const BodyModel& model,
   BodyKinematics kinematics;
   ForwardKinematics(model, start, &kinematics);
   const std::vector<DepthTarget> depths = DepthTargets(model, camera, kinematics, joints, options);
-  BodyPose pose =
-      SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options.ik, nullptr, depths);
+  const PoseResiduals limits = Limits(options);
+  BodyPose pose = SolveDampedLeastSquaresIk(
+      model, camera, start, mask, targets, options.ik, nullptr, depths, &limits);
 
   // One round without the outliers (a landmark the detector put on the wrong limb or the
   // background), from the first fit.
@@ -231,7 +245,8 @@ FrameFit FitFrame(const BodyModel& model,
   for (size_t i = 0; i < targets.size(); ++i)
     if (residual[i] <= limit) kept.push_back(targets[i]);
   if (kept.size() < targets.size() && static_cast<int>(kept.size()) >= options.min_landmarks)
-    pose = SolveDampedLeastSquaresIk(model, camera, start, mask, kept, options.ik, nullptr, depths);
+    pose = SolveDampedLeastSquaresIk(
+        model, camera, start, mask, kept, options.ik, nullptr, depths, &limits);
   else
     kept = targets;
 

@@ -55,9 +55,10 @@ struct LandmarkObservation {
 // Options of DetectorTrajectory.
 struct DetectorTrajectoryOptions {
   MotionMode mode = MotionMode::kPlanar;
-  // Landmarks below this score are not used (0..1); the others weigh by their score. MediaPipe's
-  // score is its visibility: a hidden limb's landmarks score low but are still near it.
-  double min_score = 0.1;
+  // Landmarks below this score, or of score 0, are not used (0..1); the others weigh by their
+  // score. MediaPipe's score is its visibility: a hidden limb's landmarks score low but are still
+  // near it, so all are used by default (docs/experiments/initial-trajectory.md#I10).
+  double min_score = 0;
   // The landmarks used: all but neck and pelvis, which MediaPipe derives (mid-shoulders, mid-hips)
   // and puts elsewhere than the model's (a constant offset), while its shoulders and hips are used.
   std::array<bool, kNumLandmarks> use = [] {
@@ -83,6 +84,10 @@ struct DetectorTrajectoryOptions {
   // detector's 3D landmarks' direction at the model's length, with this weight relative to a
   // landmark's pixel residual (>= 0; 0: not used; docs/experiments/initial-trajectory.md#I8).
   double depth_weight = 0.25;
+  // 3D mode: the 3D keyframe fit's joint limits (knees and elbows bend one way, ...) hold each
+  // frame's fit, this many pixels of residual per radian beyond a limit (>= 0; 0: not used;
+  // docs/experiments/initial-trajectory.md#I10).
+  double limit_px_per_rad = 50;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).

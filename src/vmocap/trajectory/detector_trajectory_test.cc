@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "vmocap/trajectory/interpolation.h"
+#include "vmocap/trajectory/joint_limits_internal.h"
 #include "vmocap/trajectory/testing/walk_scene.h"
 
 namespace vmocap {
@@ -116,10 +117,13 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   for (int f : {4, 5, 6})
     swap(f, {Landmark::kLHip, Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe});
   swap(25, {Landmark::kLShoulder, Landmark::kLElbow, Landmark::kLWrist, Landmark::kLHandTip});
-  // An outlier: the wrist put 60 px off; a frame without a person; a frame of low scores.
+  // An outlier: the wrist put 60 px off; a frame without a person; a frame of zero scores; a
+  // frame of low scores (still used: a hidden limb's landmarks score low but lie near it).
   scene.observations[15].joints[Index(Landmark::kRWrist)]->pixel += Eigen::Vector2d(60, 0);
   scene.observations[20].joints = {};
   for (auto& j : scene.observations[21].joints)
+    if (j) j->score = 0;
+  for (auto& j : scene.observations[22].joints)
     if (j) j->score = 0.05;
   DetectorTrajectoryStats stats;
   const Trajectory t = DetectorTrajectory(scene.model,
@@ -139,6 +143,7 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   EXPECT_EQ(stats.confidence[20], 0);
   EXPECT_EQ(stats.confidence[21], 0);
   EXPECT_NEAR(stats.confidence[10], 0.9, 0.02);  // the scores, where the model fits them
+  EXPECT_NEAR(stats.confidence[22], 0.05, 0.01);
   // The landmarks each fit used, for the refinement: none at the keyframes and held frames, the
   // relabelled sides (frame 5: the swapped left hip is taken as the right one), no outlier.
   ASSERT_EQ(stats.targets.size(), 31u);
@@ -324,6 +329,40 @@ TEST(DetectorTrajectory, ConfidenceDropsWhereTheModelCannotFollowTheDetector) {
   EXPECT_LT(stats.confidence[12], 0.5);
   EXPECT_GT(stats.confidence[8], 0.85);
   EXPECT_GT(stats.confidence[16], 0.85);
+}
+
+// Where the detector bends an elbow the way no elbow bends (its wrist mirrored across the upper
+// arm's line), the 3D fit finds a pose within the joint limits (the arm turned instead); without
+// the limits it bends the elbow backwards.
+TEST(DetectorTrajectory, KeepsTheJointsWithinTheirLimitsIn3d) {
+  DetectorScene scene;
+  for (int f = 8; f <= 22; ++f) {
+    auto& joints = scene.observations[f].joints;
+    const Eigen::Vector2d shoulder = joints[Index(Landmark::kRShoulder)]->pixel;
+    const Eigen::Vector2d elbow = joints[Index(Landmark::kRElbow)]->pixel;
+    const Eigen::Vector2d axis = (elbow - shoulder).normalized();
+    Eigen::Vector2d& wrist = joints[Index(Landmark::kRWrist)]->pixel;
+    const Eigen::Vector2d off = wrist - elbow;
+    wrist = elbow + 2 * off.dot(axis) * axis - off;
+  }
+  const auto worst_violation = [&](double limit_px_per_rad) {
+    DetectorTrajectoryOptions options;
+    options.mode = MotionMode::k3d;
+    options.limit_px_per_rad = limit_px_per_rad;
+    const Trajectory t = DetectorTrajectory(
+        scene.model, scene.camera, scene.keyframes, 30, scene.observations, {}, options);
+    double worst = 0;
+    for (int f = 0; f <= 30; ++f) {
+      std::array<double, keyframe_internal::kNumLimitResiduals> r;
+      keyframe_internal::JointLimitResiduals(t.at(f), r.data());
+      for (double v : r) worst = std::max(worst, std::abs(v));
+    }
+    return worst;
+  };
+  const double with = worst_violation(DetectorTrajectoryOptions{}.limit_px_per_rad);
+  const double without = worst_violation(0);
+  EXPECT_LT(with, 0.05);
+  EXPECT_GT(without, 0.2);
 }
 
 TEST(DetectorTrajectory, RejectsBadOptions) {
