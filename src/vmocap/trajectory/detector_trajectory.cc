@@ -7,7 +7,7 @@
 
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/interpolation.h"
-#include "vmocap/trajectory/joint_limits_internal.h"
+#include "vmocap/trajectory/joint_limits.h"
 
 namespace vmocap {
 
@@ -180,11 +180,7 @@ std::vector<DepthTarget> DepthTargets(const BodyModel& model,
 // 3D: the joint limits as residuals of a frame's fit (none in planar mode or at weight 0).
 PoseResiduals Limits(const DetectorTrajectoryOptions& options) {
   if (options.mode != MotionMode::k3d || options.limit_px_per_rad <= 0) return {};
-  return {keyframe_internal::kNumLimitResiduals,
-          [weight = options.limit_px_per_rad](const BodyPose& pose, double* residuals) {
-            keyframe_internal::JointLimitResiduals(pose, residuals);
-            for (int i = 0; i < keyframe_internal::kNumLimitResiduals; ++i) residuals[i] *= weight;
-          }};
+  return JointLimitResidualsPx(options.limit_px_per_rad);
 }
 
 // The pose of one frame: `start` moved to fit the usable landmarks of `joints`.

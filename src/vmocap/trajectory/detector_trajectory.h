@@ -22,6 +22,7 @@
 #include "vmocap/core/camera.h"
 #include "vmocap/core/landmarks.h"
 #include "vmocap/ik/dls_ik.h"
+#include "vmocap/trajectory/joint_limits.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/trajectory/template_ik.h"
 
@@ -87,7 +88,7 @@ struct DetectorTrajectoryOptions {
   // 3D mode: the 3D keyframe fit's joint limits (knees and elbows bend one way, ...) hold each
   // frame's fit, this many pixels of residual per radian beyond a limit (>= 0; 0: not used;
   // docs/experiments/initial-trajectory.md#I10).
-  double limit_px_per_rad = 50;
+  double limit_px_per_rad = kJointLimitPxPerRad;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).

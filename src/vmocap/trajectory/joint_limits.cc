@@ -1,9 +1,12 @@
 // Joint limits and plausibility of a pose for the 3D keyframe fit, as dead-zone residuals.
+#include "vmocap/trajectory/joint_limits.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <span>
 
+#include "vmocap/core/error.h"
 #include "vmocap/trajectory/joint_limits_internal.h"
 
 namespace vmocap::keyframe_internal {
@@ -291,3 +294,15 @@ void PenetrationResiduals(const BodyModel& model, const BodyKinematics& k, doubl
 }
 
 }  // namespace vmocap::keyframe_internal
+
+namespace vmocap {
+
+PoseResiduals JointLimitResidualsPx(double px_per_rad) {
+  VMOCAP_CHECK(px_per_rad > 0) << "px_per_rad " << px_per_rad;
+  return {keyframe_internal::kNumLimitResiduals, [px_per_rad](const BodyPose& pose, double* r) {
+            keyframe_internal::JointLimitResiduals(pose, r);
+            for (int i = 0; i < keyframe_internal::kNumLimitResiduals; ++i) r[i] *= px_per_rad;
+          }};
+}
+
+}  // namespace vmocap

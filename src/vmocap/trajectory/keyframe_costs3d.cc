@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "vmocap/core/error.h"
+#include "vmocap/trajectory/joint_limits.h"
 #include "vmocap/trajectory/joint_limits_internal.h"
 #include "vmocap/trajectory/keyframe_fit3d_internal.h"
 #include "vmocap/trajectory/limb_symmetry.h"
@@ -16,7 +17,7 @@ namespace {
 // Weights, pixels of residual per radian (limits), per unit of sine (hints).
 // Limits are near-hard (a degree beyond costs ~1 px); plausibility decides between depth sides the
 // limits allow.
-constexpr double kLimitPxPerRad = 50.0;
+constexpr double kLimitPxPerRad = kJointLimitPxPerRad;
 constexpr double kPlausibilityPxPerRad = 3.0;
 // The relaxed pose's pull, pixels per usual spread: weak, so that it only chooses where the
 // landmarks and limits leave a choice (a twist no landmark shows, a contorted depth side).
