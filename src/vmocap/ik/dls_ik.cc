@@ -65,9 +65,11 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
   const int num_targets = static_cast<int>(targets.size());
   BodyPose current = pose;
   BodyKinematics k;
-  if (prior && prior->count > 0 && !prior->evaluate) prior = nullptr;
+  VMOCAP_CHECK(!prior || (prior->count >= 0 && (prior->count == 0 || prior->evaluate)))
+      << "SolveDampedLeastSquaresIk: a prior of " << prior->count << " residuals to evaluate";
   const int num_prior = prior ? prior->count : 0;
   Eigen::VectorXd prior_residual, trial_prior, stepped_prior(num_prior);
+  Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
   double error = SquaredError(model, camera, current, targets, depths, prior, &prior_residual, &k);
   const double initial_error = error;
   double lambda2 = options.damping;
@@ -96,13 +98,13 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
       residual(2 * num_targets + i) = d.weight * (d.dz - (b.z() - a.z()));
     }
     if (num_prior > 0) {
-      // Forward differences along each parameter (the residuals are piecewise linear in angles).
+      // Forward differences, one evaluation per parameter: enough for dead-zone limits.
       const int row = 2 * num_targets + num_depths;
       residual.segment(row, num_prior) = -prior_residual;
       for (int c = 0; c < n; ++c) {
-        Eigen::VectorXd step = Eigen::VectorXd::Zero(n);
         step(c) = kPriorStep;
         prior->evaluate(parameterization.Apply(current, step), stepped_prior.data());
+        step(c) = 0;
         J.block(row, c, num_prior, 1) = (stepped_prior - prior_residual) / kPriorStep;
       }
     }

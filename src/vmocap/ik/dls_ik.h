@@ -34,8 +34,9 @@ struct DepthTarget {
   double weight = 1;  // pixels per metre
 };
 
-// Residuals of a pose alone (joint limits, say), in the units of a pixel residual; 0 where the
-// pose is acceptable. The solver differentiates them numerically.
+// Residuals of a pose alone (joint limits, say), in the units of a pixel residual, continuous in
+// the pose. The solver differentiates them numerically: `evaluate` runs once per parameter and
+// once per trial step in every iteration, so it should be cheap.
 struct PoseResiduals {
   int count = 0;
   std::function<void(const BodyPose& pose, double* residuals)> evaluate;  // writes `count` values
@@ -47,7 +48,8 @@ struct DlsIkOptions {
   // Initial damping lambda^2 of (J^T J + lambda^2 I) dx = J^T r, in px^2 per squared parameter unit
   // (radians, metres; > 0); raised when a step fails, lowered when it succeeds.
   double damping = 1.0;
-  // Stop when the RMS pixel error is below this (px, >= 0), or when no step improves it.
+  // Stop when the RMS error is below this (px, >= 0), or when no step improves it; the RMS is
+  // of all residuals (targets, depths, prior) over the number of targets.
   double tolerance_px = 1e-9;
 
   // Throws through VMOCAP_CHECK naming the first field out of range and its value.

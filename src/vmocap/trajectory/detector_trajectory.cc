@@ -22,6 +22,7 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(head_fraction >= 0 && head_fraction <= 1) << "head_fraction " << head_fraction;
   VMOCAP_CHECK(depth_weight >= 0) << "depth_weight " << depth_weight;
   VMOCAP_CHECK(limit_px_per_rad >= 0) << "limit_px_per_rad " << limit_px_per_rad;
+  VMOCAP_CHECK(restart_gain >= 0 && restart_gain <= 1) << "restart_gain " << restart_gain;
   VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
   ik.Check();
@@ -161,7 +162,7 @@ std::vector<DepthTarget> DepthTargets(const BodyModel& model,
     if (!ja || !jb || !ja->world || !jb->world) continue;
     const double score = std::min(ja->score, jb->score);
     const Eigen::Vector3d seen = *jb->world - *ja->world;
-    if (score <= 0 || score < options.min_score || seen.norm() < 1e-6) continue;
+    if (!(score > 0) || score < options.min_score || seen.norm() < 1e-6) continue;
     const LandmarkAnchor& anchor_a = model.anchor(a);
     const LandmarkAnchor& anchor_b = model.anchor(b);
     const Eigen::Vector3d pa = kinematics.ToCamera(anchor_a.part, anchor_a.point_in_part);
@@ -178,7 +179,7 @@ std::vector<DepthTarget> DepthTargets(const BodyModel& model,
 }
 
 // 3D: the joint limits as residuals of a frame's fit (none in planar mode or at weight 0).
-PoseResiduals Limits(const DetectorTrajectoryOptions& options) {
+PoseResiduals LimitPrior(const DetectorTrajectoryOptions& options) {
   if (options.mode != MotionMode::k3d || options.limit_px_per_rad <= 0) return {};
   return JointLimitResidualsPx(options.limit_px_per_rad);
 }
@@ -190,6 +191,9 @@ struct FrameFit {
   double rms_px = 0;
   double mean_score = 0;  // of the landmarks the fit used
   std::vector<PixelTarget> used;
+  // Of every usable landmark (the dropped outliers too): the weighted mean of the squared
+  // distances, each clipped at the outlier distance, so that fits from two starts compare.
+  double robust_cost = 0;
 };
 
 FrameFit FitFrame(const BodyModel& model,
@@ -202,7 +206,7 @@ FrameFit FitFrame(const BodyModel& model,
   std::vector<PixelTarget> targets;
   for (int i = 0; i < kNumLandmarks; ++i) {
     const auto& joint = joints[i];
-    if (!joint || joint->score <= 0 || joint->score < options.min_score || !options.use[i])
+    if (!joint || !(joint->score > 0) || joint->score < options.min_score || !options.use[i])
       continue;
     const Landmark landmark = LandmarkAt(i);
     const LandmarkAnchor& anchor = model.anchor(landmark);
@@ -222,7 +226,7 @@ FrameFit FitFrame(const BodyModel& model,
   BodyKinematics kinematics;
   ForwardKinematics(model, start, &kinematics);
   const std::vector<DepthTarget> depths = DepthTargets(model, camera, kinematics, joints, options);
-  const PoseResiduals limits = Limits(options);
+  const PoseResiduals limits = LimitPrior(options);
   BodyPose pose = SolveDampedLeastSquaresIk(
       model, camera, start, mask, targets, options.ik, nullptr, depths, &limits);
 
@@ -254,7 +258,14 @@ FrameFit FitFrame(const BodyModel& model,
     weights += t.weight;
   }
   const double rms = std::sqrt(sum / weights), mean_score = weights / kept.size();
-  return {pose, false, rms, mean_score, std::move(kept)};
+  double robust = 0, all_weights = 0;
+  for (const PixelTarget& t : targets) {
+    const double d =
+        (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).norm();
+    robust += t.weight * std::pow(std::min(d, limit), 2);
+    all_weights += t.weight;
+  }
+  return {pose, false, rms, mean_score, std::move(kept), robust / all_weights};
 }
 
 }  // namespace
@@ -322,9 +333,18 @@ Trajectory DetectorTrajectory(const BodyModel& model,
       // The held parts (excluded ones, the spine) turn as the keyframes' interpolation.
       for (Part part : held)
         previous.rotation[Index(part)] = interpolated.at(f).rotation[Index(part)];
-      const FrameFit fit =
+      FrameFit fit =
           joints ? FitFrame(model, camera, previous, mask, *joints, heads[f - first], options)
                  : FrameFit{previous, true, 0, 0, {}};
+      if (joints && !fit.held && options.restart_gain > 0 && fit.robust_cost > 1) {
+        // A second start from the keyframes' interpolation at this frame: the fit from the
+        // previous frame can be caught in a wrong basin (the trunk turned, a leg across the other)
+        // and would carry it on.
+        FrameFit other =
+            FitFrame(model, camera, interpolated.at(f), mask, *joints, heads[f - first], options);
+        if (!other.held && other.robust_cost < options.restart_gain * fit.robust_cost)
+          fit = std::move(other);
+      }
       if (count) {
         ++counts.frames;
         if (fit.held)

@@ -5,8 +5,9 @@
 // and then) relabelled as the labelling that moves least from frame to frame and from the
 // keyframes' landmarks (a Viterbi path over swapped / not swapped, arms and legs apart). Then
 // frame by frame from its first keyframe (and over the last few frames from its last keyframe,
-// blended into the first sweep) the pose moves from the previous frame's to fit the confident
-// landmarks (damped least squares, confidence as weight, one round dropping outliers). The
+// blended into the first sweep) the pose moves from the previous frame's to fit the landmarks
+// (damped least squares, confidence as weight, one round dropping outliers; in 3D within the
+// joint limits), or from the keyframes' interpolation where that fits far better. The
 // trajectory passes through every keyframe's pose exactly.
 //
 // Units and frames: pixels (contract convention), poses in the camera frame (core/camera.h).
@@ -89,6 +90,11 @@ struct DetectorTrajectoryOptions {
   // frame's fit, this many pixels of residual per radian beyond a limit (>= 0; 0: not used;
   // docs/experiments/initial-trajectory.md#I10).
   double limit_px_per_rad = kJointLimitPxPerRad;
+  // A frame fitted from the previous frame's pose off by more than a pixel (the root mean of the
+  // squared distances of every usable landmark, clipped at the outlier distance) is fitted again
+  // from the keyframes' interpolation at the frame, which replaces it where its cost is below this
+  // fraction of the first's (0..1; 0: not tried; docs/experiments/initial-trajectory.md#I11).
+  double restart_gain = 0.5;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).

@@ -8,7 +8,6 @@
 #include <cmath>
 
 #include "vmocap/trajectory/interpolation.h"
-#include "vmocap/trajectory/joint_limits_internal.h"
 #include "vmocap/trajectory/testing/walk_scene.h"
 
 namespace vmocap {
@@ -345,30 +344,79 @@ TEST(DetectorTrajectory, KeepsTheJointsWithinTheirLimitsIn3d) {
     const Eigen::Vector2d off = wrist - elbow;
     wrist = elbow + 2 * off.dot(axis) * axis - off;
   }
-  const auto worst_violation = [&](double limit_px_per_rad) {
+  // The worst joint beyond its limit (radians) and the worst mirrored wrist's distance from its
+  // detection (px) over frames 8-22.
+  const auto fit = [&](MotionMode mode, double limit_px_per_rad) {
     DetectorTrajectoryOptions options;
-    options.mode = MotionMode::k3d;
+    options.mode = mode;
     options.limit_px_per_rad = limit_px_per_rad;
     const Trajectory t = DetectorTrajectory(
         scene.model, scene.camera, scene.keyframes, 30, scene.observations, {}, options);
-    double worst = 0;
-    for (int f = 0; f <= 30; ++f) {
-      std::array<double, keyframe_internal::kNumLimitResiduals> r;
-      keyframe_internal::JointLimitResiduals(t.at(f), r.data());
+    const PoseResiduals limits = JointLimitResidualsPx(1.0);
+    std::vector<double> r(limits.count);
+    double worst = 0, wrist_px = 0;
+    for (int f = 8; f <= 22; ++f) {
+      limits.evaluate(t.at(f), r.data());
       for (double v : r) worst = std::max(worst, std::abs(v));
+      const Eigen::Vector2d wrist = scene.Pixels(t.at(f))[Index(Landmark::kRWrist)];
+      wrist_px = std::max(
+          wrist_px, (wrist - scene.observations[f].joints[Index(Landmark::kRWrist)]->pixel).norm());
     }
-    return worst;
+    return std::pair{worst, wrist_px};
   };
-  const double with = worst_violation(DetectorTrajectoryOptions{}.limit_px_per_rad);
-  const double without = worst_violation(0);
+  const auto [with, with_px] = fit(MotionMode::k3d, DetectorTrajectoryOptions{}.limit_px_per_rad);
+  const auto [without, without_px] = fit(MotionMode::k3d, 0);
   EXPECT_LT(with, 0.05);
+  EXPECT_LT(with_px, 3.0);  // the arm turned to the detection, not held off it
   EXPECT_GT(without, 0.2);
+  EXPECT_LT(without_px, 3.0);
+  // The planar model cannot turn the arm: the limits are not used there.
+  EXPECT_EQ(fit(MotionMode::kPlanar, 50), fit(MotionMode::kPlanar, 0));
+}
+
+TEST(DetectorTrajectory, TheSecondStartIsKeptOnlyWhereItFitsBetter) {
+  DetectorScene scene;
+  const auto run = [&](const std::vector<LandmarkObservation>& observations,
+                       double gain,
+                       DetectorTrajectoryStats* stats) {
+    DetectorTrajectoryOptions options;
+    options.mode = MotionMode::k3d;
+    options.restart_gain = gain;
+    return DetectorTrajectory(
+        scene.model, scene.camera, scene.keyframes, 30, observations, {}, options, stats);
+  };
+  DetectorTrajectoryStats single, both;
+  const Trajectory a = run(scene.observations, 0, &single);
+  const Trajectory b = run(scene.observations, 0.5, &both);
+  for (int f = 0; f <= 30; ++f) ExpectPose(a.at(f), b.at(f));
+  std::vector<LandmarkObservation> noisy = scene.observations;
+  for (int f = 1; f <= 8; ++f) noisy[f].joints = {};  // a gap: the pose held from frame 0
+  int i = 0;
+  for (auto& o : noisy) {
+    for (auto& j : o.joints) {
+      if (!j) continue;
+      j->pixel += 6 * Eigen::Vector2d(std::cos(2.4 * i), std::sin(1.7 * i));
+      ++i;
+    }
+  }
+  run(noisy, 0, &single);
+  run(noisy, 1, &both);
+  EXPECT_LE(both.mean_rms_px, single.mean_rms_px + 1e-9);
+  EXPECT_GT(both.mean_rms_px, 0);
 }
 
 TEST(DetectorTrajectory, RejectsBadOptions) {
   const DetectorScene scene;
   DetectorTrajectoryOptions options;
   options.min_score = 2;
+  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
+               std::logic_error);
+  options = {};
+  options.limit_px_per_rad = -1;
+  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
+               std::logic_error);
+  options = {};
+  options.restart_gain = 1.5;
   EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
                std::logic_error);
 }

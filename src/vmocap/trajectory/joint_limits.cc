@@ -1,4 +1,5 @@
-// Joint limits and plausibility of a pose for the 3D keyframe fit, as dead-zone residuals.
+// Joint limits and plausibility of a pose for the 3D keyframe fit, as dead-zone residuals; the
+// limits also for other solvers (joint_limits.h).
 #include "vmocap/trajectory/joint_limits.h"
 
 #include <algorithm>

@@ -14,10 +14,9 @@
 namespace vmocap::keyframe_internal {
 namespace {
 
-// Weights, pixels of residual per radian (limits), per unit of sine (hints).
-// Limits are near-hard (a degree beyond costs ~1 px); plausibility decides between depth sides the
-// limits allow.
-constexpr double kLimitPxPerRad = kJointLimitPxPerRad;
+// Weights, pixels of residual per radian (limits: kJointLimitPxPerRad, near-hard, a degree beyond
+// costs ~1 px), per unit of sine (hints). Plausibility decides between depth sides the limits
+// allow.
 constexpr double kPlausibilityPxPerRad = 3.0;
 // The relaxed pose's pull, pixels per usual spread: weak, so that it only chooses where the
 // landmarks and limits leave a choice (a twist no landmark shows, a contorted depth side).
@@ -145,7 +144,7 @@ struct Keyframe3dResidual {
       *residual++ = r.x();
       *residual++ = r.y();
     }
-    for (double r : limit_cache) *residual++ = r * kLimitPxPerRad;
+    for (double r : limit_cache) *residual++ = r * kJointLimitPxPerRad;
     PlausibilityResiduals(pose, residual);
     for (int i = 0; i < kNumPlausibilityResiduals; ++i) *residual++ *= kPlausibilityPxPerRad;
     for (double r : naturalness_cache) *residual++ = r * kNaturalnessPx;
@@ -194,7 +193,7 @@ double PoseCost(const BodyModel& model, const BodyPose& pose) {
            kNumPenetrationResiduals];
   double* out = r;
   JointLimitResiduals(pose, out);
-  for (int i = 0; i < kNumLimitResiduals; ++i) *out++ *= kLimitPxPerRad;
+  for (int i = 0; i < kNumLimitResiduals; ++i) *out++ *= kJointLimitPxPerRad;
   PlausibilityResiduals(pose, out);
   for (int i = 0; i < kNumPlausibilityResiduals; ++i) *out++ *= kPlausibilityPxPerRad;
   NaturalnessResiduals(pose, out);
