@@ -57,87 +57,85 @@ TEST(SolveDampedLeastSquaresIk, ReachesPixelTargetsOfANearbyPoseIn3d) {
   }
 }
 
-// The pixels of a forearm leave its depth open (towards or away from the camera); a depth target
-// (a detector's 3D) picks it and the pixels still fit.
-TEST(SolveDampedLeastSquaresIk, ADepthTargetSetsWhatThePixelsLeaveOpen) {
-  const BodyModel model(BodyDimensions::ForHeight(1.7));
-  const PinholeCamera camera = PinholeCamera::Default(640, 480);
+// A forearm turned toward the camera, only its rotation free, and its wrist's pixel as the one
+// target: the pixels leave its depth open (towards or away from the camera).
+struct ForearmScene {
+  BodyModel model{BodyDimensions::ForHeight(1.7)};
+  PinholeCamera camera = PinholeCamera::Default(640, 480);
   BodyPose start;
-  start.root_position = Eigen::Vector3d(0, 0, 3);
-  start.rotation[Index(Part::kRForearm)] = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX());
   DofMask mask = DofMask::Full3d();
-  mask.root_translation = {false, false, false};
-  for (int i = 0; i < kNumParts; ++i)
-    if (PartAt(i) != Part::kRForearm) mask.Freeze(PartAt(i));
-  BodyKinematics k;
-  ForwardKinematics(model, start, &k);
   const LandmarkAnchor& elbow = model.anchor(Landmark::kRElbow);
   const LandmarkAnchor& wrist = model.anchor(Landmark::kRWrist);
-  const std::vector<PixelTarget> targets = {
-      {wrist.part,
-       wrist.point_in_part,
-       camera.Project(k.ToCamera(wrist.part, wrist.point_in_part))}};
-  const double dz = k.ToCamera(wrist.part, wrist.point_in_part).z() -
-                    k.ToCamera(elbow.part, elbow.point_in_part).z();
-  ASSERT_LT(dz, -0.05);  // the start's wrist is nearer the camera than its elbow
-  // The same pixels with the wrist as far behind the elbow: the other solution.
-  const std::vector<DepthTarget> depths = {
-      {elbow.part, wrist.part, elbow.point_in_part, wrist.point_in_part, -dz, 200}};
-  DlsIkOptions options;
-  options.max_iterations = 200;
-  DlsIkSummary summary;
-  const BodyPose solved =
-      SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options, &summary, depths);
-  ForwardKinematics(model, solved, &k);
-  const double solved_dz = k.ToCamera(wrist.part, wrist.point_in_part).z() -
-                           k.ToCamera(elbow.part, elbow.point_in_part).z();
-  EXPECT_NEAR(solved_dz, -dz, 0.01);
-  EXPECT_LT((camera.Project(k.ToCamera(wrist.part, wrist.point_in_part)) - targets[0].pixel).norm(),
-            1.0);
-}
+  std::vector<PixelTarget> targets;
 
-// A prior on the pose alone (here: the wrist not nearer the camera than the elbow, as a joint
-// limit would say) picks the side the pixels leave open, and the pixels still fit.
-TEST(SolveDampedLeastSquaresIk, APriorOnThePoseSetsWhatThePixelsLeaveOpen) {
-  const BodyModel model(BodyDimensions::ForHeight(1.7));
-  const PinholeCamera camera = PinholeCamera::Default(640, 480);
-  BodyPose start;
-  start.root_position = Eigen::Vector3d(0, 0, 3);
-  start.rotation[Index(Part::kRForearm)] = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX());
-  DofMask mask = DofMask::Full3d();
-  mask.root_translation = {false, false, false};
-  for (int i = 0; i < kNumParts; ++i)
-    if (PartAt(i) != Part::kRForearm) mask.Freeze(PartAt(i));
-  const LandmarkAnchor& elbow = model.anchor(Landmark::kRElbow);
-  const LandmarkAnchor& wrist = model.anchor(Landmark::kRWrist);
-  const auto wrist_behind_elbow = [&](const BodyPose& pose) {
+  ForearmScene() {
+    start.root_position = Eigen::Vector3d(0, 0, 3);
+    start.rotation[Index(Part::kRForearm)] = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX());
+    mask.root_translation = {false, false, false};
+    for (int i = 0; i < kNumParts; ++i)
+      if (PartAt(i) != Part::kRForearm) mask.Freeze(PartAt(i));
+    targets = {{wrist.part, wrist.point_in_part, Wrist(start)}};
+  }
+  Eigen::Vector2d Wrist(const BodyPose& pose) const {
+    BodyKinematics k;
+    ForwardKinematics(model, pose, &k);
+    return camera.Project(k.ToCamera(wrist.part, wrist.point_in_part));
+  }
+  // How far the wrist lies behind the elbow, metres.
+  double WristBehindElbow(const BodyPose& pose) const {
     BodyKinematics k;
     ForwardKinematics(model, pose, &k);
     return k.ToCamera(wrist.part, wrist.point_in_part).z() -
            k.ToCamera(elbow.part, elbow.point_in_part).z();
-  };
-  BodyKinematics k;
-  ForwardKinematics(model, start, &k);
-  const std::vector<PixelTarget> targets = {
-      {wrist.part,
-       wrist.point_in_part,
-       camera.Project(k.ToCamera(wrist.part, wrist.point_in_part))}};
-  ASSERT_LT(wrist_behind_elbow(start), -0.05);
+  }
+};
+
+// A depth target (a detector's 3D) picks the side and the pixels still fit.
+TEST(SolveDampedLeastSquaresIk, ADepthTargetSetsWhatThePixelsLeaveOpen) {
+  const ForearmScene scene;
+  const double dz = scene.WristBehindElbow(scene.start);
+  ASSERT_LT(dz, -0.05);  // the start's wrist is nearer the camera than its elbow
+  // The same pixels with the wrist as far behind the elbow: the other solution.
+  const std::vector<DepthTarget> depths = {{scene.elbow.part,
+                                            scene.wrist.part,
+                                            scene.elbow.point_in_part,
+                                            scene.wrist.point_in_part,
+                                            -dz,
+                                            200}};
+  DlsIkOptions options;
+  options.max_iterations = 200;
+  const BodyPose solved = SolveDampedLeastSquaresIk(
+      scene.model, scene.camera, scene.start, scene.mask, scene.targets, options, nullptr, depths);
+  EXPECT_NEAR(scene.WristBehindElbow(solved), -dz, 0.01);
+  EXPECT_LT((scene.Wrist(solved) - scene.targets[0].pixel).norm(), 1.0);
+}
+
+// A prior on the pose alone (here: the wrist not nearer the camera than the elbow, as a joint
+// limit would say) picks the side, and the pixels still fit.
+TEST(SolveDampedLeastSquaresIk, APriorOnThePoseSetsWhatThePixelsLeaveOpen) {
+  const ForearmScene scene;
+  const double dz = scene.WristBehindElbow(scene.start);
+  ASSERT_LT(dz, -0.05);
   const PoseResiduals prior{1, [&](const BodyPose& pose, double* r) {
-                              r[0] = 500 * std::min(0.0, wrist_behind_elbow(pose));
+                              r[0] = 500 * std::min(0.0, scene.WristBehindElbow(pose));
                             }};
   DlsIkOptions options;
   options.max_iterations = 200;
-  const BodyPose solved =
-      SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options, nullptr, {}, &prior);
-  EXPECT_GT(wrist_behind_elbow(solved), -0.01);
-  ForwardKinematics(model, solved, &k);
-  EXPECT_LT((camera.Project(k.ToCamera(wrist.part, wrist.point_in_part)) - targets[0].pixel).norm(),
-            1.0);
+  const BodyPose solved = SolveDampedLeastSquaresIk(scene.model,
+                                                    scene.camera,
+                                                    scene.start,
+                                                    scene.mask,
+                                                    scene.targets,
+                                                    options,
+                                                    nullptr,
+                                                    {},
+                                                    &prior);
+  EXPECT_GT(scene.WristBehindElbow(solved), -0.01);
+  EXPECT_LT((scene.Wrist(solved) - scene.targets[0].pixel).norm(), 1.0);
   // Without it the start's side stays.
-  const BodyPose unheld =
-      SolveDampedLeastSquaresIk(model, camera, start, mask, targets, options, nullptr);
-  EXPECT_LT(wrist_behind_elbow(unheld), -0.05);
+  const BodyPose unheld = SolveDampedLeastSquaresIk(
+      scene.model, scene.camera, scene.start, scene.mask, scene.targets, options, nullptr);
+  EXPECT_LT(scene.WristBehindElbow(unheld), -0.05);
 }
 
 TEST(SolveDampedLeastSquaresIk, WithoutTargetsReturnsThePose) {
