@@ -42,6 +42,42 @@ double SquaredError(const BodyModel& model,
   return sum;
 }
 
+// Writes the forward-difference Jacobian of `prior` at `pose` (residuals `at_pose`) to `jacobian`:
+// one evaluation per parameter, enough for dead-zone limits; with per-part blocks one part's block
+// per rotation parameter (Apply changes that part's rotation alone, so the other rows are exactly
+// 0). `step` (zeros) and `stepped` are scratch.
+void PriorJacobian(const PoseParameterization& parameterization,
+                   const PoseResiduals& prior,
+                   const BodyPose& pose,
+                   const Eigen::VectorXd& at_pose,
+                   Eigen::VectorXd* step,
+                   Eigen::VectorXd* stepped,
+                   Eigen::Ref<Eigen::MatrixXd> jacobian) {
+  if (!prior.evaluate_part) {
+    for (int c = 0; c < jacobian.cols(); ++c) {
+      (*step)(c) = kPriorStep;
+      prior.evaluate(parameterization.Apply(pose, *step), stepped->data());
+      (*step)(c) = 0;
+      jacobian.col(c) = (*stepped - at_pose) / kPriorStep;
+    }
+    return;
+  }
+  jacobian.setZero();
+  for (int i = 0; i < kNumParts; ++i) {
+    const auto [first, rows] = prior.blocks[i];
+    for (int a = 0; a < 3 && rows > 0; ++a) {
+      const int c = parameterization.rotation_column(PartAt(i), a);
+      if (c < 0) continue;
+      (*step)(c) = kPriorStep;
+      prior.evaluate_part(
+          PartAt(i), parameterization.Apply(pose, *step).rotation[i], stepped->data());
+      (*step)(c) = 0;
+      jacobian.block(first, c, rows, 1) =
+          (stepped->head(rows) - at_pose.segment(first, rows)) / kPriorStep;
+    }
+  }
+}
+
 }  // namespace
 
 void DlsIkOptions::Check() const {
@@ -98,15 +134,15 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
       residual(2 * num_targets + i) = d.weight * (d.dz - (b.z() - a.z()));
     }
     if (num_prior > 0) {
-      // Forward differences, one evaluation per parameter: enough for dead-zone limits.
       const int row = 2 * num_targets + num_depths;
       residual.segment(row, num_prior) = -prior_residual;
-      for (int c = 0; c < n; ++c) {
-        step(c) = kPriorStep;
-        prior->evaluate(parameterization.Apply(current, step), stepped_prior.data());
-        step(c) = 0;
-        J.block(row, c, num_prior, 1) = (stepped_prior - prior_residual) / kPriorStep;
-      }
+      PriorJacobian(parameterization,
+                    *prior,
+                    current,
+                    prior_residual,
+                    &step,
+                    &stepped_prior,
+                    J.middleRows(row, num_prior));
     }
     const Eigen::MatrixXd JtJ = J.transpose() * J;
     const Eigen::VectorXd Jtr = J.transpose() * residual;

@@ -9,7 +9,10 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "vmocap/body/body_model.h"
@@ -35,11 +38,18 @@ struct DepthTarget {
 };
 
 // Residuals of a pose alone (joint limits, say), in the units of a pixel residual, continuous in
-// the pose. The solver differentiates them numerically: `evaluate` runs once per parameter and
-// once per trial step in every iteration, so it should be cheap.
+// the pose. The solver differentiates them numerically: `evaluate` runs once per trial step, and
+// once per parameter in every iteration unless the residuals come in per-part blocks.
 struct PoseResiduals {
   int count = 0;
   std::function<void(const BodyPose& pose, double* residuals)> evaluate;  // writes `count` values
+  // Optional, where each residual depends on one part's rotation relative to its parent alone (as
+  // joint limits do): `blocks[part]` its rows {first, count} ({0, 0}: none), and `evaluate_part`
+  // writes that block for a rotation. The Jacobian is then taken one part's block per rotation
+  // parameter, the root's translation moving none.
+  std::array<std::pair<int, int>, kNumParts> blocks{};
+  std::function<void(Part part, const Eigen::Quaterniond& parent_from_part, double* block)>
+      evaluate_part;
 };
 
 // Options of SolveDampedLeastSquaresIk.

@@ -116,9 +116,11 @@ TEST(SolveDampedLeastSquaresIk, APriorOnThePoseSetsWhatThePixelsLeaveOpen) {
   const ForearmScene scene;
   const double dz = scene.WristBehindElbow(scene.start);
   ASSERT_LT(dz, -0.05);
-  const PoseResiduals prior{1, [&](const BodyPose& pose, double* r) {
-                              r[0] = 500 * std::min(0.0, scene.WristBehindElbow(pose));
-                            }};
+  PoseResiduals prior;
+  prior.count = 1;
+  prior.evaluate = [&](const BodyPose& pose, double* r) {
+    r[0] = 500 * std::min(0.0, scene.WristBehindElbow(pose));
+  };
   DlsIkOptions options;
   options.max_iterations = 200;
   const BodyPose solved = SolveDampedLeastSquaresIk(scene.model,

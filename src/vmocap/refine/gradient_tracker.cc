@@ -79,14 +79,9 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
                                    const BodyPose& prior,
                                    BodyPose* pose,
                                    const std::vector<PixelTarget>* observations) {
-  observations_ = observations && !observations->empty() && options_.solve.observation_weight > 0
-                      ? observations
-                      : nullptr;
-  struct Forget {  // the observations are the caller's, for this call only
-    const std::vector<PixelTarget>** held;
-    ~Forget() { *held = nullptr; }
-  } forget{&observations_};
-  const StepSummary first = TrackOnce(target, prior, pose);
+  if (!observations || observations->empty() || options_.solve.observation_weight <= 0)
+    observations = nullptr;
+  const StepSummary first = TrackOnce(target, prior, observations, pose);
   if (options_.limb_search.range_deg <= 0 || first.iterations == 0) return first;
   // A limb the solve left in a wrong basin (a forearm swung 20 degrees past the prediction, its
   // pixels on the background) is turned to the angle its pixels fit best, and the step is solved
@@ -100,7 +95,7 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
           std::min(levels - 1, options_.pyramid.finest_level + options_.limb_search.level_offset),
           &restart))
     return first;
-  const StepSummary second = TrackOnce(target, prior, &restart);
+  const StepSummary second = TrackOnce(target, prior, observations, &restart);
   constexpr int kWhole = Index(Part::kWaist);  // the root: its subtree is the whole model
   if (SubtreeFitOf(second).residual[kWhole] >= SubtreeFitOf(first).residual[kWhole]) return first;
   *pose = restart;
@@ -109,6 +104,7 @@ StepSummary GradientTracker::Track(const ImagePyramid& target,
 
 StepSummary GradientTracker::TrackOnce(const ImagePyramid& target,
                                        const BodyPose& prior,
+                                       const std::vector<PixelTarget>* observations,
                                        BodyPose* pose) {
   VMOCAP_CHECK(pose != nullptr);
   VMOCAP_CHECK(!reference_rasters_.empty() && reference_.num_levels() > 0) << "SetReference first";
@@ -117,7 +113,7 @@ StepSummary GradientTracker::TrackOnce(const ImagePyramid& target,
   const int levels = std::min(EffectiveLevels(target), reference_.num_levels());
   const int finest = options_.pyramid.finest_level;
   if (options_.anchor.levels == 0 || anchor_.num_levels() == 0) {
-    SolveLevels(target, prior, levels - 1, finest, pose, &summary);
+    SolveLevels(target, prior, observations, levels - 1, finest, pose, &summary);
     SummarizeParts(&summary);  // the finest level's last iteration
     return summary;
   }
@@ -128,11 +124,11 @@ StepSummary GradientTracker::TrackOnce(const ImagePyramid& target,
   // once (R14). The anchor's result is kept when it fits the image about as well (inlier
   // fraction), so an aged anchor appearance (a limb turned or hidden since) is ignored.
   const int anchor_top = std::min(levels, finest + options_.anchor.levels) - 1;
-  SolveLevels(target, prior, levels - 1, anchor_top, pose, &summary);
+  SolveLevels(target, prior, observations, levels - 1, anchor_top, pose, &summary);
   BodyPose anchored = *pose;
   StepSummary anchored_summary;
   SwapReferenceAndAnchor();
-  SolveLevels(target, prior, anchor_top, finest, &anchored, &anchored_summary);
+  SolveLevels(target, prior, observations, anchor_top, finest, &anchored, &anchored_summary);
   SwapReferenceAndAnchor();
   if (anchored_summary.inlier_fraction >=
       options_.anchor.min_inlier_ratio * summary.inlier_fraction) {

@@ -140,13 +140,16 @@ class GradientTracker {
   // Writes the per-part residuals of the current pixels to `summary` (pixel_equations.cc).
   void SummarizeParts(StepSummary* summary) const;
   int EffectiveLevels(const ImagePyramid& target) const;
-  // Adds the current observations' equations at `kinematics` to the per-part sums of SolveLevels
+  // Adds the equations of `observations` at `kinematics` to the per-part sums of SolveLevels
   // (level_solver.cc); sets has_terms for the parts they fall on.
-  void AddObservations(const BodyKinematics& kinematics,
+  void AddObservations(const std::vector<PixelTarget>& observations,
+                       const BodyKinematics& kinematics,
                        double level_scale,
                        std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
                        std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
                        std::array<bool, kNumParts>* has_terms) const;
+  // Part `part`'s segment, camera frame, metres: its joint to its end point.
+  Eigen::Vector3d Segment(const BodyKinematics& kinematics, int part) const;
   // Each part's segment depth, metres: how far its end lies behind its start (camera z).
   std::array<double, kNumParts> SegmentDepths(const BodyKinematics& kinematics) const;
   // Adds the depth hold's equations (Solve::depth_hold_weight) toward `prior_depth`
@@ -159,16 +162,20 @@ class GradientTracker {
                     std::array<bool, kNumParts>* has_terms) const;
   // One coarse-to-fine solve from `*pose` and the anchor re-alignment (Track without the limb
   // angle search).
-  StepSummary TrackOnce(const ImagePyramid& target, const BodyPose& prior, BodyPose* pose);
+  StepSummary TrackOnce(const ImagePyramid& target,
+                        const BodyPose& prior,
+                        const std::vector<PixelTarget>* observations,
+                        BodyPose* pose);
   // Turns each limb part of `*pose` to the angle about the optical axis its subtree's pixels fit
   // best at `level` (options.limb_search); returns whether any part turned (limb_search.cc).
   bool SearchLimbAngles(const ImagePyramid& target, int level, BodyPose* pose);
   // Exchanges the reference and the anchor (both stored alike).
   void SwapReferenceAndAnchor();
-  // Coarse-to-fine Gauss-Newton from `top_level` down to `bottom_level` against the reference
-  // (level_solver.cc).
+  // Coarse-to-fine Gauss-Newton from `top_level` down to `bottom_level` against the reference,
+  // with `observations` when given (level_solver.cc).
   void SolveLevels(const ImagePyramid& target,
                    const BodyPose& prior,
+                   const std::vector<PixelTarget>* observations,
                    int top_level,
                    int bottom_level,
                    BodyPose* pose,
@@ -191,7 +198,6 @@ class GradientTracker {
   std::vector<PartRaster> anchor_rasters_;
   std::vector<Pixel> pixels_;
   std::vector<float> scratch_;
-  const std::vector<PixelTarget>* observations_ = nullptr;  // during Track only
   TrackerTimes times_;
 };
 

@@ -80,7 +80,8 @@ Eigen::VectorXd PoseOffset(const PoseParameterization& param,
   return x;
 }
 
-void GradientTracker::AddObservations(const BodyKinematics& kinematics,
+void GradientTracker::AddObservations(const std::vector<PixelTarget>& observations,
+                                      const BodyKinematics& kinematics,
                                       double level_scale,
                                       std::array<Eigen::Matrix<double, 6, 6>, kNumParts>* S,
                                       std::array<Eigen::Matrix<double, 6, 1>, kNumParts>* bs,
@@ -90,12 +91,12 @@ void GradientTracker::AddObservations(const BodyKinematics& kinematics,
   // weight in gray levels squared per level pixel squared matches the pixels' sum, which also
   // shrinks 4x a level.
   const double huber_level_px = options_.solve.observation_huber_px * level_scale;
-  for (const PixelTarget& o : *observations_) {
+  const double fx = camera_.fx * level_scale, fy = camera_.fy * level_scale;
+  for (const PixelTarget& o : observations) {
     if (o.weight <= 0) continue;
     const Eigen::Vector3d p = kinematics.ToCamera(o.part, o.point_in_part);
     if (p.z() <= 1e-6) continue;
     const double inv_z = 1.0 / p.z();
-    const double fx = camera_.fx * level_scale, fy = camera_.fy * level_scale;
     const Eigen::Vector2d error =
         level_scale * (camera_.Project(p) - o.pixel);  // level pixels, current minus observed
     const double distance = error.norm();
@@ -115,13 +116,15 @@ void GradientTracker::AddObservations(const BodyKinematics& kinematics,
   }
 }
 
+Eigen::Vector3d GradientTracker::Segment(const BodyKinematics& kinematics, int part) const {
+  return kinematics.ToCamera(PartAt(part), model_.end_in_part(PartAt(part))) -
+         kinematics.joint_position[part];
+}
+
 std::array<double, kNumParts> GradientTracker::SegmentDepths(
     const BodyKinematics& kinematics) const {
   std::array<double, kNumParts> depth{};
-  for (int i = 0; i < kNumParts; ++i)
-    depth[i] = (kinematics.ToCamera(PartAt(i), model_.end_in_part(PartAt(i))) -
-                kinematics.joint_position[i])
-                   .z();
+  for (int i = 0; i < kNumParts; ++i) depth[i] = Segment(kinematics, i).z();
   return depth;
 }
 
@@ -139,8 +142,7 @@ void GradientTracker::AddDepthHold(const BodyKinematics& kinematics,
   const double f = 0.5 * (camera_.fx + camera_.fy) * level_scale;
   for (int i = 1; i < kNumParts; ++i) {
     if (!(part_mask_ & (1u << i))) continue;
-    const Eigen::Vector3d d = kinematics.ToCamera(PartAt(i), model_.end_in_part(PartAt(i))) -
-                              kinematics.joint_position[i];
+    const Eigen::Vector3d d = Segment(kinematics, i);
     const double z = kinematics.joint_position[i].z();
     if (d.squaredNorm() < 1e-8 || z <= 1e-6) continue;
     const double px_per_m = f / z;
@@ -155,6 +157,7 @@ void GradientTracker::AddDepthHold(const BodyKinematics& kinematics,
 
 void GradientTracker::SolveLevels(const ImagePyramid& target,
                                   const BodyPose& prior,
+                                  const std::vector<PixelTarget>* observations,
                                   int top_level,
                                   int bottom_level,
                                   BodyPose* pose,
@@ -216,7 +219,8 @@ void GradientTracker::SolveLevels(const ImagePyramid& target,
         ++counts[px.part];
       }
       std::array<bool, kNumParts> has_terms{};
-      if (observations_) AddObservations(kinematics, level_scale, &S, &bs, &has_terms);
+      if (observations)
+        AddObservations(*observations, kinematics, level_scale, &S, &bs, &has_terms);
       if (depth_hold) AddDepthHold(kinematics, prior_depth, level_scale, &S, &bs, &has_terms);
       const double accumulated = ThreadCpuSeconds();
       times_.accumulate_s += (accumulated - start);

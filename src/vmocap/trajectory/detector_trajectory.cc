@@ -230,42 +230,53 @@ FrameFit FitFrame(const BodyModel& model,
   BodyPose pose = SolveDampedLeastSquaresIk(
       model, camera, start, mask, targets, options.ik, nullptr, depths, &limits);
 
+  // Each target's squared distance from its landmark at `fitted`.
+  const auto squared_distances = [&](const BodyPose& fitted) {
+    ForwardKinematics(model, fitted, &kinematics);
+    std::vector<double> d2;
+    for (const PixelTarget& t : targets)
+      d2.push_back(
+          (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).squaredNorm());
+    return d2;
+  };
   // One round without the outliers (a landmark the detector put on the wrong limb or the
   // background), from the first fit.
-  ForwardKinematics(model, pose, &kinematics);
-  std::vector<double> residual;
-  for (const PixelTarget& t : targets)
-    residual.push_back(
-        (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).norm());
-  std::vector<double> sorted = residual;
+  std::vector<double> d2 = squared_distances(pose);
+  std::vector<double> sorted = d2;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double limit =
-      std::max(options.outlier_factor * sorted[sorted.size() / 2], options.outlier_px);
+      std::max(options.outlier_factor * std::sqrt(sorted[sorted.size() / 2]), options.outlier_px);
+  std::vector<bool> is_kept(targets.size());
   std::vector<PixelTarget> kept;
-  for (size_t i = 0; i < targets.size(); ++i)
-    if (residual[i] <= limit) kept.push_back(targets[i]);
-  if (kept.size() < targets.size() && static_cast<int>(kept.size()) >= options.min_landmarks)
+  for (size_t i = 0; i < targets.size(); ++i) {
+    is_kept[i] = std::sqrt(d2[i]) <= limit;
+    if (is_kept[i]) kept.push_back(targets[i]);
+  }
+  if (kept.size() < targets.size() && static_cast<int>(kept.size()) >= options.min_landmarks) {
     pose = SolveDampedLeastSquaresIk(
         model, camera, start, mask, kept, options.ik, nullptr, depths, &limits);
-  else
+    d2 = squared_distances(pose);
+  } else {
     kept = targets;
+    is_kept.assign(targets.size(), true);
+  }
 
-  ForwardKinematics(model, pose, &kinematics);
-  double sum = 0, weights = 0;
-  for (const PixelTarget& t : kept) {
-    sum += t.weight *
-           (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).squaredNorm();
-    weights += t.weight;
+  // The kept landmarks' RMS and mean score; every landmark's clipped cost.
+  double sum = 0, weights = 0, robust = 0, all_weights = 0;
+  for (size_t i = 0; i < targets.size(); ++i) {
+    const double w = targets[i].weight;
+    robust += w * std::pow(std::min(std::sqrt(d2[i]), limit), 2);
+    all_weights += w;
+    if (!is_kept[i]) continue;
+    sum += w * d2[i];
+    weights += w;
   }
-  const double rms = std::sqrt(sum / weights), mean_score = weights / kept.size();
-  double robust = 0, all_weights = 0;
-  for (const PixelTarget& t : targets) {
-    const double d =
-        (camera.Project(kinematics.ToCamera(t.part, t.point_in_part)) - t.pixel).norm();
-    robust += t.weight * std::pow(std::min(d, limit), 2);
-    all_weights += t.weight;
-  }
-  return {pose, false, rms, mean_score, std::move(kept), robust / all_weights};
+  return {pose,
+          false,
+          std::sqrt(sum / weights),
+          weights / kept.size(),
+          std::move(kept),
+          robust / all_weights};
 }
 
 }  // namespace

@@ -374,6 +374,46 @@ TEST(DetectorTrajectory, KeepsTheJointsWithinTheirLimitsIn3d) {
   EXPECT_EQ(fit(MotionMode::kPlanar, 50), fit(MotionMode::kPlanar, 0));
 }
 
+// The joint limits' per-part blocks are the whole residuals' rows, and the solver taking its
+// Jacobian block by block reaches the very pose it reaches differentiating the whole.
+TEST(JointLimitResidualsPx, PerPartBlocksMatchTheWhole) {
+  const DetectorScene scene;
+  BodyPose pose = scene.truth[7];
+  for (int i = 1; i < kNumParts; ++i)  // every joint turned, some beyond their limits
+    pose.rotation[i] =
+        pose.rotation[i] * Eigen::Quaterniond(Eigen::AngleAxisd(
+                               0.9, Eigen::Vector3d(std::sin(i), 1, std::cos(i)).normalized()));
+  const PoseResiduals limits = JointLimitResidualsPx(50);
+  std::vector<double> whole(limits.count), block(limits.count);
+  limits.evaluate(pose, whole.data());
+  int rows = 0, beyond = 0;
+  for (int i = 0; i < kNumParts; ++i) {
+    const auto [first, count] = limits.blocks[i];
+    limits.evaluate_part(PartAt(i), pose.rotation[i], block.data());
+    for (int r = 0; r < count; ++r) EXPECT_EQ(block[r], whole[first + r]) << "part " << i;
+    rows += count;
+  }
+  for (double v : whole) beyond += v != 0;
+  EXPECT_EQ(rows, limits.count);
+  EXPECT_GT(beyond, 3);
+  PoseResiduals whole_only = limits;
+  whole_only.evaluate_part = nullptr;
+  const auto targets = [&] {
+    std::vector<PixelTarget> t;
+    const auto pixels = scene.Pixels(scene.truth[8]);
+    for (int i = 0; i < kNumLandmarks; ++i) {
+      const LandmarkAnchor& anchor = scene.model.anchor(LandmarkAt(i));
+      t.push_back({anchor.part, anchor.point_in_part, pixels[i], 1.0});
+    }
+    return t;
+  }();
+  const auto solve = [&](const PoseResiduals& prior) {
+    return SolveDampedLeastSquaresIk(
+        scene.model, scene.camera, pose, DofMask::Full3d(), targets, {}, nullptr, {}, &prior);
+  };
+  ExpectPose(solve(limits), solve(whole_only));
+}
+
 TEST(DetectorTrajectory, TheSecondStartIsKeptOnlyWhereItFitsBetter) {
   DetectorScene scene;
   const auto run = [&](const std::vector<LandmarkObservation>& observations,

@@ -299,11 +299,31 @@ void PenetrationResiduals(const BodyModel& model, const BodyKinematics& k, doubl
 namespace vmocap {
 
 PoseResiduals JointLimitResidualsPx(double px_per_rad) {
+  using keyframe_internal::kNumLimitResiduals;
+  using keyframe_internal::PartLimitResiduals;
   VMOCAP_CHECK(px_per_rad > 0) << "px_per_rad " << px_per_rad;
-  return {keyframe_internal::kNumLimitResiduals, [px_per_rad](const BodyPose& pose, double* r) {
-            keyframe_internal::JointLimitResiduals(pose, r);
-            for (int i = 0; i < keyframe_internal::kNumLimitResiduals; ++i) r[i] *= px_per_rad;
-          }};
+  PoseResiduals limits;
+  limits.count = kNumLimitResiduals;
+  limits.evaluate = [px_per_rad](const BodyPose& pose, double* r) {
+    keyframe_internal::JointLimitResiduals(pose, r);
+    for (int i = 0; i < kNumLimitResiduals; ++i) r[i] *= px_per_rad;
+  };
+  // Each part's block, in JointLimitResiduals' order.
+  std::array<double, kNumLimitResiduals> scratch{};
+  int at = 0;
+  for (Part part : keyframe_internal::LimitResidualParts()) {
+    const int end = static_cast<int>(
+        PartLimitResiduals(part, Eigen::Quaterniond::Identity(), scratch.data() + at) -
+        scratch.data());
+    limits.blocks[Index(part)] = {at, end - at};
+    at = end;
+  }
+  VMOCAP_CHECK(at == kNumLimitResiduals) << at;
+  limits.evaluate_part = [px_per_rad](Part part, const Eigen::Quaterniond& q, double* block) {
+    const double* end = PartLimitResiduals(part, q, block);
+    for (double* r = block; r != end; ++r) *r *= px_per_rad;
+  };
+  return limits;
 }
 
 }  // namespace vmocap

@@ -123,11 +123,7 @@ void Correct(const BodyModel& model, int side, const Eigen::Vector3d& correction
 constexpr double kFloorToleranceM = 1e-3;  // a point this far below the floor counts as on it
 
 // Turns the foot of `side` in `pose` by `turn` (scene frame) about its ankle.
-void TurnFoot(const BodyModel& model,
-              int side,
-              const Eigen::Quaterniond& turn,
-              const BodyKinematics& k,
-              BodyPose* pose) {
+void TurnFoot(int side, const Eigen::Quaterniond& turn, const BodyKinematics& k, BodyPose* pose) {
   const int foot = Index(FootOf(side)), shin = foot - 1;
   const Eigen::Matrix3d world_foot = turn.toRotationMatrix() * k.camera_from_part[foot];
   pose->rotation[foot] =
@@ -161,7 +157,7 @@ Eigen::Quaterniond KeepFootAboveFloor(const BodyModel& model,
     wanted.z() = flat_length * flat.y() / flat.norm();
   }
   const Eigen::Quaterniond turn = Eigen::Quaterniond::FromTwoVectors(along, wanted);
-  TurnFoot(model, side, turn, k, pose);
+  TurnFoot(side, turn, k, pose);
   // The turn was about the ankle: bring the anchor back with the leg.
   ForwardKinematics(model, *pose, &k);
   Correct(model, side, held - FootPoints(model, k)[anchor], pose);
@@ -335,7 +331,7 @@ std::vector<BodyPose> LockFeet(const BodyModel& model,
       if (!ease_pitch[i].isApprox(none)) {
         BodyKinematics k;
         ForwardKinematics(model, out[i], &k);
-        TurnFoot(model, side, ease_pitch[i], k, &out[i]);
+        TurnFoot(side, ease_pitch[i], k, &out[i]);
       }
       // A foot outside the runs below the floor (e.g. eased toward a run's correction) is lifted
       // onto it.
