@@ -1,5 +1,6 @@
 // vmocap track VIDEO --keys keys.json --out result.json [--init linear|template-ik|detector]
-//   [--detections FILE] [--no-refine | --refine] [--mode planar|3d] [--height M] [--fov DEG]
+//   [--detections FILE] [--no-keyframe-shift] [--no-refine | --refine] [--mode planar|3d]
+//   [--height M] [--fov DEG]
 //   [--bvh out.bvh [--bvh-units cm|m]] [--gltf out.glb] [--csv out.csv] [--overlay out.mp4]
 //   [--limb-search] [--foot-lock] [--smooth [--smooth-hz HZ]] [--frames A:B]: the whole
 //   measurement (CONTRACT.md).
@@ -37,7 +38,7 @@ void SetupTrack(CLI::App& app) {
     std::string video, keys, out, init = "auto", mode = "3d", bvh, overlay;
     std::string csv, gltf, bvh_units = "cm", frames, detections, detector_model = "full";
     bool no_refine = false, refine = false, suggest_keyframes = false, limb_search = false;
-    bool foot_lock = false, smooth = false;
+    bool foot_lock = false, smooth = false, no_keyframe_shift = false;
     double smooth_hz = SmoothingOptions{}.cutoff_hz;
     int threads = kMaxTrackThreads;
     double fps = 0;
@@ -63,6 +64,10 @@ void SetupTrack(CLI::App& app) {
                   args->detector_model,
                   "--init detector without --detections: MediaPipe Pose's model, lite, full "
                   "(default) or heavy");
+  cmd->add_flag("--no-keyframe-shift",
+                args->no_keyframe_shift,
+                "--init detector: keep the detector's landmarks where it puts them (by default "
+                "they are shifted by their mean offset from the keyframes' landmarks)");
   cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
   cmd->add_flag("--refine",
                 args->refine,
@@ -187,6 +192,7 @@ void SetupTrack(CLI::App& app) {
     // (docs/experiments/initial-trajectory.md#I6).
     options.refine =
         options.init == InitialTrajectoryKind::kDetector ? args->refine : !args->no_refine;
+    options.detector.shift_to_keyframes = !args->no_keyframe_shift;
     std::optional<BackgroundDetection> detecting;
     if (options.init == InitialTrajectoryKind::kDetector) {
       VideoReader video(source);
@@ -241,12 +247,14 @@ void SetupTrack(CLI::App& app) {
           stderr,
           "vmocap track: detector landmarks fitted in %d frames to %.1f px RMS (weighted); "
           "%d frames with too few kept the previous pose; left and right swapped back in "
-          "%d frames (arms) and %d (legs)\n",
+          "%d frames (arms) and %d (legs); shifted by (%.1f, %.1f) px to the keyframes\n",
           d->frames - d->frames_held,
           d->mean_rms_px,
           d->frames_held,
           d->arm_swaps,
-          d->leg_swaps);
+          d->leg_swaps,
+          d->shift_px.x(),
+          d->shift_px.y());
     }
     if (args->suggest_keyframes) {
       // Ranked from result.json's per-frame confidence (residual where a frame has none), the same

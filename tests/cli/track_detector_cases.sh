@@ -1,7 +1,8 @@
 # Sourced by cli_test.sh: `vmocap track --detections` / `--init detector` (the detector initial
 # trajectory). Bad inputs exit 2 naming the file or option; on a synthetic clip whose "detections"
 # are its exact truth (16 of the 20 landmarks, as MediaPipe gives), the detector trajectory follows
-# the walk that the linear interpolation misses.
+# the walk that the linear interpolation misses; one 4 px above it is shifted back to the keyframes
+# (unless --no-keyframe-shift).
 bad_track "--detections: the detector's landmarks .* not with --init linear" \
   --detections "$TMP/none.det.json" --init linear
 bad_track "--detector-model" --init detector --detector-model huge
@@ -18,6 +19,11 @@ frames = [{"frame": f["frame"],
 out = {"version": 1, "video": "video.mp4", "width": 160, "height": 120, "fps": 30,
        "detector": "mediapipe-pose", "package": "@mediapipe/pose@test", "model": "full", "frames": frames}
 json.dump(out, open(d + "/det.json", "w"))
+for f in frames:
+    for p in f["joints"].values():
+        p[1] -= 4  # a detector that puts every landmark 4 px above the keyframes' convention
+out["frames"] = frames
+json.dump(out, open(d + "/det_up.json", "w"))
 out["width"] = 320
 json.dump(out, open(d + "/det_other_size.json", "w"))
 PY
@@ -38,6 +44,19 @@ PY
     passes=$((passes + 1))
   else
     echo "FAIL: detector trajectory $det px, linear $lin px (expected < 1.5 and > 5)"
+    failures=$((failures + 1))
+  fi
+  expect 0 "shifted by \(-?0\.0, 4\.0\) px to the keyframes" -- "$VMOCAP" track "$TMP/d/video.mp4" \
+    --keys "$TMP/d/keys.json" --out "$TMP/d/up.json" --detections "$TMP/d/det_up.json"
+  expect 0 "shifted by \(-?0\.0, -?0\.0\) px to the keyframes" -- "$VMOCAP" track "$TMP/d/video.mp4" \
+    --keys "$TMP/d/keys.json" --out "$TMP/d/up_kept.json" --detections "$TMP/d/det_up.json" \
+    --no-keyframe-shift
+  up=$("$VMOCAP" eval "$TMP/d/up.json" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
+  kept=$("$VMOCAP" eval "$TMP/d/up_kept.json" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
+  if awk -v u="$up" -v k="$kept" 'BEGIN { exit !(u != "" && u < 1.5 && k > 3) }'; then
+    passes=$((passes + 1))
+  else
+    echo "FAIL: detections 4 px off: shifted $up px, kept $kept px (expected < 1.5 and > 3)"
     failures=$((failures + 1))
   fi
 fi

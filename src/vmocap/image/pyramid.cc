@@ -93,15 +93,4 @@ PinholeCamera LevelCamera(const PinholeCamera& camera, int level) {
   return out;
 }
 
-float SampleBilinear(const cv::Mat& image, double x, double y) {
-  const int x0 = std::min(static_cast<int>(x), image.cols - 2);
-  const int y0 = std::min(static_cast<int>(y), image.rows - 2);
-  const float ax = static_cast<float>(x - x0), ay = static_cast<float>(y - y0);
-  const float* r0 = image.ptr<float>(y0) + x0;
-  const float* r1 = image.ptr<float>(y0 + 1) + x0;
-  const float top = r0[0] + ax * (r0[1] - r0[0]);
-  const float bottom = r1[0] + ax * (r1[1] - r1[0]);
-  return top + ay * (bottom - top);
-}
-
 }  // namespace vmocap

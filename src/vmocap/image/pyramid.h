@@ -8,6 +8,7 @@
 // 0.5 there; LevelCamera gives the pinhole camera of a level under exactly this mapping.
 #pragma once
 
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -50,8 +51,18 @@ class ImagePyramid {
 PinholeCamera LevelCamera(const PinholeCamera& camera, int level);
 
 // Returns `image` (CV_32F) bilinearly interpolated at (x, y) pixels. The caller keeps 0 <= x <=
-// cols-1 and 0 <= y <= rows-1 (checked only in debug builds).
-float SampleBilinear(const cv::Mat& image, double x, double y);
+// cols-1 and 0 <= y <= rows-1. Inline: the refinement samples three images per pixel and
+// iteration, and the call was 5-9% of its time (docs/experiments/speed.md#S15).
+inline float SampleBilinear(const cv::Mat& image, double x, double y) {
+  const int x0 = std::min(static_cast<int>(x), image.cols - 2);
+  const int y0 = std::min(static_cast<int>(y), image.rows - 2);
+  const float ax = static_cast<float>(x - x0), ay = static_cast<float>(y - y0);
+  const float* r0 = image.ptr<float>(y0) + x0;
+  const float* r1 = image.ptr<float>(y0 + 1) + x0;
+  const float top = r0[0] + ax * (r0[1] - r0[0]);
+  const float bottom = r1[0] + ax * (r1[1] - r1[0]);
+  return top + ay * (bottom - top);
+}
 
 // Fills `gradient_x` and `gradient_y` (CV_32F, resized) with the central-difference gradients of
 // `image` (CV_32F), one-sided at the border.

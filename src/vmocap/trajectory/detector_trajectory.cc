@@ -184,6 +184,38 @@ PoseResiduals LimitPrior(const DetectorTrajectoryOptions& options) {
   return JointLimitResidualsPx(options.limit_px_per_rad);
 }
 
+// The landmarks that set the shift to the keyframes: scored at least this, and at most this
+// fraction of the body's height from the keyframe's own (a farther one is a wrong detection).
+constexpr double kShiftMinScore = 0.5;
+constexpr double kShiftMaxFraction = 0.08;
+
+// The mean of the keyframes' landmark pixels minus the detector's at the same frames, over the
+// used landmarks the keyframe measures that qualify (not the hand tips: the detector's are the
+// knuckles); zero where none does.
+Eigen::Vector2d ShiftToKeyframes(const std::vector<FittedKeyframe>& keyframes,
+                                 const std::vector<std::optional<Observed>>& detected,
+                                 int first,
+                                 double body_px,
+                                 const DetectorTrajectoryOptions& options) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (const FittedKeyframe& kf : keyframes) {
+    const int f = kf.frame - first;
+    if (f < 0 || f >= static_cast<int>(detected.size()) || !detected[f]) continue;
+    for (int i = 0; i < kNumLandmarks; ++i) {
+      const std::optional<ObservedLandmark>& j = (*detected[f])[i];
+      const Landmark l = LandmarkAt(i);
+      if (l == Landmark::kLHandTip || l == Landmark::kRHandTip || !kf.measured[i]) continue;
+      if (!options.use[i] || !j || !(j->score >= kShiftMinScore)) continue;
+      const Eigen::Vector2d d = kf.pixel[i] - j->pixel;
+      if (d.norm() > kShiftMaxFraction * body_px) continue;
+      sum += d;
+      ++n;
+    }
+  }
+  return n > 0 ? Eigen::Vector2d(sum / n) : Eigen::Vector2d::Zero();
+}
+
 // The pose of one frame: `start` moved to fit the usable landmarks of `joints`.
 struct FrameFit {
   BodyPose pose;
@@ -320,6 +352,15 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   counts.confidence.assign(interpolated.poses.size(), 1.0);
   counts.targets.resize(interpolated.poses.size());
   double rms_sum = 0;
+  if (options.shift_to_keyframes) {
+    counts.shift_px = ShiftToKeyframes(keyframes, detected, first, body_px, options);
+    for (std::optional<Observed>& joints : detected)
+      if (joints)
+        for (std::optional<ObservedLandmark>& j : *joints)
+          if (j) j->pixel += counts.shift_px;
+    for (std::optional<ObservedLandmark>& head : heads)
+      if (head) head->pixel += counts.shift_px;
+  }
   // The detector's sides, per keyframe interval between the keyframes' landmarks.
   for (size_t k = 0; k < keyframes.size(); ++k) {
     const int begin = keyframes[k].frame;

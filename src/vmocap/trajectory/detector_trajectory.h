@@ -1,13 +1,14 @@
 // The detector initial trajectory: a learned 2D pose detector's per-frame landmarks lifted onto the
 // body model by inverse kinematics between the keyframes, which stay exact.
 //
-// Per keyframe interval: the detector's left and right (detectors swap the sides of a person now
-// and then) relabelled as the labelling that moves least from frame to frame and from the
-// keyframes' landmarks (a Viterbi path over swapped / not swapped, arms and legs apart). Then
-// frame by frame from its first keyframe (and over the last few frames from its last keyframe,
-// blended into the first sweep) the pose moves from the previous frame's to fit the landmarks
-// (damped least squares, confidence as weight, one round dropping outliers; in 3D within the
-// joint limits), or from the keyframes' interpolation where that fits far better. The
+// First the detector's landmarks are shifted by their mean offset from the keyframes' landmarks
+// (the keyframes say where a landmark is). Per keyframe interval: the detector's left and right
+// (detectors swap the sides of a person now and then) relabelled as the labelling that moves least
+// from frame to frame and from the keyframes' landmarks (a Viterbi path over swapped / not swapped,
+// arms and legs apart). Then frame by frame from its first keyframe (and over the last few frames
+// from its last keyframe, blended into the first sweep) the pose moves from the previous frame's to
+// fit the landmarks (damped least squares, confidence as weight, one round dropping outliers; in 3D
+// within the joint limits), or from the keyframes' interpolation where that fits far better. The
 // trajectory passes through every keyframe's pose exactly.
 //
 // Units and frames: pixels (contract convention), poses in the camera frame (core/camera.h).
@@ -95,6 +96,13 @@ struct DetectorTrajectoryOptions {
   // from the keyframes' interpolation at the frame, which replaces it where its cost is below this
   // fraction of the first's (0..1; 0: not tried; docs/experiments/initial-trajectory.md#I11).
   double restart_gain = 0.5;
+  // The detector's landmarks are moved by their mean offset from the keyframes' landmarks (at the
+  // keyframes, over the landmarks scored at least 0.5 and within 8% of the body's height): where
+  // the detector and the keyframes place a landmark differently (MediaPipe's sit 2-5 px above the
+  // renders' joints, 7-17 px above the real clips' hand keys), the motion between keyframes takes
+  // the keyframes' convention. One shift for the whole clip: the shape, and so the 3D, is kept
+  // (docs/experiments/initial-trajectory.md#I13).
+  bool shift_to_keyframes = true;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
   // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).
@@ -122,6 +130,9 @@ struct DetectorTrajectoryStats {
   int arm_swaps = 0;       // frames whose arms were taken with left and right swapped
   int leg_swaps = 0;       // the same for the legs
   double mean_rms_px = 0;  // mean RMS of the fitted (not held) frames' used landmarks
+  // The shift applied to every detected landmark (pixels; DetectorTrajectoryOptions::
+  // shift_to_keyframes), zero where none was.
+  Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
   // Per trajectory frame, 0..1: how far the fitted model and the detector agree there, the mean
   // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2);
   // 1 at keyframes, 0 where the pose was held. What the keyframe suggestions rank frames by.

@@ -172,20 +172,79 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
 
 TEST(DetectorTrajectory, KeyframesStayExactWhereTheDetectorDisagrees) {
   DetectorScene scene;
-  // The detector sees the whole person 6 px to the right of the keyframes' fit.
+  // The detector sees the whole person 6 px to the right of the keyframes' fit, kept there.
   for (auto& o : scene.observations)
     for (auto& j : o.joints)
       if (j) j->pixel.x() += 6;
-  const Trajectory t = DetectorTrajectory(
-      scene.model, scene.camera, scene.keyframes, scene.num_frames - 1, scene.observations, {});
+  DetectorTrajectoryOptions options;
+  options.shift_to_keyframes = false;
+  DetectorTrajectoryStats stats;
+  const Trajectory t = DetectorTrajectory(scene.model,
+                                          scene.camera,
+                                          scene.keyframes,
+                                          scene.num_frames - 1,
+                                          scene.observations,
+                                          {},
+                                          options,
+                                          &stats);
   ExpectPose(t.at(0), scene.keyframes[0].pose);
   ExpectPose(t.at(30), scene.keyframes[1].pose);
+  EXPECT_EQ(stats.shift_px, Eigen::Vector2d::Zero());
   // Between them the model follows the detector.
   for (int f : {1, 15, 29}) {
     const double dx = scene.Pixels(t.at(f))[Index(Landmark::kPelvis)].x() -
                       scene.Pixels(scene.truth[f])[Index(Landmark::kPelvis)].x();
     EXPECT_NEAR(dx, 6, 1) << "frame " << f;
   }
+}
+
+TEST(DetectorTrajectory, TakesTheKeyframesConventionOfWhereALandmarkIs) {
+  DetectorScene scene;
+  // The detector puts every landmark 6 px above the keyframes' (the model's) place, and one
+  // frame's right wrist a further 20 px off (its own error, kept); at the last keyframe its left
+  // ankle is 40 px off (a wrong detection there: left out of the shift, as the low-scored hip).
+  for (auto& o : scene.observations)
+    for (auto& j : o.joints)
+      if (j) j->pixel.y() -= 6;
+  scene.observations[15].joints[Index(Landmark::kRWrist)]->pixel.x() += 20;
+  scene.observations[30].joints[Index(Landmark::kLAnkle)]->pixel.x() += 40;
+  scene.observations[0].joints[Index(Landmark::kLHip)]->score = 0.3;
+  scene.observations[0].joints[Index(Landmark::kLHip)]->pixel.y() += 5;
+  // A landmark the keyframe does not measure (the model's guess there) does not count either.
+  scene.keyframes[0].measured[Index(Landmark::kRKnee)] = false;
+  scene.observations[0].joints[Index(Landmark::kRKnee)]->pixel.x() += 5;
+  DetectorTrajectoryStats stats;
+  const Trajectory t = DetectorTrajectory(scene.model,
+                                          scene.camera,
+                                          scene.keyframes,
+                                          scene.num_frames - 1,
+                                          scene.observations,
+                                          {},
+                                          {},
+                                          &stats);
+  EXPECT_NEAR(stats.shift_px.x(), 0, 1e-9);
+  EXPECT_NEAR(stats.shift_px.y(), 6, 1e-9);
+  EXPECT_LT(scene.MeanError(t), 1.0);
+  const double wrist_dx = scene.Pixels(t.at(15))[Index(Landmark::kRWrist)].x() -
+                          scene.Pixels(scene.truth[15])[Index(Landmark::kRWrist)].x();
+  EXPECT_GT(wrist_dx, 5);  // the frame's own detection error is followed, not averaged away
+  ExpectPose(t.at(0), scene.keyframes[0].pose);
+  ExpectPose(t.at(30), scene.keyframes[1].pose);
+
+  // Without the shift the model sits 6 px above the keyframes' convention between them.
+  DetectorTrajectoryOptions off;
+  off.shift_to_keyframes = false;
+  const Trajectory kept = DetectorTrajectory(scene.model,
+                                             scene.camera,
+                                             scene.keyframes,
+                                             scene.num_frames - 1,
+                                             scene.observations,
+                                             {},
+                                             off);
+  const double dy = scene.Pixels(kept.at(15))[Index(Landmark::kPelvis)].y() -
+                    scene.Pixels(scene.truth[15])[Index(Landmark::kPelvis)].y();
+  EXPECT_NEAR(dy, -6, 1);
+  EXPECT_GT(scene.MeanError(kept), scene.MeanError(t) + 3);
 }
 
 TEST(DetectorTrajectory, ExcludedPartsKeepTheInterpolatedPose) {
