@@ -37,26 +37,24 @@ PY
     --out "$TMP/d/r.json" --detections "$TMP/d/det.json"
   expect 0 "" -- "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" --out "$TMP/d/lin.json" \
     --init linear --no-refine
+  # expect_closer WHAT A.json B.json MAX_A MIN_B: A within MAX_A px of the truth, B more than MIN_B.
+  expect_closer() {
+    local a b
+    a=$("$VMOCAP" eval "$TMP/d/$2" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
+    b=$("$VMOCAP" eval "$TMP/d/$3" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
+    if awk -v a="$a" -v b="$b" -v x="$4" -v y="$5" 'BEGIN { exit !(a != "" && a < x && b > y) }'; then
+      passes=$((passes + 1))
+    else
+      echo "FAIL: $1: $a px and $b px (expected < $4 and > $5)"
+      failures=$((failures + 1))
+    fi
+  }
   # The detector trajectory within 1.5 px of the truth; the linear one more than 5 px off.
-  det=$("$VMOCAP" eval "$TMP/d/r.json" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
-  lin=$("$VMOCAP" eval "$TMP/d/lin.json" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
-  if awk -v d="$det" -v l="$lin" 'BEGIN { exit !(d != "" && d < 1.5 && l > 5) }'; then
-    passes=$((passes + 1))
-  else
-    echo "FAIL: detector trajectory $det px, linear $lin px (expected < 1.5 and > 5)"
-    failures=$((failures + 1))
-  fi
+  expect_closer "detector trajectory, linear" r.json lin.json 1.5 5
   expect 0 "shifted by \(-?0\.0, 4\.0\) px to the keyframes" -- "$VMOCAP" track "$TMP/d/video.mp4" \
     --keys "$TMP/d/keys.json" --out "$TMP/d/up.json" --detections "$TMP/d/det_up.json"
   expect 0 "shifted by \(-?0\.0, -?0\.0\) px to the keyframes" -- "$VMOCAP" track "$TMP/d/video.mp4" \
     --keys "$TMP/d/keys.json" --out "$TMP/d/up_kept.json" --detections "$TMP/d/det_up.json" \
     --no-keyframe-shift
-  up=$("$VMOCAP" eval "$TMP/d/up.json" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
-  kept=$("$VMOCAP" eval "$TMP/d/up_kept.json" "$TMP/d/truth.json" | sed -n 's/^2D error, all landmarks: *mean \([0-9.]*\) px.*/\1/p')
-  if awk -v u="$up" -v k="$kept" 'BEGIN { exit !(u != "" && u < 1.5 && k > 3) }'; then
-    passes=$((passes + 1))
-  else
-    echo "FAIL: detections 4 px off: shifted $up px, kept $kept px (expected < 1.5 and > 3)"
-    failures=$((failures + 1))
-  fi
+  expect_closer "detections 4 px off, shifted and kept" up.json up_kept.json 1.5 3
 fi

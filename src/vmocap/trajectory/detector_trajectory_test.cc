@@ -59,6 +59,12 @@ struct DetectorScene {
     }
     return out;
   }
+  // The detector trajectory of the whole scene from its observations.
+  Trajectory Track(const DetectorTrajectoryOptions& options = {},
+                   DetectorTrajectoryStats* stats = nullptr) const {
+    return DetectorTrajectory(
+        model, camera, keyframes, num_frames - 1, observations, {}, options, stats);
+  }
   // Mean distance of the detector's landmarks (and the hand tips) of `t` from the truth, pixels.
   double MeanError(const Trajectory& t) const {
     double sum = 0;
@@ -84,14 +90,7 @@ void ExpectPose(const BodyPose& a, const BodyPose& b) {
 TEST(DetectorTrajectory, FollowsExactDetectionsWhereInterpolationMisses) {
   const DetectorScene scene;
   DetectorTrajectoryStats stats;
-  const Trajectory t = DetectorTrajectory(scene.model,
-                                          scene.camera,
-                                          scene.keyframes,
-                                          scene.num_frames - 1,
-                                          scene.observations,
-                                          {},
-                                          {},
-                                          &stats);
+  const Trajectory t = scene.Track({}, &stats);
   ASSERT_EQ(t.first_frame, 0);
   ASSERT_EQ(t.poses.size(), 31u);
   const double linear = scene.MeanError(InterpolateKeyframes(scene.keyframes, 30));
@@ -125,14 +124,7 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   for (auto& j : scene.observations[22].joints)
     if (j) j->score = 0.05;
   DetectorTrajectoryStats stats;
-  const Trajectory t = DetectorTrajectory(scene.model,
-                                          scene.camera,
-                                          scene.keyframes,
-                                          scene.num_frames - 1,
-                                          scene.observations,
-                                          {},
-                                          {},
-                                          &stats);
+  const Trajectory t = scene.Track({}, &stats);
   EXPECT_EQ(stats.leg_swaps, 3);
   EXPECT_EQ(stats.arm_swaps, 1);
   EXPECT_EQ(stats.frames_held, 2);  // frames 20 and 21
@@ -179,14 +171,7 @@ TEST(DetectorTrajectory, KeyframesStayExactWhereTheDetectorDisagrees) {
   DetectorTrajectoryOptions options;
   options.shift_to_keyframes = false;
   DetectorTrajectoryStats stats;
-  const Trajectory t = DetectorTrajectory(scene.model,
-                                          scene.camera,
-                                          scene.keyframes,
-                                          scene.num_frames - 1,
-                                          scene.observations,
-                                          {},
-                                          options,
-                                          &stats);
+  const Trajectory t = scene.Track(options, &stats);
   ExpectPose(t.at(0), scene.keyframes[0].pose);
   ExpectPose(t.at(30), scene.keyframes[1].pose);
   EXPECT_EQ(stats.shift_px, Eigen::Vector2d::Zero());
@@ -214,14 +199,7 @@ TEST(DetectorTrajectory, TakesTheKeyframesConventionOfWhereALandmarkIs) {
   scene.keyframes[0].measured[Index(Landmark::kRKnee)] = false;
   scene.observations[0].joints[Index(Landmark::kRKnee)]->pixel.x() += 5;
   DetectorTrajectoryStats stats;
-  const Trajectory t = DetectorTrajectory(scene.model,
-                                          scene.camera,
-                                          scene.keyframes,
-                                          scene.num_frames - 1,
-                                          scene.observations,
-                                          {},
-                                          {},
-                                          &stats);
+  const Trajectory t = scene.Track({}, &stats);
   EXPECT_NEAR(stats.shift_px.x(), 0, 1e-9);
   EXPECT_NEAR(stats.shift_px.y(), 6, 1e-9);
   EXPECT_LT(scene.MeanError(t), 1.0);
@@ -234,13 +212,7 @@ TEST(DetectorTrajectory, TakesTheKeyframesConventionOfWhereALandmarkIs) {
   // Without the shift the model sits 6 px above the keyframes' convention between them.
   DetectorTrajectoryOptions off;
   off.shift_to_keyframes = false;
-  const Trajectory kept = DetectorTrajectory(scene.model,
-                                             scene.camera,
-                                             scene.keyframes,
-                                             scene.num_frames - 1,
-                                             scene.observations,
-                                             {},
-                                             off);
+  const Trajectory kept = scene.Track(off);
   const double dy = scene.Pixels(kept.at(15))[Index(Landmark::kPelvis)].y() -
                     scene.Pixels(scene.truth[15])[Index(Landmark::kPelvis)].y();
   EXPECT_NEAR(dy, -6, 1);
@@ -376,14 +348,7 @@ TEST(DetectorTrajectory, ConfidenceDropsWhereTheModelCannotFollowTheDetector) {
     ++i;
   }
   DetectorTrajectoryStats stats;
-  DetectorTrajectory(scene.model,
-                     scene.camera,
-                     scene.keyframes,
-                     scene.num_frames - 1,
-                     scene.observations,
-                     {},
-                     {},
-                     &stats);
+  scene.Track({}, &stats);
   EXPECT_LT(stats.confidence[12], 0.5);
   EXPECT_GT(stats.confidence[8], 0.85);
   EXPECT_GT(stats.confidence[16], 0.85);
