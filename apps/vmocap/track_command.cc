@@ -243,18 +243,25 @@ void SetupTrack(CLI::App& app) {
     std::cerr << "vmocap track: " << result.summary << "\n";
     std::cerr << "vmocap track: " << FitQualityLine(result.fit_quality) << "\n";
     if (const auto& d = result.detector) {
+      char shift[80] = "not shifted to the keyframes";
+      if (d->shifted) {
+        std::snprintf(shift,
+                      sizeof shift,
+                      "shifted by (%.1f, %.1f) px to the keyframes",
+                      d->shift_px.x(),
+                      d->shift_px.y());
+      }
       std::fprintf(
           stderr,
           "vmocap track: detector landmarks fitted in %d frames to %.1f px RMS (weighted); "
           "%d frames with too few kept the previous pose; left and right swapped back in "
-          "%d frames (arms) and %d (legs); shifted by (%.1f, %.1f) px to the keyframes\n",
+          "%d frames (arms) and %d (legs); %s\n",
           d->frames - d->frames_held,
           d->mean_rms_px,
           d->frames_held,
           d->arm_swaps,
           d->leg_swaps,
-          d->shift_px.x(),
-          d->shift_px.y());
+          shift);
     }
     if (args->suggest_keyframes) {
       // Ranked from result.json's per-frame confidence (residual where a frame has none), the same

@@ -53,7 +53,7 @@ PY
   expect_closer "detector trajectory, linear" r.json lin.json 1.5 5
   expect 0 "shifted by \(-?0\.0, 4\.0\) px to the keyframes" -- "$VMOCAP" track "$TMP/d/video.mp4" \
     --keys "$TMP/d/keys.json" --out "$TMP/d/up.json" --detections "$TMP/d/det_up.json"
-  expect 0 "shifted by \(-?0\.0, -?0\.0\) px to the keyframes" -- "$VMOCAP" track "$TMP/d/video.mp4" \
+  expect 0 "not shifted to the keyframes" -- "$VMOCAP" track "$TMP/d/video.mp4" \
     --keys "$TMP/d/keys.json" --out "$TMP/d/up_kept.json" --detections "$TMP/d/det_up.json" \
     --no-keyframe-shift
   expect_closer "detections 4 px off, shifted and kept" up.json up_kept.json 1.5 3

@@ -52,7 +52,7 @@ PinholeCamera LevelCamera(const PinholeCamera& camera, int level);
 
 // Returns `image` (CV_32F) bilinearly interpolated at (x, y) pixels. The caller keeps 0 <= x <=
 // cols-1 and 0 <= y <= rows-1. Inline: the refinement samples three images per pixel and
-// iteration, and the call was 5-9% of its time (docs/experiments/speed.md#S15).
+// iteration; inline, its frame step is 3% faster (docs/experiments/speed.md#S15).
 inline float SampleBilinear(const cv::Mat& image, double x, double y) {
   const int x0 = std::min(static_cast<int>(x), image.cols - 2);
   const int y0 = std::min(static_cast<int>(y), image.rows - 2);

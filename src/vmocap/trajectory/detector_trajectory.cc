@@ -189,6 +189,9 @@ PoseResiduals LimitPrior(const DetectorTrajectoryOptions& options) {
 constexpr double kShiftMinScore = 0.5;
 constexpr double kShiftMaxFraction = 0.08;
 
+// A detector's hand tips are the knuckles (LandmarkObservation), not the model's tips.
+bool IsKnuckles(Landmark l) { return l == Landmark::kLHandTip || l == Landmark::kRHandTip; }
+
 // The mean of the keyframes' landmark pixels minus the detector's at the same frames, over the
 // used landmarks the keyframe measures that qualify (not the hand tips: the detector's are the
 // knuckles); zero where none does.
@@ -204,11 +207,10 @@ Eigen::Vector2d ShiftToKeyframes(const std::vector<FittedKeyframe>& keyframes,
     if (f < 0 || f >= static_cast<int>(detected.size()) || !detected[f]) continue;
     for (int i = 0; i < kNumLandmarks; ++i) {
       const std::optional<ObservedLandmark>& j = (*detected[f])[i];
-      const Landmark l = LandmarkAt(i);
-      if (l == Landmark::kLHandTip || l == Landmark::kRHandTip || !kf.measured[i]) continue;
-      if (!options.use[i] || !j || !(j->score >= kShiftMinScore)) continue;
+      if (IsKnuckles(LandmarkAt(i)) || !kf.measured[i] || !options.use[i] || !j) continue;
+      if (!(j->score >= std::max(kShiftMinScore, options.min_score))) continue;
       const Eigen::Vector2d d = kf.pixel[i] - j->pixel;
-      if (d.norm() > kShiftMaxFraction * body_px) continue;
+      if (!(d.norm() <= kShiftMaxFraction * body_px)) continue;  // NaN too
       sum += d;
       ++n;
     }
@@ -242,9 +244,8 @@ FrameFit FitFrame(const BodyModel& model,
       continue;
     const Landmark landmark = LandmarkAt(i);
     const LandmarkAnchor& anchor = model.anchor(landmark);
-    const bool knuckles = landmark == Landmark::kLHandTip || landmark == Landmark::kRHandTip;
     targets.push_back({anchor.part,
-                       (knuckles ? options.hand_fraction : 1.0) * anchor.point_in_part,
+                       (IsKnuckles(landmark) ? options.hand_fraction : 1.0) * anchor.point_in_part,
                        joint->pixel,
                        joint->score});
   }
@@ -353,6 +354,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   counts.targets.resize(interpolated.poses.size());
   double rms_sum = 0;
   if (options.shift_to_keyframes) {
+    counts.shifted = true;
     counts.shift_px = ShiftToKeyframes(keyframes, detected, first, body_px, options);
     for (std::optional<Observed>& joints : detected)
       if (joints)

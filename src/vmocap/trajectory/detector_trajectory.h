@@ -96,12 +96,11 @@ struct DetectorTrajectoryOptions {
   // from the keyframes' interpolation at the frame, which replaces it where its cost is below this
   // fraction of the first's (0..1; 0: not tried; docs/experiments/initial-trajectory.md#I11).
   double restart_gain = 0.5;
-  // The detector's landmarks are moved by their mean offset from the keyframes' landmarks (at the
-  // keyframes, over the landmarks scored at least 0.5 and within 8% of the body's height): where
-  // the detector and the keyframes place a landmark differently (MediaPipe's sit 2-5 px above the
-  // renders' joints, 7-17 px above the real clips' hand keys), the motion between keyframes takes
-  // the keyframes' convention. One shift for the whole clip: the shape, and so the 3D, is kept
-  // (docs/experiments/initial-trajectory.md#I13).
+  // Every detected landmark is moved by one shift, the detector's mean offset from the keyframes'
+  // fitted landmarks at the keyframes' frames: where the detector places the body a little
+  // higher or lower than the keyframes do, the motion between them takes the keyframes'
+  // convention. One shift for the whole clip moves no limb against another, so the 3D is nearly
+  // kept (docs/experiments/initial-trajectory.md#I13).
   bool shift_to_keyframes = true;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
@@ -131,7 +130,8 @@ struct DetectorTrajectoryStats {
   int leg_swaps = 0;       // the same for the legs
   double mean_rms_px = 0;  // mean RMS of the fitted (not held) frames' used landmarks
   // The shift applied to every detected landmark (pixels; DetectorTrajectoryOptions::
-  // shift_to_keyframes), zero where none was.
+  // shift_to_keyframes), zero where none was; `shifted` whether the option was on.
+  bool shifted = false;
   Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
   // Per trajectory frame, 0..1: how far the fitted model and the detector agree there, the mean
   // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2);

@@ -185,12 +185,21 @@ TEST(DetectorTrajectory, KeyframesStayExactWhereTheDetectorDisagrees) {
 
 TEST(DetectorTrajectory, TakesTheKeyframesConventionOfWhereALandmarkIs) {
   DetectorScene scene;
-  // The detector puts every landmark 6 px above the keyframes' (the model's) place, and one
-  // frame's right wrist a further 20 px off (its own error, kept); at the last keyframe its left
-  // ankle is 40 px off (a wrong detection there: left out of the shift, as the low-scored hip).
+  // The detector puts every landmark 6 px above the keyframes' (the model's) place (7 px at the
+  // last keyframe), and one frame's right wrist a further 20 px off (its own error, kept); at the
+  // last keyframe its left ankle is 40 px off (a wrong detection there: left out of the shift, as
+  // the low-scored hip, the unused neck and the unmeasured knee at the first).
   for (auto& o : scene.observations)
     for (auto& j : o.joints)
-      if (j) j->pixel.y() -= 6;
+      if (j) j->pixel.y() -= o.frame == 30 ? 7 : 6;
+  // The head's middle at frame 15, as high above the model's as the landmarks.
+  BodyKinematics k15;
+  ForwardKinematics(scene.model, scene.truth[15], &k15);
+  const DetectorTrajectoryOptions defaults;
+  const Eigen::Vector2d head15 = scene.camera.Project(
+      k15.ToCamera(Part::kHead, defaults.head_fraction * scene.model.end_in_part(Part::kHead)));
+  scene.observations[15].head = ObservedLandmark{head15 - Eigen::Vector2d(0, 6), 0.9, {}};
+  scene.observations[0].joints[Index(Landmark::kNeck)]->pixel.x() += 5;
   scene.observations[15].joints[Index(Landmark::kRWrist)]->pixel.x() += 20;
   scene.observations[30].joints[Index(Landmark::kLAnkle)]->pixel.x() += 40;
   scene.observations[0].joints[Index(Landmark::kLHip)]->score = 0.3;
@@ -200,9 +209,19 @@ TEST(DetectorTrajectory, TakesTheKeyframesConventionOfWhereALandmarkIs) {
   scene.observations[0].joints[Index(Landmark::kRKnee)]->pixel.x() += 5;
   DetectorTrajectoryStats stats;
   const Trajectory t = scene.Track({}, &stats);
+  // The mean over both keyframes' qualifying landmarks: 12 at the first (14 used by the fit, the
+  // hip and the knee left out), 13 at the last (the ankle left out).
+  EXPECT_TRUE(stats.shifted);
   EXPECT_NEAR(stats.shift_px.x(), 0, 1e-9);
-  EXPECT_NEAR(stats.shift_px.y(), 6, 1e-9);
+  EXPECT_NEAR(stats.shift_px.y(), (12 * 6 + 13 * 7) / 25.0, 1e-9);
   EXPECT_LT(scene.MeanError(t), 1.0);
+  // The head's middle is shifted with the landmarks; the refinement's targets are the shifted ones.
+  const auto head_target = std::find_if(stats.targets[15].begin(),
+                                        stats.targets[15].end(),
+                                        [](const PixelTarget& p) { return p.part == Part::kHead; });
+  ASSERT_NE(head_target, stats.targets[15].end());
+  EXPECT_NEAR(
+      (head_target->pixel - (head15 - Eigen::Vector2d(0, 6 - stats.shift_px.y()))).norm(), 0, 1e-9);
   const double wrist_dx = scene.Pixels(t.at(15))[Index(Landmark::kRWrist)].x() -
                           scene.Pixels(scene.truth[15])[Index(Landmark::kRWrist)].x();
   EXPECT_GT(wrist_dx, 5);  // the frame's own detection error is followed, not averaged away
@@ -212,7 +231,9 @@ TEST(DetectorTrajectory, TakesTheKeyframesConventionOfWhereALandmarkIs) {
   // Without the shift the model sits 6 px above the keyframes' convention between them.
   DetectorTrajectoryOptions off;
   off.shift_to_keyframes = false;
-  const Trajectory kept = scene.Track(off);
+  DetectorTrajectoryStats kept_stats;
+  const Trajectory kept = scene.Track(off, &kept_stats);
+  EXPECT_FALSE(kept_stats.shifted);
   const double dy = scene.Pixels(kept.at(15))[Index(Landmark::kPelvis)].y() -
                     scene.Pixels(scene.truth[15])[Index(Landmark::kPelvis)].y();
   EXPECT_NEAR(dy, -6, 1);
