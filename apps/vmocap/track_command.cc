@@ -72,7 +72,8 @@ void SetupTrack(CLI::App& app) {
   cmd->add_flag("--refine",
                 args->refine,
                 "refine also the detector trajectory (--init detector skips the refinement by "
-                "default: on realistic footage it loses more than it gains there)");
+                "default: held near the detector trajectory it gains a little on clean footage "
+                "at about twice the time)");
   cmd->add_option("--mode",
                   args->mode,
                   "motion model: 3d (default) or planar (the paper's, in the image plane)");

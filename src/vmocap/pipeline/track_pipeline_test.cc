@@ -55,6 +55,41 @@ TEST(MotionFromTrajectory, MarksWhatTheModelHides) {
   for (bool v : *m.frames[1].visible) EXPECT_FALSE(v);
 }
 
+TEST(HoldRefinementNearStart, KeepsSmallCorrectionsAndUndoesDrift) {
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  const PinholeCamera camera = PinholeCamera::Default(320, 240);
+  Trajectory start;
+  start.poses.resize(16);
+  for (BodyPose& p : start.poses) p.root_position = Eigen::Vector3d(0, 0, 4);
+  const double body_px = 0.25 * camera.fx * 1.7;  // about the figure's height at 4 m
+  // The refinement lowers the left arm a little in every frame (a correction, its wrist under 1%
+  // of the body: kept) and flings it up in frame 8 (drift: undone there and 2 frames either side).
+  Trajectory refined = start;
+  const auto arm = [](double angle) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()));
+  };
+  for (BodyPose& p : refined.poses) p.rotation[Index(Part::kLUpperArm)] = arm(0.02);
+  refined.poses[8].rotation[Index(Part::kLUpperArm)] = arm(1.2);
+  Trajectory held = refined;
+  HoldRefinementNearStart(model, camera, start, body_px, &held);
+  const auto angle = [&](int i) {
+    return held.poses[i].rotation[Index(Part::kLUpperArm)].angularDistance(
+        start.poses[i].rotation[Index(Part::kLUpperArm)]);
+  };
+  for (int i : {0, 5, 11, 15}) EXPECT_NEAR(angle(i), 0.02, 1e-9) << "frame " << i;
+  for (int i : {6, 7, 8, 9, 10}) EXPECT_NEAR(angle(i), 0, 1e-9) << "frame " << i;
+  // A move between 1.5% and 3% of the body (the wrist 2.3 px of 118) is faded in proportion, the
+  // neighbours by as much.
+  refined.poses[8].rotation[Index(Part::kLUpperArm)] = arm(0.06);
+  held = refined;
+  HoldRefinementNearStart(model, camera, start, body_px, &held);
+  EXPECT_GT(angle(8), 0.01);
+  EXPECT_LT(angle(8), 0.05);
+  EXPECT_NEAR(angle(7), angle(8) * 0.02 / 0.06, 1e-6);
+  EXPECT_NEAR(angle(5), 0.02, 1e-9);
+  EXPECT_THROW(HoldRefinementNearStart(model, camera, start, 0, &held), std::logic_error);
+}
+
 TEST(RefinementLevels, DeepensThePyramidWithTheBodysSize) {
   // A body at most 64 px tall on the coarsest level, and never fewer than the minimum.
   auto levels = [](double body_px, int min_levels) {

@@ -144,7 +144,61 @@ double LargestKeyframeExtentPx(const KeyframeFit& fit) {
   return extent;
 }
 
+// HoldRefinementNearStart's trusted move (of the body's size) and its fade (frames either side).
+constexpr double kRefineTrustFraction = 0.015;
+constexpr int kRefineTrustFrames = 2;
+
+// The largest distance (pixels) between the 12 limb joints' projections of two poses.
+double LimbJointsApartPx(const BodyModel& model,
+                         const PinholeCamera& camera,
+                         const BodyPose& a,
+                         const BodyPose& b) {
+  constexpr Landmark kLimbJoints[] = {Landmark::kLShoulder,
+                                      Landmark::kRShoulder,
+                                      Landmark::kLElbow,
+                                      Landmark::kRElbow,
+                                      Landmark::kLWrist,
+                                      Landmark::kRWrist,
+                                      Landmark::kLHip,
+                                      Landmark::kRHip,
+                                      Landmark::kLKnee,
+                                      Landmark::kRKnee,
+                                      Landmark::kLAnkle,
+                                      Landmark::kRAnkle};
+  BodyKinematics ka, kb;
+  ForwardKinematics(model, a, &ka);
+  ForwardKinematics(model, b, &kb);
+  const Landmarks3d la = LandmarkPositions(model, ka), lb = LandmarkPositions(model, kb);
+  double apart = 0;
+  for (Landmark l : kLimbJoints)
+    apart = std::max(apart, (camera.Project(la[Index(l)]) - camera.Project(lb[Index(l)])).norm());
+  return apart;
+}
+
 }  // namespace
+
+void HoldRefinementNearStart(const BodyModel& model,
+                             const PinholeCamera& camera,
+                             const Trajectory& start,
+                             double body_px,
+                             Trajectory* refined) {
+  VMOCAP_CHECK(start.poses.size() == refined->poses.size() && body_px > 0)
+      << start.poses.size() << " vs " << refined->poses.size() << " poses, body " << body_px;
+  const int n = static_cast<int>(refined->poses.size());
+  const double trusted = kRefineTrustFraction * body_px;
+  std::vector<double> weight(n);
+  for (int i = 0; i < n; ++i) {
+    const double apart = LimbJointsApartPx(model, camera, start.poses[i], refined->poses[i]);
+    weight[i] = std::clamp(2 - apart / trusted, 0.0, 1.0);  // 1 up to trusted, 0 from twice it
+  }
+  for (int i = 0; i < n; ++i) {
+    double w = 1;
+    for (int j = std::max(0, i - kRefineTrustFrames); j <= std::min(n - 1, i + kRefineTrustFrames);
+         ++j)
+      w = std::min(w, weight[j]);
+    if (w < 1) refined->poses[i] = InterpolatePoses(start.poses[i], refined->poses[i], w);
+  }
+}
 
 KeyframeFitOptions FitOptionsFor(const TrackOptions& options) {
   KeyframeFitOptions fit = options.fit;
@@ -311,6 +365,13 @@ TrackedMotion Refine(VideoReader& video,
                                               observations);
   FollowTwinsAfterRefinement(
       body.fit.keyframes, start.twin_followers, start.trajectory, &result.trajectory);
+  if (observations) {
+    HoldRefinementNearStart(body.model,
+                            camera,
+                            start.trajectory,
+                            LargestKeyframeExtentPx(body.fit),
+                            &result.trajectory);
+  }
   return TrackedMotion{
       std::move(result.trajectory), std::move(result.residual), std::move(result.confidence), true};
 }

@@ -143,6 +143,18 @@ TrackedMotion Refine(VideoReader& video,
                      const InitialTrajectory& start,
                      const RefineProgress& progress = {});
 
+// Blends `refined` back into `start` (the same frames) where the refinement moved a frame's 12
+// limb joints' projections further than 1.5% of `body_px` (the body's size in the image, > 0):
+// linearly back to `start` at 3%, and the frames within 2 of such a frame as far. Refine applies it
+// to a detector trajectory's refinement: on real video the gradients drift off a limb by more than
+// the detector is off, on clean renders they correct it by less
+// (docs/experiments/refinement.md#R27).
+void HoldRefinementNearStart(const BodyModel& model,
+                             const PinholeCamera& camera,
+                             const Trajectory& start,
+                             double body_px,
+                             Trajectory* refined);
+
 // Stage kOutput: the track job's result from its stages' outputs; `video_name` and `fps` go into
 // result.json (in 3D mode with the fitted dimensions). As `options` say: the trajectory smoothed
 // (keyframes kept), the motion put on a level floor (MakeWorldMotion; `world.tilt` as given there),
