@@ -73,7 +73,7 @@ void SetupTrack(CLI::App& app) {
                 args->refine,
                 "refine also the detector trajectory (--init detector skips the refinement by "
                 "default: held near the detector trajectory it gains a little on clean footage "
-                "at about twice the time)");
+                "at up to twice the time)");
   cmd->add_option("--mode",
                   args->mode,
                   "motion model: 3d (default) or planar (the paper's, in the image plane)");

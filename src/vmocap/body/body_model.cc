@@ -177,6 +177,17 @@ Landmarks3d LandmarkPositions(const BodyModel& model, const BodyKinematics& kine
   return out;
 }
 
+std::array<Eigen::Vector2d, kNumLandmarks> LandmarkPixels(const BodyModel& model,
+                                                          const PinholeCamera& camera,
+                                                          const BodyPose& pose) {
+  BodyKinematics kinematics;
+  ForwardKinematics(model, pose, &kinematics);
+  const Landmarks3d positions = LandmarkPositions(model, kinematics);
+  std::array<Eigen::Vector2d, kNumLandmarks> pixels;
+  for (int l = 0; l < kNumLandmarks; ++l) pixels[l] = camera.Project(positions[l]);
+  return pixels;
+}
+
 DofMask DofMask::Full3d() {
   DofMask mask;
   mask.root_translation = {true, true, true};

@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "vmocap/core/camera.h"
 #include "vmocap/core/landmarks.h"
 #include "vmocap/core/motion_files.h"
 
@@ -105,6 +106,10 @@ struct BodyKinematics {
 void ForwardKinematics(const BodyModel& model, const BodyPose& pose, BodyKinematics* kinematics);
 // Returns the camera-frame positions of the 20 landmarks for computed kinematics.
 Landmarks3d LandmarkPositions(const BodyModel& model, const BodyKinematics& kinematics);
+// Returns the 20 landmarks of `model` in `pose` projected by `camera` (pixels).
+std::array<Eigen::Vector2d, kNumLandmarks> LandmarkPixels(const BodyModel& model,
+                                                          const PinholeCamera& camera,
+                                                          const BodyPose& pose);
 
 // Which pose parameters move. Rotation increments are about the camera frame's axes (x, y, z) at
 // each part's joint; translation increments move the root along the camera axes.

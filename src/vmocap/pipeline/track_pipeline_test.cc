@@ -11,6 +11,7 @@
 
 #include "vmocap/core/error.h"
 #include "vmocap/pipeline/track_stages.h"
+#include "vmocap/refine/refine_trajectory.h"
 #include "vmocap/trajectory/keyframe_fit.h"
 #include "vmocap/video/video_io.h"
 
@@ -275,6 +276,44 @@ TEST(RunTrack, OneKeyframeCoversTheRestOfTheVideo) {
   EXPECT_EQ(result.motion.frames.back().frame, 7);
   EXPECT_LT(result.fit.rms_px, 0.5);
   EXPECT_EQ(result.motion.width, 160);
+}
+
+TEST(Refine, HoldsADetectorTrajectorysRefinementNearIt) {
+  // A detector trajectory whose frame 4 has an observation 30 px right of its left wrist: the
+  // refinement alone follows it (the clip is plain grey), the held one stays within 3% of the
+  // body of the trajectory.
+  const TinyClip clip("vmocap_pipeline_hold", 9, {0, 8});
+  TrackOptions options;
+  options.mode = MotionMode::kPlanar;
+  const PinholeCamera camera = PinholeCamera::Default(160, 120);
+  const FittedBody body = FitBody(clip.keys, camera, "keys.json", 9, FitOptionsFor(options));
+  const RefinementSetup setup = SetupRefinement(body, {}, options);
+  InitialTrajectory start = LinearInitialTrajectory(body);
+  const auto wrist = [&](const BodyPose& pose) {
+    return LandmarkPixels(body.model, camera, pose)[Index(Landmark::kLWrist)];
+  };
+  DetectorTrajectoryStats stats;
+  stats.targets.resize(start.trajectory.poses.size());
+  const LandmarkAnchor& anchor = body.model.anchor(Landmark::kLWrist);
+  stats.targets[4] = {
+      {anchor.part, anchor.point_in_part, wrist(start.trajectory.at(4)) + Eigen::Vector2d(30, 0)}};
+  start.detector = stats;
+  VideoReader video(clip.video);
+  const RefinedTrajectory alone = RefineTrajectory(video,
+                                                   body.model,
+                                                   camera,
+                                                   setup.mask,
+                                                   start.trajectory,
+                                                   setup.keyframes,
+                                                   setup.options,
+                                                   {},
+                                                   &stats.targets);
+  const double body_px = 0.25 * camera.fx * 1.7 * 4 / 3.5;  // the figure's height at 3.5 m
+  const double followed = (wrist(alone.trajectory.at(4)) - wrist(start.trajectory.at(4))).norm();
+  EXPECT_GT(followed, 0.03 * body_px);
+  const TrackedMotion held = Refine(video, body, camera, setup, start);
+  EXPECT_LE((wrist(held.trajectory.at(4)) - wrist(start.trajectory.at(4))).norm(),
+            0.03 * body_px + 1e-6);
 }
 
 // The stages `options` runs on `clip`, each once per run of consecutive reports.

@@ -144,34 +144,19 @@ double LargestKeyframeExtentPx(const KeyframeFit& fit) {
   return extent;
 }
 
-// HoldRefinementNearStart's trusted move (of the body's size) and its fade (frames either side).
+// HoldRefinementNearStart's trusted move (of the body's size), and how many frames either side of
+// a frame held back are held as far.
 constexpr double kRefineTrustFraction = 0.015;
 constexpr int kRefineTrustFrames = 2;
 
-// The largest distance (pixels) between the 12 limb joints' projections of two poses.
+// The largest distance (pixels) between the 12 limb joints' (kLimbJoints) projections of two poses.
 double LimbJointsApartPx(const BodyModel& model,
                          const PinholeCamera& camera,
                          const BodyPose& a,
                          const BodyPose& b) {
-  constexpr Landmark kLimbJoints[] = {Landmark::kLShoulder,
-                                      Landmark::kRShoulder,
-                                      Landmark::kLElbow,
-                                      Landmark::kRElbow,
-                                      Landmark::kLWrist,
-                                      Landmark::kRWrist,
-                                      Landmark::kLHip,
-                                      Landmark::kRHip,
-                                      Landmark::kLKnee,
-                                      Landmark::kRKnee,
-                                      Landmark::kLAnkle,
-                                      Landmark::kRAnkle};
-  BodyKinematics ka, kb;
-  ForwardKinematics(model, a, &ka);
-  ForwardKinematics(model, b, &kb);
-  const Landmarks3d la = LandmarkPositions(model, ka), lb = LandmarkPositions(model, kb);
+  const auto pa = LandmarkPixels(model, camera, a), pb = LandmarkPixels(model, camera, b);
   double apart = 0;
-  for (Landmark l : kLimbJoints)
-    apart = std::max(apart, (camera.Project(la[Index(l)]) - camera.Project(lb[Index(l)])).norm());
+  for (Landmark l : kLimbJoints) apart = std::max(apart, (pa[Index(l)] - pb[Index(l)]).norm());
   return apart;
 }
 
@@ -182,16 +167,20 @@ void HoldRefinementNearStart(const BodyModel& model,
                              const Trajectory& start,
                              double body_px,
                              Trajectory* refined) {
-  VMOCAP_CHECK(start.poses.size() == refined->poses.size() && body_px > 0)
-      << start.poses.size() << " vs " << refined->poses.size() << " poses, body " << body_px;
+  VMOCAP_CHECK(start.first_frame == refined->first_frame &&
+               start.poses.size() == refined->poses.size() && body_px > 0)
+      << "frames " << start.first_frame << "+" << start.poses.size() << " vs "
+      << refined->first_frame << "+" << refined->poses.size() << ", body " << body_px;
   const int n = static_cast<int>(refined->poses.size());
   const double trusted = kRefineTrustFraction * body_px;
-  std::vector<double> weight(n);
+  std::vector<double> apart(n), weight(n);
   for (int i = 0; i < n; ++i) {
-    const double apart = LimbJointsApartPx(model, camera, start.poses[i], refined->poses[i]);
-    weight[i] = std::clamp(2 - apart / trusted, 0.0, 1.0);  // 1 up to trusted, 0 from twice it
+    apart[i] = LimbJointsApartPx(model, camera, start.poses[i], refined->poses[i]);
+    // 1 up to trusted, 0 from twice it (and where the distance is not a number).
+    weight[i] = apart[i] <= 2 * trusted ? std::clamp(2 - apart[i] / trusted, 0.0, 1.0) : 0.0;
   }
   for (int i = 0; i < n; ++i) {
+    if (apart[i] == 0) continue;  // nothing to blend (a keyframe stays bit-exact)
     double w = 1;
     for (int j = std::max(0, i - kRefineTrustFrames); j <= std::min(n - 1, i + kRefineTrustFrames);
          ++j)

@@ -135,7 +135,9 @@ struct TrackedMotion {
 
 // Refines `start` against `video` (RefineTrajectory with `setup`), then turns start's twin
 // followers with their twins' refinement (FollowTwinsAfterRefinement): the refinement hardly sees
-// a far limb behind its twin (docs/experiments/pipeline.md#P6).
+// a far limb behind its twin (docs/experiments/pipeline.md#P6). A detector trajectory's
+// refinement is held near it (HoldRefinementNearStart); the residual and confidence stay the
+// refinement's, also in the frames held back.
 TrackedMotion Refine(VideoReader& video,
                      const FittedBody& body,
                      const PinholeCamera& camera,
@@ -144,8 +146,9 @@ TrackedMotion Refine(VideoReader& video,
                      const RefineProgress& progress = {});
 
 // Blends `refined` back into `start` (the same frames) where the refinement moved a frame's 12
-// limb joints' projections further than 1.5% of `body_px` (the body's size in the image, > 0):
-// linearly back to `start` at 3%, and the frames within 2 of such a frame as far. Refine applies it
+// limb joints' projections (kLimbJoints) further than 1.5% of `body_px` (the body's size in the
+// image, > 0): linearly back to `start` at 3%, and the frames within 2 of such a frame at least as
+// far; the head, hands, feet and depth are not looked at. Refine applies it
 // to a detector trajectory's refinement: on real video the gradients drift off a limb by more than
 // the detector is off, on clean renders they correct it by less
 // (docs/experiments/refinement.md#R27).

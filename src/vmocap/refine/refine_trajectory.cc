@@ -29,13 +29,9 @@ double LandmarkDistancePx(const BodyModel& model,
                           const PinholeCamera& camera,
                           const BodyPose& a,
                           const BodyPose& b) {
-  BodyKinematics ka, kb;
-  ForwardKinematics(model, a, &ka);
-  ForwardKinematics(model, b, &kb);
-  const Landmarks3d la = LandmarkPositions(model, ka), lb = LandmarkPositions(model, kb);
+  const auto pa = LandmarkPixels(model, camera, a), pb = LandmarkPixels(model, camera, b);
   double sum = 0;
-  for (int l = 0; l < kNumLandmarks; ++l)
-    sum += (camera.Project(la[l]) - camera.Project(lb[l])).norm();
+  for (int l = 0; l < kNumLandmarks; ++l) sum += (pa[l] - pb[l]).norm();
   return sum / kNumLandmarks;
 }
 

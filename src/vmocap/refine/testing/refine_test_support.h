@@ -34,18 +34,6 @@ inline BodyPose StandingPose() {
   return pose;
 }
 
-// Returns the image positions of the landmarks of `model` posed as `pose`, pixels.
-inline std::array<Eigen::Vector2d, kNumLandmarks> LandmarkPixels(const BodyModel& model,
-                                                                 const PinholeCamera& camera,
-                                                                 const BodyPose& pose) {
-  BodyKinematics k;
-  ForwardKinematics(model, pose, &k);
-  const Landmarks3d l = LandmarkPositions(model, k);
-  std::array<Eigen::Vector2d, kNumLandmarks> out;
-  for (int i = 0; i < kNumLandmarks; ++i) out[i] = camera.Project(l[i]);
-  return out;
-}
-
 // Returns the mean and max landmark distance between two poses, pixels.
 inline std::pair<double, double> LandmarkError(const BodyModel& model,
                                                const PinholeCamera& camera,
