@@ -42,12 +42,7 @@ struct DetectorScene {
     }
   }
   std::array<Eigen::Vector2d, kNumLandmarks> Pixels(const BodyPose& pose) const {
-    BodyKinematics k;
-    ForwardKinematics(model, pose, &k);
-    const Landmarks3d l = LandmarkPositions(model, k);
-    std::array<Eigen::Vector2d, kNumLandmarks> p;
-    for (int i = 0; i < kNumLandmarks; ++i) p[i] = camera.Project(l[i]);
-    return p;
+    return LandmarkPixels(model, camera, pose);
   }
   // The observations with each landmark seen where `truth` (changed since) puts it.
   std::vector<LandmarkObservation> Reobserved() const {
