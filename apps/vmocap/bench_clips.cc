@@ -52,6 +52,12 @@ const std::vector<BenchVariant>& BenchVariants() {
        MotionMode::k3d,
        InitialTrajectoryKind::kDetector,
        true},
+      {"3d-detector-unshifted",
+       "3d, detector, --no-keyframe-shift",
+       MotionMode::k3d,
+       InitialTrajectoryKind::kDetector,
+       false,
+       false},
   };
   return variants;
 }
@@ -230,6 +236,7 @@ void BenchClip(const BenchArgs& args,
     options.mode = v.mode;
     options.init = v.init;
     options.refine = v.refine;
+    options.detector.shift_to_keyframes = v.shift_to_keyframes;
     UseThreads(kMaxTrackThreads, &options);
     if (v.init == InitialTrajectoryKind::kDetector) options.detections = detections;
     const VariantOutcome outcome = RunVariant(clip, v.label, options);

@@ -12,12 +12,13 @@
 namespace vmocap::cli {
 
 // A tracker variant the benches run: `vmocap track` with this mode, initial trajectory and
-// refinement.
+// refinement (and for the detector, its landmarks shifted to the keyframes' or not).
 struct BenchVariant {
   std::string id, label;  // "3d-detector", "3d, detector"
   MotionMode mode;
   InitialTrajectoryKind init;
   bool refine;
+  bool shift_to_keyframes = true;  // --no-keyframe-shift when false
 };
 // Every variant, in the order the tables list them.
 const std::vector<BenchVariant>& BenchVariants();
