@@ -188,6 +188,16 @@ std::array<Eigen::Vector2d, kNumLandmarks> LandmarkPixels(const BodyModel& model
   return pixels;
 }
 
+std::array<double, kNumLandmarks> LandmarkDistancesPx(const BodyModel& model,
+                                                      const PinholeCamera& camera,
+                                                      const BodyPose& a,
+                                                      const BodyPose& b) {
+  const auto pa = LandmarkPixels(model, camera, a), pb = LandmarkPixels(model, camera, b);
+  std::array<double, kNumLandmarks> d;
+  for (int l = 0; l < kNumLandmarks; ++l) d[l] = (pa[l] - pb[l]).norm();
+  return d;
+}
+
 DofMask DofMask::Full3d() {
   DofMask mask;
   mask.root_translation = {true, true, true};

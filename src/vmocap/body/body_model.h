@@ -110,6 +110,11 @@ Landmarks3d LandmarkPositions(const BodyModel& model, const BodyKinematics& kine
 std::array<Eigen::Vector2d, kNumLandmarks> LandmarkPixels(const BodyModel& model,
                                                           const PinholeCamera& camera,
                                                           const BodyPose& pose);
+// Returns each landmark's image distance (pixels) between poses `a` and `b`.
+std::array<double, kNumLandmarks> LandmarkDistancesPx(const BodyModel& model,
+                                                      const PinholeCamera& camera,
+                                                      const BodyPose& a,
+                                                      const BodyPose& b);
 
 // Which pose parameters move. Rotation increments are about the camera frame's axes (x, y, z) at
 // each part's joint; translation increments move the root along the camera axes.

@@ -154,9 +154,9 @@ double LimbJointsApartPx(const BodyModel& model,
                          const PinholeCamera& camera,
                          const BodyPose& a,
                          const BodyPose& b) {
-  const auto pa = LandmarkPixels(model, camera, a), pb = LandmarkPixels(model, camera, b);
+  const std::array<double, kNumLandmarks> d = LandmarkDistancesPx(model, camera, a, b);
   double apart = 0;
-  for (Landmark l : kLimbJoints) apart = std::max(apart, (pa[Index(l)] - pb[Index(l)]).norm());
+  for (Landmark l : kLimbJoints) apart = std::max(apart, d[Index(l)]);
   return apart;
 }
 

@@ -29,10 +29,8 @@ double LandmarkDistancePx(const BodyModel& model,
                           const PinholeCamera& camera,
                           const BodyPose& a,
                           const BodyPose& b) {
-  const auto pa = LandmarkPixels(model, camera, a), pb = LandmarkPixels(model, camera, b);
-  double sum = 0;
-  for (int l = 0; l < kNumLandmarks; ++l) sum += (pa[l] - pb[l]).norm();
-  return sum / kNumLandmarks;
+  const std::array<double, kNumLandmarks> d = LandmarkDistancesPx(model, camera, a, b);
+  return std::accumulate(d.begin(), d.end(), 0.0) / kNumLandmarks;
 }
 
 // Tracks one pass at a time from a keyframe, frame step by frame step, into a Pass.

@@ -149,6 +149,11 @@ constexpr std::pair<Landmark, Landmark> kDepthSegments[] = {
 // The depth targets of `joints` for a body posed as `kinematics`: each segment's end behind its
 // start by the model's length times the detector's 3D direction's depth component, weighted by
 // depth_weight, the camera's pixels per metre at the body and the lower of the two scores.
+// A detected landmark the fit uses: scored above 0 (not NaN) and at least min_score.
+bool Usable(const std::optional<ObservedLandmark>& j, const DetectorTrajectoryOptions& options) {
+  return j && j->score > 0 && j->score >= options.min_score;
+}
+
 std::vector<DepthTarget> DepthTargets(const BodyModel& model,
                                       const PinholeCamera& camera,
                                       const BodyKinematics& kinematics,
@@ -159,10 +164,10 @@ std::vector<DepthTarget> DepthTargets(const BodyModel& model,
   for (const auto& [a, b] : kDepthSegments) {
     const auto& ja = joints[Index(a)];
     const auto& jb = joints[Index(b)];
-    if (!ja || !jb || !ja->world || !jb->world) continue;
+    if (!Usable(ja, options) || !Usable(jb, options) || !ja->world || !jb->world) continue;
     const double score = std::min(ja->score, jb->score);
     const Eigen::Vector3d seen = *jb->world - *ja->world;
-    if (!(score > 0) || score < options.min_score || seen.norm() < 1e-6) continue;
+    if (seen.norm() < 1e-6) continue;
     const LandmarkAnchor& anchor_a = model.anchor(a);
     const LandmarkAnchor& anchor_b = model.anchor(b);
     const Eigen::Vector3d pa = kinematics.ToCamera(anchor_a.part, anchor_a.point_in_part);
@@ -207,8 +212,8 @@ Eigen::Vector2d ShiftToKeyframes(const std::vector<FittedKeyframe>& keyframes,
     if (f < 0 || f >= static_cast<int>(detected.size()) || !detected[f]) continue;
     for (int i = 0; i < kNumLandmarks; ++i) {
       const std::optional<ObservedLandmark>& j = (*detected[f])[i];
-      if (IsKnuckles(LandmarkAt(i)) || !kf.measured[i] || !options.use[i] || !j) continue;
-      if (!(j->score >= std::max(kShiftMinScore, options.min_score))) continue;
+      if (IsKnuckles(LandmarkAt(i)) || !kf.measured[i] || !options.use[i]) continue;
+      if (!Usable(j, options) || j->score < kShiftMinScore) continue;
       const Eigen::Vector2d d = kf.pixel[i] - j->pixel;
       if (!(d.norm() <= kShiftMaxFraction * body_px)) continue;  // NaN too
       sum += d;
@@ -236,12 +241,12 @@ FrameFit FitFrame(const BodyModel& model,
                   const DofMask& mask,
                   const Observed& joints,
                   const std::optional<ObservedLandmark>& head,
-                  const DetectorTrajectoryOptions& options) {
+                  const DetectorTrajectoryOptions& options,
+                  const PoseResiduals& limits) {
   std::vector<PixelTarget> targets;
   for (int i = 0; i < kNumLandmarks; ++i) {
     const auto& joint = joints[i];
-    if (!joint || !(joint->score > 0) || joint->score < options.min_score || !options.use[i])
-      continue;
+    if (!Usable(joint, options) || !options.use[i]) continue;
     const Landmark landmark = LandmarkAt(i);
     const LandmarkAnchor& anchor = model.anchor(landmark);
     targets.push_back({anchor.part,
@@ -250,7 +255,7 @@ FrameFit FitFrame(const BodyModel& model,
                        joint->score});
   }
   if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0, 0, {}};
-  if (head && head->score > 0 && head->score >= options.min_score) {
+  if (Usable(head, options)) {
     targets.push_back({Part::kHead,
                        options.head_fraction * model.end_in_part(Part::kHead),
                        head->pixel,
@@ -259,7 +264,6 @@ FrameFit FitFrame(const BodyModel& model,
   BodyKinematics kinematics;
   ForwardKinematics(model, start, &kinematics);
   const std::vector<DepthTarget> depths = DepthTargets(model, camera, kinematics, joints, options);
-  const PoseResiduals limits = LimitPrior(options);
   BodyPose pose = SolveDampedLeastSquaresIk(
       model, camera, start, mask, targets, options.ik, nullptr, depths, &limits);
 
@@ -377,6 +381,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     counts.arm_swaps += MatchSides(kArmLandmarks, from, to, body_px, options, frames);
     counts.leg_swaps += MatchSides(kLegLandmarks, from, to, body_px, options, frames);
   }
+  const PoseResiduals limits = LimitPrior(options);
   // Fits frames `from`, `from` + step, ... up to and including `to`, each from the previous one's
   // pose, the first from `start`; counts into `counts` when `count`.
   const auto sweep = [&](const BodyPose& start, int from, int to, int step, bool count) {
@@ -388,14 +393,15 @@ Trajectory DetectorTrajectory(const BodyModel& model,
       for (Part part : held)
         previous.rotation[Index(part)] = interpolated.at(f).rotation[Index(part)];
       FrameFit fit =
-          joints ? FitFrame(model, camera, previous, mask, *joints, heads[f - first], options)
-                 : FrameFit{previous, true, 0, 0, {}};
+          joints
+              ? FitFrame(model, camera, previous, mask, *joints, heads[f - first], options, limits)
+              : FrameFit{previous, true, 0, 0, {}};
       if (joints && !fit.held && options.restart_gain > 0 && fit.robust_cost > 1) {
         // A second start from the keyframes' interpolation at this frame: the fit from the
         // previous frame can be caught in a wrong basin (the trunk turned, a leg across the other)
         // and would carry it on.
-        FrameFit other =
-            FitFrame(model, camera, interpolated.at(f), mask, *joints, heads[f - first], options);
+        FrameFit other = FitFrame(
+            model, camera, interpolated.at(f), mask, *joints, heads[f - first], options, limits);
         if (!other.held && other.robust_cost < options.restart_gain * fit.robust_cost)
           fit = std::move(other);
       }

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <numeric>
 #include <utility>
 
 #include "vmocap/body/body_model.h"
@@ -39,14 +40,9 @@ inline std::pair<double, double> LandmarkError(const BodyModel& model,
                                                const PinholeCamera& camera,
                                                const BodyPose& a,
                                                const BodyPose& b) {
-  const auto pa = LandmarkPixels(model, camera, a), pb = LandmarkPixels(model, camera, b);
-  double sum = 0, max = 0;
-  for (int i = 0; i < kNumLandmarks; ++i) {
-    const double d = (pa[i] - pb[i]).norm();
-    sum += d;
-    max = std::max(max, d);
-  }
-  return {sum / kNumLandmarks, max};
+  const std::array<double, kNumLandmarks> d = LandmarkDistancesPx(model, camera, a, b);
+  return {std::accumulate(d.begin(), d.end(), 0.0) / kNumLandmarks,
+          *std::max_element(d.begin(), d.end())};
 }
 
 // A 1.7 m body model seen by the default kWidth x kHeight camera.
