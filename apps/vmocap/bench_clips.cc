@@ -68,6 +68,7 @@ struct BenchArgs {
   std::string dir, out = "out/bench", variants, clips, detections, keys_dir = "examples/real";
   std::string data = "../shared/data", json;
   bool detect = false;
+  int detect_every = 1;
 };
 
 // The variants named in `list` (comma-separated ids; empty: every variant, the detector's only
@@ -128,9 +129,7 @@ std::vector<LandmarkObservation> DetectionsFor(const BenchArgs& args, const Meas
     }
     return ObservationsOf(ReadDetectionsFile(candidates.front()), candidates.front(), video);
   }
-  DetectOptions detect;
-  detect.first_frame = clip.keys.keyframes.front().frame;
-  detect.last_frame = clip.keys.keyframes.back().frame;
+  const DetectOptions detect = TrackDetectOptions(clip.keys, video.num_frames(), args.detect_every);
   const DetectionsFile detections = RunDetector(video, detect, "vmocap bench");
   WriteFileAtomically(fs::path(args.out) / (clip.name + ".detections.json"),
                       DetectionsToJson(detections));
@@ -385,6 +384,12 @@ void SetupBenchClips(CLI::App* bench) {
                     "detect) for the detector variants");
     cmd->add_flag(
         "--detect", args->detect, "run vmocap detect (full model) for the detector variants");
+    cmd->add_option("--detect-every",
+                    args->detect_every,
+                    "with --detect: on every N-th frame and the keyframes, as vmocap track "
+                    "--detect-every")
+        ->capture_default_str()
+        ->check(CLI::PositiveNumber);
     cmd->add_option("--data", args->data, "the shared data folder (default ../shared/data)");
     cmd->add_option("--json", args->json, "also write every row's figures as JSON to this file");
   };

@@ -136,10 +136,9 @@ void RunSpeed(const SpeedArgs& args) {
       std::optional<BackgroundDetection> detecting;
       if (v.init == InitialTrajectoryKind::kDetector) {
         // As vmocap track: the detector runs while the keyframes are fitted, and is timed with it.
-        DetectOptions detect;
-        detect.first_frame = clip.keys.keyframes.front().frame;
-        detect.last_frame = clip.keys.keyframes.back().frame;
-        detecting.emplace(clip.video, detect, "vmocap bench speed");
+        const VideoReader video(clip.video);
+        detecting.emplace(
+            clip.video, TrackDetectOptions(clip.keys, video.num_frames()), "vmocap bench speed");
         options.detections_later = [&detecting] { return detecting->Get(); };
       }
       const TrackResult result = RunTrack(clip.video, clip.keys, clip.keys_path, options);

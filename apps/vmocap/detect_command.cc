@@ -1,6 +1,6 @@
 // vmocap detect VIDEO --out detections.json [--model lite|full|heavy] [--max-side PX] [--frames
-// A:B]: MediaPipe Pose on every frame in headless chromium, written as detections.json
-// (docs/DETECT.md).
+// A:B] [--every N]: MediaPipe Pose on every (N-th) frame in headless chromium, written as
+// detections.json (docs/DETECT.md).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -24,6 +24,7 @@ void SetupDetect(CLI::App& app) {
     std::string video, out, model = "full", frames;
     double fps = 0;
     int max_side = DetectOptions().max_side;
+    int every = 1;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -43,10 +44,17 @@ void SetupDetect(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option(
       "--frames", args->frames, "video frames A:B to detect (0-based, inclusive; default all)");
+  cmd->add_option("--every",
+                  args->every,
+                  "detect every N-th frame of them (and the last); the others are left out of "
+                  "detections.json")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->callback([args] {
     DetectOptions options;
     options.model = ParsePoseModel(args->model);
     options.max_side = args->max_side;
+    options.every = args->every;
     if (!args->frames.empty()) {
       std::tie(options.first_frame, options.last_frame) = ParseFrameRange(args->frames);
     }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "vmocap/core/motion_files.h"
 #include "vmocap/detect/detections.h"
 #include "vmocap/detect/pose_detector.h"
 #include "vmocap/pipeline/track_pipeline.h"
@@ -21,6 +22,14 @@ DetectionsFile RunDetector(VideoReader& video,
                            const DetectOptions& options,
                            const std::string& prefix,
                            DetectTiming* timing = nullptr);
+
+// The detector's run for tracking `keys` in a video of `num_frames` frames: the first to the last
+// keyframe (to the video's end after a single keyframe), every `every`-th frame and every
+// keyframe, with `model`.
+DetectOptions TrackDetectOptions(const KeysFile& keys,
+                                 int num_frames,
+                                 int every = 1,
+                                 PoseModel model = PoseModel::kFull);
 
 // The detector run on a thread of its own (chromium takes a core of its own) while the caller
 // works: vmocap track fits the keyframes meanwhile. Get() is TrackOptions::detections_later.

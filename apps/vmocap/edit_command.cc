@@ -37,10 +37,8 @@ editor::TrackOutput TrackWithPipeline(const VideoSource& video,
   std::optional<BackgroundDetection> detecting;
   if (init == InitialTrajectoryKind::kDetector && !keys.keyframes.empty()) {
     options.refine = false;
-    DetectOptions detect;
-    detect.first_frame = keys.keyframes.front().frame;
-    detect.last_frame = keys.keyframes.size() > 1 ? keys.keyframes.back().frame : -1;
-    detecting.emplace(video, detect, "vmocap edit");
+    const VideoReader reader(video);
+    detecting.emplace(video, TrackDetectOptions(keys, reader.num_frames()), "vmocap edit");
     options.detections_later = [&detecting] { return detecting->Get(); };
   }
   const TrackResult result = RunTrack(video, keys, "keys (editor)", options, progress);

@@ -41,6 +41,7 @@ void SetupTrack(CLI::App& app) {
     bool foot_lock = false, smooth = false, no_keyframe_shift = false;
     double smooth_hz = SmoothingOptions{}.cutoff_hz;
     int threads = kMaxTrackThreads;
+    int detect_every = 1;
     double fps = 0;
     double height_m = KeyframeFitOptions{}.nominal_height_m;
     std::optional<double> fov_deg;
@@ -64,6 +65,14 @@ void SetupTrack(CLI::App& app) {
                   args->detector_model,
                   "--init detector without --detections: MediaPipe Pose's model, lite, full "
                   "(default) or heavy");
+  cmd->add_option("--detect-every",
+                  args->detect_every,
+                  "--init detector without --detections: run the detector on every N-th frame "
+                  "and the keyframes only, the frames between posed from the fits on either "
+                  "side (faster; less accurate on real footage: MediaPipe smooths over the "
+                  "frames it sees)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--no-keyframe-shift",
                 args->no_keyframe_shift,
                 "--init detector: keep the detector's landmarks where it puts them (by default "
@@ -201,11 +210,8 @@ void SetupTrack(CLI::App& app) {
         options.detections =
             ObservationsOf(ReadDetectionsFile(args->detections), args->detections, video);
       } else {
-        DetectOptions detect;
-        detect.model = detector_model;
-        detect.first_frame = keys.keyframes.empty() ? 0 : keys.keyframes.front().frame;
-        detect.last_frame =
-            keys.keyframes.size() > 1 ? keys.keyframes.back().frame : video.num_frames() - 1;
+        const DetectOptions detect =
+            TrackDetectOptions(keys, video.num_frames(), args->detect_every, detector_model);
         CheckKeyframesInVideo(keys, video.num_frames(), args->keys);
         // The detector runs while the keyframes are fitted.
         detecting.emplace(source, detect, "vmocap track");
@@ -255,11 +261,12 @@ void SetupTrack(CLI::App& app) {
       std::fprintf(
           stderr,
           "vmocap track: detector landmarks fitted in %d frames to %.1f px RMS (weighted); "
-          "%d frames with too few kept the previous pose; left and right swapped back in "
-          "%d frames (arms) and %d (legs); %s\n",
-          d->frames - d->frames_held,
+          "%d frames with too few landmarks and %d not detected posed from the frames either "
+          "side; left and right swapped back in %d frames (arms) and %d (legs); %s\n",
+          d->frames - d->frames_held - d->frames_undetected,
           d->mean_rms_px,
           d->frames_held,
+          d->frames_undetected,
           d->arm_swaps,
           d->leg_swaps,
           shift);

@@ -7,6 +7,7 @@ bad_track "--detections: the detector's landmarks .* not with --init linear" \
   --detections "$TMP/none.det.json" --init linear
 bad_track "--detector-model" --init detector --detector-model huge
 bad_track "--refine: not with --no-refine" --refine --no-refine
+bad_track "--detect-every" --init detector --detect-every 0
 if "$VMOCAP" synth --motion builtin:walk --out "$TMP/d" --frames 0:29 --size 160x120 >/dev/null 2>&1; then
   python3 - "$TMP/d" <<'PY'
 import json, sys
@@ -22,6 +23,8 @@ json.dump(out, open(d + "/det.json", "w"))
 for f in frames:
     for p in f["joints"].values():
         p[1] -= 4  # a detector that puts every landmark 4 px above the keyframes' convention
+out["frames"] = frames[::2]  # the detector on every other frame (vmocap detect --every 2)
+json.dump(out, open(d + "/det_every.json", "w"))
 out["frames"] = frames
 json.dump(out, open(d + "/det_up.json", "w"))
 out["width"] = 320
@@ -57,4 +60,9 @@ PY
     --keys "$TMP/d/keys.json" --out "$TMP/d/up_kept.json" --detections "$TMP/d/det_up.json" \
     --no-keyframe-shift
   expect_closer "detections 4 px off, shifted and kept" up.json up_kept.json 1.5 3
+  # Every other frame detected: those between are posed from the fits either side.
+  expect 0 "fitted in 14 frames .* 14 not detected posed from the frames either side" -- \
+    "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" --out "$TMP/d/every.json" \
+    --detections "$TMP/d/det_every.json"
+  expect_closer "every other frame detected, linear" every.json lin.json 1.5 5
 fi

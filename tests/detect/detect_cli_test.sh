@@ -26,6 +26,7 @@ expect 2 "--out is required" -- "$VMOCAP" detect "$V"
 expect 2 "--model: got 'medium', expected lite, full or heavy" -- "$VMOCAP" detect "$V" --out "$OUT" --model medium
 expect 2 "--frames: got '5:2', expected A:B" -- "$VMOCAP" detect "$V" --out "$OUT" --frames 5:2
 expect 2 "--max-side" -- "$VMOCAP" detect "$V" --out "$OUT" --max-side -5
+expect 2 "--every" -- "$VMOCAP" detect "$V" --out "$OUT" --every 0
 expect 2 "--frames: got 'x', expected A:B" -- "$VMOCAP" detect "$V" --out "$OUT" --frames x
 expect 2 "--frames: got '0:3', but .*video.mp4 has 3 frames \(0..2\)" -- "$VMOCAP" detect "$V" --out "$OUT" --frames 0:3
 expect 2 "--out: its folder .*/no_such_folder does not exist" -- "$VMOCAP" detect "$V" --out "$TMP/no_such_folder/d.json"

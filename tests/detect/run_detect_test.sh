@@ -85,6 +85,20 @@ node -e '
 node "$HERE/compare_detections.mjs" "$WORK/detections_small.json" "$TRUTH" --min-found 1 "${LIMITS[@]}"
 echo "scaled input: OK"
 
+# Every other frame (--every 2): frames A, A+2, ... and the last, nothing else.
+"$VMOCAP" detect "$VIDEO" --out "$WORK/detections_every.json" --model lite --frames "$FRAMES" --every 2 \
+  2>/dev/null >/dev/null || { echo "FAIL: vmocap detect --every 2 failed"; exit 1; }
+node -e '
+  const d = JSON.parse(require("fs").readFileSync(process.argv[1], "utf8"));
+  const [a, b] = process.argv[2].split(":").map(Number);
+  const want = [];
+  for (let f = a; f <= b; f += 2) want.push(f);
+  if (want[want.length - 1] !== b) want.push(b);
+  if (d.frames.map((f) => f.frame).join() !== want.join())
+    { console.error(`FAIL: --every 2 frames ${d.frames.map((f) => f.frame)}, expected ${want}`); process.exit(1); }
+' "$WORK/detections_every.json" "$FRAMES"
+echo "every other frame: OK"
+
 # The same input gives the same bytes.
 "$VMOCAP" detect "$VIDEO" --out "$WORK/detections2.json" --model lite --frames "$FRAMES" 2>/dev/null >/dev/null
 cmp "$WORK/detections.json" "$WORK/detections2.json" || { echo "FAIL: a second run wrote different output"; exit 1; }

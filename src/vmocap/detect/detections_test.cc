@@ -107,6 +107,19 @@ TEST(DetectionsJson, RoundTripsExactly) {
   EXPECT_THAT(text, HasSubstr("\"joints3d_world\""));
 }
 
+TEST(DetectedFrames, EveryNthTheLastAndTheAskedForOnce) {
+  DetectOptions options;
+  options.first_frame = 3;
+  EXPECT_EQ(DetectedFrames(options, 6), (std::vector<int>{3, 4, 5, 6}));
+  options.every = 3;
+  EXPECT_EQ(DetectedFrames(options, 11), (std::vector<int>{3, 6, 9, 11}));
+  EXPECT_EQ(DetectedFrames(options, 9), (std::vector<int>{3, 6, 9}));
+  options.also = {10, 2, 6, 20, 4};  // the keyframes: those outside 3..11 ignored
+  EXPECT_EQ(DetectedFrames(options, 11), (std::vector<int>{3, 4, 6, 9, 10, 11}));
+  options.every = 0;
+  EXPECT_THROW(options.Check(), std::logic_error);
+}
+
 TEST(DetectorInputSize, ScalesTheLongerSideDownKeepingTheAspect) {
   EXPECT_EQ(DetectorInputSize(1080, 1920, 640), std::make_pair(360, 640));
   EXPECT_EQ(DetectorInputSize(1920, 1080, 640), std::make_pair(640, 360));

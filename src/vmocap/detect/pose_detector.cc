@@ -343,6 +343,18 @@ void DetectOptions::Check() const {
   VMOCAP_CHECK(startup_timeout_s > 0) << "startup_timeout_s " << startup_timeout_s;
   VMOCAP_CHECK(frame_timeout_s > 0) << "frame_timeout_s " << frame_timeout_s;
   VMOCAP_CHECK(max_side >= 0) << "max_side " << max_side;
+  VMOCAP_CHECK(every >= 1) << "every " << every;
+}
+
+std::vector<int> DetectedFrames(const DetectOptions& options, int last) {
+  std::vector<int> frames;
+  for (int f = options.first_frame; f <= last; f += options.every) frames.push_back(f);
+  if (frames.empty() || frames.back() != last) frames.push_back(last);
+  for (int f : options.also)
+    if (f >= options.first_frame && f <= last) frames.push_back(f);
+  std::sort(frames.begin(), frames.end());
+  frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+  return frames;
 }
 
 DetectionsFile DetectPoses(VideoReader& video,
@@ -372,8 +384,7 @@ DetectionsFile DetectPoses(VideoReader& video,
       DetectorInputSize(video.width(), video.height(), options.max_side);
   const cv::Size input(out.input_width, out.input_height);
 
-  std::vector<int> frames;
-  for (int f = options.first_frame; f <= last; ++f) frames.push_back(f);
+  const std::vector<int> frames = DetectedFrames(options, last);
   DetectJob job(video, frames, options.model, input);
   httplib::Server server;
   const std::string token = RandomToken();

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "vmocap/detect/detections.h"
 #include "vmocap/video/video_io.h"
@@ -50,6 +51,12 @@ struct DetectOptions {
   PoseModel model = PoseModel::kFull;
   int first_frame = 0;  // the first video frame to detect
   int last_frame = -1;  // the last one (inclusive); -1: the video's last frame
+  // Every `every`-th frame from first_frame is detected, and the last one; the others are left out
+  // of the output (vmocap track fills them in from the detected ones on either side). 1: all.
+  int every = 1;
+  // Frames detected whatever `every` says (vmocap track: the keyframes); those outside
+  // first_frame..last_frame are ignored.
+  std::vector<int> also;
   // The longer side (pixels) of the frames the detector is given: larger frames are scaled down
   // (area averaging) first; 0 gives every frame at the video's size. MediaPipe crops the person
   // to 256x256 itself, so a phone video's full size costs time and adds nothing
@@ -61,9 +68,13 @@ struct DetectOptions {
   double frame_timeout_s = 120;
 
   // Throws (VMOCAP_CHECK) on first_frame < 0, last_frame < first_frame (other than -1), timeouts <=
-  // 0, max_side < 0.
+  // 0, max_side < 0, every < 1.
   void Check() const;
 };
+
+// Returns the frames `options` asks for in a video whose last frame is `last` (sorted, each once):
+// first_frame, first_frame + every, ..., the last one, and `also` within them.
+std::vector<int> DetectedFrames(const DetectOptions& options, int last);
 
 // Returns the size the detector is given `width` x `height` frames at: scaled down, aspect kept
 // (each side rounded, at least 1), so that the longer side is at most `max_side`; unchanged when
@@ -88,7 +99,7 @@ struct DetectTiming {
   double total_s = 0;      // the whole run
 };
 
-// Returns MediaPipe Pose's landmarks in frames first_frame..last_frame of `video` (video mode: the
+// Returns MediaPipe Pose's landmarks in DetectedFrames(options) of `video` (video mode: the
 // person is tracked from frame to frame and the landmarks smoothed by MediaPipe's filter, timed by
 // the frame indices). Throws InputError when the frame range is outside the video, or the install
 // is incomplete (install.Check()); DetectCancelled when `progress` returns false;

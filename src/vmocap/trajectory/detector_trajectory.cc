@@ -382,6 +382,10 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     counts.leg_swaps += MatchSides(kLegLandmarks, from, to, body_px, options, frames);
   }
   const PoseResiduals limits = LimitPrior(options);
+  // Per trajectory frame: posed by its own fit (the keyframes count as fitted).
+  std::vector<bool> fitted_frame(interpolated.poses.size(), false);
+  for (const FittedKeyframe& kf : keyframes)
+    if (kf.frame <= last_frame) fitted_frame[kf.frame - first] = true;
   // Fits frames `from`, `from` + step, ... up to and including `to`, each from the previous one's
   // pose, the first from `start`; counts into `counts` when `count`.
   const auto sweep = [&](const BodyPose& start, int from, int to, int step, bool count) {
@@ -407,7 +411,10 @@ Trajectory DetectorTrajectory(const BodyModel& model,
       }
       if (count) {
         ++counts.frames;
-        if (fit.held)
+        fitted_frame[f - first] = !fit.held;
+        if (!joints)
+          ++counts.frames_undetected;
+        else if (fit.held)
           ++counts.frames_held;
         else
           rms_sum += fit.rms_px;
@@ -449,8 +456,24 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   }
   for (const FittedKeyframe& kf : keyframes)
     if (kf.frame <= last_frame) fitted.at(kf.frame) = kf.pose;
+  // A frame without a fit (not detected, or too few landmarks) between two fitted ones is posed
+  // between them; after the last fitted frame it keeps that pose. Where the detector was not run
+  // on the frame (DetectOptions::every) it is as sure as the less sure of the two.
+  for (int a = 0, n = static_cast<int>(fitted_frame.size()); a < n;) {
+    int b = a + 1;
+    while (b < n && !fitted_frame[b]) ++b;
+    if (b == n) break;
+    for (int f = a + 1; f < b; ++f) {
+      fitted.poses[f] =
+          InterpolatePoses(fitted.poses[a], fitted.poses[b], static_cast<double>(f - a) / (b - a));
+      if (!detected[f]) counts.confidence[f] = std::min(counts.confidence[a], counts.confidence[b]);
+    }
+    a = b;
+  }
   counts.mean_rms_px =
-      counts.frames > counts.frames_held ? rms_sum / (counts.frames - counts.frames_held) : 0;
+      counts.frames > counts.frames_held + counts.frames_undetected
+          ? rms_sum / (counts.frames - counts.frames_held - counts.frames_undetected)
+          : 0;
   if (stats) *stats = counts;
   return fitted;
 }

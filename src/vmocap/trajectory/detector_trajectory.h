@@ -8,8 +8,9 @@
 // arms and legs apart). Then frame by frame from its first keyframe (and over the last few frames
 // from its last keyframe, blended into the first sweep) the pose moves from the previous frame's to
 // fit the landmarks (damped least squares, confidence as weight, one round dropping outliers; in 3D
-// within the joint limits), or from the keyframes' interpolation where that fits far better. The
-// trajectory passes through every keyframe's pose exactly.
+// within the joint limits), or from the keyframes' interpolation where that fits far better. A
+// frame without a fit (not detected, too few landmarks) is posed between the fitted frames on
+// either side. The trajectory passes through every keyframe's pose exactly.
 //
 // Units and frames: pixels (contract convention), poses in the camera frame (core/camera.h).
 #pragma once
@@ -124,8 +125,11 @@ struct DetectorTrajectoryOptions {
 
 // What DetectorTrajectory did, for the user and the tests.
 struct DetectorTrajectoryStats {
-  int frames = 0;          // frames fitted: the trajectory's frames but the keyframes
-  int frames_held = 0;     // of them, with too few usable landmarks (pose held)
+  int frames = 0;  // frames fitted: the trajectory's frames but the keyframes
+  // Of them, those with a detection of too few usable landmarks, and those with none (the
+  // detector not run there): posed between the fitted frames on either side (held after the last).
+  int frames_held = 0;
+  int frames_undetected = 0;
   int arm_swaps = 0;       // frames whose arms were taken with left and right swapped
   int leg_swaps = 0;       // the same for the legs
   double mean_rms_px = 0;  // mean RMS of the fitted (not held) frames' used landmarks
@@ -135,7 +139,8 @@ struct DetectorTrajectoryStats {
   Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
   // Per trajectory frame, 0..1: how far the fitted model and the detector agree there, the mean
   // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2);
-  // 1 at keyframes, 0 where the pose was held. What the keyframe suggestions rank frames by.
+  // 1 at keyframes, 0 where too few landmarks were detected, the less of its two fitted
+  // neighbours' where the detector was not run. What the keyframe suggestions rank frames by.
   std::vector<double> confidence;
   // Per trajectory frame: the landmarks the frame's fit used, on the model (sides relabelled,
   // outliers dropped; weight: the detector's score); empty at keyframes and held frames. What the

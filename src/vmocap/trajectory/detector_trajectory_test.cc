@@ -99,6 +99,39 @@ TEST(DetectorTrajectory, FollowsExactDetectionsWhereInterpolationMisses) {
   ExpectPose(t.at(30), scene.keyframes[1].pose);
 }
 
+TEST(DetectorTrajectory, PosesTheFramesTheDetectorSkippedBetweenTheFittedOnes) {
+  DetectorScene scene;
+  // The detector on every other frame (DetectOptions::every 2) and frame 29 (the last before the
+  // keyframe), as vmocap track --detect-every 2 asks for.
+  std::vector<LandmarkObservation> every_other;
+  for (const LandmarkObservation& o : scene.observations)
+    if (o.frame % 2 == 0 || o.frame == 29) every_other.push_back(o);
+  scene.observations = every_other;
+  DetectorTrajectoryStats stats;
+  const Trajectory t = scene.Track({}, &stats);
+  EXPECT_EQ(stats.frames, 29);
+  EXPECT_EQ(stats.frames_undetected, 14);  // 1, 3, ..., 27
+  EXPECT_EQ(stats.frames_held, 0);
+  double interpolated = 0, held = 0;
+  for (int f = 1; f < 29; f += 2) {
+    ExpectPose(t.at(f), InterpolatePoses(t.at(f - 1), t.at(f + 1), 0.5));
+    EXPECT_DOUBLE_EQ(stats.confidence[f],
+                     std::min(stats.confidence[f - 1], stats.confidence[f + 1]));
+    EXPECT_TRUE(stats.targets[f].empty());
+    const auto truth = scene.Pixels(scene.truth[f]);
+    const auto at = scene.Pixels(t.at(f)), before = scene.Pixels(t.at(f - 1));
+    for (int i = 0; i < kNumLandmarks; ++i) {
+      interpolated += (at[i] - truth[i]).norm() / kNumLandmarks / 14;
+      held += (before[i] - truth[i]).norm() / kNumLandmarks / 14;
+    }
+  }
+  // The walk (1.5 strides in 31 frames, fast) moves about 5.6 px a frame; the pose between two
+  // fits misses by about half that (3.0 px), holding the previous one by all of it.
+  EXPECT_GT(held, 5);
+  EXPECT_LT(interpolated, 0.6 * held);
+  EXPECT_GT(stats.confidence[1], 0.5);
+}
+
 TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   DetectorScene scene;
   const auto swap = [&](int frame, const std::array<Landmark, 4>& left) {
@@ -123,6 +156,10 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   EXPECT_EQ(stats.leg_swaps, 3);
   EXPECT_EQ(stats.arm_swaps, 1);
   EXPECT_EQ(stats.frames_held, 2);  // frames 20 and 21
+  EXPECT_EQ(stats.frames_undetected, 0);
+  // Posed between the fitted frames either side, not held at frame 19's pose.
+  ExpectPose(t.at(20), InterpolatePoses(t.at(19), t.at(22), 1.0 / 3));
+  ExpectPose(t.at(21), InterpolatePoses(t.at(19), t.at(22), 2.0 / 3));
   ASSERT_EQ(stats.confidence.size(), 31u);
   EXPECT_EQ(stats.confidence[0], 1);
   EXPECT_EQ(stats.confidence[30], 1);
