@@ -105,7 +105,7 @@ struct DetectorTrajectoryOptions {
   bool shift_to_keyframes = true;
   // The frames before each closing keyframe over which the sweep from it takes over (>= 1).
   int blend_frames = 6;
-  // A frame with fewer usable landmarks keeps the previous frame's pose (>= 1).
+  // A frame with fewer usable landmarks is posed between the fitted frames either side (>= 1).
   int min_landmarks = 6;
   // A landmark whose residual after the first fit exceeds both this many times the frame's median
   // residual and outlier_px is dropped for the second fit (> 1; pixels >= 0).
