@@ -249,6 +249,9 @@ void SetupTrack(CLI::App& app) {
     outputs.Commit();
     std::cerr << "vmocap track: " << result.summary << "\n";
     std::cerr << "vmocap track: " << FitQualityLine(result.fit_quality) << "\n";
+    if (const std::string guesses = DepthGuessesLine(result.motion.keyframe_depth);
+        !guesses.empty())
+      std::cerr << "vmocap track: " << guesses << "\n";
     if (const auto& d = result.detector) {
       char shift[80] = "not shifted to the keyframes";
       if (d->shifted) {

@@ -46,6 +46,13 @@ async function depthButtonFlipsTheSide(page, info) {
   const sides = await page.evaluate(() => Object.fromEntries(
     [...document.querySelectorAll('#depth-list button')].map((b) => [b.dataset.part, b.dataset.side])));
   assert.deepEqual(Object.keys(sides), info.parts, 'one depth button per part');
+  // The guesses marked are result.json's (keyframe_depth's unsure parts) and have a side.
+  const marked = await page.evaluate(() =>
+    [...document.querySelectorAll('#depth-list button[data-guess="true"]')].map((b) => b.dataset.part));
+  const result = await page.evaluate(() => fetch('/api/result').then((x) => x.json()));
+  const entry = result.result.keyframe_depth.find((k) => k.frame === first);
+  assert.deepEqual(marked, info.parts.filter((p) => entry.unsure.includes(p)), 'guesses marked');
+  for (const p of marked) assert.notEqual(sides[p], 'none', `${p} is a guess with a side`);
   // The right forearm when the fit gave it a side, else the first part that has one.
   const part = sides.r_forearm !== 'none' ? 'r_forearm' : Object.keys(sides).find((p) => sides[p] !== 'none');
   assert.ok(part, `some part leaves the image plane: ${JSON.stringify(sides)}`);

@@ -4,7 +4,7 @@ import assert from 'node:assert/strict';
 import {test} from 'node:test';
 
 import {autoPoseMessage} from '../../web/js/auto_pose.js';
-import {depthSides, flippedHint} from '../../web/js/depth.js';
+import {depthGuesses, depthSides, flippedHint} from '../../web/js/depth.js';
 
 test('keyframe_depth becomes a map by frame; a planar result has none', () => {
   const sides = depthSides({keyframe_depth: [{frame: 0, depth: {r_forearm: 'away'}}, {frame: 9, depth: {}}]});
@@ -12,6 +12,14 @@ test('keyframe_depth becomes a map by frame; a planar result has none', () => {
   assert.deepEqual(sides.get(0), {r_forearm: 'away'});
   assert.equal(depthSides({frames: []}).size, 0);
   assert.equal(depthSides(null).size, 0);
+});
+
+test('keyframe_depth\'s unsure parts become a set by frame; none where a result has none', () => {
+  const guesses = depthGuesses({keyframe_depth: [{frame: 0, depth: {r_forearm: 'away', waist: 'toward'},
+    margin: {r_forearm: 0.12, waist: 250}, unsure: ['r_forearm']}, {frame: 9, depth: {}}]});
+  assert.deepEqual([...guesses.get(0)], ['r_forearm']);
+  assert.equal(guesses.get(9).size, 0);
+  assert.equal(depthGuesses(null).size, 0);
 });
 
 test('a click flips the hint, else the fit\'s choice; a segment in the plane goes toward', () => {

@@ -14,6 +14,14 @@ export function depthSides(result) {
   return sides;
 }
 
+// result.json's keyframe_depth guesses as a Map frame -> Set of the parts whose side the fit calls a
+// guess (`unsure`: the other side fits the keys nearly as well).
+export function depthGuesses(result) {
+  const guesses = new Map();
+  for (const k of (result && result.keyframe_depth) || []) guesses.set(k.frame, new Set(k.unsure || []));
+  return guesses;
+}
+
 // The hint a click sets: the other side of the one the user hinted, else of the one the fit chose;
 // "toward" where the segment lies in the image plane (no side chosen).
 export function flippedHint(chosen, hint) {
@@ -38,7 +46,7 @@ function renderDepthPanel(state, onFlip) {
     return;
   }
   list.dataset.state = 'ready';
-  note.textContent = 'Which way each part points from its joint (the trunk: its left side). Click to flip it; the track runs again.';
+  note.textContent = 'Which way each part points from its joint (the trunk: its left side); ? marks a guess of the fit. Click to flip it; the track runs again.';
   if (!list.childElementCount) {
     for (const part of state.info.parts) {
       const b = document.createElement('button');
@@ -50,14 +58,18 @@ function renderDepthPanel(state, onFlip) {
     }
   }
   const hints = state.depth.get(state.frame) || {};
+  const guesses = (state.resultGuesses && state.resultGuesses.get(state.frame)) || new Set();
   for (const b of list.children) {
     const part = b.dataset.part;
     const side = sides[part] || 'none';
+    const guess = !hints[part] && guesses.has(part);
     b.dataset.side = side;
     b.dataset.hinted = String(!!hints[part]);
+    b.dataset.guess = String(guess);
     b.disabled = state.tracking;
-    b.textContent = `${pretty(part)}: ${ARROW[side] || 'in plane'}${hints[part] ? ' ●' : ''}`;
-    b.title = (hints[part] ? `Your hint: ${hints[part]}. ` : 'Chosen by the fit. ') +
+    b.textContent = `${pretty(part)}: ${ARROW[side] || 'in plane'}${hints[part] ? ' ●' : guess ? ' ?' : ''}`;
+    b.title = (hints[part] ? `Your hint: ${hints[part]}. `
+      : guess ? 'A guess of the fit: the other side fits your keys nearly as well. ' : 'Chosen by the fit. ') +
       `Click to make it ${flippedHint(sides[part], hints[part])} and track again in 3D.`;
   }
 }

@@ -562,7 +562,16 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
   if (!motion.keyframe_depth.empty()) {
     json keyframes = json::array();
     for (const KeyframeDepth& k : motion.keyframe_depth) {
-      keyframes.push_back({{"frame", k.frame}, {"depth", DepthToJson(k.depth)}});
+      json margin = json::object(), unsure = json::array();
+      for (int p = 0; p < kNumParts; ++p) {
+        const std::string& part = PartName(PartAt(p));
+        if (k.margin[p]) margin[part] = std::round(100 * *k.margin[p]) / 100;
+        if (k.unsure[p]) unsure.push_back(part);
+      }
+      keyframes.push_back({{"frame", k.frame},
+                           {"depth", DepthToJson(k.depth)},
+                           {"margin", margin},
+                           {"unsure", unsure}});
     }
     j["keyframe_depth"] = keyframes;
   }

@@ -141,6 +141,10 @@ struct MotionFrame {
 struct KeyframeDepth {
   int frame = 0;
   std::array<std::optional<DepthHint>, kNumParts> depth;
+  // Where the fit chose the side (not a hint): how much its other side would cost more (pixels
+  // squared, FittedKeyframe::depth_margin), and whether the side is a guess (DepthSideIsAGuess).
+  std::array<std::optional<double>, kNumParts> margin;
+  std::array<bool, kNumParts> unsure{};
 };
 
 // result.json or truth.json.

@@ -267,7 +267,7 @@ TEST_F(MotionFilesTest, FramesWrittenOneByOneGiveTheWholeDocumentsText) {
   m.video = "a \"frames\": [] name.mp4";  // the key's text inside a string must not be matched
   m.fps = 30;
   m.dimensions = {{"hip_width", 0.3}};
-  m.keyframe_depth = {{0, {}}};
+  m.keyframe_depth = {{0, {}, {}, {}}};
   for (int i = 0; i < 3; ++i) {
     MotionFrame f;
     f.frame = i;
@@ -285,6 +285,25 @@ TEST_F(MotionFilesTest, FramesWrittenOneByOneGiveTheWholeDocumentsText) {
   const std::string text = MotionToJson(empty);
   EXPECT_NE(text.find("\"frames\": []"), std::string::npos) << text;
   EXPECT_EQ(text, nlohmann::json::parse(text).dump(1) + "\n");
+}
+
+// keyframe_depth: the sides, the margins of the sides the fit chose (to 0.01 px squared) and the
+// parts whose side is a guess.
+TEST_F(MotionFilesTest, KeyframeDepthCarriesTheMarginsAndTheGuesses) {
+  MotionFile m;
+  m.frames = {MotionFrame{}};
+  KeyframeDepth k{12, {}, {}, {}};
+  k.depth[Index(Part::kRForearm)] = DepthHint::kAway;
+  k.depth[Index(Part::kWaist)] = DepthHint::kToward;
+  k.depth[Index(Part::kLFoot)] = DepthHint::kToward;  // a hint: no margin
+  k.margin[Index(Part::kRForearm)] = 0.1234;
+  k.margin[Index(Part::kWaist)] = 250.0;
+  k.unsure[Index(Part::kRForearm)] = true;
+  m.keyframe_depth = {k};
+  const nlohmann::json j = nlohmann::json::parse(MotionToJson(m));
+  EXPECT_EQ(j.at("keyframe_depth"), nlohmann::json::parse(R"([{"frame": 12,
+              "depth": {"l_foot": "toward", "r_forearm": "away", "waist": "toward"},
+              "margin": {"r_forearm": 0.12, "waist": 250.0}, "unsure": ["r_forearm"]}])"));
 }
 
 TEST_F(MotionFilesTest, BadWorldFieldsNameTheField) {

@@ -416,8 +416,12 @@ TrackResult MakeTrackResult(const std::string& video_name,
     file.dimensions = body.fit.dimensions.Named();
     // The depth side chosen per keyframe and part, for the editor's depth buttons.
     for (const FittedKeyframe& k : body.fit.keyframes) {
-      if (k.frame >= motion.trajectory.first_frame && k.frame <= motion.trajectory.last_frame())
-        file.keyframe_depth.push_back({k.frame, k.depth});
+      if (k.frame >= motion.trajectory.first_frame && k.frame <= motion.trajectory.last_frame()) {
+        KeyframeDepth depth{k.frame, k.depth, k.depth_margin, {}};
+        for (int p = 0; p < kNumParts; ++p)
+          depth.unsure[p] = k.depth_margin[p] && DepthSideIsAGuess(*k.depth_margin[p], k.rms_px);
+        file.keyframe_depth.push_back(depth);
+      }
     }
   }
   char summary[256];

@@ -84,4 +84,19 @@ std::string FitQualityLine(const FitQuality& q) {
   return line;
 }
 
+std::string DepthGuessesLine(const std::vector<KeyframeDepth>& keyframe_depth) {
+  std::string frames;
+  for (const KeyframeDepth& k : keyframe_depth) {
+    std::string parts;
+    for (int p = 0; p < kNumParts; ++p)
+      if (k.unsure[p]) parts += (parts.empty() ? "" : ", ") + PartName(PartAt(p));
+    if (!parts.empty())
+      frames += (frames.empty() ? "" : "; ") + ("frame " + std::to_string(k.frame) + ": ") + parts;
+  }
+  if (frames.empty()) return "";
+  return "depth sides the keys leave open (the other side fits them nearly as well; check them in "
+         "vmocap edit's Depth panel or give keys.json a depth hint): " +
+         frames;
+}
+
 }  // namespace vmocap

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "vmocap/core/landmarks.h"
 #include "vmocap/core/motion_files.h"
@@ -47,5 +48,9 @@ FitQuality AssessFit(const KeyframeFit& fit, const KeysFile& keys, MotionMode mo
 // Returns the line for the user, e.g. "keyframe fit 3.1 px RMS, 0.9% of the body's height: good
 // (...); worst keyframe: frame 40, 4.2 px RMS, r_wrist 7.9 px off".
 std::string FitQualityLine(const FitQuality& quality);
+
+// The 3D fit's depth sides that are guesses (KeyframeDepth::unsure), for the user: "depth sides
+// ... frame 0: l_foot, r_forearm; frame 89: r_hand", or "" where there is none.
+std::string DepthGuessesLine(const std::vector<KeyframeDepth>& keyframe_depth);
 
 }  // namespace vmocap

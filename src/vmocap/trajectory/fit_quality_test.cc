@@ -63,5 +63,25 @@ TEST(FitQuality, UnmeasuredLandmarksAreNotTheWorst) {
   EXPECT_DOUBLE_EQ(q.worst_landmark_px, 1.0);
 }
 
+TEST(DepthGuessesLine, NamesEachKeyframesGuessesAndNothingWhereThereAreNone) {
+  KeyframeDepth a{0, {}, {}, {}}, b{30, {}, {}, {}}, c{60, {}, {}, {}};
+  a.unsure[Index(Part::kRForearm)] = a.unsure[Index(Part::kLFoot)] = true;
+  c.unsure[Index(Part::kWaist)] = true;
+  const std::string line = DepthGuessesLine({a, b, c});
+  EXPECT_NE(line.find("depth hint): frame 0: r_forearm, l_foot; frame 60: waist"),
+            std::string::npos)
+      << line;
+  EXPECT_EQ(line.find("frame 30"), std::string::npos) << line;
+  EXPECT_EQ(DepthGuessesLine({b}), "");
+  EXPECT_EQ(DepthGuessesLine({}), "");
+}
+
+TEST(DepthSideIsAGuess, BelowTwiceTheClicksSquaredSpreadAtLeastAPixel) {
+  EXPECT_TRUE(DepthSideIsAGuess(1.9, 0.1));  // exact keys: within 2 px^2
+  EXPECT_FALSE(DepthSideIsAGuess(2.1, 0.1));
+  EXPECT_TRUE(DepthSideIsAGuess(49, 5));  // hand keys 5 px RMS: within 50 px^2
+  EXPECT_FALSE(DepthSideIsAGuess(51, 5));
+}
+
 }  // namespace
 }  // namespace vmocap

@@ -82,10 +82,23 @@ struct FittedKeyframe {
   // trunk's left side), where it leaves the image plane by more than kDepthShownRad; nullopt where
   // it does not, and in the planar fit.
   std::array<std::optional<DepthHint>, kNumParts> depth;
+  // 3D fit, where `depth` has a side the fit chose (not a hint): how much worse the keyframe's
+  // cost (half the sum of squared residuals, pixels squared: the clicks, the joint limits and the
+  // priors) is with that part alone on its other side, an upper bound from a trial solve. Small
+  // where the clicks leave the side open (DepthSideIsAGuess).
+  std::array<std::optional<double>, kNumParts> depth_margin;
 };
 
 // A segment within this angle of the image plane (radians) has no depth side worth showing.
 inline constexpr double kDepthShownRad = 0.1;
+
+// Whether a depth side whose other side costs only `margin_px2` more is a guess, at a keyframe
+// fitted to `rms_px`: the margin is below twice the squared spread of the clicks (their RMS, at
+// least a pixel), so the clicks favour the chosen side by no more than their own noise explains.
+inline bool DepthSideIsAGuess(double margin_px2, double rms_px) {
+  const double spread = rms_px > 1 ? rms_px : 1;
+  return margin_px2 < 2 * spread * spread;
+}
 
 // The fit of all keyframes of one person.
 struct KeyframeFit {

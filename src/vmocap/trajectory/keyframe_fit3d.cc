@@ -23,8 +23,10 @@ constexpr double kMinDepthRad = 0.15;
 // part turns between them, at neighbours kContinuityFrames apart (halved there, less beyond).
 constexpr double kContinuityPxPerRad = 1.0;
 constexpr double kContinuityFrames = 30.0;
-// A depth side is changed only where it lowers the cost by more than this (pixels squared).
+// A depth side is changed only where it lowers the cost by more than this (pixels squared), in at
+// most kMaxRounds rounds of trials.
 constexpr double kMinGain = 1e-3;
+constexpr int kMaxRounds = 4;
 // Iterations of each trial solve of a depth side (a cap below max_iterations): the sides are told
 // apart well before convergence, and the joint fit after the choice converges the winner.
 constexpr int kTrialIterations = 30;  // docs/experiments/keyframes.md#K11
@@ -320,7 +322,8 @@ void ChooseDepthSides(double height_m,
                       const Shape& shape,
                       int i,
                       int max_iterations,
-                      std::vector<KeyframeState>* states) {
+                      std::vector<KeyframeState>* states,
+                      std::array<std::optional<double>, kNumParts>* margins = nullptr) {
   const BodyModel model(DimensionsFromShape(shape.data(), height_m));
   const Keyframe& keyframe = keys.keyframes[i];
   const KeyframeInput in{&keyframe, &measured[i]};
@@ -339,29 +342,31 @@ void ChooseDepthSides(double height_m,
   const std::vector<Flip> flips = Flips();
   const int trial_iterations = std::min(max_iterations, kTrialIterations);
   const int num_flips = static_cast<int>(flips.size());
-  for (int round = 0; round < 4; ++round) {
-    // Every flip of `best` is tried, the even ones and the odd ones on two threads; the choice is
-    // made in flip order afterwards, as one thread would.
-    std::vector<std::optional<KeyframeState>> candidates(num_flips);
-    std::vector<double> costs(num_flips, 0);
-    const auto try_flips = [&](int first) {
-      for (int f = first; f < num_flips; f += 2) {
-        const Flip& flip = flips[f];
-        std::optional<BodyPose> pose = pose_of(best);
-        const bool lean = flip.front() == kLean;
-        for (Part part : flip) {
-          if (part == kLean) continue;
-          if (Excluded(keys.exclude, part) || (!lean && keyframe.depth[Index(part)])) pose.reset();
-          if (pose) pose = Mirrored(model, *pose, part, lean);
-        }
-        if (!pose) continue;
-        KeyframeState candidate = StateFromPose(*pose, best.facing);
-        costs[f] =
-            KeyframeCost(height_m, camera, in, keys.exclude, shape, &candidate, trial_iterations) +
-            ContinuityCost(pose_of(candidate), keyframe.frame, neighbours);
-        candidates[f] = candidate;
+  // Every flip of `best` is tried, the even ones and the odd ones on two threads; the choice is
+  // made in flip order afterwards, as one thread would.
+  std::vector<std::optional<KeyframeState>> candidates(num_flips);
+  std::vector<double> costs(num_flips, 0);
+  const auto try_flips = [&](int first) {
+    for (int f = first; f < num_flips; f += 2) {
+      const Flip& flip = flips[f];
+      std::optional<BodyPose> pose = pose_of(best);
+      const bool lean = flip.front() == kLean;
+      for (Part part : flip) {
+        if (part == kLean) continue;
+        if (Excluded(keys.exclude, part) || (!lean && keyframe.depth[Index(part)])) pose.reset();
+        if (pose) pose = Mirrored(model, *pose, part, lean);
       }
-    };
+      candidates[f].reset();
+      if (!pose) continue;
+      KeyframeState candidate = StateFromPose(*pose, best.facing);
+      costs[f] =
+          KeyframeCost(height_m, camera, in, keys.exclude, shape, &candidate, trial_iterations) +
+          ContinuityCost(pose_of(candidate), keyframe.frame, neighbours);
+      candidates[f] = candidate;
+    }
+  };
+  bool settled = false;  // candidates hold the flips of the final `best`
+  for (int round = 0; round < kMaxRounds; ++round) {
     RunAtOnce([&] { try_flips(0); }, [&] { try_flips(1); });
     KeyframeState round_best = best;
     double round_cost = best_cost;
@@ -371,9 +376,20 @@ void ChooseDepthSides(double height_m,
         round_best = *candidates[f];
       }
     }
-    if (round_cost >= best_cost - kMinGain) break;
+    if (round_cost >= best_cost - kMinGain) {
+      settled = true;
+      break;
+    }
     best = round_best;
     best_cost = round_cost;
+  }
+  if (margins) {
+    // What turning each part alone to its other side costs (a trial solve: at most that much).
+    if (!settled) RunAtOnce([&] { try_flips(0); }, [&] { try_flips(1); });
+    margins->fill(std::nullopt);
+    for (int f = 0; f < num_flips; ++f)
+      if (flips[f].size() == 1 && candidates[f])
+        (*margins)[Index(flips[f].front())] = std::max(0.0, costs[f] - best_cost);
   }
   (*states)[i] = best;
 }
@@ -423,13 +439,23 @@ KeyframeFit FitKeyframes3d(const KeysFile& keys,
   for (int i = 0; i < n; ++i)
     ChooseDepthSides(height_m, camera, keys, measured, shape, i, options.max_iterations, &states);
   ShapeBelief belief = prior;
+  std::vector<std::array<std::optional<double>, kNumParts>> margins(n);
   for (int round = 0; round < 2; ++round) {
     belief = PosteriorBelief(
         SeenLengthsOf(height_m, camera, keys, measured, shape, states), prior, height_m);
     FitTogether3d(
         height_m, camera, keys, measured, belief, options.max_iterations, &shape, &states);
-    for (int i = 0; i < n; ++i)
-      ChooseDepthSides(height_m, camera, keys, measured, shape, i, options.max_iterations, &states);
+    for (int i = 0; i < n; ++i) {
+      ChooseDepthSides(height_m,
+                       camera,
+                       keys,
+                       measured,
+                       shape,
+                       i,
+                       options.max_iterations,
+                       &states,
+                       round == 1 ? &margins[i] : nullptr);
+    }
   }
   FitTogether3d(height_m, camera, keys, measured, belief, options.max_iterations, &shape, &states);
 
@@ -453,6 +479,8 @@ KeyframeFit FitKeyframes3d(const KeysFile& keys,
                                          scale,
                                          &reprojection);
     kf.depth = DepthSides(model, kf.pose);
+    for (int p = 0; p < kNumParts; ++p)
+      if (kf.depth[p] && !keys.keyframes[i].depth[p]) kf.depth_margin[p] = margins[i][p];
     fit.keyframes.push_back(kf);
     sum_sq += reprojection.sum_sq_px2;
     total += reprojection.count;

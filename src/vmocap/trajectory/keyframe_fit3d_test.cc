@@ -233,6 +233,39 @@ void ExpectPaMpjpe() {
   EXPECT_LE(sum_hinted / count, 25);
 }
 
+// Every side the automatic fit gets wrong (against the truth's hints) is one it calls a guess
+// (FittedKeyframe::depth_margin, DepthSideIsAGuess); every side it does not call a guess is right;
+// a hinted part has no margin.
+void ExpectGuesses() {
+  int wrong = 0, guesses = 0, sure = 0;
+  for (const RenderFits& r : Renders()) {
+    const KeysFile truth = WithTruthHints(r.clip);
+    for (size_t i = 0; i < r.automatic.keyframes.size(); ++i) {
+      const FittedKeyframe& kf = r.automatic.keyframes[i];
+      for (int p = 0; p < kNumParts; ++p) {
+        const std::optional<DepthHint>& side = truth.keyframes[i].depth[p];
+        if (!kf.depth[p] || !side) continue;
+        ASSERT_TRUE(kf.depth_margin[p]) << r.clip.name << " " << PartName(PartAt(p));
+        const bool guess = DepthSideIsAGuess(*kf.depth_margin[p], kf.rms_px);
+        wrong += *kf.depth[p] != *side;
+        guesses += guess;
+        sure += !guess;
+        EXPECT_TRUE(guess || *kf.depth[p] == *side)
+            << r.clip.name << " frame " << kf.frame << " " << PartName(PartAt(p)) << ": margin "
+            << *kf.depth_margin[p] << " px^2";
+      }
+      for (int p = 0; p < kNumParts; ++p) {
+        if (truth.keyframes[i].depth[p]) {
+          EXPECT_FALSE(r.hinted.keyframes[i].depth_margin[p]);
+        }
+      }
+    }
+  }
+  std::cout << "depth sides: " << wrong << " wrong, " << guesses << " called guesses, " << sure
+            << " sure\n";
+  EXPECT_GE(sure, 20);  // not everything is called a guess
+}
+
 // One test (the fits are made once per process, and ctest runs each test in its own).
 TEST(Fit3dOnRenders, KeyframesReprojectLengthsAnd3d) {
   if (Renders().empty())
@@ -240,6 +273,7 @@ TEST(Fit3dOnRenders, KeyframesReprojectLengthsAnd3d) {
   ExpectReproduction();
   ExpectLengths();
   ExpectPaMpjpe();
+  ExpectGuesses();
 }
 
 }  // namespace
