@@ -129,7 +129,7 @@ std::vector<LandmarkObservation> DetectionsFor(const BenchArgs& args, const Meas
     }
     return ObservationsOf(ReadDetectionsFile(candidates.front()), candidates.front(), video);
   }
-  const DetectOptions detect = TrackDetectOptions(clip.keys, video.num_frames(), args.detect_every);
+  const DetectOptions detect = TrackDetectOptions(clip.keys, args.detect_every);
   const DetectionsFile detections = RunDetector(video, detect, "vmocap bench");
   WriteFileAtomically(fs::path(args.out) / (clip.name + ".detections.json"),
                       DetectionsToJson(detections));
@@ -259,7 +259,14 @@ void WriteJson(const BenchArgs& args, const nlohmann::json& rows) {
   if (!args.json.empty()) WriteFileAtomically(args.json, rows.dump(1) + "\n");
 }
 
+// --detect-every only says how --detect runs the detector.
+void CheckDetectEvery(const BenchArgs& args) {
+  if (args.detect_every != 1 && !args.detect)
+    throw InputError("command line", "--detect-every", "how --detect runs: only with --detect");
+}
+
 void RunRenders(const BenchArgs& args) {
+  CheckDetectEvery(args);
   const auto variants = SelectVariants(args.variants, !args.detections.empty() || args.detect);
   const fs::path dir = args.dir.empty() ? fs::path(args.data) / "renders" : fs::path(args.dir);
   if (!fs::is_directory(dir))
@@ -296,6 +303,7 @@ void RunRenders(const BenchArgs& args) {
 }
 
 void RunReal(const BenchArgs& args) {
+  CheckDetectEvery(args);
   const auto variants = SelectVariants(args.variants, !args.detections.empty() || args.detect);
   const fs::path data = args.data;
   const std::vector<fs::path> keys_files = RealKeysFiles(args.keys_dir);

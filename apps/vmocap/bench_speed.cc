@@ -136,9 +136,7 @@ void RunSpeed(const SpeedArgs& args) {
       std::optional<BackgroundDetection> detecting;
       if (v.init == InitialTrajectoryKind::kDetector) {
         // As vmocap track: the detector runs while the keyframes are fitted, and is timed with it.
-        const VideoReader video(clip.video);
-        detecting.emplace(
-            clip.video, TrackDetectOptions(clip.keys, video.num_frames()), "vmocap bench speed");
+        detecting.emplace(clip.video, TrackDetectOptions(clip.keys), "vmocap bench speed");
         options.detections_later = [&detecting] { return detecting->Get(); };
       }
       const TrackResult result = RunTrack(clip.video, clip.keys, clip.keys_path, options);

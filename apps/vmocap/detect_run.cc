@@ -101,13 +101,13 @@ DetectionsFile RunDetector(VideoReader& video,
   return std::move(*result);
 }
 
-DetectOptions TrackDetectOptions(const KeysFile& keys, int num_frames, int every, PoseModel model) {
+DetectOptions TrackDetectOptions(const KeysFile& keys, int every, PoseModel model) {
   DetectOptions detect;
   detect.model = model;
   detect.every = every;
   for (const Keyframe& kf : keys.keyframes) detect.also.push_back(kf.frame);
   detect.first_frame = keys.keyframes.empty() ? 0 : keys.keyframes.front().frame;
-  detect.last_frame = keys.keyframes.size() > 1 ? keys.keyframes.back().frame : num_frames - 1;
+  detect.last_frame = keys.keyframes.size() > 1 ? keys.keyframes.back().frame : -1;
   return detect;
 }
 

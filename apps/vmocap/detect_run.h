@@ -23,11 +23,9 @@ DetectionsFile RunDetector(VideoReader& video,
                            const std::string& prefix,
                            DetectTiming* timing = nullptr);
 
-// The detector's run for tracking `keys` in a video of `num_frames` frames: the first to the last
-// keyframe (to the video's end after a single keyframe), every `every`-th frame and every
-// keyframe, with `model`.
+// The detector's run for tracking `keys`: the first to the last keyframe (to the video's end after
+// a single keyframe), every `every`-th frame and every keyframe, with `model`.
 DetectOptions TrackDetectOptions(const KeysFile& keys,
-                                 int num_frames,
                                  int every = 1,
                                  PoseModel model = PoseModel::kFull);
 

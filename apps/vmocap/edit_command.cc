@@ -37,8 +37,7 @@ editor::TrackOutput TrackWithPipeline(const VideoSource& video,
   std::optional<BackgroundDetection> detecting;
   if (init == InitialTrajectoryKind::kDetector && !keys.keyframes.empty()) {
     options.refine = false;
-    const VideoReader reader(video);
-    detecting.emplace(video, TrackDetectOptions(keys, reader.num_frames()), "vmocap edit");
+    detecting.emplace(video, TrackDetectOptions(keys), "vmocap edit");
     options.detections_later = [&detecting] { return detecting->Get(); };
   }
   const TrackResult result = RunTrack(video, keys, "keys (editor)", options, progress);

@@ -147,6 +147,16 @@ void SetupTrack(CLI::App& app) {
       }
       options.init = InitialTrajectoryKind::kDetector;
     }
+    if (args->detect_every != 1 && !args->detections.empty()) {
+      throw InputError("command line",
+                       "--detect-every",
+                       "runs the detector on every N-th frame: not with --detections (a file "
+                       "of every N-th frame is `vmocap detect --every N`)");
+    }
+    if (args->detect_every != 1 && !auto_init && options.init != InitialTrajectoryKind::kDetector) {
+      throw InputError(
+          "command line", "--detect-every", "the detector's: not with --init " + args->init);
+    }
     if (args->detector_model != "lite" && args->detector_model != "full" &&
         args->detector_model != "heavy") {
       throw InputError("command line",
@@ -210,8 +220,7 @@ void SetupTrack(CLI::App& app) {
         options.detections =
             ObservationsOf(ReadDetectionsFile(args->detections), args->detections, video);
       } else {
-        const DetectOptions detect =
-            TrackDetectOptions(keys, video.num_frames(), args->detect_every, detector_model);
+        const DetectOptions detect = TrackDetectOptions(keys, args->detect_every, detector_model);
         CheckKeyframesInVideo(keys, video.num_frames(), args->keys);
         // The detector runs while the keyframes are fitted.
         detecting.emplace(source, detect, "vmocap track");

@@ -5,6 +5,8 @@ expect 2 "--variants: expected planar-linear, planar-tik" -- "$VMOCAP" bench ren
 expect 2 "--variants: 3d-detector needs --detections DIR or --detect" -- "$VMOCAP" bench renders "$TMP" \
   --variants 3d-detector
 expect 2 "nokeys: is not a folder" -- "$VMOCAP" bench real --keys-dir "$TMP/nokeys" --out "$TMP/bench"
+expect 2 "--detect-every: how --detect runs: only with --detect" -- "$VMOCAP" bench renders "$TMP" \
+  --detect-every 2 --out "$TMP/bench"
 mkdir -p "$TMP/empty_renders"
 expect 2 "no folder with video.mp4, keys.json and truth.json" -- "$VMOCAP" bench renders "$TMP/empty_renders" \
   --out "$TMP/bench" --variants planar-linear

@@ -8,6 +8,7 @@ bad_track "--detections: the detector's landmarks .* not with --init linear" \
 bad_track "--detector-model" --init detector --detector-model huge
 bad_track "--refine: not with --no-refine" --refine --no-refine
 bad_track "--detect-every" --init detector --detect-every 0
+bad_track "--detect-every: the detector's: not with --init linear" --init linear --detect-every 2
 if "$VMOCAP" synth --motion builtin:walk --out "$TMP/d" --frames 0:29 --size 160x120 >/dev/null 2>&1; then
   python3 - "$TMP/d" <<'PY'
 import json, sys
@@ -65,4 +66,7 @@ PY
     "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" --out "$TMP/d/every.json" \
     --detections "$TMP/d/det_every.json"
   expect_closer "every other frame detected, linear" every.json lin.json 1.5 5
+  expect 2 "--detect-every: runs the detector on every N-th frame: not with --detections" -- \
+    "$VMOCAP" track "$TMP/d/video.mp4" --keys "$TMP/d/keys.json" --out "$TMP/d/bad.json" \
+    --detections "$TMP/d/det_every.json" --detect-every 2
 fi

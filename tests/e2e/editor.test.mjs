@@ -51,6 +51,7 @@ async function depthButtonFlipsTheSide(page, info) {
     [...document.querySelectorAll('#depth-list button[data-guess="true"]')].map((b) => b.dataset.part));
   const result = await page.evaluate(() => fetch('/api/result').then((x) => x.json()));
   const entry = result.result.keyframe_depth.find((k) => k.frame === first);
+  assert.ok(entry.unsure.length > 0, `the side view's exact keys leave some side open: ${JSON.stringify(entry)}`);
   assert.deepEqual(marked, info.parts.filter((p) => entry.unsure.includes(p)), 'guesses marked');
   for (const p of marked) assert.notEqual(sides[p], 'none', `${p} is a guess with a side`);
   // The right forearm when the fit gave it a side, else the first part that has one.

@@ -142,7 +142,8 @@ struct KeyframeDepth {
   int frame = 0;
   std::array<std::optional<DepthHint>, kNumParts> depth;
   // Where the fit chose the side (not a hint): how much its other side would cost more (pixels
-  // squared, FittedKeyframe::depth_margin), and whether the side is a guess (DepthSideIsAGuess).
+  // squared; nullopt where it was not tried) and whether the side is a guess
+  // (FittedKeyframe::depth_margin, depth_guess).
   std::array<std::optional<double>, kNumParts> margin;
   std::array<bool, kNumParts> unsure{};
 };

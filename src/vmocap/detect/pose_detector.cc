@@ -348,7 +348,10 @@ void DetectOptions::Check() const {
 
 std::vector<int> DetectedFrames(const DetectOptions& options, int last) {
   std::vector<int> frames;
-  for (int f = options.first_frame; f <= last; f += options.every) frames.push_back(f);
+  for (int f = options.first_frame; f <= last; f += options.every) {
+    frames.push_back(f);
+    if (last - f < options.every) break;  // (f + every would pass last, or overflow)
+  }
   if (frames.empty() || frames.back() != last) frames.push_back(last);
   for (int f : options.also)
     if (f >= options.first_frame && f <= last) frames.push_back(f);

@@ -417,10 +417,7 @@ TrackResult MakeTrackResult(const std::string& video_name,
     // The depth side chosen per keyframe and part, for the editor's depth buttons.
     for (const FittedKeyframe& k : body.fit.keyframes) {
       if (k.frame >= motion.trajectory.first_frame && k.frame <= motion.trajectory.last_frame()) {
-        KeyframeDepth depth{k.frame, k.depth, k.depth_margin, {}};
-        for (int p = 0; p < kNumParts; ++p)
-          depth.unsure[p] = k.depth_margin[p] && DepthSideIsAGuess(*k.depth_margin[p], k.rms_px);
-        file.keyframe_depth.push_back(depth);
+        file.keyframe_depth.push_back({k.frame, k.depth, k.depth_margin, k.depth_guess});
       }
     }
   }

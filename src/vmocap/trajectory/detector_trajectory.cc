@@ -194,6 +194,10 @@ PoseResiduals LimitPrior(const DetectorTrajectoryOptions& options) {
 constexpr double kShiftMinScore = 0.5;
 constexpr double kShiftMaxFraction = 0.08;
 
+// The longest run of frames the detector was not run on whose frames keep a confidence (vmocap
+// track --detect-every up to 4); a longer gap is not measured and says so.
+constexpr int kMaxSureGap = 3;
+
 // A detector's hand tips are the knuckles (LandmarkObservation), not the model's tips.
 bool IsKnuckles(Landmark l) { return l == Landmark::kLHandTip || l == Landmark::kRHandTip; }
 
@@ -457,16 +461,20 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   for (const FittedKeyframe& kf : keyframes)
     if (kf.frame <= last_frame) fitted.at(kf.frame) = kf.pose;
   // A frame without a fit (not detected, or too few landmarks) between two fitted ones is posed
-  // between them; after the last fitted frame it keeps that pose. Where the detector was not run
-  // on the frame (DetectOptions::every) it is as sure as the less sure of the two.
+  // between them; after the last fitted frame it keeps that pose (confidence 0). A frame the
+  // detector was not run on (DetectOptions::every) is as sure as the less sure of the two, where
+  // the gap holds no frame of too few landmarks and is at most kMaxSureGap frames long; else 0.
   for (int a = 0, n = static_cast<int>(fitted_frame.size()); a < n;) {
     int b = a + 1;
     while (b < n && !fitted_frame[b]) ++b;
     if (b == n) break;
+    bool sure = b - a - 1 <= kMaxSureGap;
+    for (int f = a + 1; f < b; ++f) sure = sure && !detected[f];
     for (int f = a + 1; f < b; ++f) {
       fitted.poses[f] =
           InterpolatePoses(fitted.poses[a], fitted.poses[b], static_cast<double>(f - a) / (b - a));
-      if (!detected[f]) counts.confidence[f] = std::min(counts.confidence[a], counts.confidence[b]);
+      if (!detected[f])
+        counts.confidence[f] = sure ? std::min(counts.confidence[a], counts.confidence[b]) : 0;
     }
     a = b;
   }

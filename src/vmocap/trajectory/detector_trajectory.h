@@ -125,9 +125,10 @@ struct DetectorTrajectoryOptions {
 
 // What DetectorTrajectory did, for the user and the tests.
 struct DetectorTrajectoryStats {
-  int frames = 0;  // frames fitted: the trajectory's frames but the keyframes
+  int frames = 0;  // the trajectory's frames but the keyframes
   // Of them, those with a detection of too few usable landmarks, and those with none (the
-  // detector not run there): posed between the fitted frames on either side (held after the last).
+  // detector not run there): posed between the fitted frames on either side (after the last
+  // fitted frame: held at its pose). The others are fitted.
   int frames_held = 0;
   int frames_undetected = 0;
   int arm_swaps = 0;       // frames whose arms were taken with left and right swapped
@@ -139,8 +140,9 @@ struct DetectorTrajectoryStats {
   Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
   // Per trajectory frame, 0..1: how far the fitted model and the detector agree there, the mean
   // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2);
-  // 1 at keyframes, 0 where too few landmarks were detected, the less of its two fitted
-  // neighbours' where the detector was not run. What the keyframe suggestions rank frames by.
+  // 1 at keyframes, 0 where too few landmarks were detected or after the last fitted frame; where
+  // the detector was not run, the less of its two fitted neighbours' in a gap of up to 3 frames
+  // (0 in a longer one). What the keyframe suggestions rank frames by.
   std::vector<double> confidence;
   // Per trajectory frame: the landmarks the frame's fit used, on the model (sides relabelled,
   // outliers dropped; weight: the detector's score); empty at keyframes and held frames. What the

@@ -130,6 +130,24 @@ TEST(DetectorTrajectory, PosesTheFramesTheDetectorSkippedBetweenTheFittedOnes) {
   EXPECT_GT(held, 5);
   EXPECT_LT(interpolated, 0.6 * held);
   EXPECT_GT(stats.confidence[1], 0.5);
+
+  // A gap longer than 3 frames (frames 9-13 not detected), and one holding a frame of too few
+  // landmarks (19 not detected, 20 empty): posed between their fitted ends, but not measured.
+  DetectorScene gappy;
+  std::vector<LandmarkObservation> kept;
+  for (LandmarkObservation o : gappy.observations) {
+    if ((o.frame >= 9 && o.frame <= 13) || o.frame == 19) continue;
+    if (o.frame == 20) o.joints = {};
+    kept.push_back(o);
+  }
+  gappy.observations = kept;
+  const Trajectory g = gappy.Track({}, &stats);
+  EXPECT_EQ(stats.frames_undetected, 6);
+  EXPECT_EQ(stats.frames_held, 1);
+  for (int f : {9, 11, 13, 19, 20}) EXPECT_EQ(stats.confidence[f], 0) << f;
+  ExpectPose(g.at(11), InterpolatePoses(g.at(8), g.at(14), 0.5));
+  ExpectPose(g.at(19), InterpolatePoses(g.at(18), g.at(21), 1.0 / 3));
+  EXPECT_GT(stats.confidence[8], 0.5);
 }
 
 TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {

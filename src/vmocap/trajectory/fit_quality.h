@@ -50,7 +50,8 @@ FitQuality AssessFit(const KeyframeFit& fit, const KeysFile& keys, MotionMode mo
 std::string FitQualityLine(const FitQuality& quality);
 
 // The 3D fit's depth sides that are guesses (KeyframeDepth::unsure), for the user: "depth sides
-// ... frame 0: l_foot, r_forearm; frame 89: r_hand", or "" where there is none.
+// ... frame 0: r_forearm, l_foot; frame 89: r_hand" (parts in the model's order), or "" where
+// there is none.
 std::string DepthGuessesLine(const std::vector<KeyframeDepth>& keyframe_depth);
 
 }  // namespace vmocap

@@ -84,9 +84,12 @@ struct FittedKeyframe {
   std::array<std::optional<DepthHint>, kNumParts> depth;
   // 3D fit, where `depth` has a side the fit chose (not a hint): how much worse the keyframe's
   // cost (half the sum of squared residuals, pixels squared: the clicks, the joint limits and the
-  // priors) is with that part alone on its other side, an upper bound from a trial solve. Small
-  // where the clicks leave the side open (DepthSideIsAGuess).
+  // priors) is with that part alone on its other side, an upper bound from a trial solve before
+  // the fit's last joint solve; nullopt where the other side was not tried (the part within 0.15
+  // rad of the image plane, or excluded). And whether the side is a guess: untried, or
+  // DepthSideIsAGuess.
   std::array<std::optional<double>, kNumParts> depth_margin;
+  std::array<bool, kNumParts> depth_guess{};
 };
 
 // A segment within this angle of the image plane (radians) has no depth side worth showing.

@@ -479,8 +479,11 @@ KeyframeFit FitKeyframes3d(const KeysFile& keys,
                                          scale,
                                          &reprojection);
     kf.depth = DepthSides(model, kf.pose);
-    for (int p = 0; p < kNumParts; ++p)
-      if (kf.depth[p] && !keys.keyframes[i].depth[p]) kf.depth_margin[p] = margins[i][p];
+    for (int p = 0; p < kNumParts; ++p) {
+      if (!kf.depth[p] || keys.keyframes[i].depth[p]) continue;
+      kf.depth_margin[p] = margins[i][p];
+      kf.depth_guess[p] = !margins[i][p] || DepthSideIsAGuess(*margins[i][p], kf.rms_px);
+    }
     fit.keyframes.push_back(kf);
     sum_sq += reprojection.sum_sq_px2;
     total += reprojection.count;

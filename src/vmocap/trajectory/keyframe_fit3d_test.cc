@@ -245,18 +245,19 @@ void ExpectGuesses() {
       for (int p = 0; p < kNumParts; ++p) {
         const std::optional<DepthHint>& side = truth.keyframes[i].depth[p];
         if (!kf.depth[p] || !side) continue;
-        ASSERT_TRUE(kf.depth_margin[p]) << r.clip.name << " " << PartName(PartAt(p));
-        const bool guess = DepthSideIsAGuess(*kf.depth_margin[p], kf.rms_px);
+        const bool guess = kf.depth_guess[p];
+        EXPECT_EQ(guess, !kf.depth_margin[p] || DepthSideIsAGuess(*kf.depth_margin[p], kf.rms_px));
         wrong += *kf.depth[p] != *side;
         guesses += guess;
         sure += !guess;
         EXPECT_TRUE(guess || *kf.depth[p] == *side)
             << r.clip.name << " frame " << kf.frame << " " << PartName(PartAt(p)) << ": margin "
-            << *kf.depth_margin[p] << " px^2";
+            << kf.depth_margin[p].value_or(-1) << " px^2";
       }
       for (int p = 0; p < kNumParts; ++p) {
         if (truth.keyframes[i].depth[p]) {
           EXPECT_FALSE(r.hinted.keyframes[i].depth_margin[p]);
+          EXPECT_FALSE(r.hinted.keyframes[i].depth_guess[p]);
         }
       }
     }
