@@ -54,6 +54,8 @@ async function depthButtonFlipsTheSide(page, info) {
   assert.ok(entry.unsure.length > 0, `the side view's exact keys leave some side open: ${JSON.stringify(entry)}`);
   assert.deepEqual(marked, info.parts.filter((p) => entry.unsure.includes(p)), 'guesses marked');
   for (const p of marked) assert.notEqual(sides[p], 'none', `${p} is a guess with a side`);
+  assert.equal(await page.locator(byTestId(`keyframe-${first}`)).getAttribute('data-guesses'),
+               String(entry.unsure.length), 'the keyframe list counts the guesses');
   // The right forearm when the fit gave it a side, else the first part that has one.
   const part = sides.r_forearm !== 'none' ? 'r_forearm' : Object.keys(sides).find((p) => sides[p] !== 'none');
   assert.ok(part, `some part leaves the image plane: ${JSON.stringify(sides)}`);

@@ -30,12 +30,13 @@ function renderFramePanel(state) {
     : 'Drag a handle (or press K) to make this frame a keyframe, starting from the current trajectory.';
 }
 
-// The keyframe list and the timeline's ticks: rebuilt when the keyframes change; a frame step only moves
-// the "current" highlight.
+// The keyframe list and the timeline's ticks: rebuilt when the keyframes or the result change (a
+// keyframe says how many of its depth sides the last 3D track guessed); a frame step only moves the
+// "current" highlight.
 function renderKeyframeList(state, changed, actions) {
   const list = $('keyframe-list');
   const ticks = $('key-ticks');
-  if (changed.has(Topic.KEYS)) {
+  if (changed.has(Topic.KEYS) || changed.has(Topic.RESULT)) {
     list.textContent = '';
     const keys = sortedKeyframes(state.keyframes);
     $('keyframe-count').textContent = keys.length;
@@ -50,7 +51,10 @@ function renderKeyframeList(state, changed, actions) {
       li.dataset.testid = `keyframe-${frame}`;
       li.dataset.frame = frame;
       const placed = Object.keys(state.keyframes.get(frame)).length;
-      li.innerHTML = `<span class="k-frame">#${frame}</span><span class="k-info">${(frame / state.info.fps).toFixed(2)} s · ${placed}/20</span>`;
+      const guesses = (state.resultGuesses && state.resultGuesses.get(frame)) || new Set();
+      li.dataset.guesses = String(guesses.size);
+      li.innerHTML = `<span class="k-frame">#${frame}</span><span class="k-info">${(frame / state.info.fps).toFixed(2)} s · ${placed}/20${guesses.size ? ` · ${guesses.size} ?` : ''}</span>`;
+      if (guesses.size) li.title = `${guesses.size} depth sides here are guesses of the fit (marked ? in the Depth panel)`;
       const del = document.createElement('button');
       del.className = 'btn small danger';
       del.textContent = 'Delete';
@@ -174,7 +178,7 @@ export function installPanels(store, actions) {
   store.subscribe('transport', [Topic.FRAME], renderTransport);
   store.subscribe('play-button', [Topic.PLAY], renderPlayButton);
   store.subscribe('frame-panel', [Topic.FRAME, Topic.KEYS], renderFramePanel);
-  store.subscribe('keyframe-list', [Topic.FRAME, Topic.KEYS], (s, changed) => renderKeyframeList(s, changed, actions));
+  store.subscribe('keyframe-list', [Topic.FRAME, Topic.KEYS, Topic.RESULT], (s, changed) => renderKeyframeList(s, changed, actions));
   store.subscribe('landmark-list', [Topic.FRAME, Topic.KEYS, Topic.SELECTED], (s) => renderLandmarkList(s, actions));
   store.subscribe('part-list', [Topic.EXCLUDE], (s) => renderPartList(s, actions));
   store.subscribe('save-state', [Topic.SAVE], renderSaveState);
