@@ -4,22 +4,18 @@ import assert from 'node:assert/strict';
 import {test} from 'node:test';
 
 import {autoPoseMessage} from '../../web/js/auto_pose.js';
-import {depthGuesses, depthSides, flippedHint} from '../../web/js/depth.js';
+import {flippedHint, keyframeDepth} from '../../web/js/depth.js';
 
-test('keyframe_depth becomes a map by frame; a planar result has none', () => {
-  const sides = depthSides({keyframe_depth: [{frame: 0, depth: {r_forearm: 'away'}}, {frame: 9, depth: {}}]});
-  assert.deepEqual([...sides.keys()], [0, 9]);
-  assert.deepEqual(sides.get(0), {r_forearm: 'away'});
-  assert.equal(depthSides({frames: []}).size, 0);
-  assert.equal(depthSides(null).size, 0);
-});
-
-test('keyframe_depth\'s unsure parts become a set by frame; none where a result has none', () => {
-  const guesses = depthGuesses({keyframe_depth: [{frame: 0, depth: {r_forearm: 'away', waist: 'toward'},
+test('keyframe_depth becomes a map by frame of the sides and the guesses; a planar result has none', () => {
+  const depth = keyframeDepth({keyframe_depth: [{frame: 0, depth: {r_forearm: 'away', waist: 'toward'},
     margin: {r_forearm: 0.12, waist: 250}, unsure: ['r_forearm']}, {frame: 9, depth: {}}]});
-  assert.deepEqual([...guesses.get(0)], ['r_forearm']);
-  assert.equal(guesses.get(9).size, 0);
-  assert.equal(depthGuesses(null).size, 0);
+  assert.deepEqual([...depth.keys()], [0, 9]);
+  assert.deepEqual(depth.get(0).sides, {r_forearm: 'away', waist: 'toward'});
+  assert.deepEqual([...depth.get(0).guesses], ['r_forearm']);
+  assert.deepEqual(depth.get(9).sides, {});
+  assert.equal(depth.get(9).guesses.size, 0);  // a file written before `unsure`
+  assert.equal(keyframeDepth({frames: []}).size, 0);
+  assert.equal(keyframeDepth(null).size, 0);
 });
 
 test('a click flips the hint, else the fit\'s choice; a segment in the plane goes toward', () => {

@@ -7,19 +7,14 @@ import {$} from './dom.js';
 import {pretty} from './geometry.js';
 import {Topic} from './state.js';
 
-// result.json's keyframe_depth as a Map frame -> {part: "toward" | "away"} (empty for a planar result).
-export function depthSides(result) {
-  const sides = new Map();
-  for (const k of (result && result.keyframe_depth) || []) sides.set(k.frame, {...k.depth});
-  return sides;
-}
-
-// result.json's keyframe_depth guesses as a Map frame -> Set of the parts whose side the fit calls a
-// guess (`unsure`: the other side fits the keys nearly as well).
-export function depthGuesses(result) {
-  const guesses = new Map();
-  for (const k of (result && result.keyframe_depth) || []) guesses.set(k.frame, new Set(k.unsure || []));
-  return guesses;
+// result.json's keyframe_depth as a Map frame -> {sides: {part: "toward" | "away"}, guesses: Set of the
+// parts whose side the fit calls a guess (`unsure`: the other side fits the keys nearly as well)};
+// empty for a planar result.
+export function keyframeDepth(result) {
+  const depth = new Map();
+  for (const k of (result && result.keyframe_depth) || [])
+    depth.set(k.frame, {sides: {...k.depth}, guesses: new Set(k.unsure || [])});
+  return depth;
 }
 
 // The hint a click sets: the other side of the one the user hinted, else of the one the fit chose;
@@ -35,7 +30,8 @@ const ARROW = {toward: '↙ toward', away: '↗ away'};
 function renderDepthPanel(state, onFlip) {
   const list = $('depth-list');
   const note = $('depth-note');
-  const sides = state.resultDepth && state.resultDepth.get(state.frame);
+  const entry = state.resultDepth && state.resultDepth.get(state.frame);
+  const sides = entry && entry.sides;
   const isKey = state.keyframes.has(state.frame);
   list.dataset.run = String(state.resultRun);
   if (!isKey || !sides) {
@@ -58,11 +54,10 @@ function renderDepthPanel(state, onFlip) {
     }
   }
   const hints = state.depth.get(state.frame) || {};
-  const guesses = (state.resultGuesses && state.resultGuesses.get(state.frame)) || new Set();
   for (const b of list.children) {
     const part = b.dataset.part;
     const side = sides[part] || 'none';
-    const guess = !hints[part] && guesses.has(part);
+    const guess = !hints[part] && entry.guesses.has(part);
     b.dataset.side = side;
     b.dataset.hinted = String(!!hints[part]);
     b.dataset.guess = String(guess);
@@ -81,7 +76,8 @@ export function installDepthPanel(store, actions, track) {
   const onFlip = (part) => {
     const frame = state.frame;
     if (!state.keyframes.has(frame) || state.tracking) return;
-    const sides = (state.resultDepth && state.resultDepth.get(frame)) || {};
+    const entry = state.resultDepth && state.resultDepth.get(frame);
+    const sides = (entry && entry.sides) || {};
     const hints = {...(state.depth.get(frame) || {})};
     hints[part] = flippedHint(sides[part], hints[part]);
     state.depth.set(frame, hints);

@@ -51,7 +51,8 @@ function renderKeyframeList(state, changed, actions) {
       li.dataset.testid = `keyframe-${frame}`;
       li.dataset.frame = frame;
       const placed = Object.keys(state.keyframes.get(frame)).length;
-      const guesses = (state.resultGuesses && state.resultGuesses.get(frame)) || new Set();
+      const depth = state.resultDepth && state.resultDepth.get(frame);
+      const guesses = depth ? depth.guesses : new Set();
       li.dataset.guesses = String(guesses.size);
       li.innerHTML = `<span class="k-frame">#${frame}</span><span class="k-info">${(frame / state.info.fps).toFixed(2)} s · ${placed}/20${guesses.size ? ` · ${guesses.size} ?` : ''}</span>`;
       if (guesses.size) li.title = `${guesses.size} depth sides here are guesses of the fit (marked ? in the Depth panel)`;

@@ -40,8 +40,7 @@ export function createEditorState() {
     tracking: false,
     trackStatus: null,     // the last /api/track answer
     trackMode: '3d',       // planar | 3d: how Track runs (`vmocap track --mode`; 3d its default)
-    resultDepth: new Map(),  // frame -> {part: "toward" | "away"}: the last 3D result's keyframe_depth
-    resultGuesses: new Map(),  // frame -> Set of parts: the sides the fit calls guesses (unsure)
+    resultDepth: new Map(),  // frame -> {sides, guesses}: the last 3D result's keyframe_depth (depth.js)
   };
 }
 

@@ -2,7 +2,7 @@
 // progress bar, and loading the result when it is done.
 
 import {getResult, getTrack, postTrack} from './api.js';
-import {depthGuesses, depthSides} from './depth.js';
+import {keyframeDepth} from './depth.js';
 import {$, toast} from './dom.js';
 import {Topic} from './state.js';
 
@@ -96,8 +96,7 @@ export class TrackJob {
     for (const f of r.result.frames) state.result.set(f.frame, f);
     state.resultRun = r.run;
     state.suggested = r.suggested || [];
-    state.resultDepth = depthSides(r.result);
-    state.resultGuesses = depthGuesses(r.result);
+    state.resultDepth = keyframeDepth(r.result);
     state.hasBvh = r.has_bvh;
     this.store.notify(Topic.RESULT);
   }

@@ -146,14 +146,14 @@ constexpr std::pair<Landmark, Landmark> kDepthSegments[] = {
     {Landmark::kLShoulder, Landmark::kRShoulder},
     {Landmark::kLHip, Landmark::kRHip}};
 
-// The depth targets of `joints` for a body posed as `kinematics`: each segment's end behind its
-// start by the model's length times the detector's 3D direction's depth component, weighted by
-// depth_weight, the camera's pixels per metre at the body and the lower of the two scores.
 // A detected landmark the fit uses: scored above 0 (not NaN) and at least min_score.
 bool Usable(const std::optional<ObservedLandmark>& j, const DetectorTrajectoryOptions& options) {
   return j && j->score > 0 && j->score >= options.min_score;
 }
 
+// The depth targets of `joints` for a body posed as `kinematics`: each segment's end behind its
+// start by the model's length times the detector's 3D direction's depth component, weighted by
+// depth_weight, the camera's pixels per metre at the body and the lower of the two scores.
 std::vector<DepthTarget> DepthTargets(const BodyModel& model,
                                       const PinholeCamera& camera,
                                       const BodyKinematics& kinematics,
