@@ -261,6 +261,9 @@ void SetupTrack(CLI::App& app) {
     if (const std::string guesses = DepthGuessesLine(result.motion.keyframe_depth);
         !guesses.empty())
       std::cerr << "vmocap track: " << guesses << "\n";
+    if (const std::string doubts = SideDoubtsLine(result.motion.keyframe_side_doubts);
+        !doubts.empty())
+      std::cerr << "vmocap track: " << doubts << "\n";
     if (const auto& d = result.detector) {
       char shift[80] = "not shifted to the keyframes";
       if (d->shifted) {

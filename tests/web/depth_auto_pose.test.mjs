@@ -4,7 +4,7 @@ import assert from 'node:assert/strict';
 import {test} from 'node:test';
 
 import {autoPoseMessage} from '../../web/js/auto_pose.js';
-import {flippedHint, keyframeDepth} from '../../web/js/depth.js';
+import {flippedHint, keyframeDepth, keyframeSideDoubts} from '../../web/js/depth.js';
 
 test('keyframe_depth becomes a map by frame of the sides and the guesses; a planar result has none', () => {
   const depth = keyframeDepth({keyframe_depth: [{frame: 0, depth: {r_forearm: 'away', waist: 'toward'},
@@ -16,6 +16,15 @@ test('keyframe_depth becomes a map by frame of the sides and the guesses; a plan
   assert.equal(depth.get(9).guesses.size, 0);  // a file written before `unsure`
   assert.equal(keyframeDepth({frames: []}).size, 0);
   assert.equal(keyframeDepth(null).size, 0);
+});
+
+test('keyframe_side_doubts becomes a map by frame of the doubtful limb pairs; none without the field', () => {
+  const doubts = keyframeSideDoubts({keyframe_side_doubts: [
+    {frame: 0, limb: 'arms', keyed_px: 113.2, swapped_px: 43.6}, {frame: 0, limb: 'legs', keyed_px: 98, swapped_px: 23},
+    {frame: 75, limb: 'legs', keyed_px: 107, swapped_px: 24}]});
+  assert.deepEqual([...doubts.entries()], [[0, ['arms', 'legs']], [75, ['legs']]]);
+  assert.equal(keyframeSideDoubts({frames: []}).size, 0);
+  assert.equal(keyframeSideDoubts(null).size, 0);
 });
 
 test('a click flips the hint, else the fit\'s choice; a segment in the plane goes toward', () => {

@@ -17,6 +17,15 @@ export function keyframeDepth(result) {
   return depth;
 }
 
+// result.json's keyframe_side_doubts as a Map frame -> the limb pairs ("arms", "legs") the detector sees
+// the other way round there: the keys' left and right likely mixed up (docs/FORMATS.md).
+export function keyframeSideDoubts(result) {
+  const doubts = new Map();
+  for (const d of (result && result.keyframe_side_doubts) || [])
+    doubts.set(d.frame, [...(doubts.get(d.frame) || []), d.limb]);
+  return doubts;
+}
+
 // The hint a click sets: the other side of the one the user hinted, else of the one the fit chose;
 // "toward" where the segment lies in the image plane (no side chosen).
 export function flippedHint(chosen, hint) {

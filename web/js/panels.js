@@ -54,8 +54,13 @@ function renderKeyframeList(state, changed, actions) {
       const depth = state.resultDepth && state.resultDepth.get(frame);
       const guesses = depth ? depth.guesses : new Set();
       li.dataset.guesses = String(guesses.size);
-      li.innerHTML = `<span class="k-frame">#${frame}</span><span class="k-info">${(frame / state.info.fps).toFixed(2)} s · ${placed}/20${guesses.size ? ` · ${guesses.size} ?` : ''}</span>`;
-      if (guesses.size) li.title = `${guesses.size} depth sides here are guesses of the fit (marked ? in the Depth panel)`;
+      const doubts = (state.resultSideDoubts && state.resultSideDoubts.get(frame)) || [];
+      li.dataset.sideDoubts = doubts.join(' ');
+      li.innerHTML = `<span class="k-frame">#${frame}</span><span class="k-info">${(frame / state.info.fps).toFixed(2)} s · ${placed}/20${guesses.size ? ` · ${guesses.size} ?` : ''}${doubts.length ? ' · L/R?' : ''}</span>`;
+      const notes = [];
+      if (guesses.size) notes.push(`${guesses.size} depth sides here are guesses of the fit (marked ? in the Depth panel)`);
+      if (doubts.length) notes.push(`the detector sees the ${doubts.join(' and ')} here the other way round: check their left and right labels`);
+      if (notes.length) li.title = notes.join('; ');
       const del = document.createElement('button');
       del.className = 'btn small danger';
       del.textContent = 'Delete';

@@ -41,6 +41,7 @@ export function createEditorState() {
     trackStatus: null,     // the last /api/track answer
     trackMode: '3d',       // planar | 3d: how Track runs (`vmocap track --mode`; 3d its default)
     resultDepth: new Map(),  // frame -> {sides, guesses}: the last 3D result's keyframe_depth (depth.js)
+    resultSideDoubts: new Map(),  // frame -> ["arms", "legs"]: the last result's keyframe_side_doubts
   };
 }
 

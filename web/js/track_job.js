@@ -2,7 +2,7 @@
 // progress bar, and loading the result when it is done.
 
 import {getResult, getTrack, postTrack} from './api.js';
-import {keyframeDepth} from './depth.js';
+import {keyframeDepth, keyframeSideDoubts} from './depth.js';
 import {$, toast} from './dom.js';
 import {Topic} from './state.js';
 
@@ -97,6 +97,7 @@ export class TrackJob {
     state.resultRun = r.run;
     state.suggested = r.suggested || [];
     state.resultDepth = keyframeDepth(r.result);
+    state.resultSideDoubts = keyframeSideDoubts(r.result);
     state.hasBvh = r.has_bvh;
     this.store.notify(Topic.RESULT);
   }

@@ -575,6 +575,12 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     }
     j["keyframe_depth"] = keyframes;
   }
+  for (const KeyframeSideDoubt& d : motion.keyframe_side_doubts) {
+    j["keyframe_side_doubts"].push_back({{"frame", d.frame},
+                                         {"limb", d.legs ? "legs" : "arms"},
+                                         {"keyed_px", std::round(10 * d.keyed_px) / 10},
+                                         {"swapped_px", std::round(10 * d.swapped_px) / 10}});
+  }
   std::string text = j.dump(1) + "\n";
   if (frames_text.empty()) return text;
   // The one unescaped top-level "frames" key (a string's quotes are escaped): its [] becomes the

@@ -148,6 +148,15 @@ struct KeyframeDepth {
   std::array<bool, kNumParts> unsure{};
 };
 
+// [vmocap] result.json's "keyframe_side_doubts": a keyframe's arms or legs that the detector, in
+// the keyframe's own frame, labels the other way round (trajectory/detector_trajectory.h).
+struct KeyframeSideDoubt {
+  int frame = 0;
+  bool legs = false;      // the knees, ankles and toes; else the elbows and wrists
+  double keyed_px = 0;    // mean distance of the keyed landmarks from the detector's, as labelled
+  double swapped_px = 0;  // the same from the detector's landmarks of the other side
+};
+
 // result.json or truth.json.
 struct MotionFile {
   int version = 1;
@@ -164,6 +173,9 @@ struct MotionFile {
   // [vmocap] --mode 3d: the fit's depth sides per keyframe, in frame order; written when not empty,
   // not read.
   std::vector<KeyframeDepth> keyframe_depth;
+  // [vmocap] detector trajectories: the keyframes' doubtful sides, in frame order (arms before
+  // legs); written when not empty, not read.
+  std::vector<KeyframeSideDoubt> keyframe_side_doubts;
 };
 
 // Returns the motion in `path`. 2D: "joints" (all 20 landmarks required) or, in the truth layout,

@@ -306,6 +306,19 @@ TEST_F(MotionFilesTest, KeyframeDepthCarriesTheMarginsAndTheGuesses) {
               "margin": {"r_forearm": 0.12, "waist": 250.0}, "unsure": ["r_forearm"]}])"));
 }
 
+// keyframe_side_doubts: per doubtful limb pair, its frame and the two distances to 0.1 px; left
+// out when there is none.
+TEST_F(MotionFilesTest, KeyframeSideDoubtsNameTheLimbAndTheDistances) {
+  MotionFile m;
+  m.frames = {MotionFrame{}};
+  EXPECT_FALSE(nlohmann::json::parse(MotionToJson(m)).contains("keyframe_side_doubts"));
+  m.keyframe_side_doubts = {{0, true, 98.04, 23.46}, {14, false, 84.0, 20.0}};
+  const nlohmann::json j = nlohmann::json::parse(MotionToJson(m));
+  EXPECT_EQ(j.at("keyframe_side_doubts"), nlohmann::json::parse(R"([
+              {"frame": 0, "limb": "legs", "keyed_px": 98.0, "swapped_px": 23.5},
+              {"frame": 14, "limb": "arms", "keyed_px": 84.0, "swapped_px": 20.0}])"));
+}
+
 TEST_F(MotionFilesTest, BadWorldFieldsNameTheField) {
   const std::string frame = R"({"frame": 0, "joints": {}})";
   auto error = [&](const std::string& extra_top, const std::string& extra_frame) {

@@ -24,6 +24,7 @@
 #include "vmocap/body/motion.h"
 #include "vmocap/core/camera.h"
 #include "vmocap/core/landmarks.h"
+#include "vmocap/core/motion_files.h"
 #include "vmocap/ik/dls_ik.h"
 #include "vmocap/trajectory/joint_limits.h"
 #include "vmocap/trajectory/keyframe_fit.h"
@@ -148,6 +149,12 @@ struct DetectorTrajectoryStats {
   // outliers dropped; weight: the detector's score); empty at keyframes and held frames. What the
   // refinement can pull toward (RefineTrajectory's observations).
   std::vector<std::vector<PixelTarget>> targets;
+  // The keyframes whose keyed elbows and wrists (knees, ankles, toes) the detector, in the
+  // keyframe's own frame, sees on the other side: mirrored, they lie within half their distance as
+  // labelled, and that distance is over 5% of the body's height. Clicking a side view, a user
+  // easily mixes up the far and near limb; the keyframe stays as keyed (the user's pin is exact)
+  // and the frames after it follow the keys' labelling, so the user is told to check it.
+  std::vector<KeyframeSideDoubt> side_doubts;
 };
 
 // Returns the trajectory for frames keyframes.front().frame .. last_frame of `model` seen by

@@ -99,4 +99,27 @@ std::string DepthGuessesLine(const std::vector<KeyframeDepth>& keyframe_depth) {
          frames;
 }
 
+std::string SideDoubtsLine(const std::vector<KeyframeSideDoubt>& doubts) {
+  std::string frames;
+  for (size_t i = 0; i < doubts.size(); ++i) {
+    const KeyframeSideDoubt& d = doubts[i];
+    const bool same_frame = i > 0 && doubts[i - 1].frame == d.frame;
+    char limb[96];
+    std::snprintf(limb,
+                  sizeof limb,
+                  "%s (%.0f px from its landmarks as labelled, %.0f px swapped)",
+                  d.legs ? "legs" : "arms",
+                  d.keyed_px,
+                  d.swapped_px);
+    frames += same_frame
+                  ? ", "
+                  : (frames.empty() ? "frame " : "; frame ") + std::to_string(d.frame) + ": ";
+    frames += limb;
+  }
+  if (frames.empty()) return "";
+  return "keyframes whose left and right the detector sees the other way round (check the keys' "
+         "labels in vmocap edit; the frames up to the next keyframe follow the keys): " +
+         frames;
+}
+
 }  // namespace vmocap

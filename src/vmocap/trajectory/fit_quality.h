@@ -54,4 +54,8 @@ std::string FitQualityLine(const FitQuality& quality);
 // there is none.
 std::string DepthGuessesLine(const std::vector<KeyframeDepth>& keyframe_depth);
 
+// The `vmocap track` line naming the keyframes whose arms or legs the detector sees the other way
+// round (result.json's keyframe_side_doubts); empty when none is.
+std::string SideDoubtsLine(const std::vector<KeyframeSideDoubt>& doubts);
+
 }  // namespace vmocap

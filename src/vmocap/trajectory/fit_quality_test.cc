@@ -76,6 +76,17 @@ TEST(DepthGuessesLine, NamesEachKeyframesGuessesAndNothingWhereThereAreNone) {
   EXPECT_EQ(DepthGuessesLine({}), "");
 }
 
+TEST(SideDoubtsLine, GroupsEachKeyframesLimbsAndIsEmptyWithoutDoubts) {
+  const std::string line =
+      SideDoubtsLine({{0, false, 113.2, 43.6}, {0, true, 98, 23}, {75, true, 107, 24}});
+  EXPECT_NE(line.find("follow the keys): frame 0: arms (113 px from its landmarks as labelled, 44 "
+                      "px swapped), legs (98 px from its landmarks as labelled, 23 px swapped); "
+                      "frame 75: legs (107"),
+            std::string::npos)
+      << line;
+  EXPECT_EQ(SideDoubtsLine({}), "");
+}
+
 TEST(DepthSideIsAGuess, BelowTwiceTheClicksSquaredSpreadAtLeastAPixel) {
   EXPECT_TRUE(DepthSideIsAGuess(1.9, 0.1));  // exact keys: within 2 px^2
   EXPECT_FALSE(DepthSideIsAGuess(2.1, 0.1));
