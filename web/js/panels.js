@@ -56,7 +56,7 @@ function renderKeyframeList(state, changed, actions) {
       li.dataset.guesses = String(guesses.size);
       const doubts = (state.resultSideDoubts && state.resultSideDoubts.get(frame)) || [];
       li.dataset.sideDoubts = doubts.join(' ');
-      li.innerHTML = `<span class="k-frame">#${frame}</span><span class="k-info">${(frame / state.info.fps).toFixed(2)} s · ${placed}/20${guesses.size ? ` · ${guesses.size} ?` : ''}${doubts.length ? ' · L/R?' : ''}</span>`;
+      li.innerHTML = `<span class="k-frame">#${frame}</span><span class="k-info">${(frame / state.info.fps).toFixed(2)} s · ${placed}/20${guesses.size ? ` · ${guesses.size} ?` : ''}${doubts.length ? ' · <span class="k-warn">L/R?</span>' : ''}</span>`;
       const notes = [];
       if (guesses.size) notes.push(`${guesses.size} depth sides here are guesses of the fit (marked ? in the Depth panel)`);
       if (doubts.length) notes.push(`the detector sees the ${doubts.join(' and ')} here the other way round: check their left and right labels`);
