@@ -127,6 +127,36 @@ std::vector<LandmarkObservation> BackgroundDetection::Get() {
   return ObservationsOf(detections, source_.path.string(), reader);
 }
 
+DetectionKey KeyOfDetection(const VideoSource& source,
+                            const DetectOptions& options,
+                            int video_last_frame) {
+  DetectionKey key;
+  key.video = std::filesystem::absolute(source.path).lexically_normal();
+  key.fps = source.fps;
+  std::error_code ec;  // a folder of images, or a file gone: keyed by its path alone
+  if (std::filesystem::is_regular_file(source.path, ec)) {
+    key.bytes = std::filesystem::file_size(source.path, ec);
+    key.modified = std::filesystem::last_write_time(source.path, ec);
+  }
+  key.frames =
+      DetectedFrames(options, options.last_frame < 0 ? video_last_frame : options.last_frame);
+  key.model = options.model;
+  key.max_side = options.max_side;
+  return key;
+}
+
+std::optional<std::vector<LandmarkObservation>> DetectionMemo::Find(const DetectionKey& key) const {
+  std::lock_guard lock(mutex_);
+  if (key_ && *key_ == key) return observations_;
+  return std::nullopt;
+}
+
+void DetectionMemo::Keep(DetectionKey key, std::vector<LandmarkObservation> observations) {
+  std::lock_guard lock(mutex_);
+  key_ = std::move(key);
+  observations_ = std::move(observations);
+}
+
 InitialTrajectoryKind AutoInitialTrajectory(const std::string& prefix) {
   try {
     DetectorInstall::Default().Check();

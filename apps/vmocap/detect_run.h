@@ -2,7 +2,10 @@
 // cleanly), and its detections as the track job's input.
 #pragma once
 
+#include <filesystem>
 #include <future>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +48,40 @@ class BackgroundDetection {
   VideoSource source_;
   DetectTiming timing_;
   std::future<DetectionsFile> running_;
+};
+
+// What a detector run's landmarks depend on: the video file (its path, size and modification
+// time), the frames detected (MediaPipe's video mode tracks the person through exactly these), the
+// model and the size the frames are given at.
+struct DetectionKey {
+  std::filesystem::path video;
+  double fps = 0;
+  std::uintmax_t bytes = 0;
+  std::filesystem::file_time_type modified;
+  std::vector<int> frames;
+  PoseModel model = PoseModel::kFull;
+  int max_side = 0;
+  bool operator==(const DetectionKey&) const = default;
+};
+// The key of detecting `options`' frames of `source`, whose last frame is `video_last_frame`.
+DetectionKey KeyOfDetection(const VideoSource& source,
+                            const DetectOptions& options,
+                            int video_last_frame);
+
+// The last detector run's landmarks, kept between vmocap edit's Track runs: a re-track after a
+// depth flip or a moved landmark detects the same frames and need not start chromium again (the
+// result is the same as with a new run). Thread-safe.
+class DetectionMemo {
+ public:
+  // The kept landmarks when they are of `key`.
+  std::optional<std::vector<LandmarkObservation>> Find(const DetectionKey& key) const;
+  // Keeps `observations` as `key`'s, in place of what was kept.
+  void Keep(DetectionKey key, std::vector<LandmarkObservation> observations);
+
+ private:
+  mutable std::mutex mutex_;
+  std::optional<DetectionKey> key_;
+  std::vector<LandmarkObservation> observations_;
 };
 
 // The default initial trajectory (`--init auto`): the detector where it is installed

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <thread>
 
@@ -26,10 +27,13 @@ namespace fs = std::filesystem;
 // Tracks as `vmocap track` does by default (its --init auto: `init`, the detector where it is
 // installed, run while the keyframes are fitted and not refined; else template-ik + refine), in
 // planar or 3D motion as the page asks, and exports the BVH and glTF from the same result.
+// The detector runs only where the last Track's frames differ (`memo`): a re-track after a depth
+// flip or a moved landmark reuses its landmarks.
 editor::TrackOutput TrackWithPipeline(const VideoSource& video,
                                       const KeysFile& keys,
                                       const editor::TrackSettings& settings,
                                       InitialTrajectoryKind init,
+                                      DetectionMemo& memo,
                                       const TrackProgress& progress) {
   TrackOptions options;
   options.mode = settings.mode;
@@ -37,8 +41,19 @@ editor::TrackOutput TrackWithPipeline(const VideoSource& video,
   std::optional<BackgroundDetection> detecting;
   if (init == InitialTrajectoryKind::kDetector && !keys.keyframes.empty()) {
     options.refine = false;
-    detecting.emplace(video, TrackDetectOptions(keys), "vmocap edit");
-    options.detections_later = [&detecting] { return detecting->Get(); };
+    const DetectOptions detect = TrackDetectOptions(keys);
+    DetectionKey key = KeyOfDetection(video, detect, VideoReader(video).num_frames() - 1);
+    if (std::optional<std::vector<LandmarkObservation>> kept = memo.Find(key)) {
+      std::fprintf(stderr, "vmocap edit: the detector's landmarks of the last Track reused\n");
+      options.detections = std::move(*kept);
+    } else {
+      detecting.emplace(video, detect, "vmocap edit");
+      options.detections_later = [&detecting, &memo, key = std::move(key)] {
+        std::vector<LandmarkObservation> observations = detecting->Get();
+        memo.Keep(key, observations);
+        return observations;
+      };
+    }
   }
   const TrackResult result = RunTrack(video, keys, "keys (editor)", options, progress);
   editor::TrackOutput output;
@@ -105,14 +120,15 @@ void SetupEdit(CLI::App& app) {
     options.port = args->port;
     const double fps = args->fps;
     const InitialTrajectoryKind init = AutoInitialTrajectory("vmocap edit");
-    editor::EditorServer server(options,
-                                [fps, init](const fs::path& video,
-                                            const KeysFile& keys,
-                                            const editor::TrackSettings& settings,
-                                            const TrackProgress& progress) {
-                                  return TrackWithPipeline(
-                                      VideoSource(video, fps), keys, settings, init, progress);
-                                });
+    auto memo = std::make_shared<DetectionMemo>();
+    editor::EditorServer server(
+        options,
+        [fps, init, memo](const fs::path& video,
+                          const KeysFile& keys,
+                          const editor::TrackSettings& settings,
+                          const TrackProgress& progress) {
+          return TrackWithPipeline(VideoSource(video, fps), keys, settings, init, *memo, progress);
+        });
     std::printf("vmocap edit: serving %s\n", server.url().c_str());
     std::printf("vmocap edit: saving keyframes to %s (%s; --keys chooses) - Ctrl-C to stop\n",
                 fs::absolute(keys).lexically_normal().c_str(),
