@@ -192,6 +192,21 @@ try {
 
   await page.screenshot({ path: path.join(shots, 'editor.png') });
 
+  // Swap L/R arms exchanges the keyframe's elbows, wrists and hand tips and nothing else; twice, back.
+  const circles = () => page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#overlay circle[data-testid^="landmark-"]')]
+    .map((c) => [c.dataset.testid.slice('landmark-'.length), [Number(c.getAttribute('cx')), Number(c.getAttribute('cy'))]])));
+  const unswapped = await circles();
+  assert.equal(await page.locator(byTestId('swap-arms')).isDisabled(), false, 'swap enabled at a keyframe');
+  await page.locator(byTestId('swap-arms')).click();
+  const swapped = await circles();
+  for (const [name, p] of Object.entries(unswapped)) {
+    const arm = /^[lr]_(elbow|wrist|hand_tip)$/.test(name);
+    const other = arm ? (name[0] === 'l' ? 'r' : 'l') + name.slice(1) : name;
+    assert.deepEqual(swapped[other], p, `${name} after Swap L/R arms`);
+  }
+  await page.locator(byTestId('swap-arms')).click();
+  assert.deepEqual(await circles(), unswapped, 'swapped back');
+
   // Save: keys.json on disk has the keyframe with the dragged wrist; the previous file is kept as .bak.
   const hadFile = fs.existsSync(keysPath);
   await page.locator(byTestId('save')).click();

@@ -2,7 +2,7 @@
 import assert from 'node:assert/strict';
 import {test} from 'node:test';
 
-import {adjacentKeyframe, clampFrame, copyJoints, sortedKeyframes, trajectoryAt} from '../../web/js/trajectory.js';
+import {adjacentKeyframe, clampFrame, copyJoints, sortedKeyframes, swapSides, trajectoryAt} from '../../web/js/trajectory.js';
 
 const info = {landmarks: ['head', 'neck', 'l_wrist'], default_joints: {head: [1, 2], neck: [3, 4], l_wrist: [5, 6]}};
 const stateWith = (keyframes, result = null) => ({info, keyframes: new Map(keyframes), result: result && new Map(result)});
@@ -84,4 +84,17 @@ test('copyJoints copies the arrays', () => {
   assert.deepEqual(copy, joints);
   copy.head[0] = 5;
   assert.equal(joints.head[0], 1);
+});
+
+test('swapping a keyframe\'s sides exchanges the limb pair\'s far joints only, one-sided ones too', () => {
+  const joints = {l_shoulder: [1, 1], r_shoulder: [2, 1], l_elbow: [1, 2], r_elbow: [2, 2], l_wrist: [1, 3],
+                  l_knee: [5, 5], r_knee: [6, 5]};
+  swapSides(joints, 'arms');
+  assert.deepEqual(joints, {l_shoulder: [1, 1], r_shoulder: [2, 1], l_elbow: [2, 2], r_elbow: [1, 2], r_wrist: [1, 3],
+                            l_knee: [5, 5], r_knee: [6, 5]});
+  swapSides(joints, 'legs');
+  assert.deepEqual([joints.l_knee, joints.r_knee], [[6, 5], [5, 5]]);
+  swapSides(swapSides(joints, 'arms'), 'arms');  // twice: back where it was
+  assert.deepEqual(joints.r_wrist, [1, 3]);
+  assert.equal(joints.l_wrist, undefined);
 });

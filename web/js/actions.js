@@ -6,7 +6,7 @@ import {toast} from './dom.js';
 import {keysDocument, parseKeysDocument} from './keys_doc.js';
 import {showFrameImage} from './overlay.js';
 import {Topic} from './state.js';
-import {adjacentKeyframe, clampFrame, copyJoints, trajectoryAt} from './trajectory.js';
+import {adjacentKeyframe, clampFrame, copyJoints, swapSides, trajectoryAt} from './trajectory.js';
 
 const AUTOSAVE_DELAY_MS = 1200;
 
@@ -111,6 +111,15 @@ export function createActions(store) {
         delete joints[name];
       }
       actions.markDirty(Topic.KEYS);
+    },
+
+    // Exchanges the current keyframe's left and right `limb` ("arms" or "legs").
+    swapSides(limb) {
+      const joints = state.keyframes.get(state.frame);
+      if (!joints) return;
+      swapSides(joints, limb);
+      actions.markDirty(Topic.KEYS);
+      toast(`Keyframe ${state.frame}: left and right ${limb} swapped`);
     },
 
     setExcluded(part, excluded) {

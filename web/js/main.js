@@ -20,6 +20,8 @@ function installControls(store, actions, track) {
   $('track-mode').addEventListener('change', (e) => { store.state.trackMode = e.target.value; });
   $('make-keyframe').addEventListener('click', () => actions.makeKeyframe(state.frame));
   $('delete-keyframe').addEventListener('click', () => actions.deleteKeyframe(state.frame));
+  $('swap-arms').addEventListener('click', () => actions.swapSides('arms'));
+  $('swap-legs').addEventListener('click', () => actions.swapSides('legs'));
   $('first').addEventListener('click', () => actions.setFrame(0));
   $('last').addEventListener('click', () => actions.setFrame(state.info.num_frames - 1));
   $('prev').addEventListener('click', (e) => actions.step(e.shiftKey ? -10 : -1));

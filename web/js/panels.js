@@ -25,6 +25,14 @@ function renderFramePanel(state) {
   $('make-keyframe').disabled = isKey;
   $('make-keyframe').textContent = isKey ? 'Keyframe' : 'Make keyframe';
   $('delete-keyframe').disabled = !isKey;
+  // The swaps, marked where the last Track's detector sees this keyframe's limbs the other way round.
+  const doubts = (isKey && state.resultSideDoubts && state.resultSideDoubts.get(state.frame)) || [];
+  for (const limb of ['arms', 'legs']) {
+    const button = $(`swap-${limb}`);
+    button.disabled = !isKey;
+    button.classList.toggle('warn', doubts.includes(limb));
+    button.dataset.doubt = String(doubts.includes(limb));
+  }
   $('frame-hint').textContent = isKey
     ? 'Drag the handles onto the body. Untick a landmark below when it is not visible.'
     : 'Drag a handle (or press K) to make this frame a keyframe, starting from the current trajectory.';
@@ -183,7 +191,7 @@ export function installPanels(store, actions) {
 
   store.subscribe('transport', [Topic.FRAME], renderTransport);
   store.subscribe('play-button', [Topic.PLAY], renderPlayButton);
-  store.subscribe('frame-panel', [Topic.FRAME, Topic.KEYS], renderFramePanel);
+  store.subscribe('frame-panel', [Topic.FRAME, Topic.KEYS, Topic.RESULT], renderFramePanel);
   store.subscribe('keyframe-list', [Topic.FRAME, Topic.KEYS, Topic.RESULT], (s, changed) => renderKeyframeList(s, changed, actions));
   store.subscribe('landmark-list', [Topic.FRAME, Topic.KEYS, Topic.SELECTED], (s) => renderLandmarkList(s, actions));
   store.subscribe('part-list', [Topic.EXCLUDE], (s) => renderPartList(s, actions));

@@ -11,6 +11,23 @@ export function copyJoints(joints) {
   return out;
 }
 
+// The landmarks a left-right mix-up of a limb pair moves (the shoulders and hips stay with the trunk;
+// as vmocap track's check, result.json's keyframe_side_doubts).
+export const SWAPPED_LANDMARKS = {arms: ['elbow', 'wrist', 'hand_tip'], legs: ['knee', 'ankle', 'toe']};
+
+// `joints` with the left and right landmarks of `limb` ("arms" or "legs") exchanged, a landmark placed
+// on one side only moving to the other (in place; returns `joints`).
+export function swapSides(joints, limb) {
+  for (const name of SWAPPED_LANDMARKS[limb]) {
+    const l = joints[`l_${name}`], r = joints[`r_${name}`];
+    delete joints[`l_${name}`];
+    delete joints[`r_${name}`];
+    if (r) joints[`l_${name}`] = r;
+    if (l) joints[`r_${name}`] = l;
+  }
+  return joints;
+}
+
 // The keyframes' frame numbers in increasing order.
 export function sortedKeyframes(keyframes) { return [...keyframes.keys()].sort((a, b) => a - b); }
 
