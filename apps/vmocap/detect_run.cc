@@ -2,6 +2,8 @@
 // (detect_run.h).
 #include "detect_run.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
@@ -133,10 +135,17 @@ DetectionKey KeyOfDetection(const VideoSource& source,
   DetectionKey key;
   key.video = std::filesystem::absolute(source.path).lexically_normal();
   key.fps = source.fps;
-  std::error_code ec;  // a folder of images, or a file gone: keyed by its path alone
-  if (std::filesystem::is_regular_file(source.path, ec)) {
-    key.bytes = std::filesystem::file_size(source.path, ec);
-    key.modified = std::filesystem::last_write_time(source.path, ec);
+  // The files read (the video, or each image of a sequence): where they are on the disk and when
+  // they last changed (ctime, which copying with the times kept does not carry over).
+  for (const std::filesystem::path& file : InputFiles(source)) {
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) continue;  // gone: the run fails on it anyway
+    key.files.push_back(
+        {static_cast<std::uint64_t>(st.st_dev),
+         static_cast<std::uint64_t>(st.st_ino),
+         static_cast<std::uint64_t>(st.st_size),
+         static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec,
+         static_cast<std::int64_t>(st.st_ctim.tv_sec) * 1000000000 + st.st_ctim.tv_nsec});
   }
   key.frames =
       DetectedFrames(options, options.last_frame < 0 ? video_last_frame : options.last_frame);

@@ -2,6 +2,7 @@
 // cleanly), and its detections as the track job's input.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <future>
 #include <mutex>
@@ -50,20 +51,26 @@ class BackgroundDetection {
   std::future<DetectionsFile> running_;
 };
 
-// What a detector run's landmarks depend on: the video file (its path, size and modification
-// time), the frames detected (MediaPipe's video mode tracks the person through exactly these), the
-// model and the size the frames are given at.
+// What a detector run's landmarks depend on: the input (its path, its images' rate when a
+// sequence, and each file's device, inode, size, modification and change times), the frames
+// detected (MediaPipe's video mode tracks the person through exactly these), the model and the
+// size the frames are given at.
 struct DetectionKey {
+  struct File {
+    std::uint64_t device = 0, inode = 0, bytes = 0;
+    std::int64_t modified_ns = 0, changed_ns = 0;
+    bool operator==(const File&) const = default;
+  };
   std::filesystem::path video;
   double fps = 0;
-  std::uintmax_t bytes = 0;
-  std::filesystem::file_time_type modified;
+  std::vector<File> files;
   std::vector<int> frames;
   PoseModel model = PoseModel::kFull;
   int max_side = 0;
   bool operator==(const DetectionKey&) const = default;
 };
-// The key of detecting `options`' frames of `source`, whose last frame is `video_last_frame`.
+// The key of detecting `options`' frames of `source`, whose last frame is `video_last_frame` (read
+// only when options.last_frame is -1).
 DetectionKey KeyOfDetection(const VideoSource& source,
                             const DetectOptions& options,
                             int video_last_frame);

@@ -2,7 +2,9 @@
 #include "detect_run.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -13,7 +15,9 @@ namespace fs = std::filesystem;
 class DetectionKeyTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "vmocap_detection_key";
+    dir_ = fs::temp_directory_path() /
+           ("vmocap_detection_key_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     video_ = dir_ / "clip.mp4";
     std::ofstream(video_) << "not decoded";
@@ -53,9 +57,12 @@ TEST_F(DetectionKeyTest, SameFramesModelAndFileGiveTheSameKey) {
   // One keyframe: to the video's end, which the key follows.
   EXPECT_NE(KeyOfDetection(source, TrackDetectOptions(Keys({5})), 39),
             KeyOfDetection(source, TrackDetectOptions(Keys({5})), 40));
-  // The file rewritten (another size) is another video.
+  // The file touched (its modification time alone) or rewritten (another size) is another video.
+  fs::last_write_time(video_, fs::last_write_time(video_) + std::chrono::seconds(1));
+  const DetectionKey touched = KeyOfDetection(source, TrackDetectOptions(Keys({0, 39})), 39);
+  EXPECT_NE(a, touched);
   std::ofstream(video_) << "another clip, longer";
-  EXPECT_NE(a, KeyOfDetection(source, TrackDetectOptions(Keys({0, 39})), 39));
+  EXPECT_NE(touched, KeyOfDetection(source, TrackDetectOptions(Keys({0, 39})), 39));
 }
 
 TEST_F(DetectionKeyTest, TheMemoGivesBackOnlyTheLastRunsLandmarks) {

@@ -42,7 +42,10 @@ editor::TrackOutput TrackWithPipeline(const VideoSource& video,
   if (init == InitialTrajectoryKind::kDetector && !keys.keyframes.empty()) {
     options.refine = false;
     const DetectOptions detect = TrackDetectOptions(keys);
-    DetectionKey key = KeyOfDetection(video, detect, VideoReader(video).num_frames() - 1);
+    // The video's length only after a single keyframe (counting its frames decodes them all).
+    const int last =
+        detect.last_frame >= 0 ? detect.last_frame : VideoReader(video).num_frames() - 1;
+    DetectionKey key = KeyOfDetection(video, detect, last);
     if (std::optional<std::vector<LandmarkObservation>> kept = memo.Find(key)) {
       std::fprintf(stderr, "vmocap edit: the detector's landmarks of the last Track reused\n");
       options.detections = std::move(*kept);

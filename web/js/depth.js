@@ -1,7 +1,8 @@
 // Depth sides at a keyframe (issue 19): after a Track in 3D mode, result.json's keyframe_depth says which
 // way the fit turned each part's segment (toward or away from the camera); the Depth panel shows it per
 // part and flips it in one click (button data-testid depth-<part>), which writes the keyframe's depth hint
-// (keys.json `depth`, docs/FORMATS.md) and tracks again in 3D.
+// (keys.json `depth`, docs/FORMATS.md) and tracks again in 3D. Also the result's other per-keyframe
+// verdict, the limbs the detector sees the other way round (keyframeSideDoubts).
 
 import {$} from './dom.js';
 import {pretty} from './geometry.js';

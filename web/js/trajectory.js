@@ -11,8 +11,8 @@ export function copyJoints(joints) {
   return out;
 }
 
-// The landmarks a left-right mix-up of a limb pair moves (the shoulders and hips stay with the trunk;
-// as vmocap track's check, result.json's keyframe_side_doubts).
+// The landmarks a left-right mix-up of a limb pair moves: those vmocap track's check compares
+// (result.json's keyframe_side_doubts) and the hand tips; the shoulders and hips stay with the trunk.
 export const SWAPPED_LANDMARKS = {arms: ['elbow', 'wrist', 'hand_tip'], legs: ['knee', 'ankle', 'toe']};
 
 // `joints` with the left and right landmarks of `limb` ("arms" or "legs") exchanged, a landmark placed

@@ -8,6 +8,7 @@
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/interpolation.h"
 #include "vmocap/trajectory/joint_limits.h"
+#include "vmocap/trajectory/side_doubts.h"
 
 namespace vmocap {
 
@@ -227,94 +228,6 @@ Eigen::Vector2d ShiftToKeyframes(const std::vector<FittedKeyframe>& keyframes,
   return n > 0 ? Eigen::Vector2d(sum / n) : Eigen::Vector2d::Zero();
 }
 
-// DetectorTrajectoryStats::side_doubts: at most this ratio of the distances swapped and as
-// labelled, and this fraction of the body's height as labelled; at least kSideDoubtMinLandmarks
-// keyed landmarks of the limb pair with both sides detected; the detector's labels of the nearest
-// detected frames on either side, within kSideDoubtNeighbours frames, the keyframe's own (a
-// detector flipping its sides in the keyframe's frame alone, as on a render with exact keys, is
-// the detector's error).
-constexpr double kSideDoubtRatio = 0.5;
-constexpr double kSideDoubtFraction = 0.05;
-constexpr int kSideDoubtMinLandmarks = 2;
-constexpr int kSideDoubtNeighbours = 4;
-
-// The limbs' landmarks a side mix-up moves (the shoulders and hips stay where the trunk is).
-constexpr std::array kDistalArm = {Landmark::kLElbow, Landmark::kLWrist};
-constexpr std::array kDistalLeg = {Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe};
-
-// The mean distance of `keyed`'s landmarks of one limb pair (`left` and their mirrors) from
-// `joints`', as labelled and with left and right swapped, over the landmarks both sides of which
-// `joints` has; nullopt where fewer than kSideDoubtMinLandmarks are.
-template <size_t N>
-std::optional<std::pair<double, double>> SideDistances(const std::array<Landmark, N>& left,
-                                                       const Pixels& keyed,
-                                                       const Observed& joints,
-                                                       const DetectorTrajectoryOptions& options) {
-  double same = 0, swapped = 0;
-  int n = 0;
-  for (Landmark l : left) {
-    for (Landmark side : {l, MirrorLandmark(l)}) {
-      const std::optional<ObservedLandmark>& as_labelled = joints[Index(side)];
-      const std::optional<ObservedLandmark>& other = joints[Index(MirrorLandmark(side))];
-      if (!keyed[Index(side)] || !Usable(as_labelled, options) || !Usable(other, options)) continue;
-      same += (*keyed[Index(side)] - as_labelled->pixel).norm();
-      swapped += (*keyed[Index(side)] - other->pixel).norm();
-      ++n;
-    }
-  }
-  if (n < kSideDoubtMinLandmarks) return std::nullopt;
-  return std::make_pair(same / n, swapped / n);
-}
-
-template <size_t N>
-std::optional<KeyframeSideDoubt> SideDoubt(const std::array<Landmark, N>& left,
-                                           bool legs,
-                                           const FittedKeyframe& kf,
-                                           const std::vector<std::optional<Observed>>& detected,
-                                           int first,
-                                           double body_px,
-                                           const DetectorTrajectoryOptions& options) {
-  const int f = kf.frame - first;
-  Pixels keyed;
-  for (int i = 0; i < kNumLandmarks; ++i)
-    if (kf.measured[i]) keyed[i] = kf.pixel[i];
-  const auto d = SideDistances(left, keyed, *detected[f], options);
-  if (!d || !(d->first > kSideDoubtFraction * body_px && d->second <= kSideDoubtRatio * d->first))
-    return std::nullopt;
-  Pixels here;  // the detector's own usable landmarks in the keyframe's frame
-  for (int i = 0; i < kNumLandmarks; ++i)
-    if (Usable((*detected[f])[i], options)) here[i] = (*detected[f])[i]->pixel;
-  for (int step : {-1, 1}) {
-    for (int g = f + step;
-         g >= 0 && g < static_cast<int>(detected.size()) && std::abs(g - f) <= kSideDoubtNeighbours;
-         g += step) {
-      if (!detected[g]) continue;
-      const auto n = SideDistances(left, here, *detected[g], options);
-      if (n && n->second < n->first) return std::nullopt;
-      break;
-    }
-  }
-  return KeyframeSideDoubt{kf.frame, legs, d->first, d->second};
-}
-
-// The keyframes' limbs the detector, in the keyframe's frame, sees the other way round.
-std::vector<KeyframeSideDoubt> SideDoubts(const std::vector<FittedKeyframe>& keyframes,
-                                          const std::vector<std::optional<Observed>>& detected,
-                                          int first,
-                                          double body_px,
-                                          const DetectorTrajectoryOptions& options) {
-  std::vector<KeyframeSideDoubt> doubts;
-  for (const FittedKeyframe& kf : keyframes) {
-    const int f = kf.frame - first;
-    if (f < 0 || f >= static_cast<int>(detected.size()) || !detected[f]) continue;
-    if (auto d = SideDoubt(kDistalArm, false, kf, detected, first, body_px, options))
-      doubts.push_back(*d);
-    if (auto d = SideDoubt(kDistalLeg, true, kf, detected, first, body_px, options))
-      doubts.push_back(*d);
-  }
-  return doubts;
-}
-
 // The pose of one frame: `start` moved to fit the usable landmarks of `joints`.
 struct FrameFit {
   BodyPose pose;
@@ -459,7 +372,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     for (std::optional<ObservedLandmark>& head : heads)
       if (head) head->pixel += counts.shift_px;
   }
-  counts.side_doubts = SideDoubts(keyframes, detected, first, body_px, options);
+  counts.side_doubts = KeyframeSideDoubts(keyframes, detected, first, body_px, options.min_score);
   // The detector's sides, per keyframe interval between the keyframes' landmarks.
   for (size_t k = 0; k < keyframes.size(); ++k) {
     const int begin = keyframes[k].frame;

@@ -149,11 +149,9 @@ struct DetectorTrajectoryStats {
   // outliers dropped; weight: the detector's score); empty at keyframes and held frames. What the
   // refinement can pull toward (RefineTrajectory's observations).
   std::vector<std::vector<PixelTarget>> targets;
-  // The keyframes whose keyed elbows and wrists (knees, ankles, toes) the detector, in the
-  // keyframe's own frame, sees on the other side: mirrored, they lie within half their distance as
-  // labelled, and that distance is over 5% of the body's height. Clicking a side view, a user
-  // easily mixes up the far and near limb; the keyframe stays as keyed (the user's pin is exact)
-  // and the frames after it follow the keys' labelling, so the user is told to check it.
+  // The keyframes whose arms or legs the detector sees the other way round (KeyframeSideDoubts,
+  // in trajectory/side_doubts.h; the keyframe stays as keyed and the frames after it follow the
+  // keys' labelling, so the user is told to check it).
   std::vector<KeyframeSideDoubt> side_doubts;
 };
 

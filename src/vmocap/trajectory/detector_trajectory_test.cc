@@ -212,50 +212,21 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   ExpectPose(t.at(30), scene.keyframes[1].pose);
 }
 
-TEST(DetectorTrajectory, DoubtsTheKeyframesWhoseLimbsTheDetectorSeesTheOtherWayRound) {
+TEST(DetectorTrajectory, SaysWhichKeyframesLimbsTheDetectorSeesTheOtherWayRound) {
   DetectorScene scene;
-  // Keyframes where the walk's limbs are apart.
+  // Keyframes where the walk's limbs are apart, the second one's arms keyed on the other side.
   scene.keyframes = {testing::ExactKeyframe(scene.model, scene.camera, 5, scene.truth[5]),
                      testing::ExactKeyframe(scene.model, scene.camera, 25, scene.truth[25])};
-  const auto doubts = [&](const DetectorScene& s) {
-    DetectorTrajectoryStats stats;
-    DetectorTrajectory(s.model, s.camera, s.keyframes, 30, s.observations, {}, {}, &stats);
-    return stats.side_doubts;
-  };
-  EXPECT_TRUE(doubts(scene).empty());
-  const auto swap = [](auto& joints, const std::vector<Landmark>& left) {
-    for (Landmark l : left) std::swap(joints[Index(l)], joints[Index(MirrorLandmark(l))]);
-  };
-  const std::vector<Landmark> kLeg = {Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe};
-  const std::vector<Landmark> kArm = {Landmark::kLElbow, Landmark::kLWrist};
-  // The user put the legs' landmarks on the other side at frame 5, the arms at frame 25.
-  DetectorScene mixed = scene;
-  swap(mixed.keyframes[0].pixel, kLeg);
-  swap(mixed.keyframes[1].pixel, kArm);
-  const std::vector<KeyframeSideDoubt> found = doubts(mixed);
-  ASSERT_EQ(found.size(), 2u);
-  EXPECT_EQ(found[0].frame, 5);
-  EXPECT_TRUE(found[0].legs);
-  EXPECT_EQ(found[1].frame, 25);
-  EXPECT_FALSE(found[1].legs);
-  for (const KeyframeSideDoubt& d : found) {
-    EXPECT_LT(d.swapped_px, 1e-6);  // exact detections
-    EXPECT_GT(d.keyed_px, 0.05 * 100);
-  }
-  // Only the legs' far joints count: keys whose hips alone are swapped raise no doubt.
-  DetectorScene hips = scene;
-  swap(hips.keyframes[0].pixel, {Landmark::kLHip});
-  EXPECT_TRUE(doubts(hips).empty());
-  // The detector flipping the legs in the keyframe's frame alone is its own error...
-  DetectorScene flipped = scene;
-  swap(flipped.observations[25].joints, kLeg);
-  EXPECT_TRUE(doubts(flipped).empty());
-  // ... but seeing them so in the frames either side too, it doubts the keys.
-  for (int f : {24, 26}) swap(flipped.observations[f].joints, kLeg);
-  const std::vector<KeyframeSideDoubt> consistent = doubts(flipped);
-  ASSERT_EQ(consistent.size(), 1u);
-  EXPECT_EQ(consistent[0].frame, 25);
-  EXPECT_TRUE(consistent[0].legs);
+  for (Landmark l : {Landmark::kLElbow, Landmark::kLWrist})
+    std::swap(scene.keyframes[1].pixel[Index(l)],
+              scene.keyframes[1].pixel[Index(MirrorLandmark(l))]);
+  DetectorTrajectoryStats stats;
+  DetectorTrajectory(
+      scene.model, scene.camera, scene.keyframes, 30, scene.observations, {}, {}, &stats);
+  // KeyframeSideDoubts (side_doubts_test.cc) of the detections as the trajectory takes them.
+  ASSERT_EQ(stats.side_doubts.size(), 1u);
+  EXPECT_EQ(stats.side_doubts[0].frame, 25);
+  EXPECT_FALSE(stats.side_doubts[0].legs);
 }
 
 TEST(DetectorTrajectory, KeyframesStayExactWhereTheDetectorDisagrees) {

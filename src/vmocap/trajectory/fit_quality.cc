@@ -111,9 +111,10 @@ std::string SideDoubtsLine(const std::vector<KeyframeSideDoubt>& doubts) {
                   d.legs ? "legs" : "arms",
                   d.keyed_px,
                   d.swapped_px);
-    frames += same_frame
-                  ? ", "
-                  : (frames.empty() ? "frame " : "; frame ") + std::to_string(d.frame) + ": ";
+    if (same_frame)
+      frames += ", ";
+    else
+      frames += (frames.empty() ? "frame " : "; frame ") + std::to_string(d.frame) + ": ";
     frames += limb;
   }
   if (frames.empty()) return "";
