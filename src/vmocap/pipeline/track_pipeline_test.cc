@@ -424,5 +424,43 @@ TEST(RunTrack, In3dResultJsonGivesTheChosenDepthSidesAndAHintFlipsThem) {
   EXPECT_FALSE(planar.contains("keyframe_depth"));
 }
 
+// A side view mid-stride, its legs apart; keyframes at 0 and 5, the detector seeing the truth.
+TEST(RunTrack, ResultJsonNamesTheKeyframesWhoseLegsTheDetectorSeesTheOtherWayRound) {
+  BodyPose stride = TinyClip::StandingPose();
+  stride.rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kImageLeft));
+  stride.rotation[Index(Part::kLThigh)] = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX());
+  stride.rotation[Index(Part::kRThigh)] = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX());
+  TinyClip clip("vmocap_pipeline_side_doubts", 6, {0, 5}, stride);
+  TrackOptions options;
+  options.init = InitialTrajectoryKind::kDetector;
+  options.refine = false;
+  options.mode = MotionMode::kPlanar;
+  for (int f = 0; f < 6; ++f) {
+    LandmarkObservation o;
+    o.frame = f;
+    for (int l = 0; l < kNumLandmarks; ++l)
+      o.joints[l] = ObservedLandmark{*clip.keys.keyframes[0].joints[l], 0.9, std::nullopt};
+    options.detections.push_back(o);
+  }
+  const auto doubts = [&](const KeysFile& keys, const TrackOptions& o) {
+    return nlohmann::json::parse(MotionToJson(RunTrack(clip.video, keys, "k", o).motion))
+        .value("keyframe_side_doubts", nlohmann::json::array());
+  };
+  EXPECT_TRUE(doubts(clip.keys, options).empty());
+  // The last keyframe's legs keyed on the other side: named, and left out of an output that ends
+  // before it.
+  KeysFile swapped = clip.keys;
+  for (Landmark l : {Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe}) {
+    std::swap(swapped.keyframes[1].joints[Index(l)],
+              swapped.keyframes[1].joints[Index(MirrorLandmark(l))]);
+  }
+  const nlohmann::json found = doubts(swapped, options);
+  ASSERT_EQ(found.size(), 1u) << found;
+  EXPECT_EQ(found[0].at("frame"), 5);
+  EXPECT_EQ(found[0].at("limb"), "legs");
+  options.output_frames = FrameRange{0, 3};
+  EXPECT_TRUE(doubts(swapped, options).empty());
+}
+
 }  // namespace
 }  // namespace vmocap
