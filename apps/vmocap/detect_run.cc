@@ -8,13 +8,17 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <functional>
 #include <future>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
 #include "vmocap/core/error.h"
+#include "vmocap/core/files.h"
 #include "vmocap/core/progress.h"
 
 namespace vmocap::cli {
@@ -115,16 +119,36 @@ DetectOptions TrackDetectOptions(const KeysFile& keys, int every, PoseModel mode
 
 BackgroundDetection::BackgroundDetection(const VideoSource& source,
                                          const DetectOptions& options,
-                                         std::string prefix)
-    : source_(source) {
-  running_ = std::async(std::launch::async, [this, options, prefix = std::move(prefix)] {
+                                         std::string prefix,
+                                         const DetectionCache* cache,
+                                         DetectionKey key)
+    : source_(source), prefix_(std::move(prefix)), cache_(cache), key_(std::move(key)) {
+  if (cache_) kept_ = cache_->Find(key_);
+  if (kept_) {
+    std::fprintf(stderr,
+                 "%s: the detector's landmarks of an earlier run of these frames reused (%s)\n",
+                 prefix_.c_str(),
+                 cache_->dir().c_str());
+    return;
+  }
+  running_ = std::async(std::launch::async, [this, options] {
     VideoReader reader(source_);
-    return RunDetector(reader, options, prefix, &timing_);
+    return RunDetector(reader, options, prefix_, &timing_);
   });
 }
 
 std::vector<LandmarkObservation> BackgroundDetection::Get() {
-  const DetectionsFile detections = running_.get();
+  const DetectionsFile detections = kept_ ? *kept_ : running_.get();
+  if (cache_ && !kept_) {
+    try {
+      cache_->Keep(key_, detections);
+    } catch (const std::exception& e) {  // a cache that cannot be written costs the next run only
+      std::fprintf(stderr,
+                   "%s: warning: the detector's landmarks not kept: %s\n",
+                   prefix_.c_str(),
+                   e.what());
+    }
+  }
   const VideoReader reader(source_);
   return ObservationsOf(detections, source_.path.string(), reader);
 }
@@ -151,19 +175,92 @@ DetectionKey KeyOfDetection(const VideoSource& source,
       DetectedFrames(options, options.last_frame < 0 ? video_last_frame : options.last_frame);
   key.model = options.model;
   key.max_side = options.max_side;
+  try {
+    key.package = DetectorInstall::Default().PackageVersion();
+  } catch (const std::exception&) {
+    // not installed: no run to reuse either
+  }
   return key;
 }
 
-std::optional<std::vector<LandmarkObservation>> DetectionMemo::Find(const DetectionKey& key) const {
-  std::lock_guard lock(mutex_);
-  if (key_ && *key_ == key) return observations_;
-  return std::nullopt;
+namespace {
+
+// The key as text, and its FNV-1a hash (the cache file's name; the text inside it decides).
+nlohmann::json KeyJson(const DetectionKey& key) {
+  nlohmann::json files = nlohmann::json::array();
+  for (const DetectionKey::File& f : key.files)
+    files.push_back({f.device, f.inode, f.bytes, f.modified_ns, f.changed_ns});
+  return {{"video", key.video.string()},
+          {"fps", key.fps},
+          {"files", files},
+          {"frames", key.frames},
+          {"model", static_cast<int>(key.model)},
+          {"max_side", key.max_side},
+          {"package", key.package}};
 }
 
-void DetectionMemo::Keep(DetectionKey key, std::vector<LandmarkObservation> observations) {
-  std::lock_guard lock(mutex_);
-  key_ = std::move(key);
-  observations_ = std::move(observations);
+std::uint64_t Fnv1a(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+}  // namespace
+
+DetectionCache::DetectionCache(std::filesystem::path dir, int max_runs)
+    : dir_(std::move(dir)), max_runs_(max_runs) {}
+
+DetectionCache DetectionCache::Default() {
+  const char* own = std::getenv("VMOCAP_CACHE_DIR");
+  if (own && *own) return DetectionCache(own);
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  if (xdg && *xdg) return DetectionCache(std::filesystem::path(xdg) / "vmocap" / "detections");
+  const char* home = std::getenv("HOME");
+  return DetectionCache(std::filesystem::path(home && *home ? home : "/tmp") / ".cache" / "vmocap" /
+                        "detections");
+}
+
+std::filesystem::path DetectionCache::File(const DetectionKey& key) const {
+  char name[32];
+  std::snprintf(name,
+                sizeof name,
+                "%016llx.json",
+                static_cast<unsigned long long>(Fnv1a(KeyJson(key).dump())));
+  return dir_ / name;
+}
+
+std::optional<DetectionsFile> DetectionCache::Find(const DetectionKey& key) const {
+  const std::filesystem::path path = File(key);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  try {
+    std::ifstream in(path, std::ios::binary);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    if (j.at("key") != KeyJson(key)) return std::nullopt;  // another key of the same hash
+    DetectionsFile detections = DetectionsFromJson(j.at("detections").dump(), path);
+    std::filesystem::last_write_time(path, std::filesystem::file_time_type::clock::now(), ec);
+    return detections;
+  } catch (const std::exception&) {
+    return std::nullopt;  // unreadable (cut short, another version's): run again, and replace it
+  }
+}
+
+void DetectionCache::Keep(const DetectionKey& key, const DetectionsFile& detections) const {
+  std::filesystem::create_directories(dir_);
+  const nlohmann::json j = {{"key", KeyJson(key)},
+                            {"detections", nlohmann::json::parse(DetectionsToJson(detections))}};
+  WriteFileAtomically(File(key), j.dump() + "\n");
+  // The least recently used beyond max_runs go.
+  std::vector<std::pair<std::filesystem::file_time_type, std::filesystem::path>> runs;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".json")
+      runs.emplace_back(entry.last_write_time(), entry.path());
+  }
+  std::sort(runs.begin(), runs.end(), std::greater<>());
+  for (size_t i = static_cast<size_t>(max_runs_); i < runs.size(); ++i) {
+    std::error_code ec;
+    std::filesystem::remove(runs[i].second, ec);
+  }
 }
 
 InitialTrajectoryKind AutoInitialTrajectory(const std::string& prefix) {

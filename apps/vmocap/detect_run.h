@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <filesystem>
 #include <future>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,28 +32,10 @@ DetectOptions TrackDetectOptions(const KeysFile& keys,
                                  int every = 1,
                                  PoseModel model = PoseModel::kFull);
 
-// The detector run on a thread of its own (chromium takes a core of its own) while the caller
-// works: vmocap track fits the keyframes meanwhile. Get() is TrackOptions::detections_later.
-class BackgroundDetection {
- public:
-  // Starts RunDetector over `options`' frames of `source`, progress lines prefixed by `prefix`.
-  BackgroundDetection(const VideoSource& source, const DetectOptions& options, std::string prefix);
-  // Waits for the run and returns its detections as the detector trajectory's input (once);
-  // rethrows the run's error.
-  std::vector<LandmarkObservation> Get();
-  // The run's timing; valid after Get().
-  const DetectTiming& timing() const { return timing_; }
-
- private:
-  VideoSource source_;
-  DetectTiming timing_;
-  std::future<DetectionsFile> running_;
-};
-
 // What a detector run's landmarks depend on: the input (its path, its images' rate when a
 // sequence, and each file's device, inode, size, modification and change times), the frames
-// detected (MediaPipe's video mode tracks the person through exactly these), the model and the
-// size the frames are given at.
+// detected (MediaPipe's video mode tracks the person through exactly these), the model, the size
+// the frames are given at and the detector's package version.
 struct DetectionKey {
   struct File {
     std::uint64_t device = 0, inode = 0, bytes = 0;
@@ -67,6 +48,7 @@ struct DetectionKey {
   std::vector<int> frames;
   PoseModel model = PoseModel::kFull;
   int max_side = 0;
+  std::string package;  // "" where the detector is not installed
   bool operator==(const DetectionKey&) const = default;
 };
 // The key of detecting `options`' frames of `source`, whose last frame is `video_last_frame` (read
@@ -75,20 +57,58 @@ DetectionKey KeyOfDetection(const VideoSource& source,
                             const DetectOptions& options,
                             int video_last_frame);
 
-// The last detector run's landmarks, kept between vmocap edit's Track runs: a re-track after a
-// depth flip or a moved landmark detects the same frames and need not start chromium again (the
-// result is the same as with a new run). Thread-safe.
-class DetectionMemo {
+// The detector runs vmocap track and vmocap edit keep on disk: tracking a clip again with other
+// keys (the first and last keyframe where they were), in this session or another, reuses the
+// landmarks of the same frames instead of running chromium, with the result of a new run. One file
+// per run in `dir` (the key and the detections as `vmocap detect` writes them), the `max_runs` most
+// recently used kept. A cache that cannot be read or written costs the run only.
+class DetectionCache {
  public:
-  // The kept landmarks when they are of `key`.
-  std::optional<std::vector<LandmarkObservation>> Find(const DetectionKey& key) const;
-  // Keeps `observations` as `key`'s, in place of what was kept.
-  void Keep(DetectionKey key, std::vector<LandmarkObservation> observations);
+  explicit DetectionCache(std::filesystem::path dir, int max_runs = 32);
+  // In $VMOCAP_CACHE_DIR, else $XDG_CACHE_HOME/vmocap/detections, else
+  // $HOME/.cache/vmocap/detections.
+  static DetectionCache Default();
+  const std::filesystem::path& dir() const { return dir_; }
+  // The run of `key`, if kept (and marks it recently used).
+  std::optional<DetectionsFile> Find(const DetectionKey& key) const;
+  // Keeps `detections` as `key`'s run (written to a temporary file and renamed), then removes the
+  // least recently used beyond max_runs. Throws std::filesystem::filesystem_error or InputError.
+  void Keep(const DetectionKey& key, const DetectionsFile& detections) const;
 
  private:
-  mutable std::mutex mutex_;
-  std::optional<DetectionKey> key_;
-  std::vector<LandmarkObservation> observations_;
+  std::filesystem::path File(const DetectionKey& key) const;
+  std::filesystem::path dir_;
+  int max_runs_;
+};
+
+// The detector run on a thread of its own (chromium takes a core of its own) while the caller
+// works: vmocap track fits the keyframes meanwhile. Get() is TrackOptions::detections_later. With a
+// cache, a run it keeps is taken from it (no thread, no chromium) and a new one is kept in it.
+class BackgroundDetection {
+ public:
+  // Starts RunDetector over `options`' frames of `source`, progress lines prefixed by `prefix`;
+  // `cache` (outliving this) and `key` (KeyOfDetection) as said.
+  BackgroundDetection(const VideoSource& source,
+                      const DetectOptions& options,
+                      std::string prefix,
+                      const DetectionCache* cache = nullptr,
+                      DetectionKey key = {});
+  // Waits for the run and returns its detections as the detector trajectory's input (once);
+  // rethrows the run's error.
+  std::vector<LandmarkObservation> Get();
+  // Whether the detections came from the cache.
+  bool reused() const { return kept_.has_value(); }
+  // The run's timing; valid after Get() (zero when reused).
+  const DetectTiming& timing() const { return timing_; }
+
+ private:
+  VideoSource source_;
+  std::string prefix_;
+  const DetectionCache* cache_;
+  DetectionKey key_;
+  std::optional<DetectionsFile> kept_;
+  DetectTiming timing_;
+  std::future<DetectionsFile> running_;
 };
 
 // The default initial trajectory (`--init auto`): the detector where it is installed

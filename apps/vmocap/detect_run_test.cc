@@ -1,4 +1,4 @@
-// Tests of what the editor keeps of a detector run (detect_run.h): the key and the memo.
+// Tests of the detector runs kept between runs (detect_run.h): the key and the cache.
 #include "detect_run.h"
 
 #include <gtest/gtest.h>
@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 namespace vmocap::cli {
 namespace {
@@ -35,11 +36,6 @@ class DetectionKeyTest : public ::testing::Test {
   fs::path dir_, video_;
 };
 
-LandmarkObservation At(int frame) {
-  LandmarkObservation o;
-  o.frame = frame;
-  return o;
-}
 
 TEST_F(DetectionKeyTest, SameFramesModelAndFileGiveTheSameKey) {
   const VideoSource source(video_);
@@ -65,19 +61,57 @@ TEST_F(DetectionKeyTest, SameFramesModelAndFileGiveTheSameKey) {
   EXPECT_NE(touched, KeyOfDetection(source, TrackDetectOptions(Keys({0, 39})), 39));
 }
 
-TEST_F(DetectionKeyTest, TheMemoGivesBackOnlyTheLastRunsLandmarks) {
+DetectionsFile Detections(int frames) {
+  DetectionsFile d;
+  d.video = "clip.mp4";
+  d.width = 64;
+  d.height = 48;
+  d.detector = "mediapipe-pose";
+  d.package = "@mediapipe/pose@test";
+  d.model = "full";
+  for (int f = 0; f < frames; ++f) {
+    FrameDetection frame;
+    frame.frame = f;
+    frame.joints[Index(Landmark::kLWrist)] = DetectedPoint{Eigen::Vector2d(f + 0.25, 7), 0.5};
+    d.frames.push_back(frame);
+  }
+  return d;
+}
+
+TEST_F(DetectionKeyTest, TheCacheGivesBackTheRunOfTheKeyOnly) {
   const VideoSource source(video_);
   const DetectionKey a = KeyOfDetection(source, TrackDetectOptions(Keys({0, 9})), 9);
   const DetectionKey b = KeyOfDetection(source, TrackDetectOptions(Keys({0, 5})), 9);
-  DetectionMemo memo;
-  EXPECT_FALSE(memo.Find(a));
-  memo.Keep(a, {At(3)});
-  ASSERT_TRUE(memo.Find(a));
-  EXPECT_EQ(memo.Find(a)->front().frame, 3);
-  EXPECT_FALSE(memo.Find(b));
-  memo.Keep(b, {At(4), At(5)});
-  EXPECT_FALSE(memo.Find(a));
-  EXPECT_EQ(memo.Find(b)->size(), 2u);
+  const DetectionCache cache(dir_ / "cache");
+  EXPECT_FALSE(cache.Find(a));  // no folder yet
+  cache.Keep(a, Detections(10));
+  const std::optional<DetectionsFile> found = cache.Find(a);
+  ASSERT_TRUE(found);
+  EXPECT_EQ(DetectionsToJson(*found), DetectionsToJson(Detections(10)));
+  EXPECT_FALSE(cache.Find(b));
+  cache.Keep(b, Detections(6));
+  EXPECT_EQ(cache.Find(b)->frames.size(), 6u);
+  EXPECT_EQ(cache.Find(a)->frames.size(), 10u);  // both kept
+  // A file cut short is no run (and a new run replaces it).
+  for (const auto& entry : fs::directory_iterator(dir_ / "cache"))
+    fs::resize_file(entry.path(), 20);
+  EXPECT_FALSE(cache.Find(a));
+  EXPECT_FALSE(cache.Find(b));
+}
+
+TEST_F(DetectionKeyTest, TheCacheKeepsTheMostRecentlyUsedRuns) {
+  const VideoSource source(video_);
+  const DetectionCache cache(dir_ / "cache", 2);
+  std::vector<DetectionKey> keys;
+  for (int last : {3, 4, 5}) {
+    keys.push_back(KeyOfDetection(source, TrackDetectOptions(Keys({0, last})), 9));
+    cache.Keep(keys.back(), Detections(last + 1));
+    // Distinct times: the order of use is the order of the files' modification times.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_FALSE(cache.Find(keys[0]));  // the oldest of three went
+  EXPECT_TRUE(cache.Find(keys[1]));
+  EXPECT_TRUE(cache.Find(keys[2]));
 }
 
 }  // namespace

@@ -27,13 +27,13 @@ namespace fs = std::filesystem;
 // Tracks as `vmocap track` does by default (its --init auto: `init`, the detector where it is
 // installed, run while the keyframes are fitted and not refined; else template-ik + refine), in
 // planar or 3D motion as the page asks, and exports the BVH and glTF from the same result.
-// The detector runs only where the last Track's frames differ (`memo`): a re-track after a depth
-// flip or a moved landmark reuses its landmarks.
+// The detector's landmarks of an earlier run over the same frames come from `cache`
+// (DetectionCache): a re-track after a depth flip or a moved landmark does not run it again.
 editor::TrackOutput TrackWithPipeline(const VideoSource& video,
                                       const KeysFile& keys,
                                       const editor::TrackSettings& settings,
                                       InitialTrajectoryKind init,
-                                      DetectionMemo& memo,
+                                      const DetectionCache& cache,
                                       const TrackProgress& progress) {
   TrackOptions options;
   options.mode = settings.mode;
@@ -45,18 +45,8 @@ editor::TrackOutput TrackWithPipeline(const VideoSource& video,
     // The video's length only after a single keyframe (counting its frames decodes them all).
     const int last =
         detect.last_frame >= 0 ? detect.last_frame : VideoReader(video).num_frames() - 1;
-    DetectionKey key = KeyOfDetection(video, detect, last);
-    if (std::optional<std::vector<LandmarkObservation>> kept = memo.Find(key)) {
-      std::fprintf(stderr, "vmocap edit: the detector's landmarks of the last Track reused\n");
-      options.detections = std::move(*kept);
-    } else {
-      detecting.emplace(video, detect, "vmocap edit");
-      options.detections_later = [&detecting, &memo, key = std::move(key)] {
-        std::vector<LandmarkObservation> observations = detecting->Get();
-        memo.Keep(key, observations);
-        return observations;
-      };
-    }
+    detecting.emplace(video, detect, "vmocap edit", &cache, KeyOfDetection(video, detect, last));
+    options.detections_later = [&detecting] { return detecting->Get(); };
   }
   const TrackResult result = RunTrack(video, keys, "keys (editor)", options, progress);
   editor::TrackOutput output;
@@ -123,14 +113,14 @@ void SetupEdit(CLI::App& app) {
     options.port = args->port;
     const double fps = args->fps;
     const InitialTrajectoryKind init = AutoInitialTrajectory("vmocap edit");
-    auto memo = std::make_shared<DetectionMemo>();
+    auto cache = std::make_shared<DetectionCache>(DetectionCache::Default());
     editor::EditorServer server(
         options,
-        [fps, init, memo](const fs::path& video,
-                          const KeysFile& keys,
-                          const editor::TrackSettings& settings,
-                          const TrackProgress& progress) {
-          return TrackWithPipeline(VideoSource(video, fps), keys, settings, init, *memo, progress);
+        [fps, init, cache](const fs::path& video,
+                           const KeysFile& keys,
+                           const editor::TrackSettings& settings,
+                           const TrackProgress& progress) {
+          return TrackWithPipeline(VideoSource(video, fps), keys, settings, init, *cache, progress);
         });
     std::printf("vmocap edit: serving %s\n", server.url().c_str());
     std::printf("vmocap edit: saving keyframes to %s (%s; --keys chooses) - Ctrl-C to stop\n",

@@ -42,6 +42,7 @@ void SetupTrack(CLI::App& app) {
     double smooth_hz = SmoothingOptions{}.cutoff_hz;
     int threads = kMaxTrackThreads;
     int detect_every = 1;
+    bool no_detector_cache = false;
     double fps = 0;
     double height_m = KeyframeFitOptions{}.nominal_height_m;
     std::optional<double> fov_deg;
@@ -73,6 +74,12 @@ void SetupTrack(CLI::App& app) {
                   "frames it sees)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-detector-cache",
+                args->no_detector_cache,
+                "--init detector without --detections: run the detector even where an earlier "
+                "run of the same frames is kept (in $VMOCAP_CACHE_DIR, else "
+                "$XDG_CACHE_HOME/vmocap/detections or ~/.cache/vmocap/detections), and keep "
+                "nothing");
   cmd->add_flag("--no-keyframe-shift",
                 args->no_keyframe_shift,
                 "--init detector: keep the detector's landmarks where it puts them (by default "
@@ -213,6 +220,7 @@ void SetupTrack(CLI::App& app) {
     options.refine =
         options.init == InitialTrajectoryKind::kDetector ? args->refine : !args->no_refine;
     options.detector.shift_to_keyframes = !args->no_keyframe_shift;
+    const DetectionCache cache = DetectionCache::Default();
     std::optional<BackgroundDetection> detecting;
     if (options.init == InitialTrajectoryKind::kDetector) {
       VideoReader video(source);
@@ -222,8 +230,13 @@ void SetupTrack(CLI::App& app) {
       } else {
         const DetectOptions detect = TrackDetectOptions(keys, args->detect_every, detector_model);
         CheckKeyframesInVideo(keys, video.num_frames(), args->keys);
-        // The detector runs while the keyframes are fitted.
-        detecting.emplace(source, detect, "vmocap track");
+        // The detector runs while the keyframes are fitted (unless an earlier run of the same
+        // frames is kept).
+        detecting.emplace(source,
+                          detect,
+                          "vmocap track",
+                          args->no_detector_cache ? nullptr : &cache,
+                          KeyOfDetection(source, detect, video.num_frames() - 1));
         options.detections_later = [&detecting] { return detecting->Get(); };
       }
     }

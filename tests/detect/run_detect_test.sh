@@ -103,4 +103,21 @@ echo "every other frame: OK"
 "$VMOCAP" detect "$VIDEO" --out "$WORK/detections2.json" --model lite --frames "$FRAMES" 2>/dev/null >/dev/null
 cmp "$WORK/detections.json" "$WORK/detections2.json" || { echo "FAIL: a second run wrote different output"; exit 1; }
 echo "deterministic: OK"
+
+# vmocap track keeps the detector's run (VMOCAP_CACHE_DIR here): tracking again over the same frames
+# reuses it, with the same result; --no-detector-cache runs the detector again.
+"$VMOCAP" synth --motion builtin:walk --out "$WORK/walk" --frames 0:9 >/dev/null
+export VMOCAP_CACHE_DIR=$WORK/cache
+track() { "$VMOCAP" track "$WORK/walk/video.mp4" --keys "$WORK/walk/keys.json" --out "$WORK/$1.json" "${@:2}" \
+  2>"$WORK/$1.txt" || { cat "$WORK/$1.txt"; echo "FAIL: vmocap track ($1)"; exit 1; }; }
+track first
+grep -q "detecting [0-9]* frames" "$WORK/first.txt" || { cat "$WORK/first.txt"; echo "FAIL: the first track did not detect"; exit 1; }
+track again
+grep -q "landmarks of an earlier run of these frames reused" "$WORK/again.txt" ||
+  { cat "$WORK/again.txt"; echo "FAIL: the second track did not reuse the detector's run"; exit 1; }
+cmp "$WORK/first.json" "$WORK/again.json" || { echo "FAIL: the reused run gave another result"; exit 1; }
+track fresh --no-detector-cache
+grep -q "detecting [0-9]* frames" "$WORK/fresh.txt" || { echo "FAIL: --no-detector-cache reused"; exit 1; }
+cmp "$WORK/first.json" "$WORK/fresh.json" || { echo "FAIL: a new run gave another result"; exit 1; }
+echo "track reuses the detector's run: OK"
 echo "PASS"

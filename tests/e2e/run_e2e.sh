@@ -30,6 +30,8 @@ node -e '
   fs.writeFileSync(process.argv[2], JSON.stringify(keys, null, 1));
 ' "$WORK/clip/truth.json" "$WORK/keys.json"
 
+# The editor's Track keeps the detector's runs here, not in the user's cache.
+export VMOCAP_CACHE_DIR=$WORK/cache
 "$VMOCAP" edit "$WORK/clip/video.mp4" --keys "$WORK/keys.json" >"$WORK/server.log" 2>&1 &
 SERVER=$!
 stop_server() {
