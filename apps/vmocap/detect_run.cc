@@ -2,9 +2,12 @@
 // (detect_run.h).
 #include "detect_run.h"
 
+#include <pwd.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -153,30 +156,53 @@ std::vector<LandmarkObservation> BackgroundDetection::Get() {
   return ObservationsOf(detections, source_.path.string(), reader);
 }
 
+namespace {
+
+// Bumped when what a kept run holds, or how the landmarks are made, changes in a way the files in
+// the key do not show.
+constexpr int kDetectionCacheFormat = 1;
+// A cache holds at most this many bytes of runs (a 3,000-frame clip's run is about 9 MB).
+constexpr std::uintmax_t kMaxCacheBytes = 256u << 20;
+
+// Where `path` is on the disk and when it last changed (ctime: copying with the times kept does not
+// carry it over); nullopt where it cannot be stat'ed.
+std::optional<DetectionKey::File> FileIdentity(const std::filesystem::path& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return std::nullopt;
+  return DetectionKey::File{
+      static_cast<std::uint64_t>(st.st_dev),
+      static_cast<std::uint64_t>(st.st_ino),
+      static_cast<std::uint64_t>(st.st_size),
+      static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec,
+      static_cast<std::int64_t>(st.st_ctim.tv_sec) * 1000000000 + st.st_ctim.tv_nsec};
+}
+
+}  // namespace
+
 DetectionKey KeyOfDetection(const VideoSource& source,
                             const DetectOptions& options,
                             int video_last_frame) {
   DetectionKey key;
   key.video = std::filesystem::absolute(source.path).lexically_normal();
   key.fps = source.fps;
-  // The files read (the video, or each image of a sequence): where they are on the disk and when
-  // they last changed (ctime, which copying with the times kept does not carry over).
-  for (const std::filesystem::path& file : InputFiles(source)) {
-    struct stat st {};
-    if (::stat(file.c_str(), &st) != 0) continue;  // gone: the run fails on it anyway
-    key.files.push_back(
-        {static_cast<std::uint64_t>(st.st_dev),
-         static_cast<std::uint64_t>(st.st_ino),
-         static_cast<std::uint64_t>(st.st_size),
-         static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec,
-         static_cast<std::int64_t>(st.st_ctim.tv_sec) * 1000000000 + st.st_ctim.tv_nsec});
+  // The files read: the video, or each image of a sequence (one gone: the run fails on it anyway).
+  for (const std::filesystem::path& file : InputFiles(source))
+    if (auto id = FileIdentity(file)) key.files.push_back(*id);
+  // What makes the landmarks of them: this vmocap binary, chromium and the detector's page.
+  const DetectorInstall install = DetectorInstall::Default();
+  for (const std::filesystem::path& file : {std::filesystem::path("/proc/self/exe"),
+                                            install.chromium,
+                                            install.assets_dir / "detect.html",
+                                            install.assets_dir / "detect.js",
+                                            install.assets_dir / "pose_detector.js"}) {
+    if (auto id = FileIdentity(file)) key.detector_files.push_back(*id);
   }
   key.frames =
       DetectedFrames(options, options.last_frame < 0 ? video_last_frame : options.last_frame);
   key.model = options.model;
   key.max_side = options.max_side;
   try {
-    key.package = DetectorInstall::Default().PackageVersion();
+    key.package = install.PackageVersion();
   } catch (const std::exception&) {
     // not installed: no run to reuse either
   }
@@ -185,14 +211,21 @@ DetectionKey KeyOfDetection(const VideoSource& source,
 
 namespace {
 
-// The key as text, and its FNV-1a hash (the cache file's name; the text inside it decides).
+// The key as JSON (paths as bytes, whatever their encoding), and its FNV-1a hash, the cache file's
+// name (the key inside the file decides).
 nlohmann::json KeyJson(const DetectionKey& key) {
-  nlohmann::json files = nlohmann::json::array();
-  for (const DetectionKey::File& f : key.files)
-    files.push_back({f.device, f.inode, f.bytes, f.modified_ns, f.changed_ns});
-  return {{"video", key.video.string()},
+  const auto files = [](const std::vector<DetectionKey::File>& list) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const DetectionKey::File& f : list)
+      out.push_back({f.device, f.inode, f.bytes, f.modified_ns, f.changed_ns});
+    return out;
+  };
+  const std::string video = key.video.string();
+  return {{"format", kDetectionCacheFormat},
+          {"video", std::vector<std::uint8_t>(video.begin(), video.end())},
           {"fps", key.fps},
-          {"files", files},
+          {"files", files(key.files)},
+          {"detector_files", files(key.detector_files)},
           {"frames", key.frames},
           {"model", static_cast<int>(key.model)},
           {"max_side", key.max_side},
@@ -203,6 +236,13 @@ std::uint64_t Fnv1a(const std::string& text) {
   std::uint64_t h = 14695981039346656037ull;
   for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
   return h;
+}
+
+// A kept run's file name: 16 hex digits and .json (not a temporary file being written).
+bool IsRunFile(const std::filesystem::path& path) {
+  const std::string name = path.filename().string();
+  return name.size() == 21 && name.ends_with(".json") &&
+         std::all_of(name.begin(), name.begin() + 16, [](char c) { return std::isxdigit(c); });
 }
 
 }  // namespace
@@ -216,8 +256,12 @@ DetectionCache DetectionCache::Default() {
   const char* xdg = std::getenv("XDG_CACHE_HOME");
   if (xdg && *xdg) return DetectionCache(std::filesystem::path(xdg) / "vmocap" / "detections");
   const char* home = std::getenv("HOME");
-  return DetectionCache(std::filesystem::path(home && *home ? home : "/tmp") / ".cache" / "vmocap" /
-                        "detections");
+  std::filesystem::path base = home && *home ? home : "";
+  if (base.empty()) {  // the account's own home, never a folder others can write
+    if (const passwd* pw = ::getpwuid(::getuid()); pw && pw->pw_dir) base = pw->pw_dir;
+  }
+  return DetectionCache(base.empty() ? std::filesystem::path()
+                                     : base / ".cache" / "vmocap" / "detections");
 }
 
 std::filesystem::path DetectionCache::File(const DetectionKey& key) const {
@@ -230,10 +274,11 @@ std::filesystem::path DetectionCache::File(const DetectionKey& key) const {
 }
 
 std::optional<DetectionsFile> DetectionCache::Find(const DetectionKey& key) const {
-  const std::filesystem::path path = File(key);
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
+  if (dir_.empty()) return std::nullopt;
   try {
+    const std::filesystem::path path = File(key);
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return std::nullopt;
     std::ifstream in(path, std::ios::binary);
     const nlohmann::json j = nlohmann::json::parse(in);
     if (j.at("key") != KeyJson(key)) return std::nullopt;  // another key of the same hash
@@ -246,20 +291,40 @@ std::optional<DetectionsFile> DetectionCache::Find(const DetectionKey& key) cons
 }
 
 void DetectionCache::Keep(const DetectionKey& key, const DetectionsFile& detections) const {
+  if (dir_.empty()) return;
   std::filesystem::create_directories(dir_);
   const nlohmann::json j = {{"key", KeyJson(key)},
                             {"detections", nlohmann::json::parse(DetectionsToJson(detections))}};
-  WriteFileAtomically(File(key), j.dump() + "\n");
-  // The least recently used beyond max_runs go.
-  std::vector<std::pair<std::filesystem::file_time_type, std::filesystem::path>> runs;
-  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
-    if (entry.is_regular_file() && entry.path().extension() == ".json")
-      runs.emplace_back(entry.last_write_time(), entry.path());
+  const std::filesystem::path kept = File(key);
+  WriteFileAtomically(kept, j.dump() + "\n");
+  // The least recently used beyond max_runs or kMaxCacheBytes go, never the run just kept; a file
+  // another process removes meanwhile is skipped.
+  struct Run {
+    std::filesystem::file_time_type used;
+    std::uintmax_t bytes;
+    std::filesystem::path path;
+  };
+  std::vector<Run> runs;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_, ec)) {
+    if (!IsRunFile(entry.path()) || entry.path() == kept) continue;
+    std::error_code e1, e2;
+    const auto used = entry.last_write_time(e1);
+    const auto bytes = entry.file_size(e2);
+    if (!e1 && !e2) runs.push_back({used, bytes, entry.path()});
   }
-  std::sort(runs.begin(), runs.end(), std::greater<>());
-  for (size_t i = static_cast<size_t>(max_runs_); i < runs.size(); ++i) {
-    std::error_code ec;
-    std::filesystem::remove(runs[i].second, ec);
+  std::sort(runs.begin(), runs.end(), [](const Run& a, const Run& b) {
+    return a.used != b.used ? a.used > b.used : a.path < b.path;
+  });
+  std::uintmax_t total = 0;
+  {
+    std::error_code e;
+    total = std::filesystem::file_size(kept, e);
+  }
+  int count = 1;
+  for (const Run& run : runs) {
+    total += run.bytes;
+    if (++count > max_runs_ || total > kMaxCacheBytes) std::filesystem::remove(run.path, ec);
   }
 }
 

@@ -33,9 +33,10 @@ DetectOptions TrackDetectOptions(const KeysFile& keys,
                                  PoseModel model = PoseModel::kFull);
 
 // What a detector run's landmarks depend on: the input (its path, its images' rate when a
-// sequence, and each file's device, inode, size, modification and change times), the frames
-// detected (MediaPipe's video mode tracks the person through exactly these), the model, the size
-// the frames are given at and the detector's package version.
+// sequence, and each file's device, inode, size, modification and change times), what makes them
+// (the same of this vmocap binary, chromium and the detector's page), the frames detected
+// (MediaPipe's video mode tracks the person through exactly these), the model, the size the frames
+// are given at and the detector's package version.
 struct DetectionKey {
   struct File {
     std::uint64_t device = 0, inode = 0, bytes = 0;
@@ -45,6 +46,7 @@ struct DetectionKey {
   std::filesystem::path video;
   double fps = 0;
   std::vector<File> files;
+  std::vector<File> detector_files;
   std::vector<int> frames;
   PoseModel model = PoseModel::kFull;
   int max_side = 0;
@@ -61,12 +63,12 @@ DetectionKey KeyOfDetection(const VideoSource& source,
 // keys (the first and last keyframe where they were), in this session or another, reuses the
 // landmarks of the same frames instead of running chromium, with the result of a new run. One file
 // per run in `dir` (the key and the detections as `vmocap detect` writes them), the `max_runs` most
-// recently used kept. A cache that cannot be read or written costs the run only.
+// recently used kept (within 256 MB). A cache that cannot be read or written costs the run only.
 class DetectionCache {
  public:
   explicit DetectionCache(std::filesystem::path dir, int max_runs = 32);
   // In $VMOCAP_CACHE_DIR, else $XDG_CACHE_HOME/vmocap/detections, else
-  // $HOME/.cache/vmocap/detections.
+  // ~/.cache/vmocap/detections (no cache where there is no home).
   static DetectionCache Default();
   const std::filesystem::path& dir() const { return dir_; }
   // The run of `key`, if kept (and marks it recently used).
@@ -87,12 +89,15 @@ class DetectionCache {
 class BackgroundDetection {
  public:
   // Starts RunDetector over `options`' frames of `source`, progress lines prefixed by `prefix`;
-  // `cache` (outliving this) and `key` (KeyOfDetection) as said.
+  // `cache` (outliving this) and `key` (KeyOfDetection) as said. Not copied or moved: the run's
+  // thread refers to it.
   BackgroundDetection(const VideoSource& source,
                       const DetectOptions& options,
                       std::string prefix,
                       const DetectionCache* cache = nullptr,
                       DetectionKey key = {});
+  BackgroundDetection(const BackgroundDetection&) = delete;
+  BackgroundDetection& operator=(const BackgroundDetection&) = delete;
   // Waits for the run and returns its detections as the detector trajectory's input (once);
   // rethrows the run's error.
   std::vector<LandmarkObservation> Get();

@@ -7,7 +7,6 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <thread>
 
 namespace vmocap::cli {
 namespace {
@@ -106,8 +105,9 @@ TEST_F(DetectionKeyTest, TheCacheKeepsTheMostRecentlyUsedRuns) {
   for (int last : {3, 4, 5}) {
     keys.push_back(KeyOfDetection(source, TrackDetectOptions(Keys({0, last})), 9));
     cache.Keep(keys.back(), Detections(last + 1));
-    // Distinct times: the order of use is the order of the files' modification times.
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    // Every run kept so far an hour older: the order of use is strict on any file system.
+    for (const auto& entry : fs::directory_iterator(dir_ / "cache"))
+      fs::last_write_time(entry.path(), fs::last_write_time(entry.path()) - std::chrono::hours(1));
   }
   EXPECT_FALSE(cache.Find(keys[0]));  // the oldest of three went
   EXPECT_TRUE(cache.Find(keys[1]));

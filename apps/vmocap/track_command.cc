@@ -74,12 +74,13 @@ void SetupTrack(CLI::App& app) {
                   "frames it sees)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_flag("--no-detector-cache",
-                args->no_detector_cache,
-                "--init detector without --detections: run the detector even where an earlier "
-                "run of the same frames is kept (in $VMOCAP_CACHE_DIR, else "
-                "$XDG_CACHE_HOME/vmocap/detections or ~/.cache/vmocap/detections), and keep "
-                "nothing");
+  cmd->add_flag(
+      "--no-detector-cache",
+      args->no_detector_cache,
+      "the detector's trajectory without --detections: run the detector even where an earlier "
+      "run of the same frames is kept (in $VMOCAP_CACHE_DIR, else "
+      "$XDG_CACHE_HOME/vmocap/detections or ~/.cache/vmocap/detections), and keep "
+      "nothing");
   cmd->add_flag("--no-keyframe-shift",
                 args->no_keyframe_shift,
                 "--init detector: keep the detector's landmarks where it puts them (by default "

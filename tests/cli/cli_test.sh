@@ -15,6 +15,8 @@ source "$(dirname "${BASH_SOURCE[0]}")/expect.sh"
 # test everything else, so they see no chromium and fall back to template-ik (tests/detect runs the
 # detector itself).
 export VMOCAP_CHROMIUM=/nonexistent/chromium
+# Nothing of the user's cache of detector runs is read or written (vmocap track keeps them).
+export VMOCAP_CACHE_DIR=$TMP/cache
 
 # A tiny valid result/truth pair.
 python3 - "$TMP" <<'PY'

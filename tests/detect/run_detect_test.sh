@@ -119,5 +119,7 @@ cmp "$WORK/first.json" "$WORK/again.json" || { echo "FAIL: the reused run gave a
 track fresh --no-detector-cache
 grep -q "detecting [0-9]* frames" "$WORK/fresh.txt" || { echo "FAIL: --no-detector-cache reused"; exit 1; }
 cmp "$WORK/first.json" "$WORK/fresh.json" || { echo "FAIL: a new run gave another result"; exit 1; }
+runs=$(find "$WORK/cache" -name '*.json' | wc -l)
+[[ $runs -eq 1 ]] || { echo "FAIL: $runs runs kept, expected 1 (--no-detector-cache keeps nothing)"; exit 1; }
 echo "track reuses the detector's run: OK"
 echo "PASS"
