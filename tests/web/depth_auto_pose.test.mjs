@@ -5,6 +5,7 @@ import {test} from 'node:test';
 
 import {autoPoseMessage} from '../../web/js/auto_pose.js';
 import {flippedHint, keyframeDepth, keyframeSideDoubts} from '../../web/js/depth.js';
+import {trackedMessage} from '../../web/js/track_job.js';
 
 test('keyframe_depth becomes a map by frame of the sides and the guesses; a planar result has none', () => {
   const depth = keyframeDepth({keyframe_depth: [{frame: 0, depth: {r_forearm: 'away', waist: 'toward'},
@@ -25,6 +26,13 @@ test('keyframe_side_doubts becomes a map by frame of the doubtful limb pairs; no
   assert.deepEqual([...doubts.entries()], [[0, ['arms', 'legs']], [75, ['legs']]]);
   assert.equal(keyframeSideDoubts({frames: []}).size, 0);
   assert.equal(keyframeSideDoubts(null).size, 0);
+});
+
+test('the toast after a Track names the keyframes whose sides the detector doubts', () => {
+  assert.equal(trackedMessage(new Map()), 'Tracking done: the result plays over the video');
+  const m = trackedMessage(new Map([[75, ['legs']], [0, ['arms', 'legs']]]));
+  assert.match(m, /other way round at keyframes #0 \(arms, legs\), #75 \(legs\): check the labels/);
+  assert.match(trackedMessage(new Map([[14, ['arms']]])), /at keyframe #14 \(arms\)/);
 });
 
 test('a click flips the hint, else the fit\'s choice; a segment in the plane goes toward', () => {

@@ -25,6 +25,16 @@ function renderProgress(state) {
   else if (status.state === 'failed') stage.textContent = 'Failed: ' + status.message;
 }
 
+// The toast after a Track: done, and the keyframes whose limbs the detector sees the other way
+// round (a Map frame -> ["arms", "legs"], keyframeSideDoubts), which the user should check first.
+export function trackedMessage(sideDoubts) {
+  const doubts = [...sideDoubts.entries()].sort((a, b) => a[0] - b[0])
+    .map(([frame, limbs]) => `#${frame} (${limbs.join(', ')})`);
+  if (!doubts.length) return 'Tracking done: the result plays over the video';
+  return `Tracking done; the detector sees left and right the other way round at keyframe${doubts.length > 1 ? 's' : ''} ` +
+         `${doubts.join(', ')}: check the labels there (Swap L/R in the Frame panel)`;
+}
+
 // The tracking job seen from the page. `keysDocument()` gives the keys to track with.
 export class TrackJob {
   constructor(store, keysDocument) {
@@ -81,7 +91,7 @@ export class TrackJob {
     this.store.notify(Topic.TRACK);
     if (status.state === 'done') {
       await this.loadResult();
-      toast('Tracking done: the result plays over the video');
+      toast(trackedMessage(state.resultSideDoubts), state.resultSideDoubts.size > 0);
     } else if (status.state === 'failed') {
       toast('Tracking failed: ' + status.message, true);
     }
