@@ -152,8 +152,8 @@ std::vector<LandmarkObservation> BackgroundDetection::Get() {
                    e.what());
     }
   }
-  const VideoReader reader(source_);
-  return ObservationsOf(detections, source_.path.string(), reader);
+  // Detected in this very video (a kept run: under its files' key), so not checked against it.
+  return Observations(detections);
 }
 
 namespace {
@@ -350,7 +350,6 @@ std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections
                          std::to_string(detections.width) + "x" +
                          std::to_string(detections.height) + " (detections of another video?)");
   }
-  std::vector<LandmarkObservation> observations;
   for (const FrameDetection& frame : detections.frames) {
     if (frame.frame >= video.num_frames()) {
       throw InputError(source,
@@ -359,6 +358,13 @@ std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections
                            std::to_string(video.num_frames() - 1) + "), got " +
                            std::to_string(frame.frame));
     }
+  }
+  return Observations(detections);
+}
+
+std::vector<LandmarkObservation> Observations(const DetectionsFile& detections) {
+  std::vector<LandmarkObservation> observations;
+  for (const FrameDetection& frame : detections.frames) {
     LandmarkObservation observation;
     observation.frame = frame.frame;
     for (int i = 0; i < kNumLandmarks; ++i) {

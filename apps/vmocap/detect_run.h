@@ -120,8 +120,10 @@ class BackgroundDetection {
 // (DetectorInstall::Default), else template-ik, saying so and why on stderr as "PREFIX: ...".
 InitialTrajectoryKind AutoInitialTrajectory(const std::string& prefix);
 
-// Returns `detections` (read from `source`, named in errors) as the detector trajectory's input.
-// Throws InputError when their image size is not `video`'s or a frame is beyond its end.
+// Returns `detections` as the detector trajectory's input.
+std::vector<LandmarkObservation> Observations(const DetectionsFile& detections);
+// The same of detections a user gives (read from `source`, named in errors). Throws InputError when
+// their image size is not `video`'s or a frame is beyond its end.
 std::vector<LandmarkObservation> ObservationsOf(const DetectionsFile& detections,
                                                 const std::string& source,
                                                 const VideoReader& video);

@@ -35,7 +35,6 @@ class DetectionKeyTest : public ::testing::Test {
   fs::path dir_, video_;
 };
 
-
 TEST_F(DetectionKeyTest, SameFramesModelAndFileGiveTheSameKey) {
   const VideoSource source(video_);
   const DetectionKey a = KeyOfDetection(source, TrackDetectOptions(Keys({0, 14, 39})), 39);

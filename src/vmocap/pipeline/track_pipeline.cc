@@ -263,14 +263,8 @@ TrackResult RunTrack(const VideoSource& video_path,
                                        camera,
                                        std::move(motion),
                                        std::move(tracks),
+                                       initial.detector,
                                        output_options);
-  result.detector = initial.detector;
-  if (initial.detector) {
-    // The keyframes' doubtful sides, of those in the output's frames.
-    for (const KeyframeSideDoubt& d : initial.detector->side_doubts)
-      if (d.frame >= result.trajectory.first_frame && d.frame <= result.trajectory.last_frame())
-        result.motion.keyframe_side_doubts.push_back(d);
-  }
   result.fit_quality = AssessFit(result.fit, keys, options.mode);
   report(TrackStage::kOutput, 1, 1);
   timing.decode_s = video.decode_seconds();

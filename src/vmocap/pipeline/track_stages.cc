@@ -383,6 +383,7 @@ TrackResult MakeTrackResult(const std::string& video_name,
                             const PinholeCamera& camera,
                             TrackedMotion motion,
                             std::optional<PointTracks> tracks,
+                            std::optional<DetectorTrajectoryStats> detector,
                             const TrackOptions& options) {
   const std::vector<int> keyframes = KeyframeFrames(body.fit);
   const double motion_fps = MotionFps(fps);
@@ -411,15 +412,22 @@ TrackResult MakeTrackResult(const std::string& video_name,
   MotionFile file = MotionFromTrajectory(
       body.model, camera, motion.trajectory, video_name, fps, motion.residual, motion.confidence);
   AddWorldFields(body.model, world, &file);
+  // What result.json says of the keyframes in the output's frames.
+  const auto output = [&](int frame) {
+    return frame >= motion.trajectory.first_frame && frame <= motion.trajectory.last_frame();
+  };
   // The fitted lengths; in 3D mode only, so that planar results stay as they were.
   if (options.mode == MotionMode::k3d) {
     file.dimensions = body.fit.dimensions.Named();
     // The depth side chosen per keyframe and part, for the editor's depth buttons.
     for (const FittedKeyframe& k : body.fit.keyframes) {
-      if (k.frame >= motion.trajectory.first_frame && k.frame <= motion.trajectory.last_frame()) {
+      if (output(k.frame))
         file.keyframe_depth.push_back({k.frame, k.depth, k.depth_margin, k.depth_guess});
-      }
     }
+  }
+  if (detector) {
+    for (const KeyframeSideDoubt& d : detector->side_doubts)
+      if (output(d.frame)) file.keyframe_side_doubts.push_back(d);
   }
   char summary[256];
   std::snprintf(summary,
@@ -439,7 +447,7 @@ TrackResult MakeTrackResult(const std::string& video_name,
                      motion.refined,
                      std::move(tracks),
                      std::move(world),
-                     std::nullopt,
+                     std::move(detector),
                      summary,
                      FitQuality{},    // RunTrack assesses the fit against the keys
                      TrackTiming{}};  // and times the run

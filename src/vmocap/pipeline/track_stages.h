@@ -161,13 +161,15 @@ void HoldRefinementNearStart(const BodyModel& model,
 // Stage kOutput: the track job's result from its stages' outputs; `video_name` and `fps` go into
 // result.json (in 3D mode with the fitted dimensions). As `options` say: the trajectory smoothed
 // (keyframes kept), the motion put on a level floor (MakeWorldMotion; `world.tilt` as given there),
-// the output frames trimmed.
+// the output frames trimmed. `detector`: the detector trajectory's stats, if it made the initial
+// trajectory (its keyframes' side doubts go into result.json).
 TrackResult MakeTrackResult(const std::string& video_name,
                             double fps,
                             FittedBody body,
                             const PinholeCamera& camera,
                             TrackedMotion motion,
                             std::optional<PointTracks> tracks,
+                            std::optional<DetectorTrajectoryStats> detector,
                             const TrackOptions& options);
 
 // Returns `range` with its unset ends set to `first` / `last`; throws InputError ("command line",

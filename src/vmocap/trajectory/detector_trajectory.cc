@@ -147,9 +147,8 @@ constexpr std::pair<Landmark, Landmark> kDepthSegments[] = {
     {Landmark::kLShoulder, Landmark::kRShoulder},
     {Landmark::kLHip, Landmark::kRHip}};
 
-// A detected landmark the fit uses: scored above 0 (not NaN) and at least min_score.
 bool Usable(const std::optional<ObservedLandmark>& j, const DetectorTrajectoryOptions& options) {
-  return j && j->score > 0 && j->score >= options.min_score;
+  return UsableLandmark(j, options.min_score);
 }
 
 // The depth targets of `joints` for a body posed as `kinematics`: each segment's end behind its

@@ -41,6 +41,12 @@ struct ObservedLandmark {
   std::optional<Eigen::Vector3d> world;
 };
 
+// Whether a detected landmark is used: scored above 0 (not NaN) and at least `min_score`
+// (DetectorTrajectoryOptions::min_score).
+inline bool UsableLandmark(const std::optional<ObservedLandmark>& j, double min_score) {
+  return j && j->score > 0 && j->score >= min_score;
+}
+
 // A detector's landmarks in one video frame (any subset of the 20; none: no person found).
 // Where MediaPipe's hand knuckles (the midpoint of its index and pinky knuckles) lie on the hand:
 // this fraction of the way from the wrist to the hand's tip (docs/experiments/initial-trajectory.md

@@ -27,16 +27,15 @@ std::optional<std::pair<double, double>> Distances(const std::array<Landmark, N>
                                                    const Pixels& from,
                                                    const DetectedLandmarks& joints,
                                                    double min_score) {
-  const auto usable = [&](const std::optional<ObservedLandmark>& j) {
-    return j && j->score > 0 && j->score >= min_score;
-  };
   double same = 0, swapped = 0;
   int n = 0;
   for (Landmark l : left) {
     for (Landmark side : {l, MirrorLandmark(l)}) {
       const std::optional<ObservedLandmark>& as_labelled = joints[Index(side)];
       const std::optional<ObservedLandmark>& other = joints[Index(MirrorLandmark(side))];
-      if (!from[Index(side)] || !usable(as_labelled) || !usable(other)) continue;
+      if (!from[Index(side)] || !UsableLandmark(as_labelled, min_score) ||
+          !UsableLandmark(other, min_score))
+        continue;
       same += (*from[Index(side)] - as_labelled->pixel).norm();
       swapped += (*from[Index(side)] - other->pixel).norm();
       ++n;
@@ -60,7 +59,7 @@ std::optional<KeyframeSideDoubt> Doubt(
   for (int i = 0; i < kNumLandmarks; ++i) {
     if (kf.measured[i]) keyed[i] = kf.pixel[i];
     const std::optional<ObservedLandmark>& j = (*detected[f])[i];
-    if (j && j->score > 0 && j->score >= min_score) here[i] = j->pixel;
+    if (UsableLandmark(j, min_score)) here[i] = j->pixel;
   }
   const auto d = Distances(left, keyed, *detected[f], min_score);
   if (!d || !(d->first > kFraction * body_px && d->second <= kRatio * d->first))
