@@ -80,10 +80,13 @@ Pixels AsPixels(const std::array<Eigen::Vector2d, kNumLandmarks>& pixels) {
 // Chooses for each of `frames` (consecutive video frames' detections, nullptr where there is
 // none) whether the detector's left and right of one limb pair are swapped, as the labelling of
 // least total cost (Viterbi over the two states): the clipped distance of each frame's landmarks
-// from the previous detected frame's, as labelled; at the ends the distance from `start` and `end`
-// (the bounding keyframes' landmark pixels, when given); and swap_margin of the body height for
-// each swapped frame, so that where either labelling fits (limbs crossing in a side view, hands
-// meeting overhead) the detector's stands. Swaps the chosen frames' landmarks; returns how many.
+// from the previous detected frame's, as labelled, averaged with that from the one before it on
+// the same path (a swap that the detector makes over a frame or two, half-way in both labellings
+// there, costs the path that keeps its labels on both sides of those frames:
+// docs/experiments/detector.md#D9); at the ends the distance from `start` and `end` (the bounding
+// keyframes' landmark pixels, when given); and swap_margin of the body height for each swapped
+// frame, so that where either labelling fits (limbs crossing in a side view, hands meeting
+// overhead) the detector's stands. Swaps the chosen frames' landmarks; returns how many.
 template <size_t N>
 int MatchSides(const std::array<Landmark, N>& left,
                const std::optional<Pixels>& start,
@@ -94,27 +97,35 @@ int MatchSides(const std::array<Landmark, N>& left,
   const double clip = 0.25 * body_px;
   const double swap_cost = options.swap_margin * body_px;
   const int n = static_cast<int>(frames.size());
+  auto distance = [&](const std::optional<Pixels>& a, const Pixels& b) {
+    return a ? Distance(left, *a, b, clip) : 0.0;
+  };
   // cost[s]: the least cost of the frames so far with the latest detected one in state s, whose
-  // labelled pixels are previous[s]; back[f][s]: the state before frame f's, given frame f's s.
+  // labelled pixels are previous[s] and whose path's detected frame before it had before[s];
+  // back[f][s]: the state before frame f's, given frame f's s.
   std::array<double, 2> cost = {0, 0};
-  std::array<std::optional<Pixels>, 2> previous = {start, start};
+  std::array<std::optional<Pixels>, 2> previous = {start, start}, before = {start, start};
   std::vector<std::array<int, 2>> back(n, {0, 1});
   for (int f = 0; f < n; ++f) {
     if (!frames[f]) continue;  // no detection: the states carry over
     std::array<double, 2> next;
+    std::array<std::optional<Pixels>, 2> next_before;
     std::array<Pixels, 2> here = {Labelled(*frames[f], false), Labelled(*frames[f], true)};
     for (int s = 0; s < 2; ++s) {
       next[s] = std::numeric_limits<double>::infinity();
       for (int p = 0; p < 2; ++p) {
-        const double c = cost[p] + (previous[p] ? Distance(left, *previous[p], here[s], clip) : 0);
+        const double c =
+            cost[p] + 0.5 * (distance(previous[p], here[s]) + distance(before[p], here[s]));
         if (c < next[s]) {
           next[s] = c;
           back[f][s] = p;
+          next_before[s] = previous[p];
         }
       }
       next[s] += s == 1 ? swap_cost : 0;
     }
     cost = next;
+    before = next_before;
     previous = {here[0], here[1]};
   }
   if (end) {

@@ -212,6 +212,47 @@ TEST(DetectorTrajectory, UndoesSwapsAndSurvivesOutliersAndGaps) {
   ExpectPose(t.at(30), scene.keyframes[1].pose);
 }
 
+// A detector that swaps the legs over a few frames often passes through a frame half-way between
+// the two labellings on either side (walk131_3q's frames 39 and 43,
+// docs/experiments/detector.md#D9): from frame to frame, entering and leaving the swap then costs
+// as much as keeping its labels, so the relabelling also weighs each frame against the one two
+// frames back on its path.
+TEST(DetectorTrajectory, UndoesASwapEnteredAndLeftThroughHalfwayFrames) {
+  DetectorScene scene;
+  // The walk's widest stride held (legs apart in every frame), the body drifting to the right.
+  for (int f = 0; f < scene.num_frames; ++f) {
+    scene.truth[f] = testing::WalkPose(5, scene.num_frames);
+    scene.truth[f].root_position.x() += 0.01 * f;
+  }
+  for (FittedKeyframe& kf : scene.keyframes)
+    kf = testing::ExactKeyframe(scene.model, scene.camera, kf.frame, scene.truth[kf.frame]);
+  scene.observations = scene.Reobserved();
+  const std::array<Landmark, 4> legs = {
+      Landmark::kLHip, Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe};
+  for (int f : {14, 15, 16}) {
+    auto& joints = scene.observations[f].joints;
+    for (Landmark l : legs) std::swap(joints[Index(l)], joints[Index(MirrorLandmark(l))]);
+  }
+  for (int f : {13, 17}) {  // each leg landmark midway between its left and right
+    auto& joints = scene.observations[f].joints;
+    for (Landmark l : legs) {
+      const Eigen::Vector2d middle =
+          0.5 * (joints[Index(l)]->pixel + joints[Index(MirrorLandmark(l))]->pixel);
+      joints[Index(l)]->pixel = joints[Index(MirrorLandmark(l))]->pixel = middle;
+    }
+  }
+  DetectorTrajectoryStats stats;
+  const Trajectory t = scene.Track({}, &stats);
+  EXPECT_EQ(stats.leg_swaps, 3);
+  EXPECT_EQ(stats.arm_swaps, 0);
+  for (int f : {14, 15, 16}) {
+    const auto fitted = scene.Pixels(t.at(f)), truth = scene.Pixels(scene.truth[f]);
+    for (Landmark l : {Landmark::kLKnee, Landmark::kRKnee, Landmark::kLAnkle, Landmark::kRAnkle})
+      EXPECT_LT((fitted[Index(l)] - truth[Index(l)]).norm(), 1.0)
+          << "frame " << f << " " << LandmarkName(l);
+  }
+}
+
 TEST(DetectorTrajectory, SaysWhichKeyframesLimbsTheDetectorSeesTheOtherWayRound) {
   DetectorScene scene;
   // Keyframes where the walk's limbs are apart, the second one's arms keyed on the other side.
