@@ -61,6 +61,14 @@ double Distance(const std::array<Landmark, N>& left,
   return sum;
 }
 
+// Whether `joints` has any of `left`'s landmarks or their mirrors.
+template <size_t N>
+bool HasAny(const std::array<Landmark, N>& left, const Observed& joints) {
+  return std::any_of(left.begin(), left.end(), [&](Landmark l) {
+    return joints[Index(l)] || joints[Index(MirrorLandmark(l))];
+  });
+}
+
 // `joints`' pixels, left and right swapped when `swap`.
 Pixels Labelled(const Observed& joints, bool swap) {
   Pixels out;
@@ -78,15 +86,19 @@ Pixels AsPixels(const std::array<Eigen::Vector2d, kNumLandmarks>& pixels) {
 }
 
 // Chooses for each of `frames` (consecutive video frames' detections, nullptr where there is
-// none) whether the detector's left and right of one limb pair are swapped, as the labelling of
-// least total cost (Viterbi over the two states): the clipped distance of each frame's landmarks
-// from the previous detected frame's, as labelled, averaged with that from the one before it on
-// the same path (a swap that the detector makes over a frame or two, half-way in both labellings
-// there, costs the path that keeps its labels on both sides of those frames:
-// docs/experiments/detector.md#D9); at the ends the distance from `start` and `end` (the bounding
-// keyframes' landmark pixels, when given); and swap_margin of the body height for each swapped
-// frame, so that where either labelling fits (limbs crossing in a side view, hands meeting
-// overhead) the detector's stands. Swaps the chosen frames' landmarks; returns how many.
+// none) whether the detector's left and right of one limb pair are swapped, by a Viterbi over the
+// two states. A detected frame's labelling costs the mean of its clipped distances from the
+// previous detected frame's labelling and from the detected frame's before that on the best path
+// into that state (`start`, the opening keyframe's landmark pixels, standing in for frames before
+// the first; the one distance where there is no earlier frame): a swap the detector enters or
+// leaves through one frame half-way between the two labellings then still costs the path that
+// keeps the detector's labels (docs/experiments/detector.md#D9). The earlier frame is the best
+// path's, so this is a greedy second-order step, not the least total cost of the mean (the exact
+// optimum, tried, turned a fast walk's legs over half a stride: two frames apart its swing brings
+// each leg near the other's place). `end` (the closing keyframe's, when given) costs its distance
+// from the last frame's labelling; each swapped frame costs swap_margin of the body height, so
+// that where either labelling fits (limbs crossing in a side view, hands meeting overhead) the
+// detector's stands. Swaps the chosen frames' landmarks; returns how many.
 template <size_t N>
 int MatchSides(const std::array<Landmark, N>& left,
                const std::optional<Pixels>& start,
@@ -97,25 +109,30 @@ int MatchSides(const std::array<Landmark, N>& left,
   const double clip = 0.25 * body_px;
   const double swap_cost = options.swap_margin * body_px;
   const int n = static_cast<int>(frames.size());
-  auto distance = [&](const std::optional<Pixels>& a, const Pixels& b) {
-    return a ? Distance(left, *a, b, clip) : 0.0;
+  // The cost of labelling `at` after `previous` and `before` (either may be missing).
+  const auto step = [&](const std::optional<Pixels>& before,
+                        const std::optional<Pixels>& previous,
+                        const Pixels& at) {
+    if (!previous) return 0.0;
+    const double d = Distance(left, *previous, at, clip);
+    return before ? 0.5 * (d + Distance(left, *before, at, clip)) : d;
   };
-  // cost[s]: the least cost of the frames so far with the latest detected one in state s, whose
-  // labelled pixels are previous[s] and whose path's detected frame before it had before[s];
-  // back[f][s]: the state before frame f's, given frame f's s.
+  // cost[s]: the cost of the best path so far with the latest detected frame in state s, whose
+  // labelled pixels are previous[s], and before[s] those of the detected frame before it on that
+  // path; back[f][s]: the state before frame f's, given frame f's s.
   std::array<double, 2> cost = {0, 0};
   std::array<std::optional<Pixels>, 2> previous = {start, start}, before = {start, start};
   std::vector<std::array<int, 2>> back(n, {0, 1});
   for (int f = 0; f < n; ++f) {
-    if (!frames[f]) continue;  // no detection: the states carry over
+    // No detection of the pair (no person, or none of its landmarks): the states carry over.
+    if (!frames[f] || !HasAny(left, *frames[f])) continue;
     std::array<double, 2> next;
     std::array<std::optional<Pixels>, 2> next_before;
     std::array<Pixels, 2> here = {Labelled(*frames[f], false), Labelled(*frames[f], true)};
     for (int s = 0; s < 2; ++s) {
       next[s] = std::numeric_limits<double>::infinity();
       for (int p = 0; p < 2; ++p) {
-        const double c =
-            cost[p] + 0.5 * (distance(previous[p], here[s]) + distance(before[p], here[s]));
+        const double c = cost[p] + step(before[p], previous[p], here[s]);
         if (c < next[s]) {
           next[s] = c;
           back[f][s] = p;
@@ -134,7 +151,8 @@ int MatchSides(const std::array<Landmark, N>& left,
   }
   int state = cost[1] < cost[0] ? 1 : 0, swapped = 0;
   for (int f = n - 1; f >= 0; --f) {
-    if (frames[f] && state == 1) {
+    if (!frames[f] || !HasAny(left, *frames[f])) continue;
+    if (state == 1) {
       Swap(left, frames[f]);
       ++swapped;
     }

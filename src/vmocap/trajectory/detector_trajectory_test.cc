@@ -233,7 +233,8 @@ TEST(DetectorTrajectory, UndoesASwapEnteredAndLeftThroughHalfwayFrames) {
     auto& joints = scene.observations[f].joints;
     for (Landmark l : legs) std::swap(joints[Index(l)], joints[Index(MirrorLandmark(l))]);
   }
-  for (int f : {13, 17}) {  // each leg landmark midway between its left and right
+  scene.observations[12].joints = {};  // no person: the frame before the half-way one
+  for (int f : {13, 17}) {             // each leg landmark midway between its left and right
     auto& joints = scene.observations[f].joints;
     for (Landmark l : legs) {
       const Eigen::Vector2d middle =
