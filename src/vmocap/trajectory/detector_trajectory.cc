@@ -123,9 +123,12 @@ int MatchSides(const std::array<Landmark, N>& left,
   std::array<double, 2> cost = {0, 0};
   std::array<std::optional<Pixels>, 2> previous = {start, start}, before = {start, start};
   std::vector<std::array<int, 2>> back(n, {0, 1});
+  // The frames with a detection of the pair; at the others (no person, or none of its landmarks)
+  // the states carry over.
+  std::vector<bool> seen(n);
+  for (int f = 0; f < n; ++f) seen[f] = frames[f] && HasAny(left, *frames[f]);
   for (int f = 0; f < n; ++f) {
-    // No detection of the pair (no person, or none of its landmarks): the states carry over.
-    if (!frames[f] || !HasAny(left, *frames[f])) continue;
+    if (!seen[f]) continue;
     std::array<double, 2> next;
     std::array<std::optional<Pixels>, 2> next_before;
     std::array<Pixels, 2> here = {Labelled(*frames[f], false), Labelled(*frames[f], true)};
@@ -151,7 +154,7 @@ int MatchSides(const std::array<Landmark, N>& left,
   }
   int state = cost[1] < cost[0] ? 1 : 0, swapped = 0;
   for (int f = n - 1; f >= 0; --f) {
-    if (!frames[f] || !HasAny(left, *frames[f])) continue;
+    if (!seen[f]) continue;
     if (state == 1) {
       Swap(left, frames[f]);
       ++swapped;
