@@ -33,137 +33,6 @@ namespace {
 
 using Observed = std::array<std::optional<ObservedLandmark>, kNumLandmarks>;
 
-constexpr std::array kArmLandmarks = {
-    Landmark::kLShoulder, Landmark::kLElbow, Landmark::kLWrist, Landmark::kLHandTip};
-constexpr std::array kLegLandmarks = {
-    Landmark::kLHip, Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe};
-
-// Swaps `left`'s landmarks with their mirrors in `joints`.
-template <size_t N>
-void Swap(const std::array<Landmark, N>& left, Observed* joints) {
-  for (Landmark l : left) std::swap((*joints)[Index(l)], (*joints)[Index(MirrorLandmark(l))]);
-}
-
-using Pixels = std::array<std::optional<Eigen::Vector2d>, kNumLandmarks>;
-
-// The distance between two labellings of one limb pair's landmarks (`left` and their mirrors):
-// the sum over the landmarks both have, each clipped at `clip` (an outlier does not decide).
-template <size_t N>
-double Distance(const std::array<Landmark, N>& left,
-                const Pixels& a,
-                const Pixels& b,
-                double clip) {
-  double sum = 0;
-  for (Landmark l : left)
-    for (Landmark side : {l, MirrorLandmark(l)})
-      if (a[Index(side)] && b[Index(side)])
-        sum += std::min(clip, (*a[Index(side)] - *b[Index(side)]).norm());
-  return sum;
-}
-
-// Whether `joints` has any of `left`'s landmarks or their mirrors.
-template <size_t N>
-bool HasAny(const std::array<Landmark, N>& left, const Observed& joints) {
-  return std::any_of(left.begin(), left.end(), [&](Landmark l) {
-    return joints[Index(l)] || joints[Index(MirrorLandmark(l))];
-  });
-}
-
-// `joints`' pixels, left and right swapped when `swap`.
-Pixels Labelled(const Observed& joints, bool swap) {
-  Pixels out;
-  for (int i = 0; i < kNumLandmarks; ++i) {
-    const auto& j = joints[Index(swap ? MirrorLandmark(LandmarkAt(i)) : LandmarkAt(i))];
-    if (j) out[i] = j->pixel;
-  }
-  return out;
-}
-
-Pixels AsPixels(const std::array<Eigen::Vector2d, kNumLandmarks>& pixels) {
-  Pixels out;
-  for (int i = 0; i < kNumLandmarks; ++i) out[i] = pixels[i];
-  return out;
-}
-
-// Chooses for each of `frames` (consecutive video frames' detections, nullptr where there is
-// none) whether the detector's left and right of one limb pair are swapped, by a Viterbi over the
-// two states. A detected frame's labelling costs the mean of its clipped distances from the
-// previous detected frame's labelling and from the detected frame's before that on the best path
-// into that state (`start`, the opening keyframe's landmark pixels, standing in for frames before
-// the first; the one distance where there is no earlier frame): a swap the detector enters or
-// leaves through one frame half-way between the two labellings then still costs the path that
-// keeps the detector's labels (docs/experiments/detector.md#D9). The earlier frame is the best
-// path's, so this is a greedy second-order step, not the least total cost of the mean (the exact
-// optimum, tried, turned a fast walk's legs over half a stride: two frames apart its swing brings
-// each leg near the other's place). `end` (the closing keyframe's, when given) costs its distance
-// from the last frame's labelling; each swapped frame costs swap_margin of the body height, so
-// that where either labelling fits (limbs crossing in a side view, hands meeting overhead) the
-// detector's stands. Swaps the chosen frames' landmarks; returns how many.
-template <size_t N>
-int MatchSides(const std::array<Landmark, N>& left,
-               const std::optional<Pixels>& start,
-               const std::optional<Pixels>& end,
-               double body_px,
-               const DetectorTrajectoryOptions& options,
-               const std::vector<Observed*>& frames) {
-  const double clip = 0.25 * body_px;
-  const double swap_cost = options.swap_margin * body_px;
-  const int n = static_cast<int>(frames.size());
-  // The cost of labelling `at` after `previous` and `before` (either may be missing).
-  const auto step = [&](const std::optional<Pixels>& before,
-                        const std::optional<Pixels>& previous,
-                        const Pixels& at) {
-    if (!previous) return 0.0;
-    const double d = Distance(left, *previous, at, clip);
-    return before ? 0.5 * (d + Distance(left, *before, at, clip)) : d;
-  };
-  // cost[s]: the cost of the best path so far with the latest detected frame in state s, whose
-  // labelled pixels are previous[s], and before[s] those of the detected frame before it on that
-  // path; back[f][s]: the state before frame f's, given frame f's s.
-  std::array<double, 2> cost = {0, 0};
-  std::array<std::optional<Pixels>, 2> previous = {start, start}, before = {start, start};
-  std::vector<std::array<int, 2>> back(n, {0, 1});
-  // The frames with a detection of the pair; at the others (no person, or none of its landmarks)
-  // the states carry over.
-  std::vector<bool> seen(n);
-  for (int f = 0; f < n; ++f) seen[f] = frames[f] && HasAny(left, *frames[f]);
-  for (int f = 0; f < n; ++f) {
-    if (!seen[f]) continue;
-    std::array<double, 2> next;
-    std::array<std::optional<Pixels>, 2> next_before;
-    std::array<Pixels, 2> here = {Labelled(*frames[f], false), Labelled(*frames[f], true)};
-    for (int s = 0; s < 2; ++s) {
-      next[s] = std::numeric_limits<double>::infinity();
-      for (int p = 0; p < 2; ++p) {
-        const double c = cost[p] + step(before[p], previous[p], here[s]);
-        if (c < next[s]) {
-          next[s] = c;
-          back[f][s] = p;
-          next_before[s] = previous[p];
-        }
-      }
-      next[s] += s == 1 ? swap_cost : 0;
-    }
-    cost = next;
-    before = next_before;
-    previous = {here[0], here[1]};
-  }
-  if (end) {
-    for (int s = 0; s < 2; ++s)
-      if (previous[s]) cost[s] += Distance(left, *previous[s], *end, clip);
-  }
-  int state = cost[1] < cost[0] ? 1 : 0, swapped = 0;
-  for (int f = n - 1; f >= 0; --f) {
-    if (!seen[f]) continue;
-    if (state == 1) {
-      Swap(left, frames[f]);
-      ++swapped;
-    }
-    state = back[f][state];
-  }
-  return swapped;
-}
-
 // The segments whose depth the detector's 3D landmarks give: start and end landmark.
 constexpr std::pair<Landmark, Landmark> kDepthSegments[] = {
     {Landmark::kLShoulder, Landmark::kLElbow},
@@ -183,23 +52,56 @@ bool Usable(const std::optional<ObservedLandmark>& j, const DetectorTrajectoryOp
   return UsableLandmark(j, options.min_score);
 }
 
+constexpr size_t kNumDepthSegments = std::size(kDepthSegments);
+
+// The detector's 3D length of segment `s` in `joints`, where it gives both ends.
+std::optional<double> SeenLength(const Observed& joints, size_t s) {
+  const auto& a = joints[Index(kDepthSegments[s].first)];
+  const auto& b = joints[Index(kDepthSegments[s].second)];
+  if (!a || !b || !a->world || !b->world) return std::nullopt;
+  return (*b->world - *a->world).norm();
+}
+
+// Per segment, the median of its detector's 3D length over the detected frames (0 where never
+// given): a person's lengths are fixed, so a length drawn shorter is the detector's error, not a
+// turn in depth.
+using SegmentLengths = std::array<double, kNumDepthSegments>;
+SegmentLengths MedianLengths(const std::vector<std::optional<Observed>>& detected) {
+  SegmentLengths median{};
+  for (size_t s = 0; s < kNumDepthSegments; ++s) {
+    std::vector<double> lengths;
+    for (const std::optional<Observed>& joints : detected)
+      if (joints)
+        if (const std::optional<double> d = SeenLength(*joints, s)) lengths.push_back(*d);
+    if (lengths.empty()) continue;
+    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
+    median[s] = lengths[lengths.size() / 2];
+  }
+  return median;
+}
+
 // The depth targets of `joints` for a body posed as `kinematics`: each segment's end behind its
-// start by the model's length times the detector's 3D direction's depth component, weighted by
-// depth_weight, the camera's pixels per metre at the body and the lower of the two scores.
+// start by the model's length times the depth component of the detector's 3D direction, taken
+// over at least the segment's median length (a segment the detector draws short gets no steeper
+// for it: docs/experiments/initial-trajectory.md#I20), weighted by depth_weight, the camera's
+// pixels per metre at the body and the lower of the two scores.
 std::vector<DepthTarget> DepthTargets(const BodyModel& model,
                                       const PinholeCamera& camera,
                                       const BodyKinematics& kinematics,
                                       const Observed& joints,
+                                      const SegmentLengths& median,
                                       const DetectorTrajectoryOptions& options) {
   std::vector<DepthTarget> depths;
   if (options.mode != MotionMode::k3d || options.depth_weight <= 0) return depths;
-  for (const auto& [a, b] : kDepthSegments) {
+  for (size_t s = 0; s < kNumDepthSegments; ++s) {
+    const auto& [a, b] = kDepthSegments[s];
     const auto& ja = joints[Index(a)];
     const auto& jb = joints[Index(b)];
     if (!Usable(ja, options) || !Usable(jb, options) || !ja->world || !jb->world) continue;
     const double score = std::min(ja->score, jb->score);
     const Eigen::Vector3d seen = *jb->world - *ja->world;
-    if (seen.norm() < 1e-6) continue;
+    const double over = std::max(seen.norm(), median[s]);
+    if (over < 1e-6) continue;
     const LandmarkAnchor& anchor_a = model.anchor(a);
     const LandmarkAnchor& anchor_b = model.anchor(b);
     const Eigen::Vector3d pa = kinematics.ToCamera(anchor_a.part, anchor_a.point_in_part);
@@ -209,7 +111,7 @@ std::vector<DepthTarget> DepthTargets(const BodyModel& model,
                       anchor_b.part,
                       anchor_a.point_in_part,
                       anchor_b.point_in_part,
-                      (pb - pa).norm() * seen.normalized().z(),
+                      (pb - pa).norm() * seen.z() / over,
                       options.depth_weight * px_per_m * score});
   }
   return depths;
@@ -276,6 +178,7 @@ FrameFit FitFrame(const BodyModel& model,
                   const BodyPose& start,
                   const DofMask& mask,
                   const Observed& joints,
+                  const SegmentLengths& median,
                   const std::optional<ObservedLandmark>& head,
                   const DetectorTrajectoryOptions& options,
                   const PoseResiduals& limits) {
@@ -299,7 +202,8 @@ FrameFit FitFrame(const BodyModel& model,
   }
   BodyKinematics kinematics;
   ForwardKinematics(model, start, &kinematics);
-  const std::vector<DepthTarget> depths = DepthTargets(model, camera, kinematics, joints, options);
+  const std::vector<DepthTarget> depths =
+      DepthTargets(model, camera, kinematics, joints, median, options);
   BodyPose pose = SolveDampedLeastSquaresIk(
       model, camera, start, mask, targets, options.ik, nullptr, depths, &limits);
 
@@ -412,13 +316,15 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     std::vector<Observed*> frames;
     for (int f = begin + 1; f < end; ++f)
       frames.push_back(detected[f - first] ? &*detected[f - first] : nullptr);
-    const std::optional<Pixels> from = AsPixels(keyframes[k].pixel);
-    const std::optional<Pixels> to =
-        closed ? std::optional<Pixels>(AsPixels(keyframes[k + 1].pixel)) : std::nullopt;
-    counts.arm_swaps += MatchSides(kArmLandmarks, from, to, body_px, options, frames);
-    counts.leg_swaps += MatchSides(kLegLandmarks, from, to, body_px, options, frames);
+    const std::array<Eigen::Vector2d, kNumLandmarks>* to =
+        closed ? &keyframes[k + 1].pixel : nullptr;
+    counts.arm_swaps +=
+        MatchSides(LimbPair::kArms, &keyframes[k].pixel, to, body_px, options.swap_margin, frames);
+    counts.leg_swaps +=
+        MatchSides(LimbPair::kLegs, &keyframes[k].pixel, to, body_px, options.swap_margin, frames);
   }
   const PoseResiduals limits = LimitPrior(options);
+  const SegmentLengths median = MedianLengths(detected);
   // Per trajectory frame: posed by its own fit (the keyframes count as fitted).
   std::vector<bool> fitted_frame(interpolated.poses.size(), false);
   for (const FittedKeyframe& kf : keyframes)
@@ -433,16 +339,29 @@ Trajectory DetectorTrajectory(const BodyModel& model,
       // The held parts (excluded ones, the spine) turn as the keyframes' interpolation.
       for (Part part : held)
         previous.rotation[Index(part)] = interpolated.at(f).rotation[Index(part)];
-      FrameFit fit =
-          joints
-              ? FitFrame(model, camera, previous, mask, *joints, heads[f - first], options, limits)
-              : FrameFit{previous, true, 0, 0, {}};
+      FrameFit fit = joints ? FitFrame(model,
+                                       camera,
+                                       previous,
+                                       mask,
+                                       *joints,
+                                       median,
+                                       heads[f - first],
+                                       options,
+                                       limits)
+                            : FrameFit{previous, true, 0, 0, {}};
       if (joints && !fit.held && options.restart_gain > 0 && fit.robust_cost > 1) {
         // A second start from the keyframes' interpolation at this frame: the fit from the
         // previous frame can be caught in a wrong basin (the trunk turned, a leg across the other)
         // and would carry it on.
-        FrameFit other = FitFrame(
-            model, camera, interpolated.at(f), mask, *joints, heads[f - first], options, limits);
+        FrameFit other = FitFrame(model,
+                                  camera,
+                                  interpolated.at(f),
+                                  mask,
+                                  *joints,
+                                  median,
+                                  heads[f - first],
+                                  options,
+                                  limits);
         if (!other.held && other.robust_cost < options.restart_gain * fit.robust_cost)
           fit = std::move(other);
       }

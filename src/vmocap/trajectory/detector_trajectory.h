@@ -93,7 +93,9 @@ struct DetectorTrajectoryOptions {
   double agreement_fraction = 0.02;
   // 3D mode: each limb segment's depth (how far its end lies behind its start) is pulled to the
   // detector's 3D landmarks' direction at the model's length, with this weight relative to a
-  // landmark's pixel residual (>= 0; 0: not used; docs/experiments/initial-trajectory.md#I8).
+  // landmark's pixel residual (>= 0; 0: not used; docs/experiments/initial-trajectory.md#I8). The
+  // direction's depth is taken over at least the segment's median 3D length in the clip, so that
+  // a segment the detector draws short does not turn steeply for it (#I20).
   double depth_weight = 0.25;
   // 3D mode: the 3D keyframe fit's joint limits (knees and elbows bend one way, ...) hold each
   // frame's fit, this many pixels of residual per radian beyond a limit (>= 0; 0: not used;

@@ -528,6 +528,53 @@ TEST(DetectorTrajectory, KeepsTheJointsWithinTheirLimitsIn3d) {
   EXPECT_EQ(fit(MotionMode::kPlanar, 50), fit(MotionMode::kPlanar, 0));
 }
 
+// MediaPipe sometimes draws a limb much shorter in 3D than the person's (a forearm thrown toward
+// the camera, arms overhead): a walk seen in 3D whose detector's right forearm is a third of its
+// length in frames 10-20, its depth component kept. The forearm's direction would then point
+// three times as steeply out of the image plane; taken over its usual length it keeps its depth.
+TEST(DetectorTrajectory, ADetectorsShortLimbDoesNotTurnSteeperInDepth) {
+  DetectorScene scene;  // turned to face the camera: the arms swing in depth
+  for (BodyPose& pose : scene.truth) {
+    pose.rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kCamera));
+    pose.root_position.x() = 0;
+  }
+  scene.keyframes.clear();
+  for (int f : {0, scene.num_frames - 1})
+    scene.keyframes.push_back(testing::ExactKeyframe(scene.model, scene.camera, f, scene.truth[f]));
+  scene.observations = scene.Reobserved();
+  double worst_depth = 0;
+  for (int f = 0; f < scene.num_frames; ++f) {
+    BodyKinematics k;
+    ForwardKinematics(scene.model, scene.truth[f], &k);
+    const Landmarks3d truth3d = LandmarkPositions(scene.model, k);
+    auto& joints = scene.observations[f].joints;
+    for (int i = 0; i < kNumLandmarks; ++i)
+      if (joints[i]) joints[i]->world = truth3d[i] - truth3d[Index(Landmark::kPelvis)];
+    if (f < 10 || f > 20) continue;
+    const Eigen::Vector3d elbow = *joints[Index(Landmark::kRElbow)]->world;
+    Eigen::Vector3d& wrist = *joints[Index(Landmark::kRWrist)]->world;
+    const Eigen::Vector3d forearm = wrist - elbow;
+    wrist = elbow + Eigen::Vector3d(forearm.x() / 3, forearm.y() / 3, forearm.z());
+    worst_depth = std::max(worst_depth, std::abs(forearm.z()));
+  }
+  ASSERT_GT(worst_depth, 0.03);  // the walk's forearm leaves the image plane
+  DetectorTrajectoryOptions options;
+  options.mode = MotionMode::k3d;
+  const Trajectory t = scene.Track(options);
+  // The fitted forearm's depth (wrist behind elbow, metres) against the truth's, frames 10-20.
+  double worst = 0;
+  for (int f = 10; f <= 20; ++f) {
+    const auto depth = [&](const BodyPose& pose) {
+      BodyKinematics k;
+      ForwardKinematics(scene.model, pose, &k);
+      const Landmarks3d l = LandmarkPositions(scene.model, k);
+      return l[Index(Landmark::kRWrist)].z() - l[Index(Landmark::kRElbow)].z();
+    };
+    worst = std::max(worst, std::abs(depth(t.at(f)) - depth(scene.truth[f])));
+  }
+  EXPECT_LT(worst, 0.003);  // 0.015 m taken over the short length
+}
+
 // The joint limits' per-part blocks are the whole residuals' rows, and the solver taking its
 // Jacobian block by block reaches the very pose it reaches differentiating the whole.
 TEST(JointLimitResidualsPx, PerPartBlocksMatchTheWhole) {

@@ -1,5 +1,6 @@
-// Keyframes whose keyed arms or legs a pose detector sees on the other side: clicking a side view,
-// a user easily mixes up the far and the near limb (docs/experiments/detector.md#D6).
+// A pose detector's left and right: keyframes whose keyed arms or legs it sees on the other side
+// (clicking a side view, a user easily mixes up the far and the near limb: docs/experiments/
+// detector.md#D6), and its frames between keyframes relabelled where it swaps them (#D9).
 #pragma once
 
 #include <array>
@@ -33,5 +34,23 @@ std::vector<KeyframeSideDoubt> KeyframeSideDoubts(
     int first,
     double body_px,
     double min_score);
+
+// The limb pairs MatchSides relabels: shoulder, elbow, wrist and hand tip; hip, knee, ankle, toe.
+enum class LimbPair { kArms, kLegs };
+
+// Chooses for each of `frames` (consecutive video frames' detections between two keyframes,
+// nullptr where there is none) whether the detector's left and right of one limb pair are swapped,
+// as the most consistent labelling from `start` (the opening keyframe's landmark pixels) to `end`
+// (the closing one's; nullptr after the last keyframe): a Viterbi over the two labellings, each
+// frame's costing its distance from the labellings before it (docs/experiments/detector.md#D9),
+// each swapped frame `swap_margin` of the body's height `body_px`, so that where either labelling
+// fits (limbs crossing in a side view, hands meeting overhead) the detector's stands. Swaps the
+// chosen frames' landmarks; returns how many.
+int MatchSides(LimbPair pair,
+               const std::array<Eigen::Vector2d, kNumLandmarks>* start,
+               const std::array<Eigen::Vector2d, kNumLandmarks>* end,
+               double body_px,
+               double swap_margin,
+               const std::vector<DetectedLandmarks*>& frames);
 
 }  // namespace vmocap
