@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/interpolation.h"
@@ -80,6 +79,18 @@ SegmentLengths MedianLengths(const std::vector<std::optional<Observed>>& detecte
   return median;
 }
 
+// How near the detector's 3D body in `joints` is to a rigid one (0..1): the least of its
+// segments' 3D lengths over their medians, at most 1. A detector confused about a limb draws it
+// short (MediaPipe's arms collapsed onto the head, a leg it lost), so this ranks its bad frames
+// where the fit, following it, agrees with it (docs/experiments/initial-trajectory.md#I21).
+double Consistency(const Observed& joints, const SegmentLengths& median) {
+  double least = 1;
+  for (size_t s = 0; s < kNumDepthSegments; ++s)
+    if (const std::optional<double> d = SeenLength(joints, s); d && median[s] > 0)
+      least = std::min(least, *d / median[s]);
+  return least;
+}
+
 // The depth targets of `joints` for a body posed as `kinematics`: each segment's end behind its
 // start by the model's length times the depth component of the detector's 3D direction, taken
 // over at least the segment's median length (a segment the detector draws short gets no steeper
@@ -100,6 +111,7 @@ std::vector<DepthTarget> DepthTargets(const BodyModel& model,
     if (!Usable(ja, options) || !Usable(jb, options) || !ja->world || !jb->world) continue;
     const double score = std::min(ja->score, jb->score);
     const Eigen::Vector3d seen = *jb->world - *ja->world;
+    // A segment drawn with no length at all beside a usual one holds its segment in the plane.
     const double over = std::max(seen.norm(), median[s]);
     if (over < 1e-6) continue;
     const LandmarkAnchor& anchor_a = model.anchor(a);
@@ -375,7 +387,8 @@ Trajectory DetectorTrajectory(const BodyModel& model,
         else
           rms_sum += fit.rms_px;
         const double rms = fit.rms_px / (options.agreement_fraction * body_px);
-        counts.confidence[f - first] = fit.held ? 0 : fit.mean_score / (1 + rms * rms);
+        counts.confidence[f - first] =
+            fit.held ? 0 : fit.mean_score / (1 + rms * rms) * Consistency(*joints, median);
         if (!fit.held) counts.targets[f - first] = fit.used;
       }
       poses.push_back(fit.pose);

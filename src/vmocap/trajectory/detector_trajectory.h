@@ -148,7 +148,9 @@ struct DetectorTrajectoryStats {
   bool shifted = false;
   Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
   // Per trajectory frame, 0..1: how far the fitted model and the detector agree there, the mean
-  // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2);
+  // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2),
+  // times how near the detector's 3D body is to a rigid one (its segments' least 3D length over
+  // that segment's median in the clip, at most 1: docs/experiments/initial-trajectory.md#I21);
   // 1 at keyframes, 0 where too few landmarks were detected or after the last fitted frame; where
   // the detector was not run, the less of its two fitted neighbours' in a gap of up to 3 frames
   // (0 in a longer one). What the keyframe suggestions rank frames by.

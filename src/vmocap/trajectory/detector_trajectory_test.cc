@@ -529,9 +529,10 @@ TEST(DetectorTrajectory, KeepsTheJointsWithinTheirLimitsIn3d) {
 }
 
 // MediaPipe sometimes draws a limb much shorter in 3D than the person's (a forearm thrown toward
-// the camera, arms overhead): a walk seen in 3D whose detector's right forearm is a third of its
-// length in frames 10-20, its depth component kept. The forearm's direction would then point
-// three times as steeply out of the image plane; taken over its usual length it keeps its depth.
+// the camera, arms overhead): a walk seen in 3D whose detector's right forearm has a third of its
+// extent across the line of sight in frames 10-20, its depth component kept. Its direction would
+// then point two to three times as steeply out of the image plane; taken over its usual length it
+// keeps its depth. The frames' confidence says the detector is less sure there.
 TEST(DetectorTrajectory, ADetectorsShortLimbDoesNotTurnSteeperInDepth) {
   DetectorScene scene;  // turned to face the camera: the arms swing in depth
   for (BodyPose& pose : scene.truth) {
@@ -560,7 +561,15 @@ TEST(DetectorTrajectory, ADetectorsShortLimbDoesNotTurnSteeperInDepth) {
   ASSERT_GT(worst_depth, 0.03);  // the walk's forearm leaves the image plane
   DetectorTrajectoryOptions options;
   options.mode = MotionMode::k3d;
-  const Trajectory t = scene.Track(options);
+  DetectorTrajectoryStats stats;
+  const Trajectory t = scene.Track(options, &stats);
+  for (int f = 1; f < scene.num_frames - 1; ++f) {
+    const bool short_limb = f >= 10 && f <= 20;
+    if (short_limb)
+      EXPECT_LT(stats.confidence[f], 0.75) << f;  // 0.9 without the 3D lengths
+    else
+      EXPECT_GT(stats.confidence[f], 0.85) << f;
+  }
   // The fitted forearm's depth (wrist behind elbow, metres) against the truth's, frames 10-20.
   double worst = 0;
   for (int f = 10; f <= 20; ++f) {

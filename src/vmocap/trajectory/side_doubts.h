@@ -40,12 +40,12 @@ enum class LimbPair { kArms, kLegs };
 
 // Chooses for each of `frames` (consecutive video frames' detections between two keyframes,
 // nullptr where there is none) whether the detector's left and right of one limb pair are swapped,
-// as the most consistent labelling from `start` (the opening keyframe's landmark pixels) to `end`
-// (the closing one's; nullptr after the last keyframe): a Viterbi over the two labellings, each
-// frame's costing its distance from the labellings before it (docs/experiments/detector.md#D9),
-// each swapped frame `swap_margin` of the body's height `body_px`, so that where either labelling
-// fits (limbs crossing in a side view, hands meeting overhead) the detector's stands. Swaps the
-// chosen frames' landmarks; returns how many.
+// as the most consistent labelling from `start` (the opening keyframe's landmark pixels; nullptr:
+// none) to `end` (the closing one's; nullptr after the last keyframe): a Viterbi over the two
+// labellings, each frame's costing its distance from the labellings before it (docs/experiments/
+// detector.md#D9), each swapped frame `swap_margin` of the body's height `body_px`, so that where
+// either labelling fits (limbs crossing in a side view, hands meeting overhead) the detector's
+// stands. Swaps the chosen frames' landmarks; returns how many.
 int MatchSides(LimbPair pair,
                const std::array<Eigen::Vector2d, kNumLandmarks>* start,
                const std::array<Eigen::Vector2d, kNumLandmarks>* end,
