@@ -1,4 +1,5 @@
-// Tests of the keyframes' side doubts: limbs keyed on the other side from the detector's.
+// Tests of the detector's sides: limbs keyed on the other side from the detector's (the side
+// doubts), and the detector's frames relabelled between keyframes (MatchSides).
 #include "vmocap/trajectory/side_doubts.h"
 
 #include <gtest/gtest.h>
@@ -102,6 +103,40 @@ TEST(KeyframeSideDoubts, ADetectorFlippingTheKeyframesFrameAloneIsItsOwnError) {
   for (int f = 21; f <= 29; ++f)
     if (f != 25) sparse.detected[f].reset();
   EXPECT_EQ(sparse.Doubts().size(), 1u);
+}
+
+// The detector swaps the legs in three frames between the keyframes where they are well apart:
+// MatchSides swaps those three back and no other, from either keyframe alone or both; the arms,
+// never swapped, stay.
+TEST(MatchSides, SwapsBackTheFramesTheDetectorSwapped) {
+  const Scene scene;
+  std::vector<int> apart;
+  for (int f = 6; f < 25; ++f) {
+    const auto& d = *scene.detected[f];
+    if ((d[Index(Landmark::kLAnkle)]->pixel - d[Index(Landmark::kRAnkle)]->pixel).norm() >
+        0.15 * scene.body_px)
+      apart.push_back(f);
+  }
+  // Three frames with two apart frames on either side (a clear labelling around them).
+  std::vector<int> swapped;
+  for (size_t k = 2; k + 4 < apart.size() && swapped.empty(); ++k)
+    if (apart[k + 4] - apart[k - 2] == 6) swapped = {apart[k], apart[k + 1], apart[k + 2]};
+  ASSERT_EQ(swapped.size(), 3u);
+  const std::vector<Landmark> leg = {
+      Landmark::kLHip, Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe};
+  const auto* first = &scene.keyframes[0].pixel;
+  const auto* last = &scene.keyframes[1].pixel;
+  for (const auto& [start, end] : {std::pair{first, last}, {first, nullptr}, {nullptr, last}}) {
+    std::vector<std::optional<DetectedLandmarks>> detected = scene.detected;
+    for (int f : swapped) Swap(*detected[f], leg);
+    std::vector<DetectedLandmarks*> frames;
+    for (int f = 6; f < 25; ++f) frames.push_back(&*detected[f]);
+    EXPECT_EQ(MatchSides(LimbPair::kLegs, start, end, scene.body_px, 0.05, frames), 3);
+    EXPECT_EQ(MatchSides(LimbPair::kArms, start, end, scene.body_px, 0.05, frames), 0);
+    for (int f = 6; f < 25; ++f)
+      for (int i = 0; i < kNumLandmarks; ++i)
+        EXPECT_EQ((*detected[f])[i]->pixel, (*scene.detected[f])[i]->pixel) << f << " " << i;
+  }
 }
 
 }  // namespace
