@@ -23,6 +23,7 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(depth_weight >= 0) << "depth_weight " << depth_weight;
   VMOCAP_CHECK(limit_px_per_rad >= 0) << "limit_px_per_rad " << limit_px_per_rad;
   VMOCAP_CHECK(restart_gain >= 0 && restart_gain <= 1) << "restart_gain " << restart_gain;
+  VMOCAP_CHECK(restart_depth_weight >= 0) << "restart_depth_weight " << restart_depth_weight;
   VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
   ik.Check();
@@ -183,6 +184,8 @@ struct FrameFit {
   // Of every usable landmark (the dropped outliers too): the weighted mean of the squared
   // distances, each clipped at the outlier distance, so that fits from two starts compare.
   double robust_cost = 0;
+  // The mean squared residual of the depth targets per landmark weight, pixels squared.
+  double depth_cost = 0;
 };
 
 FrameFit FitFrame(const BodyModel& model,
@@ -260,12 +263,20 @@ FrameFit FitFrame(const BodyModel& model,
     sum += w * d2[i];
     weights += w;
   }
+  double depth = 0;
+  ForwardKinematics(model, pose, &kinematics);
+  for (const DepthTarget& d : depths) {
+    const Eigen::Vector3d ab =
+        kinematics.ToCamera(d.part_b, d.point_b) - kinematics.ToCamera(d.part_a, d.point_a);
+    depth += std::pow(d.weight * (ab.z() - d.dz), 2);
+  }
   return {pose,
           false,
           std::sqrt(sum / weights),
           weights / kept.size(),
           std::move(kept),
-          robust / all_weights};
+          robust / all_weights,
+          depth / all_weights};
 }
 
 }  // namespace
@@ -361,7 +372,12 @@ Trajectory DetectorTrajectory(const BodyModel& model,
                                        options,
                                        limits)
                             : FrameFit{previous, true, 0, 0, {}};
-      if (joints && !fit.held && options.restart_gain > 0 && fit.robust_cost > 1) {
+      // What two fits of a frame are compared by: the landmarks' clipped cost and a share of the
+      // depth targets' (a trunk turned over in depth can fit a bad detection as well).
+      const auto cost = [&](const FrameFit& fit) {
+        return fit.robust_cost + options.restart_depth_weight * fit.depth_cost;
+      };
+      if (joints && !fit.held && options.restart_gain > 0 && cost(fit) > 1) {
         // A second start from the keyframes' interpolation at this frame: the fit from the
         // previous frame can be caught in a wrong basin (the trunk turned, a leg across the other)
         // and would carry it on.
@@ -374,8 +390,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
                                   heads[f - first],
                                   options,
                                   limits);
-        if (!other.held && other.robust_cost < options.restart_gain * fit.robust_cost)
-          fit = std::move(other);
+        if (!other.held && cost(other) < options.restart_gain * cost(fit)) fit = std::move(other);
       }
       if (count) {
         ++counts.frames;

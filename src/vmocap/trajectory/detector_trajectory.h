@@ -101,11 +101,15 @@ struct DetectorTrajectoryOptions {
   // frame's fit, this many pixels of residual per radian beyond a limit (>= 0; 0: not used;
   // docs/experiments/initial-trajectory.md#I10).
   double limit_px_per_rad = kJointLimitPxPerRad;
-  // A frame fitted from the previous frame's pose off by more than a pixel (the root mean of the
-  // squared distances of every usable landmark, clipped at the outlier distance) is fitted again
+  // A frame fitted from the previous frame's pose at a cost above 1 px^2 (the weighted mean of the
+  // squared distances of every usable landmark, clipped at the outlier distance, plus
+  // restart_depth_weight times the mean squared residual of its depth targets) is fitted again
   // from the keyframes' interpolation at the frame, which replaces it where its cost is below this
   // fraction of the first's (0..1; 0: not tried; docs/experiments/initial-trajectory.md#I11).
   double restart_gain = 0.5;
+  // (>= 0; 0: the landmarks alone.) A trunk turned over in depth can fit a stretch of bad
+  // detections as well as the right pose does (docs/experiments/initial-trajectory.md#I22).
+  double restart_depth_weight = 0.1;
   // Every detected landmark is moved by one shift, the detector's mean offset from the keyframes'
   // fitted landmarks at the keyframes' frames: where the detector places the body a little
   // higher or lower than the keyframes do, the motion between them takes the keyframes'

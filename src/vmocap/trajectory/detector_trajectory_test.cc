@@ -669,6 +669,10 @@ TEST(DetectorTrajectory, RejectsBadOptions) {
   options.restart_gain = 1.5;
   EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
                std::logic_error);
+  options = {};
+  options.restart_depth_weight = -1;
+  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
+               std::logic_error);
 }
 
 }  // namespace
