@@ -6,5 +6,6 @@ vmocap_module(trajectory
   DEPS vmocap_ik Ceres::ceres)
 vmocap_test(trajectory_test
   SOURCES keyframe_fit_test.cc keyframe_fit3d_test.cc template_ik_test.cc detector_trajectory_test.cc
+          detector_trajectory3d_test.cc
           fit_quality_test.cc side_doubts_test.cc
   DEPS vmocap_trajectory)
