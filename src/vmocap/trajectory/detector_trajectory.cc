@@ -24,6 +24,7 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(limit_px_per_rad >= 0) << "limit_px_per_rad " << limit_px_per_rad;
   VMOCAP_CHECK(restart_gain >= 0 && restart_gain <= 1) << "restart_gain " << restart_gain;
   VMOCAP_CHECK(restart_depth_weight >= 0) << "restart_depth_weight " << restart_depth_weight;
+  VMOCAP_CHECK(shrunk_limb_max_frames >= 0) << "shrunk_limb_max_frames " << shrunk_limb_max_frames;
   VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
   ik.Check();
@@ -279,6 +280,61 @@ FrameFit FitFrame(const BodyModel& model,
           depth / all_weights};
 }
 
+// The limbs whose detector segments can shrink (kDepthSegments' upper and lower part, in order)
+// and the parts they turn.
+struct ShrinkingLimb {
+  size_t upper, lower;  // indices in kDepthSegments
+  Part parts[3];
+};
+constexpr ShrinkingLimb kShrinkingLimbs[] = {
+    {0, 1, {Part::kLUpperArm, Part::kLForearm, Part::kLHand}},
+    {2, 3, {Part::kRUpperArm, Part::kRForearm, Part::kRHand}},
+    {4, 5, {Part::kLThigh, Part::kLShin, Part::kLFoot}},
+    {6, 7, {Part::kRThigh, Part::kRShin, Part::kRFoot}}};
+// A limb part the detector draws shorter than this share of its median is lost there (I20, I23).
+constexpr double kShrunkRatio = 0.7;
+
+// In each run of at most `max_frames` frames where the detector draws one of a limb's two parts
+// shrunk, with a fitted frame on either side, that limb's parts turn between those two frames'
+// (docs/experiments/initial-trajectory.md#I23): the fits there followed a detector that had lost
+// the limb.
+void InterpolateShrunkLimbs(const std::vector<std::optional<Observed>>& detected,
+                            const SegmentLengths& median,
+                            const std::vector<bool>& fitted_frame,
+                            const std::vector<bool>& keyframe,
+                            int max_frames,
+                            Trajectory* trajectory) {
+  const int n = static_cast<int>(detected.size());
+  for (const ShrinkingLimb& limb : kShrinkingLimbs) {
+    std::vector<bool> shrunk(n, false);
+    for (int f = 0; f < n; ++f) {
+      if (!detected[f] || !fitted_frame[f] || keyframe[f]) continue;
+      for (size_t s : {limb.upper, limb.lower})
+        if (const std::optional<double> d = SeenLength(*detected[f], s))
+          shrunk[f] = shrunk[f] || *d < kShrunkRatio * median[s];
+    }
+    for (int f = 0; f < n;) {
+      if (!shrunk[f]) {
+        ++f;
+        continue;
+      }
+      int end = f;
+      while (end < n && shrunk[end]) ++end;
+      const int a = f - 1, b = end;
+      if (a >= 0 && b < n && fitted_frame[a] && fitted_frame[b] && end - f <= max_frames) {
+        for (int g = f; g < end; ++g) {
+          const double t = static_cast<double>(g - a) / (b - a);
+          for (Part part : limb.parts)
+            trajectory->poses[g].rotation[Index(part)] =
+                trajectory->poses[a].rotation[Index(part)].slerp(
+                    t, trajectory->poses[b].rotation[Index(part)]);
+        }
+      }
+      f = end;
+    }
+  }
+}
+
 }  // namespace
 
 Trajectory DetectorTrajectory(const BodyModel& model,
@@ -352,6 +408,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   std::vector<bool> fitted_frame(interpolated.poses.size(), false);
   for (const FittedKeyframe& kf : keyframes)
     if (kf.frame <= last_frame) fitted_frame[kf.frame - first] = true;
+  const std::vector<bool> is_keyframe = fitted_frame;
   // Fits frames `from`, `from` + step, ... up to and including `to`, each from the previous one's
   // pose, the first from `start`; counts into `counts` when `count`.
   const auto sweep = [&](const BodyPose& start, int from, int to, int step, bool count) {
@@ -458,6 +515,9 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     }
     a = b;
   }
+  if (options.shrunk_limb_max_frames > 0 && options.mode == MotionMode::k3d)
+    InterpolateShrunkLimbs(
+        detected, median, fitted_frame, is_keyframe, options.shrunk_limb_max_frames, &fitted);
   counts.mean_rms_px =
       counts.frames > counts.frames_held + counts.frames_undetected
           ? rms_sum / (counts.frames - counts.frames_held - counts.frames_undetected)

@@ -110,6 +110,11 @@ struct DetectorTrajectoryOptions {
   // (>= 0; 0: the landmarks alone.) A trunk turned over in depth can fit a stretch of bad
   // detections as well as the right pose does (docs/experiments/initial-trajectory.md#I22).
   double restart_depth_weight = 0.1;
+  // 3D mode: where the detector draws a limb's upper or lower part shorter in 3D than 0.7 of its
+  // median for at most this many frames between fitted frames, the limb turns between those two
+  // frames' poses instead of following the detector, which has lost it (>= 0; 0: never; vmocap
+  // track: 0.1 s of frames; docs/experiments/initial-trajectory.md#I23).
+  int shrunk_limb_max_frames = 3;
   // Every detected landmark is moved by one shift, the detector's mean offset from the keyframes'
   // fitted landmarks at the keyframes' frames: where the detector places the body a little
   // higher or lower than the keyframes do, the motion between them takes the keyframes'

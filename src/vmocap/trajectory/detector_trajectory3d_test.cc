@@ -116,6 +116,44 @@ TEST(DetectorTrajectory, ADetectorsShortLimbDoesNotTurnSteeperInDepth) {
   EXPECT_LT(worst, 0.003);  // 0.015 m taken over the short length
 }
 
+// A detector that loses a limb for a moment draws it short in 3D as well as in the wrong place
+// in 2D: a walk whose right wrist is detected 7 px off, its forearm a third as long in 3D, in
+// frames 14 and 15. The arm turns between frames 13 and 16 instead of following the detector
+// there (and the frames either side stay as fitted).
+TEST(DetectorTrajectory, BridgesAMomentTheDetectorLostALimb) {
+  DetectorScene scene;
+  for (int f = 0; f < scene.num_frames; ++f) {
+    BodyKinematics k;
+    ForwardKinematics(scene.model, scene.truth[f], &k);
+    const Landmarks3d truth3d = LandmarkPositions(scene.model, k);
+    auto& joints = scene.observations[f].joints;
+    for (int i = 0; i < kNumLandmarks; ++i)
+      if (joints[i]) joints[i]->world = truth3d[i] - truth3d[Index(Landmark::kPelvis)];
+    if (f != 14 && f != 15) continue;
+    auto& wrist = *joints[Index(Landmark::kRWrist)];
+    const Eigen::Vector3d elbow = *joints[Index(Landmark::kRElbow)]->world;
+    wrist.world = elbow + (*wrist.world - elbow) / 3;
+    wrist.pixel += Eigen::Vector2d(7, 0);  // under the outlier distance (8 px)
+  }
+  // The worst distance of the right wrist from the truth's in frames 14 and 15, pixels.
+  const auto worst = [&](int shrunk_limb_max_frames) {
+    DetectorTrajectoryOptions options;
+    options.mode = MotionMode::k3d;
+    options.shrunk_limb_max_frames = shrunk_limb_max_frames;
+    const Trajectory t = scene.Track(options);
+    double px = 0;
+    for (int f : {14, 15})
+      px = std::max(px,
+                    (scene.Pixels(t.at(f))[Index(Landmark::kRWrist)] -
+                     scene.Pixels(scene.truth[f])[Index(Landmark::kRWrist)])
+                        .norm());
+    return px;
+  };
+  EXPECT_LT(worst(DetectorTrajectoryOptions{}.shrunk_limb_max_frames), 2.0);  // 1.1
+  EXPECT_GT(worst(0), 5.0);  // 6.9: followed the detector
+  EXPECT_GT(worst(1), 5.0);  // a loss longer than the bridge is followed too
+}
+
 // The joint limits' per-part blocks are the whole residuals' rows, and the solver taking its
 // Jacobian block by block reaches the very pose it reaches differentiating the whole.
 TEST(JointLimitResidualsPx, PerPartBlocksMatchTheWhole) {

@@ -468,6 +468,10 @@ TEST(DetectorTrajectory, RejectsBadOptions) {
   options.restart_depth_weight = -1;
   EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
                std::logic_error);
+  options = {};
+  options.shrunk_limb_max_frames = -1;
+  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
+               std::logic_error);
 }
 
 }  // namespace
