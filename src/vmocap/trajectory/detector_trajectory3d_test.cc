@@ -75,14 +75,10 @@ TEST(DetectorTrajectory, ADetectorsShortLimbDoesNotTurnSteeperInDepth) {
   for (int f : {0, scene.num_frames - 1})
     scene.keyframes.push_back(testing::ExactKeyframe(scene.model, scene.camera, f, scene.truth[f]));
   scene.observations = scene.Reobserved();
+  scene.GiveTheTruthsDepth();
   double worst_depth = 0;
   for (int f = 0; f < scene.num_frames; ++f) {
-    BodyKinematics k;
-    ForwardKinematics(scene.model, scene.truth[f], &k);
-    const Landmarks3d truth3d = LandmarkPositions(scene.model, k);
     auto& joints = scene.observations[f].joints;
-    for (int i = 0; i < kNumLandmarks; ++i)
-      if (joints[i]) joints[i]->world = truth3d[i] - truth3d[Index(Landmark::kPelvis)];
     if (f < 10 || f > 20) continue;
     const Eigen::Vector3d elbow = *joints[Index(Landmark::kRElbow)]->world;
     Eigen::Vector3d& wrist = *joints[Index(Landmark::kRWrist)]->world;
@@ -122,13 +118,9 @@ TEST(DetectorTrajectory, ADetectorsShortLimbDoesNotTurnSteeperInDepth) {
 // there (and the frames either side stay as fitted).
 TEST(DetectorTrajectory, BridgesAMomentTheDetectorLostALimb) {
   DetectorScene scene;
+  scene.GiveTheTruthsDepth();
   for (int f = 0; f < scene.num_frames; ++f) {
-    BodyKinematics k;
-    ForwardKinematics(scene.model, scene.truth[f], &k);
-    const Landmarks3d truth3d = LandmarkPositions(scene.model, k);
     auto& joints = scene.observations[f].joints;
-    for (int i = 0; i < kNumLandmarks; ++i)
-      if (joints[i]) joints[i]->world = truth3d[i] - truth3d[Index(Landmark::kPelvis)];
     if (f != 14 && f != 15) continue;
     auto& wrist = *joints[Index(Landmark::kRWrist)];
     const Eigen::Vector3d elbow = *joints[Index(Landmark::kRElbow)]->world;

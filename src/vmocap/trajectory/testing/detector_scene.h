@@ -55,6 +55,17 @@ struct DetectorScene {
     }
     return out;
   }
+  // Gives every observed landmark the detector's 3D of the truth (metres, from the pelvis).
+  void GiveTheTruthsDepth() {
+    for (int f = 0; f < num_frames; ++f) {
+      BodyKinematics k;
+      ForwardKinematics(model, truth[f], &k);
+      const Landmarks3d truth3d = LandmarkPositions(model, k);
+      for (int i = 0; i < kNumLandmarks; ++i)
+        if (auto& j = observations[f].joints[i])
+          j->world = truth3d[i] - truth3d[Index(Landmark::kPelvis)];
+    }
+  }
   // The detector trajectory of the whole scene from its observations.
   Trajectory Track(const DetectorTrajectoryOptions& options = {},
                    DetectorTrajectoryStats* stats = nullptr) const {
