@@ -120,11 +120,11 @@ struct TrackOptions {
   bool final_tracks = false;
 
   // kDetector: the detector's landmarks per video frame (vmocap detect's detections.json), and how
-  // they are lifted (`detector.mode` is set from `mode`). The lifted trajectory is smoothed with
-  // `detector_smoothing` (keyframes exact) before the refinement; unset: not smoothed. Refined, the
-  // landmarks each frame's fit used stay in the refinement as soft observations, and its segments'
-  // depths are held (RefineOptions::Solve::observation_weight; depth_hold_weight, 1e5 where
-  // `refinement` leaves it 0).
+  // they are lifted (`detector.mode` is set from `mode`, `detector.fps` from the video). The lifted
+  // trajectory is smoothed with `detector_smoothing` (keyframes exact) before the refinement;
+  // unset: not smoothed. Refined, the landmarks each frame's fit used stay in the refinement as
+  // soft observations, and its segments' depths are held (RefineOptions::Solve::observation_weight;
+  // depth_hold_weight, 1e5 where `refinement` leaves it 0).
   std::vector<LandmarkObservation> detections;
   // kDetector with `detections` empty: returns them, called once after the keyframe fit, so that a
   // caller can run the detector while the keyframes are fitted (vmocap track). Exceptions pass.

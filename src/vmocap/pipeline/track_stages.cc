@@ -144,10 +144,6 @@ double LargestKeyframeExtentPx(const KeyframeFit& fit) {
   return extent;
 }
 
-// The longest loss of a limb by the detector that its trajectory bridges
-// (DetectorTrajectoryOptions:: shrunk_limb_max_frames), seconds.
-constexpr double kShrunkLimbMaxSeconds = 0.1;
-
 // HoldRefinementNearStart's trusted move (of the body's size), and how many frames either side of
 // a frame held back are held as far.
 constexpr double kRefineTrustFraction = 0.015;
@@ -272,11 +268,7 @@ InitialTrajectory DetectorInitialTrajectory(const FittedBody& body,
                                             const TrackOptions& options) {
   DetectorTrajectoryOptions detector = options.detector;
   detector.mode = options.mode;
-  // A limb the detector loses for up to 0.1 s turns between the frames either side: longer, or at
-  // a low frame rate, the limb's own motion is no longer near a steady turn (initial-trajectory.md
-  // #I23: a dribbling arm at 12 fps).
-  detector.shrunk_limb_max_frames =
-      std::max(1, static_cast<int>(std::lround(kShrunkLimbMaxSeconds * MotionFps(fps))));
+  detector.fps = MotionFps(fps);
   DetectorTrajectoryStats stats;
   const std::vector<LandmarkObservation> later =
       options.detections_later ? options.detections_later() : std::vector<LandmarkObservation>{};

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <vector>
 
 #include "vmocap/core/error.h"
 #include "vmocap/trajectory/interpolation.h"
@@ -24,7 +26,8 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(limit_px_per_rad >= 0) << "limit_px_per_rad " << limit_px_per_rad;
   VMOCAP_CHECK(restart_gain >= 0 && restart_gain <= 1) << "restart_gain " << restart_gain;
   VMOCAP_CHECK(restart_depth_weight >= 0) << "restart_depth_weight " << restart_depth_weight;
-  VMOCAP_CHECK(shrunk_limb_max_frames >= 0) << "shrunk_limb_max_frames " << shrunk_limb_max_frames;
+  VMOCAP_CHECK(shrunk_limb_max_s >= 0) << "shrunk_limb_max_s " << shrunk_limb_max_s;
+  VMOCAP_CHECK(fps > 0 && std::isfinite(fps)) << "fps " << fps;
   VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
   ik.Check();
@@ -297,13 +300,15 @@ constexpr double kShrunkRatio = 0.7;
 // In each run of at most `max_frames` frames where the detector draws one of a limb's two parts
 // shrunk, with a fitted frame on either side, that limb's parts turn between those two frames'
 // (docs/experiments/initial-trajectory.md#I23): the fits there followed a detector that had lost
-// the limb.
+// the limb. Those frames' `targets` on the limb's parts are dropped (the refinement would pull
+// the limb back to them).
 void InterpolateShrunkLimbs(const std::vector<std::optional<Observed>>& detected,
                             const SegmentLengths& median,
                             const std::vector<bool>& fitted_frame,
                             const std::vector<bool>& keyframe,
                             int max_frames,
-                            Trajectory* trajectory) {
+                            Trajectory* trajectory,
+                            std::vector<std::vector<PixelTarget>>* targets) {
   const int n = static_cast<int>(detected.size());
   for (const ShrinkingLimb& limb : kShrinkingLimbs) {
     std::vector<bool> shrunk(n, false);
@@ -323,6 +328,10 @@ void InterpolateShrunkLimbs(const std::vector<std::optional<Observed>>& detected
       const int a = f - 1, b = end;
       if (a >= 0 && b < n && fitted_frame[a] && fitted_frame[b] && end - f <= max_frames) {
         for (int g = f; g < end; ++g) {
+          std::erase_if((*targets)[g], [&](const PixelTarget& target) {
+            return std::find(std::begin(limb.parts), std::end(limb.parts), target.part) !=
+                   std::end(limb.parts);
+          });
           const double t = static_cast<double>(g - a) / (b - a);
           for (Part part : limb.parts)
             trajectory->poses[g].rotation[Index(part)] =
@@ -515,9 +524,12 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     }
     a = b;
   }
-  if (options.shrunk_limb_max_frames > 0 && options.mode == MotionMode::k3d)
+  if (options.shrunk_limb_max_s > 0 && options.mode == MotionMode::k3d) {
+    const int max_frames =
+        std::max(1, static_cast<int>(std::lround(options.shrunk_limb_max_s * options.fps)));
     InterpolateShrunkLimbs(
-        detected, median, fitted_frame, is_keyframe, options.shrunk_limb_max_frames, &fitted);
+        detected, median, fitted_frame, is_keyframe, max_frames, &fitted, &counts.targets);
+  }
   counts.mean_rms_px =
       counts.frames > counts.frames_held + counts.frames_undetected
           ? rms_sum / (counts.frames - counts.frames_held - counts.frames_undetected)

@@ -111,10 +111,13 @@ struct DetectorTrajectoryOptions {
   // detections as well as the right pose does (docs/experiments/initial-trajectory.md#I22).
   double restart_depth_weight = 0.1;
   // 3D mode: where the detector draws a limb's upper or lower part shorter in 3D than 0.7 of its
-  // median for at most this many frames between fitted frames, the limb turns between those two
-  // frames' poses instead of following the detector, which has lost it (>= 0; 0: never; vmocap
-  // track: 0.1 s of frames; docs/experiments/initial-trajectory.md#I23).
-  int shrunk_limb_max_frames = 3;
+  // median for at most this long (seconds; at least one frame) between fitted frames, the limb's
+  // rotations turn between those two frames' instead of following the detector, which has lost it,
+  // and the frames' fitted landmarks of that limb are dropped (>= 0; 0: never; a frame the
+  // detector was not run on ends such a run; docs/experiments/initial-trajectory.md#I23).
+  double shrunk_limb_max_s = 0.1;
+  // The video's frame rate (frames per second, > 0; RunTrack sets it from the video).
+  double fps = 30;
   // Every detected landmark is moved by one shift, the detector's mean offset from the keyframes'
   // fitted landmarks at the keyframes' frames: where the detector places the body a little
   // higher or lower than the keyframes do, the motion between them takes the keyframes'

@@ -128,10 +128,10 @@ TEST(DetectorTrajectory, BridgesAMomentTheDetectorLostALimb) {
     wrist.pixel += Eigen::Vector2d(7, 0);  // under the outlier distance (8 px)
   }
   // The worst distance of the right wrist from the truth's in frames 14 and 15, pixels.
-  const auto worst = [&](int shrunk_limb_max_frames) {
+  const auto worst = [&](double shrunk_limb_max_s) {
     DetectorTrajectoryOptions options;
     options.mode = MotionMode::k3d;
-    options.shrunk_limb_max_frames = shrunk_limb_max_frames;
+    options.shrunk_limb_max_s = shrunk_limb_max_s;
     const Trajectory t = scene.Track(options);
     double px = 0;
     for (int f : {14, 15})
@@ -141,9 +141,9 @@ TEST(DetectorTrajectory, BridgesAMomentTheDetectorLostALimb) {
                         .norm());
     return px;
   };
-  EXPECT_LT(worst(DetectorTrajectoryOptions{}.shrunk_limb_max_frames), 2.0);  // 1.1
-  EXPECT_GT(worst(0), 5.0);  // 6.9: followed the detector
-  EXPECT_GT(worst(1), 5.0);  // a loss longer than the bridge is followed too
+  EXPECT_LT(worst(DetectorTrajectoryOptions{}.shrunk_limb_max_s), 2.0);  // 1.1 (3 frames at 30 fps)
+  EXPECT_GT(worst(0), 5.0);         // 6.9: followed the detector
+  EXPECT_GT(worst(1.0 / 30), 5.0);  // a loss longer than the bridge (1 frame) is followed too
 }
 
 // The joint limits' per-part blocks are the whole residuals' rows, and the solver taking its

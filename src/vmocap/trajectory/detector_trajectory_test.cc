@@ -469,7 +469,7 @@ TEST(DetectorTrajectory, RejectsBadOptions) {
   EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
                std::logic_error);
   options = {};
-  options.shrunk_limb_max_frames = -1;
+  options.shrunk_limb_max_s = -1;
   EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
                std::logic_error);
 }
