@@ -30,8 +30,7 @@ double SquaredError(const BodyModel& model,
     sum += t.weight * t.weight * r.squaredNorm();
   }
   for (const DepthTarget& d : depths) {
-    const double r = d.dz - (kinematics->ToCamera(d.part_b, d.point_b).z() -
-                             kinematics->ToCamera(d.part_a, d.point_a).z());
+    const double r = DepthMiss(*kinematics, d);
     sum += d.weight * d.weight * r * r;
   }
   if (prior && prior->count > 0) {
@@ -174,6 +173,11 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
     summary->final_rms_px = num_targets ? std::sqrt(error / num_targets) : 0;
   }
   return current;
+}
+
+double DepthMiss(const BodyKinematics& kinematics, const DepthTarget& depth) {
+  return depth.dz - (kinematics.ToCamera(depth.part_b, depth.point_b).z() -
+                     kinematics.ToCamera(depth.part_a, depth.point_a).z());
 }
 
 }  // namespace vmocap

@@ -89,4 +89,8 @@ BodyPose SolveDampedLeastSquaresIk(const BodyModel& model,
                                    const std::vector<DepthTarget>& depths = {},
                                    const PoseResiduals* prior = nullptr);
 
+// Returns how far (metres) the body posed as `kinematics` misses `depth`'s relative depth, before
+// its weight: what SolveDampedLeastSquaresIk minimises the weighted squares of.
+double DepthMiss(const BodyKinematics& kinematics, const DepthTarget& depth);
+
 }  // namespace vmocap

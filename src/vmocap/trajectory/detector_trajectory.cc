@@ -84,6 +84,13 @@ SegmentLengths MedianLengths(const std::vector<std::optional<Observed>>& detecte
   return median;
 }
 
+// Segment `s`'s 3D length in `joints` over its median, where both are given.
+std::optional<double> LengthRatio(const Observed& joints, const SegmentLengths& median, size_t s) {
+  const std::optional<double> d = SeenLength(joints, s);
+  if (!d || median[s] <= 0) return std::nullopt;
+  return *d / median[s];
+}
+
 // How near the detector's 3D body in `joints` is to a rigid one (0..1): the least of its
 // segments' 3D lengths over their medians, at most 1. A detector confused about a limb draws it
 // short (MediaPipe's arms collapsed onto the head, a leg it lost), so this ranks its bad frames
@@ -91,8 +98,7 @@ SegmentLengths MedianLengths(const std::vector<std::optional<Observed>>& detecte
 double Consistency(const Observed& joints, const SegmentLengths& median) {
   double least = 1;
   for (size_t s = 0; s < kNumDepthSegments; ++s)
-    if (const std::optional<double> d = SeenLength(joints, s); d && median[s] > 0)
-      least = std::min(least, *d / median[s]);
+    if (const std::optional<double> r = LengthRatio(joints, median, s)) least = std::min(least, *r);
   return least;
 }
 
@@ -267,13 +273,9 @@ FrameFit FitFrame(const BodyModel& model,
     sum += w * d2[i];
     weights += w;
   }
+  // `kinematics` holds `pose` (the last squared_distances).
   double depth = 0;
-  ForwardKinematics(model, pose, &kinematics);
-  for (const DepthTarget& d : depths) {
-    const Eigen::Vector3d ab =
-        kinematics.ToCamera(d.part_b, d.point_b) - kinematics.ToCamera(d.part_a, d.point_a);
-    depth += std::pow(d.weight * (ab.z() - d.dz), 2);
-  }
+  for (const DepthTarget& d : depths) depth += std::pow(d.weight * DepthMiss(kinematics, d), 2);
   return {pose,
           false,
           std::sqrt(sum / weights),
@@ -315,8 +317,8 @@ void InterpolateShrunkLimbs(const std::vector<std::optional<Observed>>& detected
     for (int f = 0; f < n; ++f) {
       if (!detected[f] || !fitted_frame[f] || keyframe[f]) continue;
       for (size_t s : {limb.upper, limb.lower})
-        if (const std::optional<double> d = SeenLength(*detected[f], s))
-          shrunk[f] = shrunk[f] || *d < kShrunkRatio * median[s];
+        if (const std::optional<double> r = LengthRatio(*detected[f], median, s))
+          shrunk[f] = shrunk[f] || *r < kShrunkRatio;
     }
     for (int f = 0; f < n;) {
       if (!shrunk[f]) {
@@ -332,11 +334,10 @@ void InterpolateShrunkLimbs(const std::vector<std::optional<Observed>>& detected
             return std::find(std::begin(limb.parts), std::end(limb.parts), target.part) !=
                    std::end(limb.parts);
           });
-          const double t = static_cast<double>(g - a) / (b - a);
+          const BodyPose between = InterpolatePoses(
+              trajectory->poses[a], trajectory->poses[b], static_cast<double>(g - a) / (b - a));
           for (Part part : limb.parts)
-            trajectory->poses[g].rotation[Index(part)] =
-                trajectory->poses[a].rotation[Index(part)].slerp(
-                    t, trajectory->poses[b].rotation[Index(part)]);
+            trajectory->poses[g].rotation[Index(part)] = between.rotation[Index(part)];
         }
       }
       f = end;

@@ -71,9 +71,7 @@ TEST(DetectorTrajectory, ADetectorsShortLimbDoesNotTurnSteeperInDepth) {
     pose.rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kCamera));
     pose.root_position.x() = 0;
   }
-  scene.keyframes.clear();
-  for (int f : {0, scene.num_frames - 1})
-    scene.keyframes.push_back(testing::ExactKeyframe(scene.model, scene.camera, f, scene.truth[f]));
+  scene.KeyTheEnds();
   scene.observations = scene.Reobserved();
   scene.GiveTheTruthsDepth();
   double worst_depth = 0;

@@ -307,8 +307,7 @@ TEST(DetectorTrajectory, TurnsTheHeadToTheHeadsMiddleWhenGiven) {
     scene.truth[f].rotation[Index(Part::kHead)] =
         Eigen::AngleAxisd(0.5 * std::sin(0.3 * f), Eigen::Vector3d::UnitX());
   }
-  scene.keyframes = {testing::ExactKeyframe(scene.model, scene.camera, 0, scene.truth[0]),
-                     testing::ExactKeyframe(scene.model, scene.camera, 30, scene.truth[30])};
+  scene.KeyTheEnds();
   const auto head_top_error = [&](const std::vector<LandmarkObservation>& observations) {
     const Trajectory t =
         DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, observations, {});
@@ -368,8 +367,7 @@ TEST(DetectorTrajectory, TurnsTheHandToTheKnuckles) {
           Eigen::AngleAxisd(0.8 * std::sin(0.25 * f), Eigen::Vector3d::UnitX());
     }
   }
-  scene.keyframes = {testing::ExactKeyframe(scene.model, scene.camera, 0, scene.truth[0]),
-                     testing::ExactKeyframe(scene.model, scene.camera, 30, scene.truth[30])};
+  scene.KeyTheEnds();
   const DetectorTrajectoryOptions options;
   std::vector<LandmarkObservation> observations = scene.Reobserved();
   for (int f = 0; f < scene.num_frames; ++f) {
@@ -452,26 +450,20 @@ TEST(DetectorTrajectory, TheSecondStartIsKeptOnlyWhereItFitsBetter) {
 
 TEST(DetectorTrajectory, RejectsBadOptions) {
   const DetectorScene scene;
-  DetectorTrajectoryOptions options;
-  options.min_score = 2;
-  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
-               std::logic_error);
-  options = {};
-  options.limit_px_per_rad = -1;
-  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
-               std::logic_error);
-  options = {};
-  options.restart_gain = 1.5;
-  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
-               std::logic_error);
-  options = {};
-  options.restart_depth_weight = -1;
-  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
-               std::logic_error);
-  options = {};
-  options.shrunk_limb_max_s = -1;
-  EXPECT_THROW(DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
-               std::logic_error);
+  // Each option out of its range alone.
+  const auto rejected = [&](void (*change)(DetectorTrajectoryOptions*)) {
+    DetectorTrajectoryOptions options;
+    change(&options);
+    EXPECT_THROW(
+        DetectorTrajectory(scene.model, scene.camera, scene.keyframes, 30, {}, {}, options),
+        std::logic_error);
+  };
+  rejected([](DetectorTrajectoryOptions* o) { o->min_score = 2; });
+  rejected([](DetectorTrajectoryOptions* o) { o->limit_px_per_rad = -1; });
+  rejected([](DetectorTrajectoryOptions* o) { o->restart_gain = 1.5; });
+  rejected([](DetectorTrajectoryOptions* o) { o->restart_depth_weight = -1; });
+  rejected([](DetectorTrajectoryOptions* o) { o->shrunk_limb_max_s = -1; });
+  rejected([](DetectorTrajectoryOptions* o) { o->fps = 0; });
 }
 
 }  // namespace

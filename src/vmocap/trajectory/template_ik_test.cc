@@ -51,19 +51,11 @@ BodyPose AnkleWalkPose(int frame, int num_frames) {
   return pose;
 }
 
-struct Scene {
-  BodyModel model{BodyDimensions::ForHeight(1.7)};
-  PinholeCamera camera = PinholeCamera::Default(320, 240);
-  int num_frames = 31;
-  std::vector<BodyPose> truth;
-  std::vector<FittedKeyframe> keyframes;
+struct Scene : testing::WalkScene {
   std::optional<TrackedTarget> head;
   std::vector<TrackedTarget> limbs;
 
-  explicit Scene(BodyPose (*pose_at)(int frame, int num_frames) = WalkPose) {
-    for (int f = 0; f < num_frames; ++f) truth.push_back(pose_at(f, num_frames));
-    for (int f : {0, num_frames - 1})
-      keyframes.push_back(testing::ExactKeyframe(model, camera, f, truth[f]));
+  explicit Scene(BodyPose (*pose_at)(int frame, int num_frames) = WalkPose) : WalkScene(pose_at) {
     head = Track(Landmark::kHeadTop, Landmark::kNeck, 0.4);
     limbs = {Track(Landmark::kLWrist, Landmark::kLHandTip, 0.5),
              Track(Landmark::kRWrist, Landmark::kRHandTip, 0.5),

@@ -20,18 +20,10 @@ inline bool DetectorHas(Landmark l) {
          l != Landmark::kRHandTip;
 }
 
-struct DetectorScene {
-  BodyModel model{BodyDimensions::ForHeight(1.7)};
-  PinholeCamera camera = PinholeCamera::Default(320, 240);
-  int num_frames = 31;
-  std::vector<BodyPose> truth;
-  std::vector<FittedKeyframe> keyframes;
+struct DetectorScene : WalkScene {
   std::vector<LandmarkObservation> observations;
 
   DetectorScene() {
-    for (int f = 0; f < num_frames; ++f) truth.push_back(WalkPose(f, num_frames));
-    for (int f : {0, num_frames - 1})
-      keyframes.push_back(ExactKeyframe(model, camera, f, truth[f]));
     for (int f = 0; f < num_frames; ++f) {
       LandmarkObservation o;
       o.frame = f;

@@ -1,9 +1,11 @@
-// Test fixtures of the trajectory module: a planar side-view walk and keyframes fitted exactly.
+// Test fixtures of the trajectory module: a planar side-view walk, keyframes fitted exactly, and
+// WalkScene, the clip the trajectory tests' scenes start from.
 #pragma once
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "vmocap/body/body_model.h"
 #include "vmocap/core/camera.h"
@@ -55,5 +57,26 @@ inline FittedKeyframe ExactKeyframe(const BodyModel& model,
   }
   return kf;
 }
+
+// A clip of `num_frames` poses (WalkPose by default) of a 1.7 m body seen by a 320x240 camera, with
+// exact keyframes at its first and last frame: what the trajectory tests' scenes share.
+struct WalkScene {
+  BodyModel model{BodyDimensions::ForHeight(1.7)};
+  PinholeCamera camera = PinholeCamera::Default(320, 240);
+  int num_frames = 31;
+  std::vector<BodyPose> truth;
+  std::vector<FittedKeyframe> keyframes;
+
+  explicit WalkScene(BodyPose (*pose_at)(int frame, int num_frames) = WalkPose) {
+    for (int f = 0; f < num_frames; ++f) truth.push_back(pose_at(f, num_frames));
+    KeyTheEnds();
+  }
+  // The keyframes made again from `truth` (after a test changed it): its first and last frame.
+  void KeyTheEnds() {
+    keyframes.clear();
+    for (int f : {0, num_frames - 1})
+      keyframes.push_back(ExactKeyframe(model, camera, f, truth[f]));
+  }
+};
 
 }  // namespace vmocap::testing
