@@ -2,8 +2,8 @@
 import assert from 'node:assert/strict';
 import {test} from 'node:test';
 
-import {excludedLandmark, outlineEnds, pixelsPerMetre, pretty, segmentPath, side, stripBars, stripLayout}
-  from '../../web/js/geometry.js';
+import {excludedLandmark, outlineEnds, pixelsPerMetre, pretty, segmentPath, side, stripBars, stripLayout,
+  UNSURE_BELOW, unsureLandmark} from '../../web/js/geometry.js';
 
 test('landmark sides and labels', () => {
   assert.equal(side('l_wrist'), 'left');
@@ -56,4 +56,14 @@ test('bars grow with the residual and turn red with low confidence', () => {
   // Without a confidence, confidence is 1 - residual / max; without a residual, the height is 1 - confidence.
   assert.deepEqual(stripBars(new Map([[5, {frame: 5, residual: 1}], [6, {frame: 6, confidence: 0.25}]]), 14),
                    [{frame: 5, height: 8, hue: 0}, {frame: 6, height: 7, hue: 30}]);
+});
+
+test('a tracked landmark is unsure below UNSURE_BELOW, never without landmark_confidence', () => {
+  const tracked = {landmark_confidence: {r_wrist: 0.05, l_wrist: 0.8, r_elbow: UNSURE_BELOW}};
+  assert.equal(unsureLandmark(tracked, 'r_wrist'), true);
+  assert.equal(unsureLandmark(tracked, 'l_wrist'), false);
+  assert.equal(unsureLandmark(tracked, 'r_elbow'), false, 'at the threshold');
+  assert.equal(unsureLandmark(tracked, 'neck'), false, 'not given');
+  assert.equal(unsureLandmark({joints: {}}, 'r_wrist'), false, 'no field (an older result.json)');
+  assert.equal(unsureLandmark(null, 'r_wrist'), false);
 });

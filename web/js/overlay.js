@@ -6,7 +6,8 @@
 
 import {frameUrl} from './api.js';
 import {$, svgElement as el} from './dom.js';
-import {excludedLandmark, outlineEnds, pixelsPerMetre, pretty, segmentPath, side} from './geometry.js';
+import {excludedLandmark, outlineEnds, pixelsPerMetre, pretty, segmentPath, side, unsureLandmark}
+  from './geometry.js';
 import {Topic} from './state.js';
 import {trajectoryAt} from './trajectory.js';
 
@@ -41,9 +42,10 @@ export function layoutStage(store) {
   store.notify(Topic.LAYOUT);
 }
 
-// `visible` (optional, result.json's map): bones towards a landmark the fitted model hides are drawn
-// dashed, a guess rather than a measurement.
-function drawBody(state, group, joints, withOutlines, visible) {
+// `tracked` (optional, result.json's frame): bones towards a landmark the fitted model hides are drawn
+// dashed, a guess rather than a measurement; towards one it is unsure of (unsureLandmark), in amber.
+function drawBody(state, group, joints, withOutlines, tracked) {
+  const visible = tracked && tracked.visible;
   const info = state.info;
   if (withOutlines) {
     const scale = pixelsPerMetre(joints, info);
@@ -62,6 +64,7 @@ function drawBody(state, group, joints, withOutlines, visible) {
     const cls = ['bone'];
     if (excludedLandmark(info.outlines, state.exclude, to)) cls.push('excluded');
     if (visible && visible[to] === false) cls.push('unseen');
+    if (unsureLandmark(tracked, to)) cls.push('unsure');
     el('line', {x1: a[0], y1: a[1], x2: b[0], y2: b[1], class: cls.join(' ')}, group);
   }
 }
@@ -77,7 +80,7 @@ function renderOverlay(state, handleRadius) {
   const showResult = state.showResult && tracked;
   // The tracked result: the main drawing between keyframes, a faint reference on a keyframe.
   const resultGroup = el('g', {class: 'result' + (isKey ? ' behind' : ''), 'data-testid': 'result-overlay'}, svg);
-  if (showResult) drawBody(state, resultGroup, tracked.joints, showOutlines && !isKey, tracked.visible);
+  if (showResult) drawBody(state, resultGroup, tracked.joints, showOutlines && !isKey, tracked);
   else resultGroup.setAttribute('display', 'none');
 
   const current = trajectoryAt(state, frame);

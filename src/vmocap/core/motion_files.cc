@@ -466,6 +466,25 @@ MotionFile MotionFromJson(const std::string& text, const fs::path& path) {
       frame.residual = Number(f["residual"], path, where + ".residual");
     if (f.contains("confidence") && !f["confidence"].is_null())
       frame.confidence = Number(f["confidence"], path, where + ".confidence");
+    if (f.contains("landmark_confidence") && !f["landmark_confidence"].is_null()) {
+      const std::string field = where + ".landmark_confidence";
+      if (!f["landmark_confidence"].is_object())
+        throw InputError(path.string(), field, "expected an object {landmark: 0..1}");
+      std::array<double, kNumLandmarks> sure;
+      sure.fill(0);
+      std::array<bool, kNumLandmarks> given{};
+      for (const auto& [name, value] : f["landmark_confidence"].items()) {
+        const Landmark l = LandmarkKey(name, path, field);
+        const double c = Number(value, path, field + "." + name);
+        if (!(c >= 0 && c <= 1))
+          throw InputError(path.string(), field + "." + name, "expected a number in 0..1");
+        sure[Index(l)] = c;
+        given[Index(l)] = true;
+      }
+      if (std::find(given.begin(), given.end(), false) != given.end())
+        throw InputError(path.string(), field, "expected all 20 landmarks");
+      frame.landmark_confidence = sure;
+    }
     ReadWorldFields(f, path, where, &frame);
     motion.frames.push_back(frame);
   }
@@ -519,6 +538,12 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     }
     if (frame.residual) f["residual"] = *frame.residual;
     if (frame.confidence) f["confidence"] = *frame.confidence;
+    if (frame.landmark_confidence) {
+      json c = json::object();
+      for (int l = 0; l < kNumLandmarks; ++l)
+        c[LandmarkName(LandmarkAt(l))] = (*frame.landmark_confidence)[l];
+      f["landmark_confidence"] = c;
+    }
     if (frame.joints3d_world) {
       json j3 = json::object();
       for (int l = 0; l < kNumLandmarks; ++l) {

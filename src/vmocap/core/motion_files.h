@@ -127,6 +127,8 @@ struct MotionFrame {
   std::optional<std::array<bool, kNumLandmarks>> visible;
   std::optional<double> residual;    // refinement residual (intensity units, 0-255 scale)
   std::optional<double> confidence;  // 0..1
+  // [vmocap] per landmark, 0..1: how sure the tracked landmark is (all 20 or none)
+  std::optional<std::array<double, kNumLandmarks>> landmark_confidence;
   // [vmocap] world frame (MotionFile::world_up), metres, floor at height 0; all 20 or none
   std::optional<Landmarks3d> joints3d_world;
   std::optional<FootContacts> contacts;  // [vmocap] per foot point: resting on the floor

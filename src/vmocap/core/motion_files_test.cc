@@ -352,6 +352,42 @@ TEST_F(MotionFilesTest, BadWorldFieldsNameTheField) {
             std::string::npos);
 }
 
+TEST_F(MotionFilesTest, LandmarkConfidenceRoundTripsAndBadOnesNameTheField) {
+  MotionFile m;
+  MotionFrame f;
+  std::array<double, kNumLandmarks> sure;
+  for (int l = 0; l < kNumLandmarks; ++l) {
+    f.joints[l] = Eigen::Vector2d(l, l);
+    sure[l] = 0.05 * l;
+  }
+  MotionFrame plain = f;
+  f.landmark_confidence = sure;
+  m.frames = {f, plain};
+  const MotionFile back = ReadMotionFile(Write("sure.json", MotionToJson(m)));
+  ASSERT_TRUE(back.frames[0].landmark_confidence.has_value());
+  EXPECT_EQ(*back.frames[0].landmark_confidence, sure);
+  EXPECT_FALSE(back.frames[1].landmark_confidence.has_value());
+  // A value outside 0..1, a landmark left out, an unknown one: the field named.
+  auto error = [&](const std::string& value) {
+    std::string text = MotionToJson(m);
+    const std::string key = "\"l_wrist\": 0.30000000000000004";
+    const size_t at = text.find(key);
+    if (at == std::string::npos) return std::string("no l_wrist in ") + text.substr(0, 300);
+    text.replace(at, key.size(), value);
+    try {
+      ReadMotionFile(Write("bad_sure.json", text));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("\"l_wrist\": 1.5").find("frames[0].landmark_confidence.l_wrist"),
+            std::string::npos);
+  EXPECT_NE(error("\"l_wrist\": 1.5").find("0..1"), std::string::npos);
+  EXPECT_NE(error("\"l_wristx\": 0.3").find("frames[0].landmark_confidence"), std::string::npos);
+  EXPECT_NE(error("\"pelvis\": 0").find("expected all 20 landmarks"), std::string::npos);
+}
+
 TEST_F(MotionFilesTest, KeysCameraTiltIsReadCheckedAndWritten) {
   const std::string base = R"({"keyframes": [{"frame": 0, "joints": {}}])";
   const KeysFile keys =

@@ -40,7 +40,13 @@ std::string MotionToCsv(const MotionFile& motion) {
       out += cell;
       AppendPoint(frame.joints3d, l, &out);
       AppendPoint(frame.joints3d_world, l, &out);
-      out += frame.visible ? ((*frame.visible)[l] ? ",1\n" : ",0\n") : ",\n";
+      out += frame.visible ? ((*frame.visible)[l] ? ",1" : ",0") : ",";
+      if (frame.landmark_confidence) {
+        std::snprintf(cell, sizeof cell, ",%.3f\n", (*frame.landmark_confidence)[l]);
+        out += cell;
+      } else {
+        out += ",\n";
+      }
     }
   }
   return out;

@@ -33,6 +33,12 @@ MotionFile TwoFrames() {
     visible.fill(true);
     visible[Index(Landmark::kRWrist)] = false;
     frame.visible = visible;
+    if (f == 4) {
+      std::array<double, kNumLandmarks> sure;
+      sure.fill(0.875);
+      sure[Index(Landmark::kRWrist)] = 0.0625;
+      frame.landmark_confidence = sure;
+    }
     m.frames.push_back(frame);
   }
   return m;
@@ -44,12 +50,13 @@ TEST(CsvExportTest, OneRowPerFrameAndLandmark) {
   EXPECT_EQ(lines[0], kCsvHeader);
   EXPECT_EQ(lines[1],
             "4,0.333333,head_top,100.000,200.250,0.500000,-0.250000,3.000000,0.125000,1.000000,"
-            "0.000000,1");
+            "0.000000,1,0.875");
   EXPECT_EQ(lines[1 + Index(Landmark::kRWrist)].substr(0, 13), "4,0.333333,r_");
-  EXPECT_EQ(lines[1 + Index(Landmark::kRWrist)].back(), '0');  // hidden
-  // The second frame has no world positions: three empty cells.
+  const std::string wrist = lines[1 + Index(Landmark::kRWrist)];
+  EXPECT_EQ(wrist.substr(wrist.size() - 8), ",0,0.062");  // hidden, unsure
+  // The second frame has no world positions and no landmark confidence: empty cells.
   EXPECT_EQ(lines[1 + kNumLandmarks],
-            "5,0.416667,head_top,100.000,200.250,0.500000,-0.250000,3.000000,,,,1");
+            "5,0.416667,head_top,100.000,200.250,0.500000,-0.250000,3.000000,,,,1,");
 }
 
 TEST(CsvExportTest, AbsentFieldsAreEmpty) {
@@ -58,8 +65,9 @@ TEST(CsvExportTest, AbsentFieldsAreEmpty) {
   m.frames[0].joints3d.reset();
   m.frames[0].joints3d_world.reset();
   m.frames[0].visible.reset();
+  m.frames[0].landmark_confidence.reset();
   const std::vector<std::string> lines = Lines(MotionToCsv(m));
-  EXPECT_EQ(lines[1], "4,0.333333,head_top,100.000,200.250,,,,,,,");
+  EXPECT_EQ(lines[1], "4,0.333333,head_top,100.000,200.250,,,,,,,,");
 }
 
 }  // namespace

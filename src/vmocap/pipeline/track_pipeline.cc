@@ -255,6 +255,9 @@ TrackResult RunTrack(const VideoSource& video_path,
     }
   }
   if (matched && !rematch) tracks = std::move(matched->tracks);
+  // The refinement of a detector trajectory is held near it: the detector's per-landmark view
+  // stands for both.
+  if (initial.detector) motion.landmark_confidence = initial.detector->landmark_confidence;
 
   report(TrackStage::kOutput, 0, 1);
   TrackResult result = MakeTrackResult(video.name(),

@@ -362,8 +362,11 @@ TrackedMotion Refine(VideoReader& video,
                             LargestKeyframeExtentPx(body.fit),
                             &result.trajectory);
   }
-  return TrackedMotion{
-      std::move(result.trajectory), std::move(result.residual), std::move(result.confidence), true};
+  return TrackedMotion{std::move(result.trajectory),
+                       std::move(result.residual),
+                       std::move(result.confidence),
+                       {},
+                       true};
 }
 
 FrameRange CheckOutputFrames(const FrameRange& range, int first, int last) {
@@ -407,11 +410,14 @@ TrackResult MakeTrackResult(const std::string& video_name,
     trim(motion.trajectory.poses);
     trim(motion.residual);
     trim(motion.confidence);
+    trim(motion.landmark_confidence);
     motion.trajectory.first_frame = *range.first;
     world = TrimWorldMotion(world, *range.first, *range.last);
   }
   MotionFile file = MotionFromTrajectory(
       body.model, camera, motion.trajectory, video_name, fps, motion.residual, motion.confidence);
+  for (size_t i = 0; i < motion.landmark_confidence.size(); ++i)
+    file.frames[i].landmark_confidence = motion.landmark_confidence[i];
   AddWorldFields(body.model, world, &file);
   // What result.json says of the keyframes in the output's frames.
   const auto output = [&](int frame) {

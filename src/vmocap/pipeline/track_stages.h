@@ -130,6 +130,8 @@ struct TrackedMotion {
   Trajectory trajectory;
   std::vector<double> residual;    // per frame, gray levels (RefinedTrajectory); empty: not refined
   std::vector<double> confidence;  // per frame, 0..1; empty: neither refined nor the detector's
+  // per frame, 0..1 per landmark: the detector trajectory's (DetectorTrajectoryStats); else empty
+  std::vector<std::array<double, kNumLandmarks>> landmark_confidence;
   bool refined = false;
 };
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "vmocap/core/error.h"
+#include "vmocap/trajectory/detector_landmarks_internal.h"
 #include "vmocap/trajectory/interpolation.h"
 #include "vmocap/trajectory/joint_limits.h"
 #include "vmocap/trajectory/side_doubts.h"
@@ -35,71 +36,16 @@ void DetectorTrajectoryOptions::Check() const {
 
 namespace {
 
-using Observed = std::array<std::optional<ObservedLandmark>, kNumLandmarks>;
-
-// The segments whose depth the detector's 3D landmarks give: start and end landmark.
-constexpr std::pair<Landmark, Landmark> kDepthSegments[] = {
-    {Landmark::kLShoulder, Landmark::kLElbow},
-    {Landmark::kLElbow, Landmark::kLWrist},
-    {Landmark::kRShoulder, Landmark::kRElbow},
-    {Landmark::kRElbow, Landmark::kRWrist},
-    {Landmark::kLHip, Landmark::kLKnee},
-    {Landmark::kLKnee, Landmark::kLAnkle},
-    {Landmark::kRHip, Landmark::kRKnee},
-    {Landmark::kRKnee, Landmark::kRAnkle},
-    {Landmark::kLAnkle, Landmark::kLToe},
-    {Landmark::kRAnkle, Landmark::kRToe},
-    {Landmark::kLShoulder, Landmark::kRShoulder},
-    {Landmark::kLHip, Landmark::kRHip}};
+using detector_internal::Consistency;
+using detector_internal::kDepthSegments;
+using detector_internal::kNumDepthSegments;
+using detector_internal::LengthRatio;
+using detector_internal::MedianLengths;
+using detector_internal::Observed;
+using detector_internal::SegmentLengths;
 
 bool Usable(const std::optional<ObservedLandmark>& j, const DetectorTrajectoryOptions& options) {
   return UsableLandmark(j, options.min_score);
-}
-
-constexpr size_t kNumDepthSegments = std::size(kDepthSegments);
-
-// The detector's 3D length of segment `s` in `joints`, where it gives both ends.
-std::optional<double> SeenLength(const Observed& joints, size_t s) {
-  const auto& a = joints[Index(kDepthSegments[s].first)];
-  const auto& b = joints[Index(kDepthSegments[s].second)];
-  if (!a || !b || !a->world || !b->world) return std::nullopt;
-  return (*b->world - *a->world).norm();
-}
-
-// Per segment, the median of its detector's 3D length over the detected frames (0 where never
-// given): a person's lengths are fixed, so a length drawn shorter is the detector's error, not a
-// turn in depth.
-using SegmentLengths = std::array<double, kNumDepthSegments>;
-SegmentLengths MedianLengths(const std::vector<std::optional<Observed>>& detected) {
-  SegmentLengths median{};
-  for (size_t s = 0; s < kNumDepthSegments; ++s) {
-    std::vector<double> lengths;
-    for (const std::optional<Observed>& joints : detected)
-      if (joints)
-        if (const std::optional<double> d = SeenLength(*joints, s)) lengths.push_back(*d);
-    if (lengths.empty()) continue;
-    std::nth_element(lengths.begin(), lengths.begin() + lengths.size() / 2, lengths.end());
-    median[s] = lengths[lengths.size() / 2];
-  }
-  return median;
-}
-
-// Segment `s`'s 3D length in `joints` over its median, where both are given.
-std::optional<double> LengthRatio(const Observed& joints, const SegmentLengths& median, size_t s) {
-  const std::optional<double> d = SeenLength(joints, s);
-  if (!d || median[s] <= 0) return std::nullopt;
-  return *d / median[s];
-}
-
-// How near the detector's 3D body in `joints` is to a rigid one (0..1): the least of its
-// segments' 3D lengths over their medians, at most 1. A detector confused about a limb draws it
-// short (MediaPipe's arms collapsed onto the head, a leg it lost), so this ranks its bad frames
-// where the fit, following it, agrees with it (docs/experiments/initial-trajectory.md#I21).
-double Consistency(const Observed& joints, const SegmentLengths& median) {
-  double least = 1;
-  for (size_t s = 0; s < kNumDepthSegments; ++s)
-    if (const std::optional<double> r = LengthRatio(joints, median, s)) least = std::min(least, *r);
-  return least;
 }
 
 // The depth targets of `joints` for a body posed as `kinematics`: each segment's end behind its
@@ -511,6 +457,11 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   // between them; after the last fitted frame it keeps that pose (confidence 0). A frame the
   // detector was not run on (DetectOptions::every) is as sure as the less sure of the two, where
   // the gap holds no frame of too few landmarks and is at most kMaxSureGap frames long; else 0.
+  struct Gap {
+    int a, b;  // the fitted frames either side
+    bool sure;
+  };
+  std::vector<Gap> gaps;
   for (int a = 0, n = static_cast<int>(fitted_frame.size()); a < n;) {
     int b = a + 1;
     while (b < n && !fitted_frame[b]) ++b;
@@ -523,6 +474,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
       if (!detected[f])
         counts.confidence[f] = sure ? std::min(counts.confidence[a], counts.confidence[b]) : 0;
     }
+    if (b > a + 1) gaps.push_back({a, b, sure});
     a = b;
   }
   if (options.shrunk_limb_max_s > 0 && options.mode == MotionMode::k3d) {
@@ -531,6 +483,30 @@ Trajectory DetectorTrajectory(const BodyModel& model,
     InterpolateShrunkLimbs(
         detected, median, fitted_frame, is_keyframe, max_frames, &fitted, &counts.targets);
   }
+  // Each landmark's confidence at the final poses (blended, bridged); then the undetected frames'.
+  counts.landmark_confidence.assign(fitted.poses.size(), {});
+  for (size_t f = 0; f < fitted.poses.size(); ++f) {
+    if (!fitted_frame[f] || !detected[f]) continue;
+    counts.landmark_confidence[f] = detector_internal::LandmarkConfidence(model,
+                                                                          camera,
+                                                                          fitted.poses[f],
+                                                                          *detected[f],
+                                                                          heads[f],
+                                                                          median,
+                                                                          counts.confidence[f],
+                                                                          body_px,
+                                                                          options);
+  }
+  for (const FittedKeyframe& kf : keyframes)
+    if (kf.frame <= last_frame)
+      for (int i = 0; i < kNumLandmarks; ++i)
+        if (kf.measured[i]) counts.landmark_confidence[kf.frame - first][i] = 1;
+  for (const Gap& gap : gaps)
+    for (int f = gap.a + 1; f < gap.b; ++f)
+      if (!detected[f] && gap.sure)
+        for (int i = 0; i < kNumLandmarks; ++i)
+          counts.landmark_confidence[f][i] =
+              std::min(counts.landmark_confidence[gap.a][i], counts.landmark_confidence[gap.b][i]);
   counts.mean_rms_px =
       counts.frames > counts.frames_held + counts.frames_undetected
           ? rms_sum / (counts.frames - counts.frames_held - counts.frames_undetected)

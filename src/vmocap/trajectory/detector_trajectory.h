@@ -167,6 +167,15 @@ struct DetectorTrajectoryStats {
   // the detector was not run, the less of its two fitted neighbours' in a gap of up to 3 frames
   // (0 in a longer one). What the keyframe suggestions rank frames by.
   std::vector<double> confidence;
+  // Per trajectory frame and landmark (the contract's order), 0..1: how sure the trajectory is of
+  // that landmark there. At a keyframe 1 where keyed; elsewhere the frame's `confidence` times the
+  // detector's score of the landmark, its agreement with the posed one (halved at
+  // agreement_fraction of the body's height) and the least 3D length ratio of the detector's limb
+  // segments between it and the trunk (a keyframe's unkeyed landmarks the same, at a frame
+  // confidence of 1); neck, chest and pelvis the least of the shoulders' and hips', head_top the
+  // head's. 0 where the detector gives none; a frame the detector was not run on takes the less of
+  // its two fitted neighbours' as `confidence` does (docs/experiments/initial-trajectory.md#I24).
+  std::vector<std::array<double, kNumLandmarks>> landmark_confidence;
   // Per trajectory frame: the landmarks the frame's fit used, on the model (sides relabelled,
   // outliers dropped; weight: the detector's score); empty at keyframes and held frames. What the
   // refinement can pull toward (RefineTrajectory's observations).
