@@ -59,11 +59,12 @@ test('bars grow with the residual and turn red with low confidence', () => {
 });
 
 test('a tracked landmark is unsure below UNSURE_BELOW, never without landmark_confidence', () => {
-  const tracked = {landmark_confidence: {r_wrist: 0.05, l_wrist: 0.8, r_elbow: UNSURE_BELOW}};
+  const tracked = {landmark_confidence: {r_wrist: 0.05, l_wrist: 0.8, r_elbow: UNSURE_BELOW, neck: 0.01}};
   assert.equal(unsureLandmark(tracked, 'r_wrist'), true);
   assert.equal(unsureLandmark(tracked, 'l_wrist'), false);
   assert.equal(unsureLandmark(tracked, 'r_elbow'), false, 'at the threshold');
-  assert.equal(unsureLandmark(tracked, 'neck'), false, 'not given');
+  assert.equal(unsureLandmark(tracked, 'neck'), false, 'the trunk: never drawn unsure');
+  assert.equal(unsureLandmark(tracked, 'l_toe'), false, 'not given');
   assert.equal(unsureLandmark({joints: {}}, 'r_wrist'), false, 'no field (an older result.json)');
   assert.equal(unsureLandmark(null, 'r_wrist'), false);
 });

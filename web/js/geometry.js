@@ -43,14 +43,17 @@ export function segmentPath(A, B, ra, rb) {
          `L ${p(A[0] - nx * ra, A[1] - ny * ra)} A ${ra.toFixed(2)} ${ra.toFixed(2)} 0 0 1 ${p(A[0] + nx * ra, A[1] + ny * ra)} Z`;
 }
 
-// Below this landmark_confidence (result.json) a tracked landmark is drawn as unsure: on the renders the
-// landmarks below it are 2-4 times as far from the truth as the others (initial-trajectory.md#I24).
+// Below this landmark_confidence (result.json) a tracked limb landmark is drawn as unsure: on the renders
+// the limb joints below it are 1.4-4.3 times as far from the truth as the others, and the hand tips
+// and toes mostly more; the head's and the trunk's say little (initial-trajectory.md#I24).
 export const UNSURE_BELOW = 0.2;
+const TRUNK_AND_HEAD = new Set(['head_top', 'neck', 'chest', 'pelvis']);
 
-// Whether result.json's frame `tracked` is unsure of landmark `name` (false without the field).
+// Whether result.json's frame `tracked` is unsure of limb landmark `name` (false without the field).
 export function unsureLandmark(tracked, name) {
   const sure = tracked && tracked.landmark_confidence;
-  return Boolean(sure) && typeof sure[name] === 'number' && sure[name] < UNSURE_BELOW;
+  return Boolean(sure) && !TRUNK_AND_HEAD.has(name) && typeof sure[name] === 'number' &&
+    sure[name] < UNSURE_BELOW;
 }
 
 // A landmark is drawn as excluded when every part that ends at it is excluded.

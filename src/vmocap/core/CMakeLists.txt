@@ -1,5 +1,6 @@
 vmocap_module(core
-  SOURCES camera.cc error.cc files.cc json_fields.cc landmarks.cc motion_files.cc output_files.cc parallel.cc
+  SOURCES camera.cc error.cc files.cc json_fields.cc keys_file.cc landmarks.cc motion_files.cc
+          output_files.cc parallel.cc
           progress.cc
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads)
 vmocap_test(core_test

@@ -1,3 +1,4 @@
+// result.json and truth.json: reading and writing (motion_files.h); keys.json is in keys_file.cc.
 #include "vmocap/core/motion_files.h"
 
 #include <algorithm>
@@ -5,17 +6,17 @@
 #include <cstdio>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <set>
 
 #include "vmocap/core/error.h"
 #include "vmocap/core/files.h"
 #include "vmocap/core/json_fields.h"
+#include "vmocap/core/motion_files_internal.h"
 
 namespace vmocap {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-namespace {
+namespace file_fields {
 
 // A number for messages: "1e-300", "-1e+09", "640".
 std::string Shown(double value) {
@@ -77,6 +78,61 @@ CameraIntrinsics ReadIntrinsics(const json& j, const fs::path& path) {
   return c;
 }
 
+json IntrinsicsToJson(const CameraIntrinsics& c) {
+  return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}};
+}
+
+// {part: "toward" | "away"} of the parts `depth` gives, as keys.json's hints and result.json's
+// keyframe_depth write them.
+json DepthToJson(const std::array<std::optional<DepthHint>, kNumParts>& depth) {
+  json out = json::object();
+  for (int p = 0; p < kNumParts; ++p) {
+    if (depth[p]) out[PartName(PartAt(p))] = *depth[p] == DepthHint::kToward ? "toward" : "away";
+  }
+  return out;
+}
+
+}  // namespace file_fields
+
+namespace {
+
+using namespace file_fields;
+
+// A {landmark: value} object at `field`: each value read by `read(value, its field)`, `given`
+// set for the landmarks it names (the others keep `fill`).
+template <typename T, typename Read>
+std::array<T, kNumLandmarks> ReadLandmarkMap(const json& map,
+                                             const fs::path& path,
+                                             const std::string& field,
+                                             T fill,
+                                             Read read,
+                                             std::array<bool, kNumLandmarks>* given) {
+  std::array<T, kNumLandmarks> values;
+  values.fill(fill);
+  given->fill(false);
+  for (const auto& [name, value] : map.items()) {
+    const Landmark l = LandmarkKey(name, path, field);
+    values[Index(l)] = read(value, field + "." + name);
+    (*given)[Index(l)] = true;
+  }
+  return values;
+}
+
+// The first landmark `given` lacks, if any.
+std::optional<Landmark> MissingLandmark(const std::array<bool, kNumLandmarks>& given) {
+  for (int l = 0; l < kNumLandmarks; ++l)
+    if (!given[l]) return LandmarkAt(l);
+  return std::nullopt;
+}
+
+// {landmark: value_of(index)} for all 20 landmarks.
+template <typename ValueOf>
+json LandmarkObject(ValueOf value_of) {
+  json map = json::object();
+  for (int l = 0; l < kNumLandmarks; ++l) map[LandmarkName(LandmarkAt(l))] = value_of(l);
+  return map;
+}
+
 // An image side in pixels; any number (tools write 640 or 640.0), bounded before the cast.
 int ImageSide(const json& value, const fs::path& path, const std::string& where) {
   const double v = Number(value, path, where);
@@ -88,23 +144,6 @@ int ImageSide(const json& value, const fs::path& path, const std::string& where)
   return static_cast<int>(v);
 }
 
-CameraTiltDegrees ReadCameraTilt(const json& j, const fs::path& path) {
-  if (!j.is_object()) {
-    throw InputError(path.string(), "camera_tilt", "expected {\"pitch_deg\": P, \"roll_deg\": R}");
-  }
-  CameraTiltDegrees tilt;
-  tilt.pitch_deg =
-      Number(Field(j, "pitch_deg", path, "camera_tilt"), path, "camera_tilt.pitch_deg");
-  tilt.roll_deg = Number(Field(j, "roll_deg", path, "camera_tilt"), path, "camera_tilt.roll_deg");
-  if (std::abs(tilt.pitch_deg) >= 90) {
-    throw InputError(path.string(), "camera_tilt.pitch_deg", "expected -90 < pitch_deg < 90");
-  }
-  if (std::abs(tilt.roll_deg) > 180) {
-    throw InputError(path.string(), "camera_tilt.roll_deg", "expected -180 <= roll_deg <= 180");
-  }
-  return tilt;
-}
-
 // The world-frame fields of a result.json frame: "joints3d_world" (all 20 or ignored, as
 // "joints3d"), "contacts" and "feet_world".
 void ReadWorldFields(const json& f,
@@ -112,14 +151,15 @@ void ReadWorldFields(const json& f,
                      const std::string& where,
                      MotionFrame* frame) {
   if (f.contains("joints3d_world") && f["joints3d_world"].is_object()) {
-    Landmarks3d p3;
-    std::array<bool, kNumLandmarks> have{};
-    for (const auto& [name, value] : f["joints3d_world"].items()) {
-      const Landmark l = LandmarkKey(name, path, where + ".joints3d_world");
-      p3[Index(l)] = Point3(value, path, where + ".joints3d_world." + name);
-      have[Index(l)] = true;
-    }
-    if (std::all_of(have.begin(), have.end(), [](bool b) { return b; })) frame->joints3d_world = p3;
+    std::array<bool, kNumLandmarks> have;
+    const Landmarks3d p3 = ReadLandmarkMap(
+        f["joints3d_world"],
+        path,
+        where + ".joints3d_world",
+        Eigen::Vector3d(Eigen::Vector3d::Zero()),
+        [&](const json& value, const std::string& at) { return Point3(value, path, at); },
+        &have);
+    if (!MissingLandmark(have)) frame->joints3d_world = p3;
   }
   if (f.contains("contacts")) {
     const json& c = f["contacts"];
@@ -172,222 +212,7 @@ CameraFromWorld ReadCameraFromWorld(const json& j, const fs::path& path) {
   return pose;
 }
 
-json IntrinsicsToJson(const CameraIntrinsics& c) {
-  return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}};
-}
-
-// keys.json's keyframes[i].depth: {part: "toward" | "away"}; `where` names the keyframe.
-void ReadDepthHints(const json& depth,
-                    const fs::path& path,
-                    const std::string& where,
-                    Keyframe* key) {
-  if (!depth.is_object()) {
-    throw InputError(path.string(),
-                     where + ".depth",
-                     "expected an object {part: \"toward\" | \"away\"}, got " + Excerpt(depth));
-  }
-  for (const auto& [name, value] : depth.items()) {
-    const auto part = PartFromName(name);
-    if (!part) {
-      throw InputError(path.string(),
-                       where + ".depth." + ShortText(name),
-                       "unknown part (expected waist, chest, neck, head, or l_/r_ upper_arm, "
-                       "forearm, hand, thigh, shin, foot)");
-    }
-    const std::string text = value.is_string() ? value.get<std::string>() : "";
-    if (text != "toward" && text != "away") {
-      throw InputError(path.string(),
-                       where + ".depth." + ShortText(name),
-                       "expected \"toward\" or \"away\", got " + Excerpt(value));
-    }
-    key->depth[Index(*part)] = text == "toward" ? DepthHint::kToward : DepthHint::kAway;
-  }
-}
-
-// {part: "toward" | "away"} of the parts `depth` gives, as keys.json's hints and result.json's
-// keyframe_depth write them.
-json DepthToJson(const std::array<std::optional<DepthHint>, kNumParts>& depth) {
-  json out = json::object();
-  for (int p = 0; p < kNumParts; ++p) {
-    if (depth[p]) out[PartName(PartAt(p))] = *depth[p] == DepthHint::kToward ? "toward" : "away";
-  }
-  return out;
-}
-
 }  // namespace
-
-const char* DepthHintName(DepthHint hint) { return hint == DepthHint::kToward ? "toward" : "away"; }
-
-KeysFile ReadKeysFile(const fs::path& path) {
-  return KeysFromJson(ReadTextFile(path, kMaxKeysFileBytes), path);
-}
-
-KeysFile KeysFromJson(const std::string& text, const fs::path& path, bool allow_no_keyframes) {
-  const json j = ParseJson(text, path);
-  if (!j.is_object())
-    throw InputError(path.string(), "", "expected a JSON object with \"keyframes\"");
-  KeysFile keys;
-  if (j.contains("version")) {
-    // Compared as JSON, not through int: 4294967297 is not 1.
-    if (!j["version"].is_number_integer() || j["version"] != 1) {
-      throw InputError(path.string(), "version", "expected 1, got " + Excerpt(j["version"]));
-    }
-  }
-  if (j.contains("video")) {
-    if (!j["video"].is_string()) throw InputError(path.string(), "video", "expected a string");
-    keys.video = j["video"].get<std::string>();
-  }
-  if (j.contains("camera") && !j["camera"].is_null())
-    keys.camera = ReadIntrinsics(j["camera"], path);
-  if (j.contains("camera_tilt") && !j["camera_tilt"].is_null())
-    keys.camera_tilt = ReadCameraTilt(j["camera_tilt"], path);
-  const json& frames = Field(j, "keyframes", path, "");
-  if (!frames.is_array() || (frames.empty() && !allow_no_keyframes)) {
-    throw InputError(path.string(), "keyframes", "expected a non-empty array of keyframes");
-  }
-  std::set<int> seen;
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const std::string where = "keyframes[" + std::to_string(i) + "]";
-    Keyframe key;
-    key.frame = FrameIndex(Field(frames[i], "frame", path, where), path, where + ".frame");
-    if (!seen.insert(key.frame).second) {
-      throw InputError(path.string(),
-                       where + ".frame",
-                       "frame " + std::to_string(key.frame) + " is keyed twice");
-    }
-    const json& joints = Field(frames[i], "joints", path, where);
-    if (!joints.is_object())
-      throw InputError(path.string(), where + ".joints", "expected an object");
-    for (const auto& [name, value] : joints.items()) {
-      const Landmark landmark = LandmarkKey(name, path, where + ".joints");
-      const Eigen::Vector2d p = Point2(value, path, where + ".joints." + name);
-      if (p.cwiseAbs().maxCoeff() > kMaxIntrinsicPx) {
-        throw InputError(path.string(),
-                         where + ".joints." + name,
-                         "a coordinate is beyond the limit of +-1e6 px");
-      }
-      key.joints[Index(landmark)] = p;
-    }
-    if (frames[i].contains("depth")) ReadDepthHints(frames[i]["depth"], path, where, &key);
-    keys.keyframes.push_back(key);
-  }
-  std::sort(keys.keyframes.begin(), keys.keyframes.end(), [](const Keyframe& a, const Keyframe& b) {
-    return a.frame < b.frame;
-  });
-  if (j.contains("exclude")) {
-    const json& exclude = j["exclude"];
-    if (!exclude.is_array())
-      throw InputError(path.string(), "exclude", "expected an array of part names");
-    for (size_t i = 0; i < exclude.size(); ++i) {
-      const auto part =
-          exclude[i].is_string() ? PartFromName(exclude[i].get<std::string>()) : std::nullopt;
-      if (!part) {
-        throw InputError(
-            path.string(),
-            "exclude[" + std::to_string(i) + "]",
-            "unknown part " + Excerpt(exclude[i]) +
-                " (expected waist, chest, neck, head, or l_/r_ upper_arm, forearm, hand, "
-                "thigh, shin, foot)");
-      }
-      keys.exclude.push_back(*part);
-    }
-  }
-  return keys;
-}
-
-std::string KeysToJson(const KeysFile& keys) {
-  json j;
-  j["version"] = 1;
-  j["video"] = keys.video;
-  if (keys.camera) j["camera"] = IntrinsicsToJson(*keys.camera);
-  if (keys.camera_tilt) {
-    j["camera_tilt"] = {{"pitch_deg", keys.camera_tilt->pitch_deg},
-                        {"roll_deg", keys.camera_tilt->roll_deg}};
-  }
-  std::vector<Keyframe> sorted = keys.keyframes;
-  std::sort(
-      sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
-  json frames = json::array();
-  for (const Keyframe& key : sorted) {
-    json joints = json::object();
-    for (int i = 0; i < kNumLandmarks; ++i) {
-      if (key.joints[i])
-        joints[LandmarkName(LandmarkAt(i))] = {key.joints[i]->x(), key.joints[i]->y()};
-    }
-    json frame = {{"frame", key.frame}, {"joints", joints}};
-    const json depth = DepthToJson(key.depth);
-    if (!depth.empty()) frame["depth"] = depth;
-    frames.push_back(frame);
-  }
-  j["keyframes"] = frames;
-  if (!keys.exclude.empty()) {
-    json exclude = json::array();
-    for (Part part : keys.exclude) exclude.push_back(PartName(part));
-    j["exclude"] = exclude;
-  }
-  return j.dump(2) + "\n";
-}
-
-void CheckKeyframesInVideo(const KeysFile& keys, int num_frames, const fs::path& path) {
-  for (size_t i = 0; i < keys.keyframes.size(); ++i) {
-    if (keys.keyframes[i].frame >= num_frames) {
-      throw InputError(path.string(),
-                       "keyframes[" + std::to_string(i) + "].frame",
-                       "frame " + std::to_string(keys.keyframes[i].frame) +
-                           " is beyond the video (" + std::to_string(num_frames) +
-                           " frames, expected 0.." + std::to_string(num_frames - 1) + ")");
-    }
-  }
-}
-
-void CheckKeysForVideo(
-    const KeysFile& keys, int num_frames, int width, int height, const fs::path& path) {
-  CheckKeyframesInVideo(keys, num_frames, path);
-  // Landmarks far outside the image would make matching set-up and fitting work in proportion to
-  // their distance.
-  for (size_t i = 0; i < keys.keyframes.size(); ++i) {
-    for (int l = 0; l < kNumLandmarks; ++l) {
-      const auto& p = keys.keyframes[i].joints[l];
-      if (!p || (p->x() >= -width && p->x() <= 2.0 * width && p->y() >= -height &&
-                 p->y() <= 2.0 * height)) {
-        continue;
-      }
-      throw InputError(path.string(),
-                       "keyframes[" + std::to_string(i) + "].joints." + LandmarkName(LandmarkAt(l)),
-                       "(" + Shown(p->x()) + ", " + Shown(p->y()) +
-                           ") is more than one image size outside the " + std::to_string(width) +
-                           "x" + std::to_string(height) + " video");
-    }
-  }
-  if (!keys.camera) return;
-  const CameraIntrinsics& c = *keys.camera;
-  const double side = std::max(width, height);
-  auto check = [&](const char* name, double value, double low, double high, const char* meaning) {
-    if (value >= low && value <= high) return;
-    throw InputError(path.string(),
-                     std::string("camera.") + name,
-                     Shown(value) + " px is outside " + Shown(low) + ".." + Shown(high) +
-                         " for this " + std::to_string(width) + "x" + std::to_string(height) +
-                         " video (" + meaning + ")");
-  };
-  const char* focal = "a field of view along the longer side between 0.6 and 157 degrees";
-  check("fx", c.fx, kMinFocalPerSide * side, kMaxFocalPerSide * side, focal);
-  check("fy", c.fy, kMinFocalPerSide * side, kMaxFocalPerSide * side, focal);
-  const char* centre = "the principal point at most one image size outside the image";
-  check("cx", c.cx, -width, 2.0 * width, centre);
-  check("cy", c.cy, -height, 2.0 * height, centre);
-}
-
-PinholeCamera CameraFor(const KeysFile& keys, int width, int height) {
-  PinholeCamera camera = PinholeCamera::Default(width, height);
-  if (keys.camera) {
-    camera.fx = keys.camera->fx;
-    camera.fy = keys.camera->fy;
-    camera.cx = keys.camera->cx;
-    camera.cy = keys.camera->cy;
-  }
-  return camera;
-}
 
 MotionFile ReadMotionFile(const fs::path& path) {
   return MotionFromJson(ReadTextFile(path, kMaxMotionFileBytes), path);
@@ -451,16 +276,18 @@ MotionFile MotionFromJson(const std::string& text, const fs::path& path) {
       }
       frame.joints3d = p3;
     }
+    std::array<bool, kNumLandmarks> given;
     if (f.contains("visible")) {
-      std::array<bool, kNumLandmarks> visible;
-      visible.fill(true);
-      for (const auto& [name, value] : f["visible"].items()) {
-        const Landmark l = LandmarkKey(name, path, where + ".visible");
-        if (!value.is_boolean())
-          throw InputError(path.string(), where + ".visible." + name, "expected true/false");
-        visible[Index(l)] = value.get<bool>();
-      }
-      frame.visible = visible;
+      frame.visible = ReadLandmarkMap(
+          f["visible"],
+          path,
+          where + ".visible",
+          true,
+          [&](const json& value, const std::string& at) {
+            if (!value.is_boolean()) throw InputError(path.string(), at, "expected true/false");
+            return value.get<bool>();
+          },
+          &given);
     }
     if (f.contains("residual") && !f["residual"].is_null())
       frame.residual = Number(f["residual"], path, where + ".residual");
@@ -470,20 +297,23 @@ MotionFile MotionFromJson(const std::string& text, const fs::path& path) {
       const std::string field = where + ".landmark_confidence";
       if (!f["landmark_confidence"].is_object())
         throw InputError(path.string(), field, "expected an object {landmark: 0..1}");
-      std::array<double, kNumLandmarks> sure;
-      sure.fill(0);
-      std::array<bool, kNumLandmarks> given{};
-      for (const auto& [name, value] : f["landmark_confidence"].items()) {
-        const Landmark l = LandmarkKey(name, path, field);
-        const double c = Number(value, path, field + "." + name);
-        if (!(c >= 0 && c <= 1))
-          throw InputError(path.string(), field + "." + name, "expected a number in 0..1");
-        sure[Index(l)] = c;
-        given[Index(l)] = true;
+      frame.landmark_confidence = ReadLandmarkMap(
+          f["landmark_confidence"],
+          path,
+          field,
+          0.0,
+          [&](const json& value, const std::string& at) {
+            const double c = Number(value, path, at);
+            if (!(c >= 0 && c <= 1))
+              throw InputError(path.string(), at, "expected a number in 0..1");
+            return c;
+          },
+          &given);
+      if (const std::optional<Landmark> missing = MissingLandmark(given)) {
+        throw InputError(path.string(),
+                         field,
+                         "landmark " + LandmarkName(*missing) + " missing (all 20 expected)");
       }
-      if (std::find(given.begin(), given.end(), false) != given.end())
-        throw InputError(path.string(), field, "expected all 20 landmarks");
-      frame.landmark_confidence = sure;
     }
     ReadWorldFields(f, path, where, &frame);
     motion.frames.push_back(frame);
@@ -531,26 +361,18 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
       }
       f["joints3d"] = j3;
     }
-    if (frame.visible) {
-      json v = json::object();
-      for (int l = 0; l < kNumLandmarks; ++l) v[LandmarkName(LandmarkAt(l))] = (*frame.visible)[l];
-      f["visible"] = v;
-    }
+    if (frame.visible) f["visible"] = LandmarkObject([&](int l) { return (*frame.visible)[l]; });
     if (frame.residual) f["residual"] = *frame.residual;
     if (frame.confidence) f["confidence"] = *frame.confidence;
     if (frame.landmark_confidence) {
-      json c = json::object();
-      for (int l = 0; l < kNumLandmarks; ++l)
-        c[LandmarkName(LandmarkAt(l))] = (*frame.landmark_confidence)[l];
-      f["landmark_confidence"] = c;
+      f["landmark_confidence"] =
+          LandmarkObject([&](int l) { return (*frame.landmark_confidence)[l]; });
     }
     if (frame.joints3d_world) {
-      json j3 = json::object();
-      for (int l = 0; l < kNumLandmarks; ++l) {
+      f["joints3d_world"] = LandmarkObject([&](int l) {
         const Eigen::Vector3d& p = (*frame.joints3d_world)[l];
-        j3[LandmarkName(LandmarkAt(l))] = {p.x(), p.y(), p.z()};
-      }
-      f["joints3d_world"] = j3;
+        return json{p.x(), p.y(), p.z()};
+      });
     }
     if (frame.contacts) {
       json c = json::object();

@@ -385,7 +385,8 @@ TEST_F(MotionFilesTest, LandmarkConfidenceRoundTripsAndBadOnesNameTheField) {
             std::string::npos);
   EXPECT_NE(error("\"l_wrist\": 1.5").find("0..1"), std::string::npos);
   EXPECT_NE(error("\"l_wristx\": 0.3").find("frames[0].landmark_confidence"), std::string::npos);
-  EXPECT_NE(error("\"pelvis\": 0").find("expected all 20 landmarks"), std::string::npos);
+  EXPECT_NE(error("\"pelvis\": 0").find("landmark l_wrist missing (all 20 expected)"),
+            std::string::npos);
 }
 
 TEST_F(MotionFilesTest, KeysCameraTiltIsReadCheckedAndWritten) {

@@ -11,7 +11,7 @@ namespace vmocap {
 // The header row MotionToCsv writes.
 inline constexpr const char* kCsvHeader =
     "frame,time_s,landmark,x_px,y_px,x_cam_m,y_cam_m,z_cam_m,x_world_m,y_world_m,z_world_m,visible,"
-    "confidence";
+    "landmark_confidence";
 
 // Returns CSV text of `motion` (VMOCAP_CHECK: fps > 0): kCsvHeader, then for each frame in order
 // and each of the 20 landmarks in the contract's order one row: the video frame, its time (frame /

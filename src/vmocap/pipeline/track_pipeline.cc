@@ -66,16 +66,20 @@ const char* InitialTrajectoryName(InitialTrajectoryKind kind) {
   return "?";
 }
 
-MotionFile MotionFromTrajectory(const BodyModel& model,
-                                const PinholeCamera& camera,
-                                const Trajectory& trajectory,
-                                const std::string& video_name,
-                                double fps,
-                                const std::vector<double>& residual,
-                                const std::vector<double>& confidence) {
+MotionFile MotionFromTrajectory(
+    const BodyModel& model,
+    const PinholeCamera& camera,
+    const Trajectory& trajectory,
+    const std::string& video_name,
+    double fps,
+    const std::vector<double>& residual,
+    const std::vector<double>& confidence,
+    const std::vector<std::array<double, kNumLandmarks>>& landmark_confidence) {
   const size_t n = trajectory.poses.size();
   VMOCAP_CHECK(residual.empty() || residual.size() == n) << residual.size() << " vs " << n;
   VMOCAP_CHECK(confidence.empty() || confidence.size() == n) << confidence.size() << " vs " << n;
+  VMOCAP_CHECK(landmark_confidence.empty() || landmark_confidence.size() == n)
+      << landmark_confidence.size() << " vs " << n;
   MotionFile motion;
   motion.video = video_name;
   motion.width = camera.width;
@@ -97,6 +101,7 @@ MotionFile MotionFromTrajectory(const BodyModel& model,
     frame.visible = LandmarkVisibility(model, k, camera, raster);
     if (!residual.empty()) frame.residual = residual[i];
     if (!confidence.empty()) frame.confidence = confidence[i];
+    if (!landmark_confidence.empty()) frame.landmark_confidence = landmark_confidence[i];
     motion.frames.push_back(frame);
   }
   return motion;

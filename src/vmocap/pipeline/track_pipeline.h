@@ -215,14 +215,16 @@ PinholeCamera CameraFor(const KeysFile& keys,
                         std::optional<double> horizontal_fov_deg);
 
 // Returns the result.json content for `trajectory` of `model` seen by `camera`: all 20 landmarks in
-// pixels and in the camera frame per frame, with `residual` and `confidence` per frame where given
-// (same length as the trajectory, or empty).
-MotionFile MotionFromTrajectory(const BodyModel& model,
-                                const PinholeCamera& camera,
-                                const Trajectory& trajectory,
-                                const std::string& video_name,
-                                double fps,
-                                const std::vector<double>& residual = {},
-                                const std::vector<double>& confidence = {});
+// pixels and in the camera frame per frame, with `residual`, `confidence` and
+// `landmark_confidence` per frame where given (each the same length as the trajectory, or empty).
+MotionFile MotionFromTrajectory(
+    const BodyModel& model,
+    const PinholeCamera& camera,
+    const Trajectory& trajectory,
+    const std::string& video_name,
+    double fps,
+    const std::vector<double>& residual = {},
+    const std::vector<double>& confidence = {},
+    const std::vector<std::array<double, kNumLandmarks>>& landmark_confidence = {});
 
 }  // namespace vmocap

@@ -424,6 +424,45 @@ TEST(RunTrack, In3dResultJsonGivesTheChosenDepthSidesAndAHintFlipsThem) {
   EXPECT_FALSE(planar.contains("keyframe_depth"));
 }
 
+// The detector trajectory's per-landmark confidence reaches result.json, trimmed with --frames; the
+// other trajectories write none.
+TEST(RunTrack, ResultJsonCarriesTheDetectorsLandmarkConfidenceInStepWithTheFrames) {
+  TinyClip clip("vmocap_pipeline_landmark_confidence", 6, {0, 5}, TinyClip::StandingPose());
+  TrackOptions options;
+  options.init = InitialTrajectoryKind::kDetector;
+  options.refine = false;
+  options.mode = MotionMode::kPlanar;
+  for (int f = 0; f < 6; ++f) {
+    LandmarkObservation o;
+    o.frame = f;
+    for (int l = 0; l < kNumLandmarks; ++l)
+      o.joints[l] = ObservedLandmark{*clip.keys.keyframes[0].joints[l], 0.9, std::nullopt};
+    o.joints[Index(Landmark::kRWrist)]->score = 0.1 * f;  // a wrist ever surer
+    options.detections.push_back(o);
+  }
+  const MotionFile all = RunTrack(clip.video, clip.keys, "k", options).motion;
+  ASSERT_EQ(all.frames.size(), 6u);
+  for (const MotionFrame& f : all.frames) ASSERT_TRUE(f.landmark_confidence.has_value()) << f.frame;
+  EXPECT_EQ((*all.frames[0].landmark_confidence)[Index(Landmark::kRWrist)], 1);  // keyed
+  const auto wrist = [](const MotionFrame& f) {
+    return (*f.landmark_confidence)[Index(Landmark::kRWrist)];
+  };
+  EXPECT_LT(wrist(all.frames[1]), wrist(all.frames[2]));
+  EXPECT_LT(wrist(all.frames[2]), wrist(all.frames[4]));
+  options.output_frames = FrameRange{2, 4};
+  const MotionFile part = RunTrack(clip.video, clip.keys, "k", options).motion;
+  ASSERT_EQ(part.frames.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(part.frames[i].frame, 2 + i);
+    EXPECT_EQ(*part.frames[i].landmark_confidence, *all.frames[2 + i].landmark_confidence);
+  }
+  options.output_frames.reset();
+  options.init = InitialTrajectoryKind::kLinear;
+  options.detections.clear();
+  for (const MotionFrame& f : RunTrack(clip.video, clip.keys, "k", options).motion.frames)
+    EXPECT_FALSE(f.landmark_confidence.has_value()) << f.frame;
+}
+
 // A side view mid-stride, its legs apart; keyframes at 0 and 5, the detector seeing the truth.
 TEST(RunTrack, ResultJsonNamesTheKeyframesWhoseLegsTheDetectorSeesTheOtherWayRound) {
   BodyPose stride = TinyClip::StandingPose();

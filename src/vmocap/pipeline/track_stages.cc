@@ -414,10 +414,14 @@ TrackResult MakeTrackResult(const std::string& video_name,
     motion.trajectory.first_frame = *range.first;
     world = TrimWorldMotion(world, *range.first, *range.last);
   }
-  MotionFile file = MotionFromTrajectory(
-      body.model, camera, motion.trajectory, video_name, fps, motion.residual, motion.confidence);
-  for (size_t i = 0; i < motion.landmark_confidence.size(); ++i)
-    file.frames[i].landmark_confidence = motion.landmark_confidence[i];
+  MotionFile file = MotionFromTrajectory(body.model,
+                                         camera,
+                                         motion.trajectory,
+                                         video_name,
+                                         fps,
+                                         motion.residual,
+                                         motion.confidence,
+                                         motion.landmark_confidence);
   AddWorldFields(body.model, world, &file);
   // What result.json says of the keyframes in the output's frames.
   const auto output = [&](int frame) {

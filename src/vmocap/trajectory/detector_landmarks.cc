@@ -40,30 +40,36 @@ double Consistency(const Observed& joints, const SegmentLengths& median) {
   return least;
 }
 
+PointOnModel DetectedPoint(const BodyModel& model,
+                           Landmark l,
+                           const DetectorTrajectoryOptions& options) {
+  const LandmarkAnchor& anchor = model.anchor(l);
+  return {anchor.part, (IsKnuckles(l) ? options.hand_fraction : 1.0) * anchor.point_in_part};
+}
+
+PointOnModel DetectedHead(const BodyModel& model, const DetectorTrajectoryOptions& options) {
+  return {Part::kHead, options.head_fraction * model.end_in_part(Part::kHead)};
+}
+
 namespace {
 
-// The kDepthSegments between the trunk and each limb landmark (none for the others).
-struct Chain {
-  Landmark landmark;
-  std::vector<size_t> segments;
-};
-const std::vector<size_t>& SegmentsTo(Landmark l) {
-  static const std::vector<Chain> kChains = {{Landmark::kLElbow, {0}},
-                                             {Landmark::kLWrist, {0, 1}},
-                                             {Landmark::kLHandTip, {0, 1}},
-                                             {Landmark::kRElbow, {2}},
-                                             {Landmark::kRWrist, {2, 3}},
-                                             {Landmark::kRHandTip, {2, 3}},
-                                             {Landmark::kLKnee, {4}},
-                                             {Landmark::kLAnkle, {4, 5}},
-                                             {Landmark::kLToe, {4, 5, 8}},
-                                             {Landmark::kRKnee, {6}},
-                                             {Landmark::kRAnkle, {6, 7}},
-                                             {Landmark::kRToe, {6, 7, 9}}};
-  static const std::vector<size_t> kNone;
-  for (const Chain& chain : kChains)
-    if (chain.landmark == l) return chain.segments;
-  return kNone;
+// The least length ratio (at most 1) of the limb segments from the trunk down to `l` (the hand
+// tips' those to the wrist), 1 for a trunk landmark.
+double LimbRigidity(Landmark l, const Observed& joints, const SegmentLengths& median) {
+  if (l == Landmark::kLHandTip) l = Landmark::kLWrist;
+  if (l == Landmark::kRHandTip) l = Landmark::kRWrist;
+  double least = 1;
+  for (bool found = true; found;) {
+    found = false;
+    for (size_t s = 0; s < kNumLimbDepthSegments && !found; ++s) {
+      if (kDepthSegments[s].second != l) continue;
+      if (const std::optional<double> r = LengthRatio(joints, median, s))
+        least = std::min(least, *r);
+      l = kDepthSegments[s].first;
+      found = true;
+    }
+  }
+  return least;
 }
 
 }  // namespace
@@ -81,36 +87,34 @@ std::array<double, kNumLandmarks> LandmarkConfidence(const BodyModel& model,
   ForwardKinematics(model, pose, &kinematics);
   const double scale_px = options.agreement_fraction * body_px;
   // One detected point's share: its score, its agreement with the model's point there.
-  const auto agreement = [&](const std::optional<ObservedLandmark>& seen,
-                             Part part,
-                             const Eigen::Vector3d& point_in_part) {
+  const auto agreement = [&](const std::optional<ObservedLandmark>& seen, const PointOnModel& at) {
     if (!UsableLandmark(seen, options.min_score)) return 0.0;
     const double d =
-        (camera.Project(kinematics.ToCamera(part, point_in_part)) - seen->pixel).norm() / scale_px;
+        (camera.Project(kinematics.ToCamera(at.part, at.point_in_part)) - seen->pixel).norm() /
+        scale_px;
     return seen->score / (1 + d * d);
   };
   std::array<double, kNumLandmarks> sure{};
   for (int i = 0; i < kNumLandmarks; ++i) {
     const Landmark l = LandmarkAt(i);
-    if (l == Landmark::kHeadTop || l == Landmark::kNeck || l == Landmark::kChest ||
-        l == Landmark::kPelvis)
-      continue;
-    const LandmarkAnchor& anchor = model.anchor(l);
-    const bool knuckles = l == Landmark::kLHandTip || l == Landmark::kRHandTip;
-    double c = agreement(
-        joints[i], anchor.part, (knuckles ? options.hand_fraction : 1.0) * anchor.point_in_part);
-    for (size_t s : SegmentsTo(l))
-      if (const std::optional<double> r = LengthRatio(joints, median, s)) c *= std::min(1.0, *r);
-    sure[i] = frame_confidence * c;
+    if (l == Landmark::kHeadTop) continue;
+    sure[i] = frame_confidence * agreement(joints[i], DetectedPoint(model, l, options)) *
+              LimbRigidity(l, joints, median);
   }
-  const auto at = [&](Landmark l) { return sure[Index(l)]; };
-  sure[Index(Landmark::kNeck)] = std::min(at(Landmark::kLShoulder), at(Landmark::kRShoulder));
-  sure[Index(Landmark::kPelvis)] = std::min(at(Landmark::kLHip), at(Landmark::kRHip));
-  sure[Index(Landmark::kChest)] = std::min(at(Landmark::kNeck), at(Landmark::kPelvis));
   sure[Index(Landmark::kHeadTop)] =
-      frame_confidence *
-      agreement(head, Part::kHead, options.head_fraction * model.end_in_part(Part::kHead));
+      frame_confidence * agreement(head, DetectedHead(model, options));
+  TrunkConfidence({}, &sure);
   return sure;
+}
+
+void TrunkConfidence(const std::array<bool, kNumLandmarks>& keep,
+                     std::array<double, kNumLandmarks>* sure) {
+  const auto set = [&](Landmark l, Landmark a, Landmark b) {
+    if (!keep[Index(l)]) (*sure)[Index(l)] = std::min((*sure)[Index(a)], (*sure)[Index(b)]);
+  };
+  set(Landmark::kNeck, Landmark::kLShoulder, Landmark::kRShoulder);
+  set(Landmark::kPelvis, Landmark::kLHip, Landmark::kRHip);
+  set(Landmark::kChest, Landmark::kNeck, Landmark::kPelvis);
 }
 
 }  // namespace vmocap::detector_internal

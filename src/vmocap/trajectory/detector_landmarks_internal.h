@@ -32,6 +32,25 @@ inline constexpr std::pair<Landmark, Landmark> kDepthSegments[] = {
     {Landmark::kLShoulder, Landmark::kRShoulder},
     {Landmark::kLHip, Landmark::kRHip}};
 inline constexpr size_t kNumDepthSegments = std::size(kDepthSegments);
+// The first kNumLimbDepthSegments are limb segments (the rest the shoulders' and hips' widths).
+inline constexpr size_t kNumLimbDepthSegments = 10;
+static_assert(kDepthSegments[kNumLimbDepthSegments].first == Landmark::kLShoulder &&
+              kDepthSegments[kNumLimbDepthSegments].second == Landmark::kRShoulder);
+
+// MediaPipe's hand landmark (the knuckles) stands in the hand tips' entries.
+inline bool IsKnuckles(Landmark l) { return l == Landmark::kLHandTip || l == Landmark::kRHandTip; }
+
+// Where on the model a detected point sits: a part and a point in it (metres, the part's frame).
+struct PointOnModel {
+  Part part;
+  Eigen::Vector3d point_in_part;
+};
+// Landmark `l` as the detector places it (the knuckles hand_fraction of the way to the hand's tip).
+PointOnModel DetectedPoint(const BodyModel& model,
+                           Landmark l,
+                           const DetectorTrajectoryOptions& options);
+// The detector's head middle (LandmarkObservation::head): head_fraction of the way up the head.
+PointOnModel DetectedHead(const BodyModel& model, const DetectorTrajectoryOptions& options);
 
 // The detector's 3D length of segment `s` in `joints`, where it gives both ends.
 std::optional<double> SeenLength(const Observed& joints, size_t s);
@@ -53,11 +72,11 @@ double Consistency(const Observed& joints, const SegmentLengths& median);
 
 // How sure a frame's posed landmarks are, 0..1 each (DetectorTrajectoryStats::
 // landmark_confidence): `frame_confidence` times, per landmark the detector gives, its score,
-// 1 / (1 + (its distance from the posed landmark / agreement_fraction of `body_px`)^2) and the
-// least length ratio (at most 1) of the limb segments between the trunk and it; neck, chest and
-// pelvis the least of the shoulders' and hips' they lie between, head_top the head's. 0 where the
-// detector gives no usable landmark. `joints` and `head` as the frame's fit saw them (sides
-// relabelled, shifted to the keyframes); `pose` the trajectory's.
+// 1 / (1 + (its distance from the posed point (DetectedPoint) / agreement_fraction of `body_px`)^2)
+// and the least length ratio (at most 1) of the limb segments between the trunk and it; head_top
+// the head's middle's; neck, chest and pelvis by TrunkConfidence. 0 where the detector gives no
+// usable point. `joints` and `head` as the frame's fit saw them (sides relabelled, shifted to the
+// keyframes); `pose` the trajectory's.
 std::array<double, kNumLandmarks> LandmarkConfidence(const BodyModel& model,
                                                      const PinholeCamera& camera,
                                                      const BodyPose& pose,
@@ -67,5 +86,11 @@ std::array<double, kNumLandmarks> LandmarkConfidence(const BodyModel& model,
                                                      double frame_confidence,
                                                      double body_px,
                                                      const DetectorTrajectoryOptions& options);
+
+// Sets neck and pelvis to the lesser of the shoulders' / hips' confidence and chest to the lesser
+// of those two (where the detector gives them, they are its guesses from the same four), except
+// where `keep` is set (a keyframe's keyed landmarks).
+void TrunkConfidence(const std::array<bool, kNumLandmarks>& keep,
+                     std::array<double, kNumLandmarks>* sure);
 
 }  // namespace vmocap::detector_internal

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <tuple>
 
 #include "vmocap/trajectory/detector_trajectory.h"
 #include "vmocap/trajectory/testing/detector_scene.h"
+#include "vmocap/trajectory/testing/walk_scene.h"
 
 namespace vmocap {
 namespace {
@@ -74,6 +76,53 @@ TEST(LandmarkConfidence, AFrameTheDetectorSkippedTakesTheLessOfItsNeighbours) {
   EXPECT_GT(At(stats, 13, Landmark::kLShoulder), 0.75);
 }
 
+// Keyframes at frames 3 and 30: the first keys neither the trunk's middle nor the right wrist. The
+// trunk's middle follows the keyed shoulders and hips; the wrist is the detector's.
+TEST(LandmarkConfidence, AKeyframesUnkeyedLandmarksAreTheDetectorsAndItsTrunkTheKeyedOnes) {
+  DetectorScene scene;
+  scene.keyframes = {testing::ExactKeyframe(scene.model, scene.camera, 3, scene.truth[3]),
+                     testing::ExactKeyframe(scene.model, scene.camera, 30, scene.truth[30])};
+  for (Landmark l : {Landmark::kNeck, Landmark::kChest, Landmark::kRWrist})
+    scene.keyframes[0].measured[Index(l)] = false;
+  DetectorTrajectoryStats stats;
+  DetectorTrajectory(
+      scene.model, scene.camera, scene.keyframes, 30, scene.observations, {}, {}, &stats);
+  ASSERT_EQ(stats.landmark_confidence.size(), 28u);  // frames 3..30
+  const auto at = [&](int frame, Landmark l) {
+    return stats.landmark_confidence[frame - 3][Index(l)];
+  };
+  EXPECT_EQ(at(3, Landmark::kNeck), 1);
+  EXPECT_EQ(at(3, Landmark::kChest), 1);
+  EXPECT_EQ(at(3, Landmark::kLWrist), 1);
+  EXPECT_NEAR(at(3, Landmark::kRWrist), 0.9, 0.02);  // the detector's score, where it agrees
+  EXPECT_NEAR(at(6, Landmark::kLWrist), 0.9 * stats.confidence[3], 0.02);
+}
+
+// The head's middle and the knuckles, detected where the model has them, are as sure as the rest.
+TEST(LandmarkConfidence, TheHeadAndTheHandTipsFromTheirOwnPoints) {
+  DetectorScene scene;
+  const DetectorTrajectoryOptions options;
+  for (int f = 0; f < scene.num_frames; ++f) {
+    BodyKinematics k;
+    ForwardKinematics(scene.model, scene.truth[f], &k);
+    const auto seen = [&](Part part, const Eigen::Vector3d& in_part) {
+      return ObservedLandmark{scene.camera.Project(k.ToCamera(part, in_part)), 0.9, std::nullopt};
+    };
+    scene.observations[f].head =
+        seen(Part::kHead, options.head_fraction * scene.model.end_in_part(Part::kHead));
+    for (Landmark l : {Landmark::kLHandTip, Landmark::kRHandTip}) {
+      const LandmarkAnchor& anchor = scene.model.anchor(l);
+      scene.observations[f].joints[Index(l)] =
+          seen(anchor.part, options.hand_fraction * anchor.point_in_part);
+    }
+  }
+  DetectorTrajectoryStats stats;
+  scene.Track(options, &stats);
+  for (int f : {5, 12, 20})
+    for (Landmark l : {Landmark::kHeadTop, Landmark::kLHandTip, Landmark::kRHandTip})
+      EXPECT_NEAR(At(stats, f, l), 0.9 * stats.confidence[f], 0.03) << f << " " << LandmarkName(l);
+}
+
 // A forearm the detector draws a third of its length in 3D: its wrist is unsure, more than the
 // elbow above it (the whole frame is: its confidence falls with the least length).
 TEST(LandmarkConfidence, ALimbTheDetectorDrawsShortIsUnsureBelowTheShortPart) {
@@ -81,9 +130,16 @@ TEST(LandmarkConfidence, ALimbTheDetectorDrawsShortIsUnsureBelowTheShortPart) {
   scene.GiveTheTruthsDepth();
   for (int f = 10; f <= 20; ++f) {
     auto& joints = scene.observations[f].joints;
-    const Eigen::Vector3d elbow = *joints[Index(Landmark::kRElbow)]->world;
-    Eigen::Vector3d& wrist = *joints[Index(Landmark::kRWrist)]->world;
-    wrist = elbow + (wrist - elbow) / 3;
+    // The right forearm and, shifted with its foot, the left shin a third of their length.
+    for (auto [top, end, below] :
+         {std::tuple{Landmark::kRElbow, Landmark::kRWrist, Landmark::kRWrist},
+          std::tuple{Landmark::kLKnee, Landmark::kLAnkle, Landmark::kLToe}}) {
+      const Eigen::Vector3d from = *joints[Index(top)]->world;
+      Eigen::Vector3d& to = *joints[Index(end)]->world;
+      const Eigen::Vector3d shift = (from + (to - from) / 3) - to;
+      to += shift;
+      if (below != end) *joints[Index(below)]->world += shift;
+    }
   }
   DetectorTrajectoryOptions options;
   options.mode = MotionMode::k3d;
@@ -95,6 +151,10 @@ TEST(LandmarkConfidence, ALimbTheDetectorDrawsShortIsUnsureBelowTheShortPart) {
     EXPECT_NEAR(At(stats, f, Landmark::kRWrist), elbow / 3, 0.05) << f;
     EXPECT_NEAR(elbow, At(stats, f, Landmark::kLElbow), 0.05) << f;
     EXPECT_LT(elbow, 0.4) << f;
+    const double knee = At(stats, f, Landmark::kLKnee);
+    EXPECT_NEAR(At(stats, f, Landmark::kLAnkle), knee / 3, 0.05) << f;
+    EXPECT_NEAR(At(stats, f, Landmark::kLToe), knee / 3, 0.05) << f;  // the foot keeps its length
+    EXPECT_NEAR(knee, At(stats, f, Landmark::kRKnee), 0.05) << f;
   }
   EXPECT_GT(At(stats, 8, Landmark::kRWrist), 0.8);
 }

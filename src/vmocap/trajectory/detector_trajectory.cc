@@ -37,11 +37,15 @@ void DetectorTrajectoryOptions::Check() const {
 namespace {
 
 using detector_internal::Consistency;
+using detector_internal::DetectedHead;
+using detector_internal::DetectedPoint;
+using detector_internal::IsKnuckles;
 using detector_internal::kDepthSegments;
 using detector_internal::kNumDepthSegments;
 using detector_internal::LengthRatio;
 using detector_internal::MedianLengths;
 using detector_internal::Observed;
+using detector_internal::PointOnModel;
 using detector_internal::SegmentLengths;
 
 bool Usable(const std::optional<ObservedLandmark>& j, const DetectorTrajectoryOptions& options) {
@@ -102,7 +106,6 @@ constexpr double kShiftMaxFraction = 0.08;
 constexpr int kMaxSureGap = 3;
 
 // A detector's hand tips are the knuckles (LandmarkObservation), not the model's tips.
-bool IsKnuckles(Landmark l) { return l == Landmark::kLHandTip || l == Landmark::kRHandTip; }
 
 // The mean of the keyframes' landmark pixels minus the detector's at the same frames, over the
 // used landmarks the keyframe measures that qualify (not the hand tips: the detector's are the
@@ -157,19 +160,13 @@ FrameFit FitFrame(const BodyModel& model,
   for (int i = 0; i < kNumLandmarks; ++i) {
     const auto& joint = joints[i];
     if (!Usable(joint, options) || !options.use[i]) continue;
-    const Landmark landmark = LandmarkAt(i);
-    const LandmarkAnchor& anchor = model.anchor(landmark);
-    targets.push_back({anchor.part,
-                       (IsKnuckles(landmark) ? options.hand_fraction : 1.0) * anchor.point_in_part,
-                       joint->pixel,
-                       joint->score});
+    const PointOnModel at = DetectedPoint(model, LandmarkAt(i), options);
+    targets.push_back({at.part, at.point_in_part, joint->pixel, joint->score});
   }
   if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0, 0, {}};
   if (Usable(head, options)) {
-    targets.push_back({Part::kHead,
-                       options.head_fraction * model.end_in_part(Part::kHead),
-                       head->pixel,
-                       head->score});
+    const PointOnModel at = DetectedHead(model, options);
+    targets.push_back({at.part, at.point_in_part, head->pixel, head->score});
   }
   BodyKinematics kinematics;
   ForwardKinematics(model, start, &kinematics);
@@ -497,10 +494,13 @@ Trajectory DetectorTrajectory(const BodyModel& model,
                                                                           body_px,
                                                                           options);
   }
-  for (const FittedKeyframe& kf : keyframes)
-    if (kf.frame <= last_frame)
-      for (int i = 0; i < kNumLandmarks; ++i)
-        if (kf.measured[i]) counts.landmark_confidence[kf.frame - first][i] = 1;
+  for (const FittedKeyframe& kf : keyframes) {
+    if (kf.frame > last_frame) continue;
+    std::array<double, kNumLandmarks>& sure = counts.landmark_confidence[kf.frame - first];
+    for (int i = 0; i < kNumLandmarks; ++i)
+      if (kf.measured[i]) sure[i] = 1;
+    detector_internal::TrunkConfidence(kf.measured, &sure);
+  }
   for (const Gap& gap : gaps)
     for (int f = gap.a + 1; f < gap.b; ++f)
       if (!detected[f] && gap.sure)
