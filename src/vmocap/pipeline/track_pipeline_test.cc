@@ -235,10 +235,12 @@ TEST(TrackStageName, NamesTheProgressLines) {
 struct TinyClip {
   std::filesystem::path video;
   KeysFile keys;
+  int num_frames = 0;
   TinyClip(const std::string& name,
            int frames,
            const std::vector<int>& keyframes,
-           BodyPose pose = StandingPose()) {
+           BodyPose pose = StandingPose())
+      : num_frames(frames) {
     video = std::filesystem::path(testing::TempDir()) /
             (name + "_" + std::to_string(::getpid()) + ".mp4");
     VideoWriter writer(video, 160, 120, 25);
@@ -424,22 +426,30 @@ TEST(RunTrack, In3dResultJsonGivesTheChosenDepthSidesAndAHintFlipsThem) {
   EXPECT_FALSE(planar.contains("keyframe_depth"));
 }
 
-// The detector trajectory's per-landmark confidence reaches result.json, trimmed with --frames; the
-// other trajectories write none.
-TEST(RunTrack, ResultJsonCarriesTheDetectorsLandmarkConfidenceInStepWithTheFrames) {
-  TinyClip clip("vmocap_pipeline_landmark_confidence", 6, {0, 5}, TinyClip::StandingPose());
+// Planar, unrefined detector-trajectory options whose detector sees, in each of `clip`'s frames,
+// the first keyframe's landmarks (score 0.9).
+TrackOptions PlanarDetectorSeeingTheFirstKeyframe(const TinyClip& clip) {
   TrackOptions options;
   options.init = InitialTrajectoryKind::kDetector;
   options.refine = false;
   options.mode = MotionMode::kPlanar;
-  for (int f = 0; f < 6; ++f) {
+  for (int f = 0; f < clip.num_frames; ++f) {
     LandmarkObservation o;
     o.frame = f;
     for (int l = 0; l < kNumLandmarks; ++l)
       o.joints[l] = ObservedLandmark{*clip.keys.keyframes[0].joints[l], 0.9, std::nullopt};
-    o.joints[Index(Landmark::kRWrist)]->score = 0.1 * f;  // a wrist ever surer
     options.detections.push_back(o);
   }
+  return options;
+}
+
+// The detector trajectory's per-landmark confidence reaches result.json, trimmed with --frames; the
+// other trajectories write none.
+TEST(RunTrack, ResultJsonCarriesTheDetectorsLandmarkConfidenceInStepWithTheFrames) {
+  TinyClip clip("vmocap_pipeline_landmark_confidence", 6, {0, 5}, TinyClip::StandingPose());
+  TrackOptions options = PlanarDetectorSeeingTheFirstKeyframe(clip);
+  for (LandmarkObservation& o : options.detections)
+    o.joints[Index(Landmark::kRWrist)]->score = 0.1 * o.frame;  // a wrist ever surer
   const MotionFile all = RunTrack(clip.video, clip.keys, "k", options).motion;
   ASSERT_EQ(all.frames.size(), 6u);
   for (const MotionFrame& f : all.frames) ASSERT_TRUE(f.landmark_confidence.has_value()) << f.frame;
@@ -470,17 +480,7 @@ TEST(RunTrack, ResultJsonNamesTheKeyframesWhoseLegsTheDetectorSeesTheOtherWayRou
   stride.rotation[Index(Part::kLThigh)] = Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitX());
   stride.rotation[Index(Part::kRThigh)] = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX());
   TinyClip clip("vmocap_pipeline_side_doubts", 6, {0, 5}, stride);
-  TrackOptions options;
-  options.init = InitialTrajectoryKind::kDetector;
-  options.refine = false;
-  options.mode = MotionMode::kPlanar;
-  for (int f = 0; f < 6; ++f) {
-    LandmarkObservation o;
-    o.frame = f;
-    for (int l = 0; l < kNumLandmarks; ++l)
-      o.joints[l] = ObservedLandmark{*clip.keys.keyframes[0].joints[l], 0.9, std::nullopt};
-    options.detections.push_back(o);
-  }
+  TrackOptions options = PlanarDetectorSeeingTheFirstKeyframe(clip);
   const auto doubts = [&](const KeysFile& keys, const TrackOptions& o) {
     return nlohmann::json::parse(MotionToJson(RunTrack(clip.video, keys, "k", o).motion))
         .value("keyframe_side_doubts", nlohmann::json::array());
