@@ -267,6 +267,7 @@ void SetupTrack(CLI::App& app) {
                         result.camera,
                         result.trajectory,
                         keys,
+                        &result.motion,
                         [&](int done, int) { overlay_progress.Update(done); });
     }
     outputs.Commit();

@@ -137,6 +137,19 @@ struct MotionFrame {
   std::optional<std::array<Eigen::Vector3d, kNumFootPoints>> feet_world;
 };
 
+// Below this landmark_confidence a limb landmark is unsure: the editor (web/js/geometry.js
+// UNSURE_BELOW) and the overlay video draw the bone toward it amber (docs/experiments/
+// initial-trajectory.md#I24: such limb joints are 1.4-4.3 times as far from the truth as the rest).
+inline constexpr double kUnsureLandmarkBelow = 0.2;
+// Whether `frame` is unsure of limb landmark `l`: false for the head and the trunk's middle (their
+// confidence says little) and without landmark_confidence.
+inline bool UnsureLandmark(const MotionFrame& frame, Landmark l) {
+  if (l == Landmark::kHeadTop || l == Landmark::kNeck || l == Landmark::kChest ||
+      l == Landmark::kPelvis || !frame.landmark_confidence)
+    return false;
+  return (*frame.landmark_confidence)[Index(l)] < kUnsureLandmarkBelow;
+}
+
 // [vmocap] result.json's "keyframe_depth": the depth side the 3D keyframe fit chose for each part
 // at one keyframe (as keys.json's hints say it), nullopt where the segment lies within
 // kDepthShownRad of the image plane (trajectory/keyframe_fit.h).

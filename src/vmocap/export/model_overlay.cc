@@ -35,6 +35,9 @@ cv::Scalar ColourOf(Side side) {
   return {255, 255, 255};
 }
 
+// A bone toward an unsure landmark (BGR amber, as the editor's).
+const cv::Scalar kUnsureColour(35, 166, 245);
+
 cv::Point2f ToPoint(const Eigen::Vector2d& p) {
   return {static_cast<float>(p.x()), static_cast<float>(p.y())};
 }
@@ -74,7 +77,8 @@ void DrawModelOverlay(const BodyModel& model,
                       const PinholeCamera& camera,
                       const std::vector<Part>& exclude,
                       const Keyframe* keyframe,
-                      cv::Mat* image) {
+                      cv::Mat* image,
+                      const MotionFrame* tracked) {
   VMOCAP_CHECK(image && image->type() == CV_8UC3) << "BGR image expected";
   BodyKinematics k;
   ForwardKinematics(model, pose, &k);
@@ -121,7 +125,9 @@ void DrawModelOverlay(const BodyModel& model,
   for (const auto& [from, to] : kBones) {
     if (landmarks[Index(from)].z() <= 1e-3 || landmarks[Index(to)].z() <= 1e-3) continue;
     const Part part = model.anchor(to).part;
-    const cv::Scalar colour = excluded(part) ? grey : ColourOf(SideOf(part));
+    const cv::Scalar colour = excluded(part)                            ? grey
+                              : tracked && UnsureLandmark(*tracked, to) ? kUnsureColour
+                                                                        : ColourOf(SideOf(part));
     cv::line(*image,
              ToPoint(camera.Project(landmarks[Index(from)])),
              ToPoint(camera.Project(landmarks[Index(to)])),
@@ -150,6 +156,7 @@ void WriteOverlayVideo(const VideoSource& video_path,
                        const PinholeCamera& camera,
                        const Trajectory& trajectory,
                        const KeysFile& keys,
+                       const MotionFile* result,
                        const std::function<void(int done, int total)>& progress) {
   VideoReader video(video_path);
   VideoWriter writer(out, video.width(), video.height(), video.fps());
@@ -162,7 +169,15 @@ void WriteOverlayVideo(const VideoSource& video_path,
     for (const Keyframe& kf : keys.keyframes) {
       if (kf.frame == index) keyframe = &kf;
     }
-    DrawModelOverlay(model, trajectory.poses[i], camera, keys.exclude, keyframe, &frame);
+    // result.json's frames are consecutive (FORMATS.md), perhaps fewer (--frames).
+    const MotionFrame* tracked = nullptr;
+    if (result && !result->frames.empty()) {
+      const int at = index - result->frames.front().frame;
+      if (at >= 0 && at < static_cast<int>(result->frames.size()) &&
+          result->frames[at].frame == index)
+        tracked = &result->frames[at];
+    }
+    DrawModelOverlay(model, trajectory.poses[i], camera, keys.exclude, keyframe, &frame, tracked);
     cv::putText(frame,
                 std::to_string(index),
                 cv::Point(8, frame.rows - 8),
