@@ -391,6 +391,8 @@ std::vector<LandmarkObservation> Observations(const DetectionsFile& detections) 
                                           std::min(left->second.score, right->second.score),
                                           std::nullopt};
     }
+    if (const auto nose = frame.extra_joints.find("nose"); nose != frame.extra_joints.end())
+      observation.nose = ObservedLandmark{nose->second.pixel, nose->second.score, std::nullopt};
     observations.push_back(observation);
   }
   return observations;

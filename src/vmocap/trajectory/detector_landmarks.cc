@@ -51,6 +51,13 @@ PointOnModel DetectedHead(const BodyModel& model, const DetectorTrajectoryOption
   return {Part::kHead, options.head_fraction * model.end_in_part(Part::kHead)};
 }
 
+PointOnModel DetectedNose(const BodyModel& model, const DetectorTrajectoryOptions& options) {
+  const Eigen::Vector3d crown = model.end_in_part(Part::kHead);
+  const Eigen::Vector3d front(0, 0, -1);
+  return {Part::kHead,
+          options.nose_in_head->x() * crown + options.nose_in_head->y() * crown.norm() * front};
+}
+
 namespace {
 
 // The least length ratio (at most 1) of the limb segments from the trunk down to `l` (the hand

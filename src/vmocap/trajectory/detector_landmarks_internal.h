@@ -51,6 +51,9 @@ PointOnModel DetectedPoint(const BodyModel& model,
                            const DetectorTrajectoryOptions& options);
 // The detector's head middle (LandmarkObservation::head): head_fraction of the way up the head.
 PointOnModel DetectedHead(const BodyModel& model, const DetectorTrajectoryOptions& options);
+// The detector's nose tip (LandmarkObservation::nose) on the model (nose_in_head set); the head's
+// frame at rest: its crown up (-y), the body's front -z (as the toes point).
+PointOnModel DetectedNose(const BodyModel& model, const DetectorTrajectoryOptions& options);
 
 // The detector's 3D length of segment `s` in `joints`, where it gives both ends.
 std::optional<double> SeenLength(const Observed& joints, size_t s);

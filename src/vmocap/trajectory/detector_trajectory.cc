@@ -31,6 +31,9 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(fps > 0 && std::isfinite(fps)) << "fps " << fps;
   VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
+  VMOCAP_CHECK(!nose_in_head || (nose_in_head->x() >= 0 && nose_in_head->x() <= 1 &&
+                                 nose_in_head->y() >= 0 && nose_in_head->y() <= 1))
+      << "nose_in_head " << nose_in_head->transpose();
   ik.Check();
 }
 
@@ -154,6 +157,7 @@ FrameFit FitFrame(const BodyModel& model,
                   const Observed& joints,
                   const SegmentLengths& median,
                   const std::optional<ObservedLandmark>& head,
+                  const std::optional<ObservedLandmark>& nose,
                   const DetectorTrajectoryOptions& options,
                   const PoseResiduals& limits) {
   std::vector<PixelTarget> targets;
@@ -167,6 +171,10 @@ FrameFit FitFrame(const BodyModel& model,
   if (Usable(head, options)) {
     const PointOnModel at = DetectedHead(model, options);
     targets.push_back({at.part, at.point_in_part, head->pixel, head->score});
+  }
+  if (options.nose_in_head && Usable(nose, options)) {
+    const PointOnModel at = detector_internal::DetectedNose(model, options);
+    targets.push_back({at.part, at.point_in_part, nose->pixel, nose->score});
   }
   BodyKinematics kinematics;
   ForwardKinematics(model, start, &kinematics);
@@ -304,10 +312,12 @@ Trajectory DetectorTrajectory(const BodyModel& model,
   const int first = interpolated.first_frame;
   std::vector<std::optional<Observed>> detected(interpolated.poses.size());
   std::vector<std::optional<ObservedLandmark>> heads(interpolated.poses.size());
+  std::vector<std::optional<ObservedLandmark>> noses(interpolated.poses.size());
   for (const LandmarkObservation& o : observations)
     if (o.frame >= first && o.frame <= last_frame) {
       detected[o.frame - first] = o.joints;
       heads[o.frame - first] = o.head;
+      noses[o.frame - first] = o.nose;
     }
   DofMask mask = options.mode == MotionMode::kPlanar ? DofMask::Planar() : DofMask::Full3d();
   std::vector<Part> held = exclude;
@@ -336,8 +346,9 @@ Trajectory DetectorTrajectory(const BodyModel& model,
       if (joints)
         for (std::optional<ObservedLandmark>& j : *joints)
           if (j) j->pixel += counts.shift_px;
-    for (std::optional<ObservedLandmark>& head : heads)
-      if (head) head->pixel += counts.shift_px;
+    for (auto* points : {&heads, &noses})
+      for (std::optional<ObservedLandmark>& point : *points)
+        if (point) point->pixel += counts.shift_px;
   }
   counts.side_doubts = KeyframeSideDoubts(keyframes, detected, first, body_px, options.min_score);
   // The detector's sides, per keyframe interval between the keyframes' landmarks.
@@ -379,6 +390,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
                                        *joints,
                                        median,
                                        heads[f - first],
+                                       noses[f - first],
                                        options,
                                        limits)
                             : FrameFit{previous, true, 0, 0, {}};
@@ -398,6 +410,7 @@ Trajectory DetectorTrajectory(const BodyModel& model,
                                   *joints,
                                   median,
                                   heads[f - first],
+                                  noses[f - first],
                                   options,
                                   limits);
         if (!other.held && cost(other) < options.restart_gain * cost(fit)) fit = std::move(other);

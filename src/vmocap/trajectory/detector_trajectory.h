@@ -7,10 +7,11 @@
 // from frame to frame and from the keyframes' landmarks (a Viterbi path over swapped / not swapped,
 // arms and legs apart). Then frame by frame from its first keyframe (and over the last few frames
 // from its last keyframe, blended into the first sweep) the pose moves from the previous frame's to
-// fit the landmarks (damped least squares, confidence as weight, one round dropping outliers; in 3D
-// within the joint limits), or from the keyframes' interpolation where that fits far better. A
-// frame without a fit (not detected, too few landmarks) is posed between the fitted frames on
-// either side. The trajectory passes through every keyframe's pose exactly.
+// fit the landmarks, the head's middle and the nose (damped least squares, confidence as weight,
+// one round dropping outliers; in 3D within the joint limits), or from the keyframes'
+// interpolation where that fits far better. A frame without a fit (not detected, too few
+// landmarks) is posed between the fitted frames on either side. The trajectory passes through
+// every keyframe's pose exactly.
 //
 // Units and frames: pixels (contract convention), poses in the camera frame (core/camera.h).
 #pragma once
@@ -58,6 +59,8 @@ struct LandmarkObservation {
   std::array<std::optional<ObservedLandmark>, kNumLandmarks> joints;
   // The middle of the head (MediaPipe: midway between the ears), when found.
   std::optional<ObservedLandmark> head;
+  // The tip of the nose, when found: with the head's middle it turns the head.
+  std::optional<ObservedLandmark> nose;
   // The l_hand_tip and r_hand_tip entries of `joints` hold the hand's knuckles (MediaPipe gives no
   // fingertip: the midpoint of its index and pinky knuckles); DetectorTrajectoryOptions::
   // hand_fraction places them on the model's hand.
@@ -81,6 +84,11 @@ struct DetectorTrajectoryOptions {
   // Where LandmarkObservation::head sits on the model: this fraction of the way from the head's
   // joint to the crown (0..1).
   double head_fraction = 0.5;
+  // Where LandmarkObservation::nose sits on the model: this many head lengths up the head's axis
+  // from its joint (the skull's base; the crown one head length up) and in front of the axis
+  // (nullopt: the nose is not used). The ears' middle alone leaves the head's turn open
+  // (docs/experiments/initial-trajectory.md#I25).
+  std::optional<Eigen::Vector2d> nose_in_head = Eigen::Vector2d(0.5, 0.5);
   // Where a hand_tip observation (the knuckles) sits on the model: this fraction of the way from
   // the wrist to the hand's tip (0..1).
   double hand_fraction = kKnuckleFractionOfHand;

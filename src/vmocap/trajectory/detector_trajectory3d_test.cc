@@ -184,5 +184,56 @@ TEST(JointLimitResidualsPx, PerPartBlocksMatchTheWhole) {
   ExpectPose(solve(limits), solve(whole_only));
 }
 
+// A head turned to look aside (frames 10-20) with the shoulders kept: the ears' middle barely
+// moves, the nose does. With the nose the fitted head turns with it; without, it keeps the
+// keyframes' interpolation.
+TEST(DetectorTrajectory, TheNoseTurnsTheHead) {
+  DetectorScene scene;
+  for (BodyPose& pose : scene.truth) {  // facing the camera
+    pose.rotation[0] = Eigen::Quaterniond(FacingRotation(Facing::kCamera));
+    pose.root_position.x() = 0;
+  }
+  for (int f = 10; f <= 20; ++f)
+    scene.truth[f].rotation[Index(Part::kHead)] =
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()));
+  scene.KeyTheEnds();
+  scene.observations = scene.Reobserved();
+  scene.GiveTheTruthsDepth();
+  DetectorTrajectoryOptions options;
+  options.mode = MotionMode::k3d;
+  for (int f = 0; f < scene.num_frames; ++f) {
+    BodyKinematics k;
+    ForwardKinematics(scene.model, scene.truth[f], &k);
+    const auto seen = [&](const Eigen::Vector3d& in_head) {
+      return ObservedLandmark{
+          scene.camera.Project(k.ToCamera(Part::kHead, in_head)), 0.9, std::nullopt};
+    };
+    const Eigen::Vector3d crown = scene.model.end_in_part(Part::kHead);
+    scene.observations[f].head = seen(options.head_fraction * crown);
+    scene.observations[f].nose =
+        seen(options.nose_in_head->x() * crown +
+             options.nose_in_head->y() * crown.norm() * Eigen::Vector3d(0, 0, -1));
+  }
+  // The worst angle between the fitted head's rotation (in the camera frame) and the truth's over
+  // frames 12-18, radians.
+  const auto worst_turn = [&](const DetectorTrajectoryOptions& o) {
+    const Trajectory t = scene.Track(o);
+    double worst = 0;
+    for (int f = 12; f <= 18; ++f) {
+      BodyKinematics a, b;
+      ForwardKinematics(scene.model, t.at(f), &a);
+      ForwardKinematics(scene.model, scene.truth[f], &b);
+      const Eigen::Quaterniond qa(a.camera_from_part[Index(Part::kHead)]);
+      const Eigen::Quaterniond qb(b.camera_from_part[Index(Part::kHead)]);
+      worst = std::max(worst, qa.angularDistance(qb));
+    }
+    return worst;
+  };
+  DetectorTrajectoryOptions without = options;
+  without.nose_in_head.reset();
+  EXPECT_LT(worst_turn(options), 0.1);
+  EXPECT_GT(worst_turn(without), 0.5);
+}
+
 }  // namespace
 }  // namespace vmocap

@@ -464,6 +464,7 @@ TEST(DetectorTrajectory, RejectsBadOptions) {
   rejected([](DetectorTrajectoryOptions* o) { o->restart_depth_weight = -1; });
   rejected([](DetectorTrajectoryOptions* o) { o->shrunk_limb_max_s = -1; });
   rejected([](DetectorTrajectoryOptions* o) { o->fps = 0; });
+  rejected([](DetectorTrajectoryOptions* o) { o->nose_in_head = Eigen::Vector2d(0.5, -0.1); });
 }
 
 }  // namespace
