@@ -113,5 +113,33 @@ TEST_F(DetectionKeyTest, TheCacheKeepsTheMostRecentlyUsedRuns) {
   EXPECT_TRUE(cache.Find(keys[2]));
 }
 
+// MediaPipe's extra landmarks become the observations' head middle (the ears'), nose and knuckles.
+TEST(Observations, TakeTheHeadTheNoseAndTheKnucklesFromTheDetectorsOtherLandmarks) {
+  DetectionsFile detections;
+  FrameDetection frame;
+  frame.frame = 7;
+  frame.joints[Index(Landmark::kLWrist)] = DetectedPoint{Eigen::Vector2d(10, 20), 0.9};
+  frame.extra_joints["left_ear"] = DetectedPoint{Eigen::Vector2d(100, 50), 0.8};
+  frame.extra_joints["right_ear"] = DetectedPoint{Eigen::Vector2d(120, 54), 0.6};
+  frame.extra_joints["nose"] = DetectedPoint{Eigen::Vector2d(108, 60), 0.95};
+  frame.extra_joints["left_index"] = DetectedPoint{Eigen::Vector2d(30, 40), 0.7};
+  frame.extra_joints["left_pinky"] = DetectedPoint{Eigen::Vector2d(34, 44), 0.5};
+  detections.frames = {frame, FrameDetection{}};
+  detections.frames[1].frame = 8;
+  const std::vector<LandmarkObservation> o = Observations(detections);
+  ASSERT_EQ(o.size(), 2u);
+  EXPECT_EQ(o[0].frame, 7);
+  ASSERT_TRUE(o[0].head && o[0].nose && o[0].joints[Index(Landmark::kLHandTip)]);
+  EXPECT_EQ(o[0].head->pixel, Eigen::Vector2d(110, 52));
+  EXPECT_EQ(o[0].head->score, 0.6);
+  EXPECT_EQ(o[0].nose->pixel, Eigen::Vector2d(108, 60));
+  EXPECT_EQ(o[0].nose->score, 0.95);
+  EXPECT_EQ(o[0].joints[Index(Landmark::kLHandTip)]->pixel, Eigen::Vector2d(32, 42));
+  EXPECT_EQ(o[0].joints[Index(Landmark::kLHandTip)]->score, 0.5);
+  EXPECT_FALSE(o[0].joints[Index(Landmark::kRHandTip)]);
+  EXPECT_EQ(o[0].joints[Index(Landmark::kLWrist)]->pixel, Eigen::Vector2d(10, 20));
+  EXPECT_FALSE(o[1].head || o[1].nose);
+}
+
 }  // namespace
 }  // namespace vmocap::cli

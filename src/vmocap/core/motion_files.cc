@@ -125,6 +125,16 @@ std::optional<Landmark> MissingLandmark(const std::array<bool, kNumLandmarks>& g
   return std::nullopt;
 }
 
+// Throws InputError at `field` naming the first landmark `given` lacks.
+void RequireAllLandmarks(const std::array<bool, kNumLandmarks>& given,
+                         const fs::path& path,
+                         const std::string& field) {
+  if (const std::optional<Landmark> missing = MissingLandmark(given)) {
+    throw InputError(
+        path.string(), field, "landmark " + LandmarkName(*missing) + " missing (all 20 expected)");
+  }
+}
+
 // {landmark: value_of(index)} for all 20 landmarks.
 template <typename ValueOf>
 json LandmarkObject(ValueOf value_of) {
@@ -249,32 +259,29 @@ MotionFile MotionFromJson(const std::string& text, const fs::path& path) {
     const json& joints = Field(f, key2d, path, where);
     if (!joints.is_object())
       throw InputError(path.string(), where + "." + key2d, "expected an object {landmark: [x, y]}");
-    frame.has_joint.fill(false);
-    for (const auto& [name, value] : joints.items()) {
-      const Landmark l = LandmarkKey(name, path, where + "." + key2d);
-      frame.joints[Index(l)] = Point2(value, path, where + "." + key2d + "." + name);
-      frame.has_joint[Index(l)] = true;
-    }
-    for (int l = 0; result_layout && l < kNumLandmarks; ++l) {
-      if (!frame.has_joint[l]) {
-        throw InputError(path.string(),
-                         where + "." + key2d,
-                         "landmark " + LandmarkName(LandmarkAt(l)) + " missing (all 20 expected)");
-      }
-    }
+    const auto point2 = [&](const json& value, const std::string& at) {
+      return Point2(value, path, at);
+    };
+    const auto point3 = [&](const json& value, const std::string& at) {
+      return Point3(value, path, at);
+    };
+    frame.joints = ReadLandmarkMap(joints,
+                                   path,
+                                   where + "." + key2d,
+                                   Eigen::Vector2d(Eigen::Vector2d::Zero()),
+                                   point2,
+                                   &frame.has_joint);
+    if (result_layout) RequireAllLandmarks(frame.has_joint, path, where + "." + key2d);
     const char* key3d = f.contains("joints3d")       ? "joints3d"
                         : f.contains("joints3d_cam") ? "joints3d_cam"
                                                      : nullptr;
     if (key3d && f[key3d].is_object() && !f[key3d].empty()) {
-      Landmarks3d p3;
-      for (Eigen::Vector3d& p : p3) p.setZero();
-      frame.has_joint3d.fill(false);
-      for (const auto& [name, value] : f[key3d].items()) {
-        const Landmark l = LandmarkKey(name, path, where + "." + key3d);
-        p3[Index(l)] = Point3(value, path, where + "." + key3d + "." + name);
-        frame.has_joint3d[Index(l)] = true;
-      }
-      frame.joints3d = p3;
+      frame.joints3d = ReadLandmarkMap(f[key3d],
+                                       path,
+                                       where + "." + key3d,
+                                       Eigen::Vector3d(Eigen::Vector3d::Zero()),
+                                       point3,
+                                       &frame.has_joint3d);
     }
     std::array<bool, kNumLandmarks> given;
     if (f.contains("visible")) {
@@ -309,11 +316,7 @@ MotionFile MotionFromJson(const std::string& text, const fs::path& path) {
             return c;
           },
           &given);
-      if (const std::optional<Landmark> missing = MissingLandmark(given)) {
-        throw InputError(path.string(),
-                         field,
-                         "landmark " + LandmarkName(*missing) + " missing (all 20 expected)");
-      }
+      RequireAllLandmarks(given, path, field);
     }
     ReadWorldFields(f, path, where, &frame);
     motion.frames.push_back(frame);

@@ -10,7 +10,6 @@
 #include <optional>
 #include <string>
 
-#include "vmocap/core/camera.h"
 #include "vmocap/core/landmarks.h"
 #include "vmocap/core/motion_files.h"
 

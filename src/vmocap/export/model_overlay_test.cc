@@ -62,8 +62,8 @@ TEST(DrawModelOverlay, DrawsTheBonesTowardUnsureLandmarksAmber) {
   EXPECT_NE(middle(plain, Landmark::kRElbow, Landmark::kRWrist), amber);
   EXPECT_EQ(middle(marked, Landmark::kLElbow, Landmark::kLWrist),
             middle(plain, Landmark::kLElbow, Landmark::kLWrist));
-  EXPECT_EQ(middle(marked, Landmark::kNeck, Landmark::kChest),
-            middle(plain, Landmark::kNeck, Landmark::kChest));
+  EXPECT_EQ(middle(marked, Landmark::kHeadTop, Landmark::kNeck),  // the bone toward the neck
+            middle(plain, Landmark::kHeadTop, Landmark::kNeck));
 }
 
 }  // namespace
