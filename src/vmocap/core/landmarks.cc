@@ -93,8 +93,8 @@ std::optional<Landmark> LandmarkFromName(std::string_view name) {
 }
 
 Landmark MirrorLandmark(Landmark landmark) {
+  if (OnMidline(landmark)) return landmark;
   const int i = Index(landmark);
-  if (i < Index(Landmark::kLShoulder)) return landmark;
   if (i < Index(Landmark::kRShoulder)) return LandmarkAt(i + 8);
   return LandmarkAt(i - 8);
 }

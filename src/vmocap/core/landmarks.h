@@ -91,6 +91,10 @@ std::optional<Landmark> LandmarkAtPartJoint(Part part);  // nullopt for the head
 
 constexpr int Index(Part part) { return static_cast<int>(part); }
 constexpr int Index(Landmark landmark) { return static_cast<int>(landmark); }
+// Whether `landmark` lies on the body's midline: head_top, neck, chest, pelvis (the first four).
+constexpr bool OnMidline(Landmark landmark) {
+  return Index(landmark) < Index(Landmark::kLShoulder);
+}
 constexpr Part PartAt(int index) { return static_cast<Part>(index); }
 
 // Adds each part's value into its ancestors' (indexed by Part), so that each entry becomes the sum

@@ -144,10 +144,8 @@ inline constexpr double kUnsureLandmarkBelow = 0.2;
 // Whether `frame` is unsure of limb landmark `l`: false for the head and the trunk's middle (their
 // confidence says little) and without landmark_confidence.
 inline bool UnsureLandmark(const MotionFrame& frame, Landmark l) {
-  if (l == Landmark::kHeadTop || l == Landmark::kNeck || l == Landmark::kChest ||
-      l == Landmark::kPelvis || !frame.landmark_confidence)
-    return false;
-  return (*frame.landmark_confidence)[Index(l)] < kUnsureLandmarkBelow;
+  return !OnMidline(l) && frame.landmark_confidence &&
+         (*frame.landmark_confidence)[Index(l)] < kUnsureLandmarkBelow;
 }
 
 // [vmocap] result.json's "keyframe_depth": the depth side the 3D keyframe fit chose for each part

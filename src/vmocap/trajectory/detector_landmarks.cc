@@ -60,22 +60,23 @@ PointOnModel DetectedNose(const BodyModel& model, const DetectorTrajectoryOption
 
 namespace {
 
+// The limb segment of kDepthSegments that ends at `l`, if any.
+std::optional<size_t> LimbSegmentEndingAt(Landmark l) {
+  for (size_t s = 0; s < kNumLimbDepthSegments; ++s)
+    if (kDepthSegments[s].second == l) return s;
+  return std::nullopt;
+}
+
 // The least length ratio (at most 1) of the limb segments from the trunk down to `l` (the hand
 // tips' those to the wrist), 1 for a trunk landmark.
 double LimbRigidity(Landmark l, const Observed& joints, const SegmentLengths& median) {
   if (l == Landmark::kLHandTip) l = Landmark::kLWrist;
   if (l == Landmark::kRHandTip) l = Landmark::kRWrist;
   double least = 1;
-  for (bool found = true; found;) {
-    found = false;
-    for (size_t s = 0; s < kNumLimbDepthSegments && !found; ++s) {
-      if (kDepthSegments[s].second != l) continue;
-      if (const std::optional<double> r = LengthRatio(joints, median, s))
-        least = std::min(least, *r);
-      l = kDepthSegments[s].first;
-      found = true;
-    }
-  }
+  for (std::optional<size_t> s = LimbSegmentEndingAt(l); s;
+       s = LimbSegmentEndingAt(kDepthSegments[*s].first))
+    if (const std::optional<double> r = LengthRatio(joints, median, *s))
+      least = std::min(least, *r);
   return least;
 }
 
@@ -104,7 +105,7 @@ std::array<double, kNumLandmarks> LandmarkConfidence(const BodyModel& model,
   std::array<double, kNumLandmarks> sure{};
   for (int i = 0; i < kNumLandmarks; ++i) {
     const Landmark l = LandmarkAt(i);
-    if (l == Landmark::kHeadTop) continue;
+    if (OnMidline(l)) continue;  // the head's middle below, the trunk's by TrunkConfidence
     sure[i] = frame_confidence * agreement(joints[i], DetectedPoint(model, l, options)) *
               LimbRigidity(l, joints, median);
   }
