@@ -236,6 +236,7 @@ void BenchClip(const BenchArgs& args,
     options.init = v.init;
     options.refine = v.refine;
     options.detector.shift_to_keyframes = v.shift_to_keyframes;
+    options.detector.along_from_keyframes = v.shift_to_keyframes;
     UseThreads(kMaxTrackThreads, &options);
     if (v.init == InitialTrajectoryKind::kDetector) options.detections = detections;
     const VariantOutcome outcome = RunVariant(clip, v.label, options);

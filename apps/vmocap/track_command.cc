@@ -84,7 +84,9 @@ void SetupTrack(CLI::App& app) {
   cmd->add_flag("--no-keyframe-shift",
                 args->no_keyframe_shift,
                 "--init detector: keep the detector's landmarks where it puts them (by default "
-                "they are shifted by their mean offset from the keyframes' landmarks)");
+                "they are shifted by their mean offset from the keyframes' landmarks, and its "
+                "wrists and ankles placed along the forearm and shin where the keyframes show "
+                "them)");
   cmd->add_flag("--no-refine", args->no_refine, "skip the spatio-temporal gradient refinement");
   cmd->add_flag("--refine",
                 args->refine,
@@ -221,6 +223,7 @@ void SetupTrack(CLI::App& app) {
     options.refine =
         options.init == InitialTrajectoryKind::kDetector ? args->refine : !args->no_refine;
     options.detector.shift_to_keyframes = !args->no_keyframe_shift;
+    options.detector.along_from_keyframes = !args->no_keyframe_shift;
     const DetectionCache cache = DetectionCache::Default();
     std::optional<BackgroundDetection> detecting;
     if (options.init == InitialTrajectoryKind::kDetector) {
@@ -292,14 +295,18 @@ void SetupTrack(CLI::App& app) {
           stderr,
           "vmocap track: detector landmarks fitted in %d frames to %.1f px RMS (weighted); "
           "%d frames with too few landmarks and %d not detected posed from the frames either "
-          "side; left and right swapped back in %d frames (arms) and %d (legs); %s\n",
+          "side; left and right swapped back in %d frames (arms) and %d (legs); %s; its wrists "
+          "and ankles placed %+.0f%% of the forearm and %+.0f%% of the shin from the model's "
+          "joints (as the keyframes show them; 0 where they do not)\n",
           d->frames - d->frames_held - d->frames_undetected,
           d->mean_rms_px,
           d->frames_held,
           d->frames_undetected,
           d->arm_swaps,
           d->leg_swaps,
-          shift);
+          shift,
+          100 * d->along[Index(Landmark::kLWrist)],
+          100 * d->along[Index(Landmark::kLAnkle)]);
     }
     if (args->suggest_keyframes) {
       // Ranked from result.json's per-frame confidence (residual where a frame has none), the same

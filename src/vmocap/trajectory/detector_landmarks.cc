@@ -42,9 +42,39 @@ double Consistency(const Observed& joints, const SegmentLengths& median) {
 
 PointOnModel DetectedPoint(const BodyModel& model,
                            Landmark l,
+                           const Observed& joints,
                            const DetectorTrajectoryOptions& options) {
   const LandmarkAnchor& anchor = model.anchor(l);
-  return {anchor.part, (IsKnuckles(l) ? options.hand_fraction : 1.0) * anchor.point_in_part};
+  if (IsKnuckles(l)) return {anchor.part, options.hand_fraction * anchor.point_in_part};
+  const std::optional<Part> segment = AlongSegment(l);
+  const double along = options.along[Index(l)];
+  if (!segment || along == 0) return {anchor.part, anchor.point_in_part};
+  const Eigen::Vector3d end = model.end_in_part(*segment);
+  // Beyond the wrist: on the hand's axis (a bent wrist carries the point), where the frame's
+  // knuckles hold the hand's turn (without them the point's short lever would swing it); else,
+  // and elsewhere, on the segment's line.
+  const Landmark knuckles = l == Landmark::kLWrist ? Landmark::kLHandTip : Landmark::kRHandTip;
+  if (along > 0 && (l == Landmark::kLWrist || l == Landmark::kRWrist) &&
+      UsableLandmark(joints[Index(knuckles)], options.min_score)) {
+    const Eigen::Vector3d hand = model.end_in_part(anchor.part);
+    return {anchor.part, std::min(1.0, along * end.norm() / hand.norm()) * hand};
+  }
+  return {*segment, (1 + along) * end};
+}
+
+std::optional<Part> AlongSegment(Landmark l) {
+  switch (l) {
+    case Landmark::kLWrist:
+      return Part::kLForearm;
+    case Landmark::kRWrist:
+      return Part::kRForearm;
+    case Landmark::kLAnkle:
+      return Part::kLShin;
+    case Landmark::kRAnkle:
+      return Part::kRShin;
+    default:
+      return std::nullopt;
+  }
 }
 
 PointOnModel DetectedHead(const BodyModel& model, const DetectorTrajectoryOptions& options) {
@@ -106,7 +136,7 @@ std::array<double, kNumLandmarks> LandmarkConfidence(const BodyModel& model,
   for (int i = 0; i < kNumLandmarks; ++i) {
     const Landmark l = LandmarkAt(i);
     if (OnMidline(l)) continue;  // the head's middle below, the trunk's by TrunkConfidence
-    sure[i] = frame_confidence * agreement(joints[i], DetectedPoint(model, l, options)) *
+    sure[i] = frame_confidence * agreement(joints[i], DetectedPoint(model, l, joints, options)) *
               LimbRigidity(l, joints, median);
   }
   sure[Index(Landmark::kHeadTop)] =

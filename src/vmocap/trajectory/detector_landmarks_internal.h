@@ -45,10 +45,16 @@ struct PointOnModel {
   Part part;
   Eigen::Vector3d point_in_part;
 };
-// Landmark `l` as the detector places it (the knuckles hand_fraction of the way to the hand's tip).
+// Landmark `l` as the detector places it in a frame whose landmarks are `joints` (the knuckles
+// hand_fraction of the way to the hand's tip, a wrist or an ankle options.along of its segment
+// beyond the joint: a wrist onto the hand where the frame's knuckles are usable).
 PointOnModel DetectedPoint(const BodyModel& model,
                            Landmark l,
+                           const Observed& joints,
                            const DetectorTrajectoryOptions& options);
+// The segment ending at a landmark DetectorTrajectoryOptions::along places (the wrists' forearms,
+// the ankles' shins); nullopt for the others.
+std::optional<Part> AlongSegment(Landmark l);
 // The detector's head middle (LandmarkObservation::head): head_fraction of the way up the head.
 PointOnModel DetectedHead(const BodyModel& model, const DetectorTrajectoryOptions& options);
 // The detector's nose tip (LandmarkObservation::nose) on the model (nose_in_head set); the head's

@@ -1,10 +1,11 @@
 // Tests of the detector trajectory's per-landmark confidence (DetectorTrajectoryStats::
-// landmark_confidence).
+// landmark_confidence) and of where its landmarks sit on the model.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <tuple>
 
+#include "vmocap/trajectory/detector_landmarks_internal.h"
 #include "vmocap/trajectory/detector_trajectory.h"
 #include "vmocap/trajectory/testing/detector_scene.h"
 #include "vmocap/trajectory/testing/walk_scene.h"
@@ -157,6 +158,42 @@ TEST(LandmarkConfidence, ALimbTheDetectorDrawsShortIsUnsureBelowTheShortPart) {
     EXPECT_NEAR(knee, At(stats, f, Landmark::kRKnee), 0.05) << f;
   }
   EXPECT_GT(At(stats, 8, Landmark::kRWrist), 0.8);
+}
+
+// A wrist beyond the joint sits on the hand's axis where the frame's knuckles are seen, else on the
+// forearm's line; short of it, and an ankle, on the segment; the other landmarks at their anchors.
+TEST(DetectedPoint, PlacesTheWristsAndAnklesAlongTheirSegments) {
+  using detector_internal::DetectedPoint;
+  const BodyModel model(BodyDimensions::ForHeight(1.7));
+  DetectorTrajectoryOptions options;
+  options.along[Index(Landmark::kLWrist)] = 0.2;
+  options.along[Index(Landmark::kRWrist)] = -0.1;
+  options.along[Index(Landmark::kLAnkle)] = -0.1;
+  options.along[Index(Landmark::kLKnee)] = 0.3;  // not a landmark `along` places
+  detector_internal::Observed joints{};
+  const Eigen::Vector3d forearm = model.end_in_part(Part::kLForearm);
+  const Eigen::Vector3d hand = model.end_in_part(Part::kLHand);
+  const auto expect = [](const detector_internal::PointOnModel& p, Part part, Eigen::Vector3d at) {
+    EXPECT_EQ(p.part, part) << PartName(part);
+    EXPECT_NEAR((p.point_in_part - at).norm(), 0, 1e-12) << PartName(part);
+  };
+  expect(DetectedPoint(model, Landmark::kLWrist, joints, options), Part::kLForearm, 1.2 * forearm);
+  joints[Index(Landmark::kLHandTip)] = ObservedLandmark{{0, 0}, 0.9, std::nullopt};
+  expect(DetectedPoint(model, Landmark::kLWrist, joints, options),
+         Part::kLHand,
+         0.2 * forearm.norm() / hand.norm() * hand);
+  expect(DetectedPoint(model, Landmark::kRWrist, joints, options),
+         Part::kRForearm,
+         0.9 * model.end_in_part(Part::kRForearm));
+  expect(DetectedPoint(model, Landmark::kLAnkle, joints, options),
+         Part::kLShin,
+         0.9 * model.end_in_part(Part::kLShin));
+  expect(DetectedPoint(model, Landmark::kLKnee, joints, options),
+         model.anchor(Landmark::kLKnee).part,
+         model.anchor(Landmark::kLKnee).point_in_part);
+  expect(DetectedPoint(model, Landmark::kRAnkle, joints, options),
+         model.anchor(Landmark::kRAnkle).part,
+         model.anchor(Landmark::kRAnkle).point_in_part);
 }
 
 }  // namespace

@@ -136,6 +136,57 @@ Eigen::Vector2d ShiftToKeyframes(const std::vector<FittedKeyframe>& keyframes,
   return n > 0 ? Eigen::Vector2d(sum / n) : Eigen::Vector2d::Zero();
 }
 
+// DetectorTrajectoryOptions::along from the keyframes: the segments (start, end) whose end's place
+// is estimated, twins together (I28: the elbows', knees' and toes' estimates did not help); a
+// segment drawn shorter than kAlongMinFraction of the body's height at a keyframe does not show
+// where along it a point lies; each estimate is clamped to +-kAlongLimit.
+constexpr std::pair<Landmark, Landmark> kAlongSegments[][2] = {
+    {{Landmark::kLElbow, Landmark::kLWrist}, {Landmark::kRElbow, Landmark::kRWrist}},
+    {{Landmark::kLKnee, Landmark::kLAnkle}, {Landmark::kRKnee, Landmark::kRAnkle}}};
+constexpr double kAlongMinFraction = 0.05;
+constexpr int kAlongMinSamples = 2;
+constexpr double kAlongLimit = 0.3;
+
+// Returns `options.along` with each pair's entries the median, over the keyframes, of where the
+// detector's landmark (`detected`, already shifted) lies along the keyframe's segment ending at it,
+// as a fraction of that segment beyond its end: where the keyframe keys both ends, the segment is
+// long enough and the detector scores the landmark at least kShiftMinScore within
+// kShiftMaxFraction of the body's height of the keyframe's.
+std::array<double, kNumLandmarks> AlongFromKeyframes(
+    const std::vector<FittedKeyframe>& keyframes,
+    const std::vector<std::optional<Observed>>& detected,
+    int first,
+    double body_px,
+    const DetectorTrajectoryOptions& options) {
+  std::array<double, kNumLandmarks> along = options.along;
+  for (const auto& twins : kAlongSegments) {
+    std::vector<double> samples;
+    for (const FittedKeyframe& kf : keyframes) {
+      const int f = kf.frame - first;
+      if (f < 0 || f >= static_cast<int>(detected.size()) || !detected[f]) continue;
+      for (const auto& [a, b] : twins) {
+        const std::optional<ObservedLandmark>& j = (*detected[f])[Index(b)];
+        if (!kf.measured[Index(a)] || !kf.measured[Index(b)] || !Usable(j, options) ||
+            j->score < kShiftMinScore)
+          continue;
+        const Eigen::Vector2d segment = kf.pixel[Index(b)] - kf.pixel[Index(a)];
+        const Eigen::Vector2d off = j->pixel - kf.pixel[Index(b)];
+        if (segment.norm() < kAlongMinFraction * body_px ||
+            !(off.norm() <= kShiftMaxFraction * body_px))
+          continue;
+        samples.push_back(off.dot(segment) / segment.squaredNorm());
+      }
+    }
+    if (static_cast<int>(samples.size()) < kAlongMinSamples) continue;
+    std::sort(samples.begin(), samples.end());
+    const size_t n = samples.size();
+    const double median = n % 2 ? samples[n / 2] : (samples[n / 2 - 1] + samples[n / 2]) / 2;
+    for (const auto& [a, b] : twins)
+      along[Index(b)] = std::clamp(median, -kAlongLimit, kAlongLimit);
+  }
+  return along;
+}
+
 // The pose of one frame: `start` moved to fit the usable landmarks of `joints`.
 struct FrameFit {
   BodyPose pose;
@@ -164,7 +215,7 @@ FrameFit FitFrame(const BodyModel& model,
   for (int i = 0; i < kNumLandmarks; ++i) {
     const auto& joint = joints[i];
     if (!Usable(joint, options) || !options.use[i]) continue;
-    const PointOnModel at = DetectedPoint(model, LandmarkAt(i), options);
+    const PointOnModel at = DetectedPoint(model, LandmarkAt(i), joints, options);
     targets.push_back({at.part, at.point_in_part, joint->pixel, joint->score});
   }
   if (static_cast<int>(targets.size()) < options.min_landmarks) return {start, true, 0, 0, {}};
@@ -304,9 +355,10 @@ Trajectory DetectorTrajectory(const BodyModel& model,
                               int last_frame,
                               const std::vector<LandmarkObservation>& observations,
                               const std::vector<Part>& exclude,
-                              const DetectorTrajectoryOptions& options,
+                              const DetectorTrajectoryOptions& given_options,
                               DetectorTrajectoryStats* stats) {
-  options.Check();
+  given_options.Check();
+  DetectorTrajectoryOptions options = given_options;  // `along` estimated below
   const Trajectory interpolated = InterpolateKeyframes(keyframes, last_frame);
   // The detections per trajectory frame (the last one given for a frame).
   const int first = interpolated.first_frame;
@@ -350,6 +402,11 @@ Trajectory DetectorTrajectory(const BodyModel& model,
       for (std::optional<ObservedLandmark>& point : *points)
         if (point) point->pixel += counts.shift_px;
   }
+  // Where the detector's wrists and ankles sit on the model, as the keyframes show (after the
+  // shift, which takes the landmarks' mean offset).
+  if (options.along_from_keyframes)
+    options.along = AlongFromKeyframes(keyframes, detected, first, body_px, options);
+  counts.along = options.along;
   counts.side_doubts = KeyframeSideDoubts(keyframes, detected, first, body_px, options.min_score);
   // The detector's sides, per keyframe interval between the keyframes' landmarks.
   for (size_t k = 0; k < keyframes.size(); ++k) {

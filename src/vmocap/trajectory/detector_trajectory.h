@@ -92,6 +92,18 @@ struct DetectorTrajectoryOptions {
   // Where a hand_tip observation (the knuckles) sits on the model: this fraction of the way from
   // the wrist to the hand's tip (0..1).
   double hand_fraction = kKnuckleFractionOfHand;
+  // Where a wrist or an ankle observation sits on the model, per landmark in the contract's order
+  // (the others' entries unused): this fraction of the forearm (shin) beyond the model's joint,
+  // toward the hand's tip along the hand (on along the shin's line); negative: back up the forearm
+  // (shin); 0: at the joint. A detector's joints are not where a user clicks them (MediaPipe's
+  // wrist sits on the hand, its ankle up the shin: docs/experiments/initial-trajectory.md#I28).
+  std::array<double, kNumLandmarks> along{};
+  // Whether DetectorTrajectory sets the wrists' and ankles' `along` from the keyframes, twins
+  // together: the median over the keyframes of where the detector's landmark lies along the keyed
+  // segment ending at it (where both ends are keyed, the segment is at least 5% of the body's
+  // height long and the detector scores the landmark 0.5 or more within 8% of the body's height of
+  // the key; at least two such; clamped to +-0.3); else `along` as given.
+  bool along_from_keyframes = true;
   // The chest's and the neck's bend follow the keyframes' interpolation: the detector's shoulders
   // and hips leave the split of the trunk's bend between waist and chest open, and fitted freely
   // it wanders (docs/experiments/initial-trajectory.md#I7).
@@ -167,6 +179,9 @@ struct DetectorTrajectoryStats {
   // shift_to_keyframes), zero where none was; `shifted` whether the option was on.
   bool shifted = false;
   Eigen::Vector2d shift_px = Eigen::Vector2d::Zero();
+  // Where the detector's joints were placed along their segments (DetectorTrajectoryOptions::
+  // along, as estimated from the keyframes where along_from_keyframes).
+  std::array<double, kNumLandmarks> along{};
   // Per trajectory frame, 0..1: how far the fitted model and the detector agree there, the mean
   // score of the landmarks used times 1 / (1 + (RMS / agreement_fraction of the body height)^2),
   // times how near the detector's 3D body is to a rigid one (its segments' least 3D length over

@@ -272,9 +272,12 @@ TEST(DetectorTrajectory, TakesTheKeyframesConventionOfWhereALandmarkIs) {
   ExpectPose(t.at(0), scene.keyframes[0].pose);
   ExpectPose(t.at(30), scene.keyframes[1].pose);
 
-  // Without the shift the model sits 6 px above the keyframes' convention between them.
+  // Without the shift the model sits 6 px above the keyframes' convention between them (the
+  // ankles' and wrists' places along their segments left where they are: they would take some of
+  // the offset).
   DetectorTrajectoryOptions off;
   off.shift_to_keyframes = false;
+  off.along_from_keyframes = false;
   DetectorTrajectoryStats kept_stats;
   const Trajectory kept = scene.Track(off, &kept_stats);
   EXPECT_FALSE(kept_stats.shifted);
@@ -282,6 +285,70 @@ TEST(DetectorTrajectory, TakesTheKeyframesConventionOfWhereALandmarkIs) {
                     scene.Pixels(scene.truth[15])[Index(Landmark::kPelvis)].y();
   EXPECT_NEAR(dy, -6, 1);
   EXPECT_GT(scene.MeanError(kept), scene.MeanError(t) + 3);
+}
+
+TEST(DetectorTrajectory, TakesTheKeyframesPlaceOfTheWristsAndAnkles) {
+  // The detector's ankles 15% of the shin up from the model's (the keyframes'), its wrists 15% of
+  // the forearm beyond them, in every frame (the scene's detector gives no knuckles: the wrists
+  // stay on the forearm's line).
+  DetectorScene scene;
+  const auto moved = [&](const DetectorScene& s, int f, Landmark start, Landmark end, double t) {
+    const auto pixels = s.Pixels(s.truth[f]);
+    const Eigen::Vector2d a = pixels[Index(start)], b = pixels[Index(end)];
+    return Eigen::Vector2d(b + t * (b - a));
+  };
+  const std::pair<Landmark, Landmark> ankles[] = {{Landmark::kLKnee, Landmark::kLAnkle},
+                                                  {Landmark::kRKnee, Landmark::kRAnkle}};
+  const std::pair<Landmark, Landmark> wrists[] = {{Landmark::kLElbow, Landmark::kLWrist},
+                                                  {Landmark::kRElbow, Landmark::kRWrist}};
+  for (int f = 0; f < scene.num_frames; ++f) {
+    for (const auto& [a, b] : ankles)
+      scene.observations[f].joints[Index(b)]->pixel = moved(scene, f, a, b, -0.15);
+    for (const auto& [a, b] : wrists)
+      scene.observations[f].joints[Index(b)]->pixel = moved(scene, f, a, b, 0.15);
+  }
+  // Frame 15's fitted ankle and wrist, pixels from the truth's.
+  const auto off_by = [&](const Trajectory& t, Landmark l) {
+    return (scene.Pixels(t.at(15))[Index(l)] - scene.Pixels(scene.truth[15])[Index(l)]).norm();
+  };
+  // The shift to the keyframes (the mean offset of all landmarks, these too) left out, to see the
+  // places alone.
+  DetectorTrajectoryOptions options;
+  options.shift_to_keyframes = false;
+  DetectorTrajectoryStats stats;
+  const Trajectory t = scene.Track(options, &stats);
+  for (Landmark l : {Landmark::kLAnkle, Landmark::kRAnkle})
+    EXPECT_NEAR(stats.along[Index(l)], -0.15, 0.02) << LandmarkName(l);
+  for (Landmark l : {Landmark::kLWrist, Landmark::kRWrist})
+    EXPECT_NEAR(stats.along[Index(l)], 0.15, 0.02) << LandmarkName(l);
+  EXPECT_EQ(stats.along[Index(Landmark::kLKnee)], 0);  // only the wrists and ankles are placed
+  DetectorTrajectoryOptions fixed = options;
+  fixed.along_from_keyframes = false;
+  DetectorTrajectoryStats fixed_stats;
+  const Trajectory at_joints = scene.Track(fixed, &fixed_stats);
+  EXPECT_EQ(fixed_stats.along[Index(Landmark::kLAnkle)], 0);
+  // Placed at the joints, the displaced detections bend the limbs off the truth (the scene's
+  // other landmarks hold them near it); placed where the keyframes show them, they fit.
+  for (Landmark l : {Landmark::kLAnkle, Landmark::kRAnkle, Landmark::kLWrist, Landmark::kRWrist}) {
+    EXPECT_LT(off_by(t, l), 0.05) << LandmarkName(l);
+    EXPECT_GT(off_by(at_joints, l), 0.2) << LandmarkName(l);
+  }
+  std::cout << "mean error " << scene.MeanError(t) << " px, at the joints "
+            << scene.MeanError(at_joints) << " px\n";
+  EXPECT_LT(scene.MeanError(t), 0.1);
+  EXPECT_GT(scene.MeanError(at_joints), 0.2);
+  ExpectPose(t.at(0), scene.keyframes[0].pose);
+  ExpectPose(t.at(30), scene.keyframes[1].pose);
+
+  // With one keyframe keying a knee and an ankle, the ankles' place is not estimated (two
+  // samples at least).
+  for (FittedKeyframe& kf : scene.keyframes)
+    for (Landmark l : {Landmark::kLKnee, Landmark::kRKnee}) kf.measured[Index(l)] = false;
+  scene.keyframes[0].measured[Index(Landmark::kLKnee)] = true;
+  DetectorTrajectoryStats few;
+  scene.Track(options, &few);
+  EXPECT_EQ(few.along[Index(Landmark::kLAnkle)], 0);
+  EXPECT_NEAR(few.along[Index(Landmark::kLWrist)], 0.15, 0.02);
 }
 
 TEST(DetectorTrajectory, ExcludedPartsKeepTheInterpolatedPose) {
