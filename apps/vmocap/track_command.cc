@@ -291,13 +291,22 @@ void SetupTrack(CLI::App& app) {
                       d->shift_px.x(),
                       d->shift_px.y());
       }
+      const double wrist = d->along[Index(Landmark::kLWrist)];
+      const double ankle = d->along[Index(Landmark::kLAnkle)];
+      char along[128] = "its wrists and ankles at the model's joints";
+      if (wrist != 0 || ankle != 0) {
+        std::snprintf(along,
+                      sizeof along,
+                      "its wrists and ankles placed %+.0f%% of the forearm and %+.0f%% of the shin "
+                      "from the model's joints, as the keyframes show them",
+                      100 * wrist,
+                      100 * ankle);
+      }
       std::fprintf(
           stderr,
           "vmocap track: detector landmarks fitted in %d frames to %.1f px RMS (weighted); "
           "%d frames with too few landmarks and %d not detected posed from the frames either "
-          "side; left and right swapped back in %d frames (arms) and %d (legs); %s; its wrists "
-          "and ankles placed %+.0f%% of the forearm and %+.0f%% of the shin from the model's "
-          "joints (as the keyframes show them; 0 where they do not)\n",
+          "side; left and right swapped back in %d frames (arms) and %d (legs); %s; %s\n",
           d->frames - d->frames_held - d->frames_undetected,
           d->mean_rms_px,
           d->frames_held,
@@ -305,8 +314,7 @@ void SetupTrack(CLI::App& app) {
           d->arm_swaps,
           d->leg_swaps,
           shift,
-          100 * d->along[Index(Landmark::kLWrist)],
-          100 * d->along[Index(Landmark::kLAnkle)]);
+          along);
     }
     if (args->suggest_keyframes) {
       // Ranked from result.json's per-frame confidence (residual where a frame has none), the same

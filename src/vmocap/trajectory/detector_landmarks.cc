@@ -51,11 +51,11 @@ PointOnModel DetectedPoint(const BodyModel& model,
   if (!segment || along == 0) return {anchor.part, anchor.point_in_part};
   const Eigen::Vector3d end = model.end_in_part(*segment);
   // Beyond the wrist: on the hand's axis (a bent wrist carries the point), where the frame's
-  // knuckles hold the hand's turn (without them the point's short lever would swing it); else,
-  // and elsewhere, on the segment's line.
+  // knuckles are used to hold the hand's turn (without them the point's short lever would swing
+  // it); else, and elsewhere, on the segment's line.
   const Landmark knuckles = l == Landmark::kLWrist ? Landmark::kLHandTip : Landmark::kRHandTip;
   if (along > 0 && (l == Landmark::kLWrist || l == Landmark::kRWrist) &&
-      UsableLandmark(joints[Index(knuckles)], options.min_score)) {
+      options.use[Index(knuckles)] && UsableLandmark(joints[Index(knuckles)], options.min_score)) {
     const Eigen::Vector3d hand = model.end_in_part(anchor.part);
     return {anchor.part, std::min(1.0, along * end.norm() / hand.norm()) * hand};
   }

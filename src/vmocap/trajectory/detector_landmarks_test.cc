@@ -185,6 +185,22 @@ TEST(DetectedPoint, PlacesTheWristsAndAnklesAlongTheirSegments) {
   expect(DetectedPoint(model, Landmark::kRWrist, joints, options),
          Part::kRForearm,
          0.9 * model.end_in_part(Part::kRForearm));
+  // The right wrist beyond its joint goes onto the hand by its own knuckles, not the left's; the
+  // knuckles not used by the fit (options.use) do not hold the hand; at most to the hand's tip.
+  options.along[Index(Landmark::kRWrist)] = 0.2;
+  expect(DetectedPoint(model, Landmark::kRWrist, joints, options),
+         Part::kRForearm,
+         1.2 * model.end_in_part(Part::kRForearm));
+  joints[Index(Landmark::kRHandTip)] = ObservedLandmark{{0, 0}, 0.9, std::nullopt};
+  options.use[Index(Landmark::kRHandTip)] = false;
+  expect(DetectedPoint(model, Landmark::kRWrist, joints, options),
+         Part::kRForearm,
+         1.2 * model.end_in_part(Part::kRForearm));
+  options.use[Index(Landmark::kRHandTip)] = true;
+  options.along[Index(Landmark::kRWrist)] = 0.9;
+  expect(DetectedPoint(model, Landmark::kRWrist, joints, options),
+         Part::kRHand,
+         model.end_in_part(Part::kRHand));
   expect(DetectedPoint(model, Landmark::kLAnkle, joints, options),
          Part::kLShin,
          0.9 * model.end_in_part(Part::kLShin));

@@ -31,6 +31,9 @@ void DetectorTrajectoryOptions::Check() const {
   VMOCAP_CHECK(fps > 0 && std::isfinite(fps)) << "fps " << fps;
   VMOCAP_CHECK(agreement_fraction > 0) << "agreement_fraction " << agreement_fraction;
   VMOCAP_CHECK(hand_fraction >= 0 && hand_fraction <= 1) << "hand_fraction " << hand_fraction;
+  for (int i = 0; i < kNumLandmarks; ++i)
+    VMOCAP_CHECK(std::isfinite(along[i]) && along[i] > -1)
+        << "along[" << LandmarkName(LandmarkAt(i)) << "] " << along[i];
   VMOCAP_CHECK(!nose_in_head || (nose_in_head->x() >= 0 && nose_in_head->x() <= 1 &&
                                  nose_in_head->y() >= 0 && nose_in_head->y() <= 1))
       << "nose_in_head " << nose_in_head->transpose();

@@ -93,16 +93,20 @@ struct DetectorTrajectoryOptions {
   // the wrist to the hand's tip (0..1).
   double hand_fraction = kKnuckleFractionOfHand;
   // Where a wrist or an ankle observation sits on the model, per landmark in the contract's order
-  // (the others' entries unused): this fraction of the forearm (shin) beyond the model's joint,
-  // toward the hand's tip along the hand (on along the shin's line); negative: back up the forearm
-  // (shin); 0: at the joint. A detector's joints are not where a user clicks them (MediaPipe's
-  // wrist sits on the hand, its ankle up the shin: docs/experiments/initial-trajectory.md#I28).
+  // (the others' entries unused; each finite and above -1): this fraction of the forearm (shin)
+  // beyond the model's joint; negative: back up the forearm (shin); 0: at the joint. Beyond the
+  // wrist the point goes onto the hand along its axis (at most to its tip) in a frame whose
+  // knuckles are used, else on along the forearm's line; beyond the ankle on along the shin's line.
+  // A detector's joints are not where a user clicks them (MediaPipe's wrist sits on the hand, its
+  // ankle up the shin: docs/experiments/initial-trajectory.md#I28).
   std::array<double, kNumLandmarks> along{};
   // Whether DetectorTrajectory sets the wrists' and ankles' `along` from the keyframes, twins
-  // together: the median over the keyframes of where the detector's landmark lies along the keyed
-  // segment ending at it (where both ends are keyed, the segment is at least 5% of the body's
-  // height long and the detector scores the landmark 0.5 or more within 8% of the body's height of
-  // the key; at least two such; clamped to +-0.3); else `along` as given.
+  // together: the median, over the keyframes' left and right landmarks, of where the detector's
+  // landmark (after shift_to_keyframes, which this assumes: without it the estimate takes up the
+  // detector's overall offset too) lies along the keyed segment ending at it (where both ends are
+  // keyed, the segment is at least 5% of the body's height long and the detector scores the
+  // landmark 0.5 or more within 8% of the body's height of the key; at least two such; clamped to
+  // +-0.3); else `along` as given.
   bool along_from_keyframes = true;
   // The chest's and the neck's bend follow the keyframes' interpolation: the detector's shoulders
   // and hips leave the split of the trunk's bend between waist and chest open, and fitted freely

@@ -340,6 +340,21 @@ TEST(DetectorTrajectory, TakesTheKeyframesPlaceOfTheWristsAndAnkles) {
   ExpectPose(t.at(0), scene.keyframes[0].pose);
   ExpectPose(t.at(30), scene.keyframes[1].pose);
 
+  // With the shift (the default), which takes part of these offsets as the landmarks' mean, the
+  // places still come out on their sides and the fit closer than at the joints.
+  DetectorTrajectoryStats shifted_stats;
+  const Trajectory shifted = scene.Track({}, &shifted_stats);
+  DetectorTrajectoryOptions shifted_fixed;
+  shifted_fixed.along_from_keyframes = false;
+  const Trajectory shifted_at_joints = scene.Track(shifted_fixed);
+  std::cout << "shifted: ankle " << shifted_stats.along[Index(Landmark::kLAnkle)] << ", wrist "
+            << shifted_stats.along[Index(Landmark::kLWrist)] << "; mean error "
+            << scene.MeanError(shifted) << " px, at the joints "
+            << scene.MeanError(shifted_at_joints) << " px\n";
+  EXPECT_LT(shifted_stats.along[Index(Landmark::kLAnkle)], -0.05);
+  EXPECT_GT(shifted_stats.along[Index(Landmark::kLWrist)], 0.05);
+  EXPECT_LT(scene.MeanError(shifted), scene.MeanError(shifted_at_joints));
+
   // With one keyframe keying a knee and an ankle, the ankles' place is not estimated (two
   // samples at least).
   for (FittedKeyframe& kf : scene.keyframes)
@@ -532,6 +547,8 @@ TEST(DetectorTrajectory, RejectsBadOptions) {
   rejected([](DetectorTrajectoryOptions* o) { o->shrunk_limb_max_s = -1; });
   rejected([](DetectorTrajectoryOptions* o) { o->fps = 0; });
   rejected([](DetectorTrajectoryOptions* o) { o->nose_in_head = Eigen::Vector2d(0.5, -0.1); });
+  rejected([](DetectorTrajectoryOptions* o) { o->along[Index(Landmark::kLWrist)] = -1; });
+  rejected([](DetectorTrajectoryOptions* o) { o->along[Index(Landmark::kRAnkle)] = NAN; });
 }
 
 }  // namespace
