@@ -53,11 +53,13 @@ PointOnModel DetectedPoint(const BodyModel& model,
   // Beyond the wrist: on the hand's axis (a bent wrist carries the point), where the frame's
   // knuckles are used to hold the hand's turn (without them the point's short lever would swing
   // it); else, and elsewhere, on the segment's line.
-  const Landmark knuckles = l == Landmark::kLWrist ? Landmark::kLHandTip : Landmark::kRHandTip;
-  if (along > 0 && (l == Landmark::kLWrist || l == Landmark::kRWrist) &&
-      options.use[Index(knuckles)] && UsableLandmark(joints[Index(knuckles)], options.min_score)) {
-    const Eigen::Vector3d hand = model.end_in_part(anchor.part);
-    return {anchor.part, std::min(1.0, along * end.norm() / hand.norm()) * hand};
+  if (along > 0 && (l == Landmark::kLWrist || l == Landmark::kRWrist)) {
+    const Landmark knuckles = *LandmarkAtPartEnd(anchor.part);  // the hand's tip entry
+    if (options.use[Index(knuckles)] &&
+        UsableLandmark(joints[Index(knuckles)], options.min_score)) {
+      const Eigen::Vector3d hand = model.end_in_part(anchor.part);
+      return {anchor.part, std::min(1.0, along * end.norm() / hand.norm()) * hand};
+    }
   }
   return {*segment, (1 + along) * end};
 }

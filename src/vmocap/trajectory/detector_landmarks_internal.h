@@ -53,7 +53,8 @@ PointOnModel DetectedPoint(const BodyModel& model,
                            const Observed& joints,
                            const DetectorTrajectoryOptions& options);
 // The segment ending at a landmark DetectorTrajectoryOptions::along places (the wrists' forearms,
-// the ankles' shins); nullopt for the others.
+// the ankles' shins); nullopt for the others. The one list of the landmarks placed (DetectedPoint,
+// and the estimate from the keyframes).
 std::optional<Part> AlongSegment(Landmark l);
 // The detector's head middle (LandmarkObservation::head): head_fraction of the way up the head.
 PointOnModel DetectedHead(const BodyModel& model, const DetectorTrajectoryOptions& options);

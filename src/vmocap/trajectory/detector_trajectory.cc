@@ -42,8 +42,10 @@ void DetectorTrajectoryOptions::Check() const {
 
 namespace {
 
+using detector_internal::AlongSegment;
 using detector_internal::Consistency;
 using detector_internal::DetectedHead;
+using detector_internal::DetectedNose;
 using detector_internal::DetectedPoint;
 using detector_internal::IsKnuckles;
 using detector_internal::kDepthSegments;
@@ -111,8 +113,6 @@ constexpr double kShiftMaxFraction = 0.08;
 // track --detect-every up to 4); a longer gap is not measured and says so.
 constexpr int kMaxSureGap = 3;
 
-// A detector's hand tips are the knuckles (LandmarkObservation), not the model's tips.
-
 // The mean of the keyframes' landmark pixels minus the detector's at the same frames, over the
 // used landmarks the keyframe measures that qualify (not the hand tips: the detector's are the
 // knuckles); zero where none does.
@@ -139,13 +139,9 @@ Eigen::Vector2d ShiftToKeyframes(const std::vector<FittedKeyframe>& keyframes,
   return n > 0 ? Eigen::Vector2d(sum / n) : Eigen::Vector2d::Zero();
 }
 
-// DetectorTrajectoryOptions::along from the keyframes: the segments (start, end) whose end's place
-// is estimated, twins together (I28: the elbows', knees' and toes' estimates did not help); a
-// segment drawn shorter than kAlongMinFraction of the body's height at a keyframe does not show
-// where along it a point lies; each estimate is clamped to +-kAlongLimit.
-constexpr std::pair<Landmark, Landmark> kAlongSegments[][2] = {
-    {{Landmark::kLElbow, Landmark::kLWrist}, {Landmark::kRElbow, Landmark::kRWrist}},
-    {{Landmark::kLKnee, Landmark::kLAnkle}, {Landmark::kRKnee, Landmark::kRAnkle}}};
+// DetectorTrajectoryOptions::along from the keyframes (the landmarks AlongSegment places, twins
+// together): a segment drawn shorter than kAlongMinFraction of the body's height at a keyframe does
+// not show where along it a point lies; each estimate is clamped to +-kAlongLimit.
 constexpr double kAlongMinFraction = 0.05;
 constexpr int kAlongMinSamples = 2;
 constexpr double kAlongLimit = 0.3;
@@ -162,12 +158,15 @@ std::array<double, kNumLandmarks> AlongFromKeyframes(
     double body_px,
     const DetectorTrajectoryOptions& options) {
   std::array<double, kNumLandmarks> along = options.along;
-  for (const auto& twins : kAlongSegments) {
+  for (int i = 0; i < kNumLandmarks; ++i) {
+    const Landmark twins[] = {LandmarkAt(i), MirrorLandmark(LandmarkAt(i))};
+    if (!AlongSegment(twins[0]) || Index(twins[1]) < i) continue;  // each pair once
     std::vector<double> samples;
     for (const FittedKeyframe& kf : keyframes) {
       const int f = kf.frame - first;
       if (f < 0 || f >= static_cast<int>(detected.size()) || !detected[f]) continue;
-      for (const auto& [a, b] : twins) {
+      for (Landmark b : twins) {
+        const Landmark a = *LandmarkAtPartJoint(*AlongSegment(b));  // the segment's start
         const std::optional<ObservedLandmark>& j = (*detected[f])[Index(b)];
         if (!kf.measured[Index(a)] || !kf.measured[Index(b)] || !Usable(j, options) ||
             j->score < kShiftMinScore)
@@ -184,8 +183,7 @@ std::array<double, kNumLandmarks> AlongFromKeyframes(
     std::sort(samples.begin(), samples.end());
     const size_t n = samples.size();
     const double median = n % 2 ? samples[n / 2] : (samples[n / 2 - 1] + samples[n / 2]) / 2;
-    for (const auto& [a, b] : twins)
-      along[Index(b)] = std::clamp(median, -kAlongLimit, kAlongLimit);
+    for (Landmark b : twins) along[Index(b)] = std::clamp(median, -kAlongLimit, kAlongLimit);
   }
   return along;
 }
@@ -227,7 +225,7 @@ FrameFit FitFrame(const BodyModel& model,
     targets.push_back({at.part, at.point_in_part, head->pixel, head->score});
   }
   if (options.nose_in_head && Usable(nose, options)) {
-    const PointOnModel at = detector_internal::DetectedNose(model, options);
+    const PointOnModel at = DetectedNose(model, options);
     targets.push_back({at.part, at.point_in_part, nose->pixel, nose->score});
   }
   BodyKinematics kinematics;
