@@ -1,10 +1,12 @@
-// EstimateGround: a robust, prior-regularised floor plane through the resting feet; the tilt and
-// scene-frame conversions around it.
+// EstimateGround: a robust, prior-regularised floor through the resting feet, each weighed by its
+// scatter along the floor's normal; the tilt and scene-frame conversions around it.
 #include "vmocap/world/ground.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
+#include <span>
 
 #include "vmocap/core/error.h"
 
@@ -14,20 +16,6 @@ namespace {
 // The heel sits this fraction of the ankle-to-toe length behind the ankle, on the sole (the toe
 // landmark's level): about where a shoe's heel is.
 constexpr double kHeelBehindAnkle = 0.25;
-
-double Median(std::vector<double> values) {
-  VMOCAP_CHECK(!values.empty());
-  const size_t middle = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + middle, values.end());
-  return values[middle];
-}
-
-// The floor as y = a x + b z + c in the camera frame (y down): up is (a, -1, b) normalised.
-struct FloorPlane {
-  double a = 0, b = 0, c = 0;
-  Eigen::Vector3d Normal() const { return Eigen::Vector3d(a, -1, b).normalized(); }
-  double Residual(const Eigen::Vector3d& p) const { return p.y() - (a * p.x() + b * p.z() + c); }
-};
 
 // Per frame, the foot points within `band` of the lowest along `up` that rest (move slowly along
 // the floor): a flat foot gives both its points, and a wrong `up` does not pick one of them alone.
@@ -56,11 +44,107 @@ std::vector<Eigen::Vector3d> RestingPoints(const std::vector<std::array<Eigen::V
   return resting;
 }
 
+// The floor's fit to the resting points for one tilt: each point's distance from the floor along
+// `up`, weighed by its own scatter in that direction (scatter_m across its ray, depth_scatter_m
+// along it: a pose from one view errs along the rays far more than across them, and a plain plane
+// fit through such points tilts toward the rays, looking up; docs/experiments/world.md#W6). The
+// camera's height is the weighted mean; the cost a robust (Cauchy) sum plus the tilt's priors.
+constexpr int kHeightRounds = 3;
+struct FloorFit {
+  double camera_height_m = 0;
+  double cost = HUGE_VAL;
+};
+// At most this many resting points take part in the search for the tilt (every k-th of more:
+// thousands of frames' feet say no more about two angles than a few thousand).
+constexpr size_t kMaxSearchPoints = 2000;
+
+// The resting points (every `stride`-th of `all`) and their rays' directions (unit).
+struct Resting {
+  std::vector<Eigen::Vector3d> points, rays;
+  explicit Resting(const std::vector<Eigen::Vector3d>& all, size_t stride = 1) {
+    for (size_t i = 0; i < all.size(); i += stride) {
+      points.push_back(all[i]);
+      rays.push_back(all[i].normalized());
+    }
+  }
+};
+
+FloorFit FitAtTilt(const Resting& resting, const CameraTilt& tilt, const GroundOptions& options) {
+  const Eigen::Vector3d up = UpFromTilt(tilt);
+  const size_t n = resting.points.size();
+  const double across = options.scatter_m * options.scatter_m;
+  const double along = options.depth_scatter_m * options.depth_scatter_m;
+  std::vector<double> variance(n), distance(n);
+  double sum_w = 0, sum_wd = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double slant = up.dot(resting.rays[i]);
+    variance[i] = across + along * slant * slant;
+    distance[i] = -up.dot(resting.points[i]);  // below the camera
+    sum_w += 1 / variance[i];
+    sum_wd += distance[i] / variance[i];
+  }
+  FloorFit fit;
+  fit.camera_height_m = sum_wd / sum_w;
+  for (int round = 0; round < kHeightRounds; ++round) {  // the robust mean (Cauchy weights)
+    sum_w = sum_wd = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double e = distance[i] - fit.camera_height_m;
+      const double w = 1 / (variance[i] + e * e);
+      sum_w += w;
+      sum_wd += w * distance[i];
+    }
+    fit.camera_height_m = sum_wd / sum_w;
+  }
+  fit.cost = std::pow(tilt.pitch_rad / options.pitch_prior_rad, 2) +
+             std::pow(tilt.roll_rad / options.roll_prior_rad, 2);
+  for (size_t i = 0; i < n; ++i) {
+    const double e = distance[i] - fit.camera_height_m;
+    fit.cost += std::log1p(e * e / variance[i]);
+  }
+  return fit;
+}
+
+// The tilt of least FitAtTilt cost, searched on grids of pitch and roll around `start`, each finer
+// than the last (a deterministic search of two angles that no local minimum traps); `coarse`: from
+// the widest grid (60 degrees of pitch, 15 of roll either way, 2-degree steps), else from the
+// second.
+CameraTilt BestTilt(const Resting& resting,
+                    const CameraTilt& start,
+                    bool coarse,
+                    const GroundOptions& options) {
+  constexpr double kDeg = std::numbers::pi / 180;
+  struct Grid {
+    double pitch_half, roll_half, step;
+  };
+  constexpr Grid kGrids[] = {{60 * kDeg, 15 * kDeg, 2 * kDeg},
+                             {2 * kDeg, 2 * kDeg, 0.2 * kDeg},
+                             {0.2 * kDeg, 0.2 * kDeg, 0.02 * kDeg}};
+  CameraTilt best = start;
+  for (const Grid& grid : std::span(kGrids).subspan(coarse ? 0 : 1)) {
+    const CameraTilt centre = best;
+    double least = HUGE_VAL;
+    const int np = static_cast<int>(std::lround(grid.pitch_half / grid.step));
+    const int nr = static_cast<int>(std::lround(grid.roll_half / grid.step));
+    for (int i = -np; i <= np; ++i) {
+      for (int j = -nr; j <= nr; ++j) {
+        const CameraTilt tilt{centre.pitch_rad + i * grid.step, centre.roll_rad + j * grid.step};
+        const double cost = FitAtTilt(resting, tilt, options).cost;
+        if (cost < least) {
+          least = cost;
+          best = tilt;
+        }
+      }
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 void GroundOptions::Check() const {
   VMOCAP_CHECK(rest_speed_mps > 0) << "rest_speed_mps " << rest_speed_mps;
   VMOCAP_CHECK(scatter_m > 0) << "scatter_m " << scatter_m;
+  VMOCAP_CHECK(depth_scatter_m > 0) << "depth_scatter_m " << depth_scatter_m;
   VMOCAP_CHECK(pitch_prior_rad > 0) << "pitch_prior_rad " << pitch_prior_rad;
   VMOCAP_CHECK(roll_prior_rad > 0) << "roll_prior_rad " << roll_prior_rad;
   VMOCAP_CHECK(iterations >= 1) << "iterations " << iterations;
@@ -111,54 +195,26 @@ Ground EstimateGround(const BodyModel& model,
     feet[i] = FootPoints(model, k);
   }
 
-  // Priors on the slopes (a = -tan(roll), b = -tan(pitch) / cos(roll)): a level camera; a given
-  // tilt is held fixed. (The trunk's image direction is no roll prior: people lean.)
-  const CameraTilt prior = given ? *given : CameraTilt{0, 0};
-  const Eigen::Vector3d up0 = UpFromTilt(prior);
-  FloorPlane plane{up0.x() / -up0.y(), up0.z() / -up0.y(), 0};
-  const double a0 = plane.a, b0 = plane.b;
+  // The resting points of a level camera (or the given tilt), then of each tilt found.
+  CameraTilt tilt = given ? *given : CameraTilt{0, 0};
   std::vector<Eigen::Vector3d> resting =
-      RestingPoints(feet, plane.Normal(), fps, options.rest_speed_mps, options.scatter_m);
-  if (resting.empty()) resting = RestingPoints(feet, plane.Normal(), fps, HUGE_VAL, 0);
-  {
-    std::vector<double> offsets;
-    for (const Eigen::Vector3d& p : resting)
-      offsets.push_back(p.y() - plane.a * p.x() - plane.b * p.z());
-    plane.c = Median(offsets);
-  }
-  for (int iteration = 0; iteration < options.iterations; ++iteration) {
-    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
-    const double s2 = options.scatter_m * options.scatter_m;
-    for (const Eigen::Vector3d& p : resting) {
-      const double e = plane.Residual(p);
-      const double w = 1 / (1 + e * e / s2) / s2;  // Cauchy
-      const Eigen::Vector3d row(p.x(), p.z(), 1);
-      normal += w * row * row.transpose();
-      rhs += w * row * p.y();
-    }
-    if (given) {
-      plane.c = (rhs(2) - normal(2, 0) * a0 - normal(2, 1) * b0) / normal(2, 2);
-    } else {
-      const double wa = 1 / (options.roll_prior_rad * options.roll_prior_rad);
-      const double wb = 1 / (options.pitch_prior_rad * options.pitch_prior_rad);
-      normal(0, 0) += wa;
-      rhs(0) += wa * a0;
-      normal(1, 1) += wb;
-      rhs(1) += wb * b0;
-      const Eigen::Vector3d x = normal.ldlt().solve(rhs);
-      plane = {x(0), x(1), x(2)};
-    }
+      RestingPoints(feet, UpFromTilt(tilt), fps, options.rest_speed_mps, options.scatter_m);
+  if (resting.empty()) resting = RestingPoints(feet, UpFromTilt(tilt), fps, HUGE_VAL, 0);
+  for (int iteration = 0; iteration < options.iterations && !given; ++iteration) {
+    const size_t stride = (resting.size() + kMaxSearchPoints - 1) / kMaxSearchPoints;
+    tilt = BestTilt(Resting(resting, stride), tilt, iteration == 0, options);
     if (iteration + 1 < options.iterations) {
       std::vector<Eigen::Vector3d> again =
-          RestingPoints(feet, plane.Normal(), fps, options.rest_speed_mps, options.scatter_m);
+          RestingPoints(feet, UpFromTilt(tilt), fps, options.rest_speed_mps, options.scatter_m);
       if (!again.empty()) resting = std::move(again);
     }
   }
+  const Eigen::Vector3d up = UpFromTilt(tilt);
+  const double camera_height = FitAtTilt(Resting(resting), tilt, options).camera_height_m;
 
   Ground ground;
-  ground.up_camera = plane.Normal();
-  ground.camera_height_m = plane.c * -ground.up_camera.y();
+  ground.up_camera = up;
+  ground.camera_height_m = camera_height;
   ground.tilt = given ? *given : TiltFromUp(ground.up_camera);
   ground.tilt_given = given.has_value();
   ground.supports = static_cast<int>(resting.size());

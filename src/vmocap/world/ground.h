@@ -45,15 +45,22 @@ struct Ground {
   double Height(const Eigen::Vector3d& p) const { return up_camera.dot(p) + camera_height_m; }
 };
 
-// Options of EstimateGround. The estimate is a robust least-squares plane through the resting foot
-// points (slow, and within scatter_m of their frame's lowest), with priors on the tilt where the
-// feet leave it open (a person who never changes depth shows no pitch).
+// Options of EstimateGround. The estimate is the robust least-squares floor through the resting
+// foot points (slow, and within scatter_m of their frame's lowest), each point's distance from it
+// weighed by the point's own scatter along the floor's normal (scatter_m across its ray,
+// depth_scatter_m along it), with priors on the tilt where the feet leave it open (a person who
+// never changes depth shows no pitch).
 struct GroundOptions {
   // A frame's lowest foot point counts as resting when it moves at most this fast along the floor,
   // metres per second.
   double rest_speed_mps = 0.5;
-  // The scatter of resting feet about the floor, metres: the scale of the robust loss (Cauchy).
+  // The scatter of resting feet about the floor across their rays, metres: which of a frame's foot
+  // points rest (those within it of the lowest) and part of each point's weight.
   double scatter_m = 0.03;
+  // The scatter of a resting foot point along its ray, metres: a pose fitted from one view errs in
+  // depth far more than across it, and a fit that ignores it tilts the floor toward the rays
+  // (docs/experiments/world.md#W6); exact 3D feet would take about 0.01.
+  double depth_scatter_m = 0.2;
   // Prior on the pitch: 0 with this standard deviation, radians (about 6 degrees): a pitch needs
   // resting feet over a range of depths to move away from level.
   double pitch_prior_rad = 0.1;

@@ -36,7 +36,11 @@ TEST(GroundTest, RecoversTheTiltAndHeightOfACameraWatchingAWalk) {
   const CameraTilt truth{15 * kDeg, 4 * kDeg};
   const testing::SeenClip seen = testing::WalkSeenFrom(truth, 1.4, 40 * kDeg);
   const BodyModel model(seen.clip.dimensions);
-  const Ground ground = EstimateGround(model, seen.camera_poses, seen.clip.fps, std::nullopt);
+  GroundOptions exact;  // the feet are exact: those on the floor are on it to the millimetre
+  exact.depth_scatter_m = 0.01;
+  exact.scatter_m = 0.005;
+  const Ground ground =
+      EstimateGround(model, seen.camera_poses, seen.clip.fps, std::nullopt, exact);
   EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 0.3 * kDeg);
   EXPECT_NEAR(ground.tilt.roll_rad, truth.roll_rad, 0.3 * kDeg);
   EXPECT_NEAR(ground.camera_height_m, 1.4, 0.025);
@@ -52,10 +56,31 @@ TEST(GroundTest, NoisyFeetStillGiveTheTiltWithinADegree) {
   for (BodyPose& pose : seen.camera_poses)
     pose.root_position += Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
   const BodyModel model(seen.clip.dimensions);
-  const Ground ground = EstimateGround(model, seen.camera_poses, seen.clip.fps, std::nullopt);
+  GroundOptions options;  // the feet err as much across the rays as along them
+  options.depth_scatter_m = 0.01;
+  options.scatter_m = 0.01;
+  const Ground ground =
+      EstimateGround(model, seen.camera_poses, seen.clip.fps, std::nullopt, options);
   EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 1 * kDeg);
   EXPECT_NEAR(ground.tilt.roll_rad, truth.roll_rad, 1 * kDeg);
-  EXPECT_NEAR(ground.camera_height_m, 1.6, 0.03);
+  EXPECT_NEAR(ground.camera_height_m, 1.6, 0.05);  // 6 m away a third of a degree moves it 3.5 cm
+}
+
+TEST(GroundTest, FeetWhoseDepthErrsAlongTheRaysStillGiveThePitch) {
+  // One view fixes where a foot is in the image far better than how far: each frame's pose is off
+  // along the ray through its root by 0.15 m (RMS). Weighed by their scatter along the floor's
+  // normal the points give the floor; a plain plane fit through them tilts toward the rays.
+  const CameraTilt truth{8 * kDeg, 0};
+  testing::SeenClip seen = testing::WalkSeenFrom(truth, 1.3, 40 * kDeg);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.15);
+  for (BodyPose& pose : seen.camera_poses)
+    pose.root_position += noise(rng) * pose.root_position.normalized();
+  const BodyModel model(seen.clip.dimensions);
+  const Ground ground = EstimateGround(model, seen.camera_poses, seen.clip.fps, std::nullopt);
+  EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 1.5 * kDeg);  // 7.1 degrees
+  EXPECT_NEAR(ground.tilt.roll_rad, truth.roll_rad, 1.5 * kDeg);    // 1.1 (a plane fit: 1.6)
+  EXPECT_NEAR(ground.camera_height_m, 1.3, 0.12);                   // 1.19 (a plane fit: 1.15)
 }
 
 TEST(GroundTest, WithoutDepthOrSidewaysTravelTheTiltFallsBackToLevel) {
@@ -108,6 +133,9 @@ TEST(GroundTest, BadOptionsAreProgrammingErrors) {
   EXPECT_THROW(options.Check(), std::logic_error);
   options = {};
   options.scatter_m = 0;
+  EXPECT_THROW(options.Check(), std::logic_error);
+  options = {};
+  options.depth_scatter_m = -1;
   EXPECT_THROW(options.Check(), std::logic_error);
 }
 
