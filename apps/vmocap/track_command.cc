@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -32,6 +33,39 @@ namespace {
 
 // --suggest-keyframes: how many frames, at least how far from a keyframe and from each other.
 constexpr int kSuggestions = 3, kSuggestionSpacing = 10;
+
+// Above this standard deviation of the pitch (degrees) the feet have said little of it.
+constexpr double kUnsurePitchDeg = 3;
+
+// One line on the floor under the person: the camera's tilt and height over it, and how sure the
+// feet make the tilt.
+std::string FloorLine(const Ground& ground) {
+  constexpr double kDeg = 180 / std::numbers::pi;
+  const double pitch = ground.tilt.pitch_rad * kDeg, roll = ground.tilt.roll_rad * kDeg;
+  const double pitch_sd = ground.pitch_sd_rad * kDeg;
+  char sd[2][32] = {"", ""};
+  if (!ground.tilt_given) {
+    std::snprintf(sd[0], sizeof sd[0], " (+-%.1f)", pitch_sd);
+    std::snprintf(sd[1], sizeof sd[1], " (+-%.1f)", ground.roll_sd_rad * kDeg);
+  }
+  char line[400];
+  std::snprintf(
+      line,
+      sizeof line,
+      "%s: the camera looks %.1f degrees %s%s, roll %.1f%s, %.2f m above the floor%s",
+      ground.tilt_given ? "floor, the camera's tilt from keys.json" : "floor from the resting feet",
+      std::abs(pitch),
+      pitch >= 0 ? "down" : "up",
+      sd[0],
+      roll,
+      sd[1],
+      ground.camera_height_m,
+      !ground.tilt_given && pitch_sd > kUnsurePitchDeg
+          ? "; the feet leave the pitch uncertain (a person who stays at one depth shows "
+            "little of it): give keys.json a camera_tilt if you know it"
+          : "");
+  return line;
+}
 
 void SetupTrack(CLI::App& app) {
   struct Args {
@@ -282,6 +316,7 @@ void SetupTrack(CLI::App& app) {
     if (const std::string doubts = SideDoubtsLine(result.motion.keyframe_side_doubts);
         !doubts.empty())
       std::cerr << "vmocap track: " << doubts << "\n";
+    std::cerr << "vmocap track: " << FloorLine(result.world.ground) << "\n";
     if (const auto& d = result.detector) {
       char shift[80] = "not shifted to the keyframes";
       if (d->shifted) {

@@ -18,7 +18,8 @@ if "$VMOCAP" synth --motion builtin:walk --out "$TMP/w" --frames 0:19 --size 160
   }
   bad_track_clip "--frames: 0:25 is not within the frames tracked, 0:19" --frames 0:25
   [[ ! -e $TMP/w/bad.json ]] || { echo "FAIL: --frames out of range wrote a result"; failures=$((failures + 1)); }
-  expect 0 "" -- "$VMOCAP" track "$TMP/w/video.mp4" --keys "$TMP/w/keys.json" --out "$TMP/w/r.json" \
+  expect 0 "floor from the resting feet: the camera looks [0-9.]+ degrees (down|up) \(\+-[0-9.]+\), roll" \
+    -- "$VMOCAP" track "$TMP/w/video.mp4" --keys "$TMP/w/keys.json" --out "$TMP/w/r.json" \
     --init linear --no-refine --frames 3:15 --foot-lock --smooth --bvh "$TMP/w/r.bvh" --bvh-units m \
     --csv "$TMP/w/r.csv" --gltf "$TMP/w/r.glb"
   python3 - "$TMP/w" <<'PY' || { echo "FAIL: track world outputs"; failures=$((failures + 1)); }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <span>
+#include <utility>
 
 #include "vmocap/core/error.h"
 
@@ -19,26 +20,33 @@ constexpr double kHeelBehindAnkle = 0.25;
 
 // Per frame, the foot points within `band` of the lowest along `up` that rest (move slowly along
 // the floor): a flat foot gives both its points, and a wrong `up` does not pick one of them alone.
+// `runs`, when given, receives how many independent stretches the four points rest in: each run of
+// consecutive resting frames counts once per `run_frames` frames of it (begun).
 std::vector<Eigen::Vector3d> RestingPoints(const std::vector<std::array<Eigen::Vector3d, 4>>& feet,
                                            const Eigen::Vector3d& up,
                                            double fps,
                                            double rest_speed_mps,
-                                           double band) {
+                                           double band,
+                                           int* runs = nullptr,
+                                           int run_frames = 1) {
   const int n = static_cast<int>(feet.size());
   std::vector<Eigen::Vector3d> resting;
+  std::array<int, 4> run_length{};
+  if (runs) *runs = 0;
   for (int i = 0; i < n; ++i) {
     double lowest = HUGE_VAL;
     for (int k = 0; k < 4; ++k) lowest = std::min(lowest, up.dot(feet[i][k]));
     for (int k = 0; k < 4; ++k) {
-      if (up.dot(feet[i][k]) > lowest + band) continue;
-      double speed = 0;
-      if (n > 1) {
+      bool rests = up.dot(feet[i][k]) <= lowest + band;
+      if (rests && n > 1) {
         const int before = std::max(0, i - 1), after = std::min(n - 1, i + 1);
         Eigen::Vector3d d = (feet[after][k] - feet[before][k]) / (after - before);
         d -= up.dot(d) * up;
-        speed = d.norm() * fps;
+        rests = d.norm() * fps <= rest_speed_mps;
       }
-      if (speed <= rest_speed_mps) resting.push_back(feet[i][k]);
+      if (rests) resting.push_back(feet[i][k]);
+      if (runs && rests && run_length[k] % run_frames == 0) ++*runs;
+      run_length[k] = rests ? run_length[k] + 1 : 0;
     }
   }
   return resting;
@@ -139,6 +147,38 @@ CameraTilt BestTilt(const Resting& resting,
   return best;
 }
 
+// A resting foot point's error is taken as the same over this long (seconds): its pose changes
+// little within it.
+constexpr double kIndependentS = 0.25;
+
+// The tilt's standard deviations at `tilt` (the least FitAtTilt cost): from the cost's curvature
+// (the cost is about -2 log of the posterior, so the covariance is twice the inverse Hessian), its
+// data term taken as one independent point per resting run of a foot point rather than per frame
+// (a foot resting for a second errs the same way in each of its frames), numerically.
+std::pair<double, double> TiltSd(const Resting& resting,
+                                 const CameraTilt& tilt,
+                                 double runs,
+                                 const GroundOptions& options) {
+  constexpr double kStep = 0.002;  // radians
+  const double share = std::min(1.0, runs / std::max<double>(1, resting.points.size()));
+  const auto cost = [&](double dp, double dr) {
+    const CameraTilt t{tilt.pitch_rad + dp, tilt.roll_rad + dr};
+    const double prior = std::pow(t.pitch_rad / options.pitch_prior_rad, 2) +
+                         std::pow(t.roll_rad / options.roll_prior_rad, 2);
+    return share * (FitAtTilt(resting, t, options).cost - prior) + prior;
+  };
+  const double c0 = cost(0, 0), h2 = kStep * kStep;
+  const double hpp = (cost(kStep, 0) - 2 * c0 + cost(-kStep, 0)) / h2;
+  const double hrr = (cost(0, kStep) - 2 * c0 + cost(0, -kStep)) / h2;
+  const double hpr =
+      (cost(kStep, kStep) - cost(kStep, -kStep) - cost(-kStep, kStep) + cost(-kStep, -kStep)) /
+      (4 * h2);
+  const double det = hpp * hrr - hpr * hpr;
+  if (!(det > 0) || !(hpp > 0) || !(hrr > 0))  // not a minimum: the priors' spread
+    return {options.pitch_prior_rad, options.roll_prior_rad};
+  return {std::sqrt(2 * hrr / det), std::sqrt(2 * hpp / det)};
+}
+
 }  // namespace
 
 void GroundOptions::Check() const {
@@ -210,7 +250,15 @@ Ground EstimateGround(const BodyModel& model,
     }
   }
   const Eigen::Vector3d up = UpFromTilt(tilt);
-  const double camera_height = FitAtTilt(Resting(resting), tilt, options).camera_height_m;
+  const Resting final_points(resting);
+  const double camera_height = FitAtTilt(final_points, tilt, options).camera_height_m;
+  std::pair<double, double> sd{0, 0};
+  if (!given) {
+    int runs = 0;
+    const int run_frames = std::max(1, static_cast<int>(std::lround(kIndependentS * fps)));
+    RestingPoints(feet, up, fps, options.rest_speed_mps, options.scatter_m, &runs, run_frames);
+    sd = TiltSd(final_points, tilt, runs, options);
+  }
 
   Ground ground;
   ground.up_camera = up;
@@ -218,6 +266,8 @@ Ground EstimateGround(const BodyModel& model,
   ground.tilt = given ? *given : TiltFromUp(ground.up_camera);
   ground.tilt_given = given.has_value();
   ground.supports = static_cast<int>(resting.size());
+  ground.pitch_sd_rad = sd.first;
+  ground.roll_sd_rad = sd.second;
   return ground;
 }
 

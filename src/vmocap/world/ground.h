@@ -40,6 +40,10 @@ struct Ground {
   CameraTilt tilt;             // TiltFromUp(up_camera)
   bool tilt_given = false;     // the tilt came from the caller (keys.json), not the feet
   int supports = 0;            // resting foot points the estimate used (over all frames)
+  // How sure the estimate is of the tilt: standard deviations, radians, from the fit's curvature
+  // (0 for a given tilt). Near the priors' (0.1, 0.035) the feet say little, e.g. a person who
+  // stays at one depth leaves the pitch to the prior of a level camera.
+  double pitch_sd_rad = 0, roll_sd_rad = 0;
 
   // Returns the height of camera-frame point `p` above the floor, metres.
   double Height(const Eigen::Vector3d& p) const { return up_camera.dot(p) + camera_height_m; }

@@ -46,6 +46,9 @@ TEST(GroundTest, RecoversTheTiltAndHeightOfACameraWatchingAWalk) {
   EXPECT_NEAR(ground.camera_height_m, 1.4, 0.025);
   EXPECT_FALSE(ground.tilt_given);
   EXPECT_GT(ground.supports, 100);
+  // Sure of it, far surer than the priors (0.1, 0.035 rad).
+  EXPECT_LT(ground.pitch_sd_rad, 0.2 * kDeg);
+  EXPECT_LT(ground.roll_sd_rad, 0.2 * kDeg);
 }
 
 TEST(GroundTest, NoisyFeetStillGiveTheTiltWithinADegree) {
@@ -91,6 +94,9 @@ TEST(GroundTest, WithoutDepthOrSidewaysTravelTheTiltFallsBackToLevel) {
   const Ground ground = EstimateGround(model, seen.camera_poses, seen.clip.fps, std::nullopt);
   EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 0.3 * kDeg);
   EXPECT_LT(std::abs(ground.tilt.roll_rad), truth.roll_rad);
+  // And says so: the roll as unsure as its prior, the pitch far surer.
+  EXPECT_GT(ground.roll_sd_rad, 0.8 * GroundOptions{}.roll_prior_rad);
+  EXPECT_LT(ground.pitch_sd_rad, 0.1 * GroundOptions{}.pitch_prior_rad);
 }
 
 TEST(GroundTest, AGivenTiltIsKeptAndOnlyTheHeightFitted) {
@@ -101,6 +107,8 @@ TEST(GroundTest, AGivenTiltIsKeptAndOnlyTheHeightFitted) {
   EXPECT_EQ(ground.tilt.pitch_rad, truth.pitch_rad);
   EXPECT_EQ(ground.tilt.roll_rad, truth.roll_rad);
   EXPECT_TRUE(ground.tilt_given);
+  EXPECT_EQ(ground.pitch_sd_rad, 0);
+  EXPECT_EQ(ground.roll_sd_rad, 0);
   EXPECT_NEAR(ground.camera_height_m, 1.25, 0.005);
 }
 
