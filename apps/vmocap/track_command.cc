@@ -34,8 +34,9 @@ namespace {
 // --suggest-keyframes: how many frames, at least how far from a keyframe and from each other.
 constexpr int kSuggestions = 3, kSuggestionSpacing = 10;
 
-// Above this standard deviation of the pitch (degrees) the feet have said little of it.
-constexpr double kUnsurePitchDeg = 3;
+// Above this standard deviation of the pitch (degrees; the level camera's prior has 5.7) the feet
+// have said little of it.
+constexpr double kUnsurePitchDeg = 4;
 
 // One line on the floor under the person: the camera's tilt and height over it, and how sure the
 // feet make the tilt.
@@ -61,8 +62,7 @@ std::string FloorLine(const Ground& ground) {
       sd[1],
       ground.camera_height_m,
       !ground.tilt_given && pitch_sd > kUnsurePitchDeg
-          ? "; the feet leave the pitch uncertain (a person who stays at one depth shows "
-            "little of it): give keys.json a camera_tilt if you know it"
+          ? "; the feet leave the pitch uncertain: give keys.json a camera_tilt if you know it"
           : "");
   return line;
 }

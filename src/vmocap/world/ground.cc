@@ -18,82 +18,105 @@ namespace {
 // landmark's level): about where a shoe's heel is.
 constexpr double kHeelBehindAnkle = 0.25;
 
+// The resting foot points of a clip: camera-frame positions, their rays' directions (unit) and
+// their frames.
+struct Resting {
+  std::vector<Eigen::Vector3d> points, rays;
+  std::vector<int> frames;
+
+  void Add(const Eigen::Vector3d& p, int frame) {
+    points.push_back(p);
+    rays.push_back(p.normalized());
+    frames.push_back(frame);
+  }
+  // The points of every `stride`-th frame that has any (all of a frame's points, both feet).
+  Resting Thinned(int stride) const {
+    if (stride <= 1) return *this;
+    Resting out;
+    int frame_count = -1, last = -1;
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (frames[i] != last) ++frame_count, last = frames[i];
+      if (frame_count % stride == 0) out.Add(points[i], frames[i]);
+    }
+    return out;
+  }
+  // How many `bin_frames`-long stretches of the clip hold a resting point: the independent samples
+  // (a pose's depth error, which all its foot points share, persists for a fraction of a second).
+  int Bins(int bin_frames) const {
+    int count = 0, last = -1;
+    for (int f : frames) {
+      if (f / bin_frames != last) ++count, last = f / bin_frames;
+    }
+    return count;
+  }
+  bool operator==(const Resting& other) const {
+    return frames == other.frames && points == other.points;
+  }
+};
+
 // Per frame, the foot points within `band` of the lowest along `up` that rest (move slowly along
 // the floor): a flat foot gives both its points, and a wrong `up` does not pick one of them alone.
-// `runs`, when given, receives how many independent stretches the four points rest in: each run of
-// consecutive resting frames counts once per `run_frames` frames of it (begun).
-std::vector<Eigen::Vector3d> RestingPoints(const std::vector<std::array<Eigen::Vector3d, 4>>& feet,
-                                           const Eigen::Vector3d& up,
-                                           double fps,
-                                           double rest_speed_mps,
-                                           double band,
-                                           int* runs = nullptr,
-                                           int run_frames = 1) {
+Resting RestingPoints(const std::vector<std::array<Eigen::Vector3d, 4>>& feet,
+                      const Eigen::Vector3d& up,
+                      double fps,
+                      double rest_speed_mps,
+                      double band) {
   const int n = static_cast<int>(feet.size());
-  std::vector<Eigen::Vector3d> resting;
-  std::array<int, 4> run_length{};
-  if (runs) *runs = 0;
+  Resting resting;
   for (int i = 0; i < n; ++i) {
     double lowest = HUGE_VAL;
     for (int k = 0; k < 4; ++k) lowest = std::min(lowest, up.dot(feet[i][k]));
     for (int k = 0; k < 4; ++k) {
-      bool rests = up.dot(feet[i][k]) <= lowest + band;
-      if (rests && n > 1) {
+      if (up.dot(feet[i][k]) > lowest + band) continue;
+      double speed = 0;
+      if (n > 1) {
         const int before = std::max(0, i - 1), after = std::min(n - 1, i + 1);
         Eigen::Vector3d d = (feet[after][k] - feet[before][k]) / (after - before);
         d -= up.dot(d) * up;
-        rests = d.norm() * fps <= rest_speed_mps;
+        speed = d.norm() * fps;
       }
-      if (rests) resting.push_back(feet[i][k]);
-      if (runs && rests && run_length[k] % run_frames == 0) ++*runs;
-      run_length[k] = rests ? run_length[k] + 1 : 0;
+      if (speed <= rest_speed_mps) resting.Add(feet[i][k], i);
     }
   }
   return resting;
 }
 
-// The floor's fit to the resting points for one tilt: each point's distance from the floor along
-// `up`, weighed by its own scatter in that direction (scatter_m across its ray, depth_scatter_m
-// along it: a pose from one view errs along the rays far more than across them, and a plain plane
-// fit through such points tilts toward the rays, looking up; docs/experiments/world.md#W6). The
-// camera's height is the weighted mean; the cost a robust (Cauchy) sum plus the tilt's priors.
+// Each resting point's variance along the floor's normal `up`, metres squared: scatter_m across its
+// ray, depth_scatter_m along it (a pose from one view errs along the rays far more than across
+// them, and a plain plane fit through such points tilts toward the rays, looking up;
+// docs/experiments/world.md#W6).
+double NormalVariance(const Eigen::Vector3d& up,
+                      const Eigen::Vector3d& ray,
+                      const GroundOptions& options) {
+  const double slant = up.dot(ray);
+  return options.scatter_m * options.scatter_m +
+         options.depth_scatter_m * options.depth_scatter_m * slant * slant;
+}
+
 constexpr int kHeightRounds = 3;
 struct FloorFit {
   double camera_height_m = 0;
   double cost = HUGE_VAL;
 };
-// At most this many resting points take part in the search for the tilt (every k-th of more:
-// thousands of frames' feet say no more about two angles than a few thousand).
-constexpr size_t kMaxSearchPoints = 2000;
 
-// The resting points (every `stride`-th of `all`) and their rays' directions (unit).
-struct Resting {
-  std::vector<Eigen::Vector3d> points, rays;
-  explicit Resting(const std::vector<Eigen::Vector3d>& all, size_t stride = 1) {
-    for (size_t i = 0; i < all.size(); i += stride) {
-      points.push_back(all[i]);
-      rays.push_back(all[i].normalized());
-    }
-  }
-};
-
+// The floor's fit to the resting points for one tilt: the camera's height, the mean of the points'
+// distances below it along `up` weighed by NormalVariance (then Cauchy-reweighted), and the cost,
+// the robust (Cauchy) sum of their squared distances from the floor over their variances plus the
+// tilt's priors.
 FloorFit FitAtTilt(const Resting& resting, const CameraTilt& tilt, const GroundOptions& options) {
   const Eigen::Vector3d up = UpFromTilt(tilt);
   const size_t n = resting.points.size();
-  const double across = options.scatter_m * options.scatter_m;
-  const double along = options.depth_scatter_m * options.depth_scatter_m;
   std::vector<double> variance(n), distance(n);
   double sum_w = 0, sum_wd = 0;
   for (size_t i = 0; i < n; ++i) {
-    const double slant = up.dot(resting.rays[i]);
-    variance[i] = across + along * slant * slant;
+    variance[i] = NormalVariance(up, resting.rays[i], options);
     distance[i] = -up.dot(resting.points[i]);  // below the camera
     sum_w += 1 / variance[i];
     sum_wd += distance[i] / variance[i];
   }
   FloorFit fit;
   fit.camera_height_m = sum_wd / sum_w;
-  for (int round = 0; round < kHeightRounds; ++round) {  // the robust mean (Cauchy weights)
+  for (int round = 0; round < kHeightRounds; ++round) {
     sum_w = sum_wd = 0;
     for (size_t i = 0; i < n; ++i) {
       const double e = distance[i] - fit.camera_height_m;
@@ -113,9 +136,9 @@ FloorFit FitAtTilt(const Resting& resting, const CameraTilt& tilt, const GroundO
 }
 
 // The tilt of least FitAtTilt cost, searched on grids of pitch and roll around `start`, each finer
-// than the last (a deterministic search of two angles that no local minimum traps); `coarse`: from
-// the widest grid (60 degrees of pitch, 15 of roll either way, 2-degree steps), else from the
-// second.
+// than the last; `coarse`: from the widest grid (60 degrees of pitch and 16 of roll either way in
+// 2-degree steps: no minimum wider than that is missed), else from the second (2 degrees either
+// way in 0.2-degree steps, then 0.2 in 0.02).
 CameraTilt BestTilt(const Resting& resting,
                     const CameraTilt& start,
                     bool coarse,
@@ -124,7 +147,7 @@ CameraTilt BestTilt(const Resting& resting,
   struct Grid {
     double pitch_half, roll_half, step;
   };
-  constexpr Grid kGrids[] = {{60 * kDeg, 15 * kDeg, 2 * kDeg},
+  constexpr Grid kGrids[] = {{60 * kDeg, 16 * kDeg, 2 * kDeg},
                              {2 * kDeg, 2 * kDeg, 0.2 * kDeg},
                              {0.2 * kDeg, 0.2 * kDeg, 0.02 * kDeg}};
   CameraTilt best = start;
@@ -147,36 +170,46 @@ CameraTilt BestTilt(const Resting& resting,
   return best;
 }
 
-// A resting foot point's error is taken as the same over this long (seconds): its pose changes
-// little within it.
+// A round whose tilt moves less than this (radians, within the finest grids) and keeps the resting
+// points ends the search.
+constexpr double kSettledRad = 0.5 * std::numbers::pi / 180;
+
+// At most this many resting points take part in the search for the tilt (the points of every k-th
+// frame of more: thousands of frames' feet say no more of two angles than a few hundred frames').
+constexpr size_t kMaxSearchPoints = 2000;
+// A pose's depth error, which all its foot points share, is taken as the same over this long
+// (seconds): the independent samples of the tilt's uncertainty.
 constexpr double kIndependentS = 0.25;
 
-// The tilt's standard deviations at `tilt` (the least FitAtTilt cost): from the cost's curvature
-// (the cost is about -2 log of the posterior, so the covariance is twice the inverse Hessian), its
-// data term taken as one independent point per resting run of a foot point rather than per frame
-// (a foot resting for a second errs the same way in each of its frames), numerically.
+// The tilt's standard deviations (pitch, roll) at `tilt` with the camera `height`: the Gauss-Newton
+// information of the resting points' distances (pitch, roll and height; the Cauchy weights at the
+// fit), scaled from one sample per point to one per kIndependentS of resting, plus the priors';
+// the inverse's diagonal.
 std::pair<double, double> TiltSd(const Resting& resting,
                                  const CameraTilt& tilt,
-                                 double runs,
+                                 double height,
+                                 double fps,
                                  const GroundOptions& options) {
-  constexpr double kStep = 0.002;  // radians
-  const double share = std::min(1.0, runs / std::max<double>(1, resting.points.size()));
-  const auto cost = [&](double dp, double dr) {
-    const CameraTilt t{tilt.pitch_rad + dp, tilt.roll_rad + dr};
-    const double prior = std::pow(t.pitch_rad / options.pitch_prior_rad, 2) +
-                         std::pow(t.roll_rad / options.roll_prior_rad, 2);
-    return share * (FitAtTilt(resting, t, options).cost - prior) + prior;
-  };
-  const double c0 = cost(0, 0), h2 = kStep * kStep;
-  const double hpp = (cost(kStep, 0) - 2 * c0 + cost(-kStep, 0)) / h2;
-  const double hrr = (cost(0, kStep) - 2 * c0 + cost(0, -kStep)) / h2;
-  const double hpr =
-      (cost(kStep, kStep) - cost(kStep, -kStep) - cost(-kStep, kStep) + cost(-kStep, -kStep)) /
-      (4 * h2);
-  const double det = hpp * hrr - hpr * hpr;
-  if (!(det > 0) || !(hpp > 0) || !(hrr > 0))  // not a minimum: the priors' spread
-    return {options.pitch_prior_rad, options.roll_prior_rad};
-  return {std::sqrt(2 * hrr / det), std::sqrt(2 * hpp / det)};
+  const Eigen::Vector3d up = UpFromTilt(tilt);
+  const double cp = std::cos(tilt.pitch_rad), sp = std::sin(tilt.pitch_rad);
+  const double cr = std::cos(tilt.roll_rad), sr = std::sin(tilt.roll_rad);
+  const Eigen::Vector3d dup_dpitch(sr * sp, cr * sp, -cp), dup_droll(-cr * cp, sr * cp, 0);
+  Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < resting.points.size(); ++i) {
+    const Eigen::Vector3d& p = resting.points[i];
+    const double v = NormalVariance(up, resting.rays[i], options);
+    const double e = -up.dot(p) - height;
+    const Eigen::Vector3d g(-dup_dpitch.dot(p), -dup_droll.dot(p), -1);
+    information += g * g.transpose() / (v + e * e);
+  }
+  const int bin_frames = std::max(1, static_cast<int>(std::lround(kIndependentS * fps)));
+  information *=
+      static_cast<double>(resting.Bins(bin_frames)) / std::max<double>(1, resting.points.size());
+  information(0, 0) += 1 / (options.pitch_prior_rad * options.pitch_prior_rad);
+  information(1, 1) += 1 / (options.roll_prior_rad * options.roll_prior_rad);
+  information(2, 2) += 1e-12;  // no points: the height unknown, the tilt its priors'
+  const Eigen::Matrix3d covariance = information.inverse();
+  return {std::sqrt(covariance(0, 0)), std::sqrt(covariance(1, 1))};
 }
 
 }  // namespace
@@ -235,37 +268,37 @@ Ground EstimateGround(const BodyModel& model,
     feet[i] = FootPoints(model, k);
   }
 
-  // The resting points of a level camera (or the given tilt), then of each tilt found.
+  // The resting points of a level camera (or the given tilt), then of each tilt found, until they
+  // and the tilt settle (a later round searches within 2 degrees of the last).
   CameraTilt tilt = given ? *given : CameraTilt{0, 0};
-  std::vector<Eigen::Vector3d> resting =
+  Resting resting =
       RestingPoints(feet, UpFromTilt(tilt), fps, options.rest_speed_mps, options.scatter_m);
-  if (resting.empty()) resting = RestingPoints(feet, UpFromTilt(tilt), fps, HUGE_VAL, 0);
+  if (resting.points.empty()) resting = RestingPoints(feet, UpFromTilt(tilt), fps, HUGE_VAL, 0);
+  VMOCAP_CHECK(!resting.points.empty()) << "no foot point below " << poses.size() << " poses";
   for (int iteration = 0; iteration < options.iterations && !given; ++iteration) {
-    const size_t stride = (resting.size() + kMaxSearchPoints - 1) / kMaxSearchPoints;
-    tilt = BestTilt(Resting(resting, stride), tilt, iteration == 0, options);
-    if (iteration + 1 < options.iterations) {
-      std::vector<Eigen::Vector3d> again =
-          RestingPoints(feet, UpFromTilt(tilt), fps, options.rest_speed_mps, options.scatter_m);
-      if (!again.empty()) resting = std::move(again);
-    }
+    const int stride =
+        static_cast<int>((resting.points.size() + kMaxSearchPoints - 1) / kMaxSearchPoints);
+    const CameraTilt before = tilt;
+    tilt = BestTilt(resting.Thinned(stride), tilt, iteration == 0, options);
+    const bool settled = iteration > 0 &&
+                         std::abs(tilt.pitch_rad - before.pitch_rad) < kSettledRad &&
+                         std::abs(tilt.roll_rad - before.roll_rad) < kSettledRad;
+    Resting again =
+        RestingPoints(feet, UpFromTilt(tilt), fps, options.rest_speed_mps, options.scatter_m);
+    if (again.points.empty() || (settled && again == resting)) break;
+    resting = std::move(again);
   }
   const Eigen::Vector3d up = UpFromTilt(tilt);
-  const Resting final_points(resting);
-  const double camera_height = FitAtTilt(final_points, tilt, options).camera_height_m;
-  std::pair<double, double> sd{0, 0};
-  if (!given) {
-    int runs = 0;
-    const int run_frames = std::max(1, static_cast<int>(std::lround(kIndependentS * fps)));
-    RestingPoints(feet, up, fps, options.rest_speed_mps, options.scatter_m, &runs, run_frames);
-    sd = TiltSd(final_points, tilt, runs, options);
-  }
+  const double camera_height = FitAtTilt(resting, tilt, options).camera_height_m;
+  const std::pair<double, double> sd =
+      given ? std::pair<double, double>{0, 0} : TiltSd(resting, tilt, camera_height, fps, options);
 
   Ground ground;
   ground.up_camera = up;
   ground.camera_height_m = camera_height;
   ground.tilt = given ? *given : TiltFromUp(ground.up_camera);
   ground.tilt_given = given.has_value();
-  ground.supports = static_cast<int>(resting.size());
+  ground.supports = static_cast<int>(resting.points.size());
   ground.pitch_sd_rad = sd.first;
   ground.roll_sd_rad = sd.second;
   return ground;

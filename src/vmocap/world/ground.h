@@ -40,20 +40,21 @@ struct Ground {
   CameraTilt tilt;             // TiltFromUp(up_camera)
   bool tilt_given = false;     // the tilt came from the caller (keys.json), not the feet
   int supports = 0;            // resting foot points the estimate used (over all frames)
-  // How sure the estimate is of the tilt: standard deviations, radians, from the fit's curvature
-  // (0 for a given tilt). Near the priors' (0.1, 0.035) the feet say little, e.g. a person who
-  // stays at one depth leaves the pitch to the prior of a level camera.
+  // How sure the estimate is of the tilt: standard deviations, radians, from the fit's
+  // Gauss-Newton information, a sample per quarter second of resting feet (0 for a given tilt).
+  // Near the priors' (0.1, 0.035) the feet say little, e.g. a person who stays at one depth leaves
+  // the pitch to the prior of a level camera.
   double pitch_sd_rad = 0, roll_sd_rad = 0;
 
   // Returns the height of camera-frame point `p` above the floor, metres.
   double Height(const Eigen::Vector3d& p) const { return up_camera.dot(p) + camera_height_m; }
 };
 
-// Options of EstimateGround. The estimate is the robust least-squares floor through the resting
-// foot points (slow, and within scatter_m of their frame's lowest), each point's distance from it
-// weighed by the point's own scatter along the floor's normal (scatter_m across its ray,
-// depth_scatter_m along it), with priors on the tilt where the feet leave it open (a person who
-// never changes depth shows no pitch).
+// Options of EstimateGround. The estimate is the tilt of least robust (Cauchy) cost of the resting
+// foot points' distances from the floor (slow points within scatter_m of their frame's lowest),
+// each over the point's own variance along the floor's normal (scatter_m across its ray,
+// depth_scatter_m along it), plus priors on the tilt where the feet leave it open (a person who
+// never changes depth shows no pitch); searched on grids of pitch and roll.
 struct GroundOptions {
   // A frame's lowest foot point counts as resting when it moves at most this fast along the floor,
   // metres per second.
@@ -71,7 +72,7 @@ struct GroundOptions {
   // Prior on the roll: 0 (a camera held upright) with this standard deviation, radians (2
   // degrees): the trunk is no guide (people lean), resting feet across the image are.
   double roll_prior_rad = 0.035;
-  // Reweighting rounds of the robust fit (>= 1).
+  // At most this many rounds of choosing the resting points and searching the tilt (>= 1).
   int iterations = 8;
 
   // Throws through VMOCAP_CHECK naming the first field out of range and its value.

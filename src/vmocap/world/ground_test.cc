@@ -46,9 +46,10 @@ TEST(GroundTest, RecoversTheTiltAndHeightOfACameraWatchingAWalk) {
   EXPECT_NEAR(ground.camera_height_m, 1.4, 0.025);
   EXPECT_FALSE(ground.tilt_given);
   EXPECT_GT(ground.supports, 100);
-  // Sure of it, far surer than the priors (0.1, 0.035 rad).
-  EXPECT_LT(ground.pitch_sd_rad, 0.2 * kDeg);
-  EXPECT_LT(ground.roll_sd_rad, 0.2 * kDeg);
+  // Sure of it, far surer than the priors (5.7 and 2 degrees): 0.4 and 0.5 degrees here, a sample
+  // per quarter second of resting feet.
+  EXPECT_LT(ground.pitch_sd_rad, 1 * kDeg);
+  EXPECT_LT(ground.roll_sd_rad, 1 * kDeg);
 }
 
 TEST(GroundTest, NoisyFeetStillGiveTheTiltWithinADegree) {
@@ -84,6 +85,30 @@ TEST(GroundTest, FeetWhoseDepthErrsAlongTheRaysStillGiveThePitch) {
   EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 1.5 * kDeg);  // 7.1 degrees
   EXPECT_NEAR(ground.tilt.roll_rad, truth.roll_rad, 1.5 * kDeg);    // 1.1 (a plane fit: 1.6)
   EXPECT_NEAR(ground.camera_height_m, 1.3, 0.12);                   // 1.19 (a plane fit: 1.15)
+}
+
+TEST(GroundTest, ALongClipSearchedOnSomeOfItsFramesKeepsBothFeet) {
+  // 20 s of standing still at three places, metres apart across and in depth: thousands of resting
+  // points, of which the search takes every second frame's, both feet of each.
+  const CameraTilt truth{4 * kDeg, 3 * kDeg};
+  const testing::SeenClip walk = testing::WalkSeenFrom(truth, 1.5);
+  const BodyModel model(walk.clip.dimensions);
+  BodyPose standing = testing::StandingPose(model);
+  testing::FlattenFeet(model, &standing);  // heels and toes on the floor
+  std::vector<BodyPose> poses;
+  for (int i = 0; i < 1200; ++i) {
+    Eigen::Isometry3d place = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d places[] = {{-1.5, 0, -1.5}, {1.5, 0, -1.5}, {0, 0, 1.5}};
+    place.translation() = places[i / 400];
+    poses.push_back(TransformPose(walk.camera_from_scene * place, standing));
+  }
+  GroundOptions exact;
+  exact.depth_scatter_m = 0.01;
+  const Ground ground = EstimateGround(model, poses, 60, std::nullopt, exact);
+  EXPECT_GT(ground.supports, 2000);  // more than the search takes
+  EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 0.2 * kDeg);
+  EXPECT_NEAR(ground.tilt.roll_rad, truth.roll_rad, 0.2 * kDeg);
+  EXPECT_NEAR(ground.camera_height_m, 1.5, 0.01);
 }
 
 TEST(GroundTest, WithoutDepthOrSidewaysTravelTheTiltFallsBackToLevel) {

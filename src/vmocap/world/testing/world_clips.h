@@ -21,27 +21,30 @@ struct SeenClip {
   std::vector<BodyPose> camera_poses;   // clip.poses in the camera frame
 };
 
-// Returns the built-in walk with each foot turned back down by the synthetic figure's flat-foot
-// pitch (synth stands its feet on the bottoms of the foot shapes, toes up; a tracked person's flat
-// foot is the model's rest foot, sole points level) and each frame lowered so that its lowest
-// FootPoints point is on the floor.
-inline MotionClip FlatFootWalk() {
-  MotionClip clip = BuiltinMotion("walk");
-  const BodyModel model(clip.dimensions);
-  const BodyDimensions& d = clip.dimensions;
+// Turns each foot of `pose` (of `model`) back down by the synthetic figure's flat-foot pitch (synth
+// stands its feet on the bottoms of the foot shapes, toes up; a tracked person's flat foot is the
+// model's rest foot, sole points level) and lowers the pose so that its lowest FootPoints point is
+// on the floor.
+inline void FlattenFeet(const BodyModel& model, BodyPose* pose) {
+  const BodyDimensions& d = model.dimensions();
   const int foot = Index(Part::kLFoot);
   const double flat =
       std::atan2(d.foot_drop + d.radius_end[foot].y() - d.radius_start[foot].y(), d.foot_length);
   const Eigen::Quaterniond down(Eigen::AngleAxisd(flat, Eigen::Vector3d::UnitX()));
+  for (Part p : {Part::kLFoot, Part::kRFoot})
+    pose->rotation[Index(p)] = pose->rotation[Index(p)] * down;
   BodyKinematics k;
-  for (BodyPose& pose : clip.poses) {
-    for (Part p : {Part::kLFoot, Part::kRFoot})
-      pose.rotation[Index(p)] = pose.rotation[Index(p)] * down;
-    ForwardKinematics(model, pose, &k);
-    double lowest = -1e9;
-    for (const Eigen::Vector3d& q : FootPoints(model, k)) lowest = std::max(lowest, q.y());
-    pose.root_position.y() -= lowest;
-  }
+  ForwardKinematics(model, *pose, &k);
+  double lowest = -1e9;
+  for (const Eigen::Vector3d& q : FootPoints(model, k)) lowest = std::max(lowest, q.y());
+  pose->root_position.y() -= lowest;
+}
+
+// Returns the built-in walk with its feet flattened (FlattenFeet) frame by frame.
+inline MotionClip FlatFootWalk() {
+  MotionClip clip = BuiltinMotion("walk");
+  const BodyModel model(clip.dimensions);
+  for (BodyPose& pose : clip.poses) FlattenFeet(model, &pose);
   return clip;
 }
 
