@@ -217,6 +217,7 @@ try {
   assert.ok(Math.abs(key.joints.l_wrist[0] - after[0]) < 0.01 && Math.abs(key.joints.l_wrist[1] - after[1]) < 0.01,
             `saved wrist ${key.joints.l_wrist} vs ${after}`);
   if (hadFile) assert.ok(fs.existsSync(`${keysPath}.bak`), '.bak kept');
+  assert.deepEqual(keys.camera_tilt, {pitch_deg: 3, roll_deg: 0}, 'the camera tilt kept (run_e2e.sh sets it)');
   assert.ok(!fs.existsSync(autosave), 'autosave removed after saving');
   log(`saved ${keys.keyframes.length} keyframes; wrist at ${key.joints.l_wrist.map((v) => v.toFixed(1))}`);
 

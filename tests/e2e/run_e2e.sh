@@ -26,6 +26,7 @@ node -e '
   const key = (f) => ({frame: f.frame, joints: f.joints2d || f.joints});
   const frames = truth.frames;
   const keys = {version: 1, video: "clip/video.mp4", camera: truth.camera,
+                camera_tilt: {pitch_deg: 3, roll_deg: 0},
                 keyframes: [key(frames[0]), key(frames[frames.length - 1])]};
   fs.writeFileSync(process.argv[2], JSON.stringify(keys, null, 1));
 ' "$WORK/clip/truth.json" "$WORK/keys.json"

@@ -35,7 +35,7 @@ test('parsing copies the joints and round-trips', () => {
 
 test('no document is no keyframes', () => {
   assert.deepEqual(parseKeysDocument(null),
-                   {keyframes: new Map(), exclude: new Set(), camera: null, depth: new Map()});
+                   {keyframes: new Map(), exclude: new Set(), camera: null, cameraTilt: null, depth: new Map()});
   assert.deepEqual(parseKeysDocument({version: 1}).keyframes, new Map());
 });
 
@@ -48,4 +48,14 @@ test('depth hints are kept per keyframe and written only where a keyframe has so
   assert.notEqual(parsed.depth.get(0), doc.keyframes[0].depth);
   assert.deepEqual(keysDocument({info, ...parsed}).keyframes,
                    [{frame: 0, joints: {}, depth: {l_forearm: 'toward', waist: 'away'}}, {frame: 9, joints: {}}]);
+});
+
+test('the camera tilt is kept as read, so that saving keys does not drop it', () => {
+  const doc = {version: 1, video: info.video, keyframes: [{frame: 0, joints: {}}],
+               camera_tilt: {pitch_deg: 8, roll_deg: -1.5}};
+  const parsed = parseKeysDocument(doc);
+  assert.deepEqual(parsed.cameraTilt, {pitch_deg: 8, roll_deg: -1.5});
+  assert.notEqual(parsed.cameraTilt, doc.camera_tilt);
+  assert.deepEqual(keysDocument({info, ...parsed}), doc);
+  assert.equal('camera_tilt' in keysDocument({info, ...parseKeysDocument({version: 1})}), false);
 });

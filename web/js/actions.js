@@ -71,14 +71,15 @@ export function createActions(store) {
 
     cancelAutosave() { clearTimeout(autosaveTimer); },
 
-    // Replaces the keyframes, their depth hints, excluded parts and camera with those of keys document
-    // `doc` (or none).
+    // Replaces the keyframes, their depth hints, excluded parts, camera and camera tilt with those of
+    // keys document `doc` (or none).
     loadKeys(doc) {
       const parsed = parseKeysDocument(doc);
       state.keyframes = parsed.keyframes;
       state.depth = parsed.depth;
       state.exclude = parsed.exclude;
       state.camera = parsed.camera;
+      state.cameraTilt = parsed.cameraTilt;
     },
 
     // Makes `frame` a keyframe starting from the current trajectory; returns its joints (the existing

@@ -27,6 +27,7 @@ export function createEditorState() {
     depth: new Map(),      // frame -> keys.json's depth hints {part: "toward" | "away"}, kept as loaded
     exclude: new Set(),    // part names
     camera: null,          // keys.json "camera", kept as loaded
+    cameraTilt: null,      // keys.json "camera_tilt", kept as loaded
     result: null,          // Map frame -> {joints, residual, confidence, visible}
     resultRun: 0,
     suggested: [],         // frames where another keyframe would help
