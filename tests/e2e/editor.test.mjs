@@ -221,6 +221,26 @@ try {
   assert.ok(!fs.existsSync(autosave), 'autosave removed after saving');
   log(`saved ${keys.keyframes.length} keyframes; wrist at ${key.joints.l_wrist.map((v) => v.toFixed(1))}`);
 
+  // The Floor panel shows keys.json's camera tilt and changes it; Save writes the new one, and unset it
+  // leaves keys.json without one (Track then finds it from the feet).
+  assert.equal(await page.locator(byTestId('tilt-given')).isChecked(), true, 'the tilt is given');
+  assert.equal(await page.locator(byTestId('tilt-pitch')).inputValue(), '3.0');
+  await page.locator(byTestId('tilt-pitch')).fill('4.5');
+  await page.locator(byTestId('tilt-pitch')).dispatchEvent('change');
+  await page.waitForSelector(`${byTestId('save-state')}[data-state="dirty"]`);
+  await page.locator(byTestId('save')).click();
+  await page.waitForSelector(`${byTestId('save-state')}[data-state="saved"]`);
+  assert.deepEqual(JSON.parse(fs.readFileSync(keysPath, 'utf8')).camera_tilt, {pitch_deg: 4.5, roll_deg: 0}, 'tilt saved');
+  await page.locator(byTestId('tilt-given')).uncheck();
+  assert.equal(await page.locator(byTestId('tilt-pitch')).isDisabled(), true, 'the found tilt is read-only');
+  await page.locator(byTestId('save')).click();
+  await page.waitForSelector(`${byTestId('save-state')}[data-state="saved"]`);
+  assert.equal('camera_tilt' in JSON.parse(fs.readFileSync(keysPath, 'utf8')), false, 'tilt unset');
+  await page.locator(byTestId('tilt-given')).check();
+  await page.locator(byTestId('save')).click();
+  await page.waitForSelector(`${byTestId('save-state')}[data-state="saved"]`);
+  log(`floor panel: camera_tilt ${JSON.stringify(JSON.parse(fs.readFileSync(keysPath, 'utf8')).camera_tilt)}`);
+
   // A frame step redraws the overlay and the frame's readouts and rebuilds no panel: the panels' nodes
   // survive it (only the "current" highlight moves) and the store's render counts show which views ran.
   const renders = () => page.evaluate(async () => Object.fromEntries((await import('/js/main.js')).store.renders));

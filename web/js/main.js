@@ -6,6 +6,7 @@ import {$, toast} from './dom.js';
 import {createActions} from './actions.js';
 import {installAutoPose} from './auto_pose.js';
 import {installDepthPanel} from './depth.js';
+import {installFloorPanel} from './floor.js';
 import {installOverlay, layoutStage} from './overlay.js';
 import {installPanels} from './panels.js';
 import {ALL_TOPICS, createEditorState, Store, Topic} from './state.js';
@@ -113,6 +114,7 @@ async function main() {
   const track = new TrackJob(store, actions.keysDocument);
   installControls(store, actions, track);
   installDepthPanel(store, actions, track);
+  installFloorPanel(store, actions);
   installAutoPose(store, actions);
   if (keys.autosave) showRestoredBanner(store, actions, keys.keys);
 

@@ -4,7 +4,7 @@
 // What changed. A view subscribes to the topics it reads; whoever changes the state notifies them.
 export const Topic = Object.freeze({
   FRAME: 'frame',        // state.frame
-  KEYS: 'keys',          // which frames are keyframes, and which landmarks each one places
+  KEYS: 'keys',          // which frames are keyframes, which landmarks each one places; the camera tilt
   POSE: 'pose',          // a placed landmark moved (dragging)
   EXCLUDE: 'exclude',    // state.exclude
   RESULT: 'result',      // state.result, suggested, hasBvh (a tracking run finished)
@@ -27,7 +27,8 @@ export function createEditorState() {
     depth: new Map(),      // frame -> keys.json's depth hints {part: "toward" | "away"}, kept as loaded
     exclude: new Set(),    // part names
     camera: null,          // keys.json "camera", kept as loaded
-    cameraTilt: null,      // keys.json "camera_tilt", kept as loaded
+    cameraTilt: null,      // keys.json "camera_tilt" {pitch_deg, roll_deg}: loaded, or set in the Floor panel
+    resultTilt: null,      // the camera's tilt in the last result (floor.js tiltOfResult)
     result: null,          // Map frame -> {joints, residual, confidence, visible}
     resultRun: 0,
     suggested: [],         // frames where another keyframe would help

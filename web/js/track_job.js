@@ -4,6 +4,7 @@
 import {getResult, getTrack, postTrack} from './api.js';
 import {keyframeDepth, keyframeSideDoubts} from './depth.js';
 import {$, toast} from './dom.js';
+import {tiltOfResult} from './floor.js';
 import {Topic} from './state.js';
 
 // The progress bar, the stage line and the Track button.
@@ -108,6 +109,7 @@ export class TrackJob {
     state.suggested = r.suggested || [];
     state.resultDepth = keyframeDepth(r.result);
     state.resultSideDoubts = keyframeSideDoubts(r.result);
+    state.resultTilt = tiltOfResult(r.result);
     state.hasBvh = r.has_bvh;
     this.store.notify(Topic.RESULT);
   }
