@@ -27,6 +27,8 @@ import json, sys
 d = sys.argv[1]
 r = json.load(open(d + "/r.json"))
 assert r["world_up"] == "z" and len(r["camera_from_world"]["R"]) == 3, "world_up, camera_from_world"
+floor = r["floor"]
+assert floor["from"] == "feet" and floor["pitch_sd_deg"] > 0 and floor["camera_height_m"] > 0, floor
 frames = r["frames"]
 assert [f["frame"] for f in frames] == list(range(3, 16)), "--frames 3:15"
 assert all(len(f["joints3d_world"]) == 20 for f in frames), "joints3d_world"

@@ -31,3 +31,10 @@ test('a typed tilt is kept within keys.json ranges', () => {
   assert.deepEqual(clampedTilt(NaN, 3), {pitch_deg: 0, roll_deg: 3});
   assert.deepEqual(clampedTilt(5, 0), {pitch_deg: 5, roll_deg: 0});
 });
+
+test('result.json\'s floor gives the tilt and how sure it is', () => {
+  const result = {floor: {pitch_deg: 5.1, roll_deg: -0.58, pitch_sd_deg: 5.06, roll_sd_deg: 1.96,
+                          camera_height_m: 1.149, from: 'feet'},
+                  ...resultWithTilt(1, 1)};
+  assert.deepEqual(tiltOfResult(result), {pitch_deg: 5.1, roll_deg: -0.58, pitch_sd_deg: 5.06, roll_sd_deg: 1.96});
+});

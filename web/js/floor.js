@@ -8,9 +8,15 @@ import {Topic} from './state.js';
 const DEG = 180 / Math.PI;
 
 // The camera's tilt in result.json's world frame ({pitch_deg, roll_deg}: pitch positive looking down,
-// roll positive clockwise as seen from behind the camera), or null without camera_from_world. The
-// world's up (z) in the camera frame is camera_from_world's third column.
+// roll positive clockwise as seen from behind the camera; with pitch_sd_deg and roll_sd_deg where
+// result.json's "floor" gives them), or null without camera_from_world. The world's up (z) in the
+// camera frame is camera_from_world's third column.
 export function tiltOfResult(result) {
+  const floor = result && result.floor;
+  if (floor && Number.isFinite(floor.pitch_deg) && Number.isFinite(floor.roll_deg)) {
+    return {pitch_deg: floor.pitch_deg, roll_deg: floor.roll_deg,
+            pitch_sd_deg: floor.pitch_sd_deg, roll_sd_deg: floor.roll_sd_deg};
+  }
   const R = result && result.camera_from_world && result.camera_from_world.R;
   if (!R) return null;
   const up = [R[0][2], R[1][2], R[2][2]];
@@ -29,7 +35,9 @@ export function clampedTilt(pitch, roll) {
 
 function describe(tilt) {
   const p = tilt.pitch_deg;
-  return `${Math.abs(p).toFixed(1)}° ${p >= 0 ? 'down' : 'up'}, roll ${tilt.roll_deg.toFixed(1)}°`;
+  const sd = (v) => (Number.isFinite(v) && v > 0 ? ` (±${v.toFixed(1)})` : '');
+  return `${Math.abs(p).toFixed(1)}°${sd(tilt.pitch_sd_deg)} ${p >= 0 ? 'down' : 'up'}, ` +
+         `roll ${tilt.roll_deg.toFixed(1)}°${sd(tilt.roll_sd_deg)}`;
 }
 
 function renderFloorPanel(state) {

@@ -341,6 +341,18 @@ std::string MotionToJson(const MotionFile& motion, bool as_truth) {
     j["camera_from_world"] = {
         {"R", r}, {"t", {pose.translation.x(), pose.translation.y(), pose.translation.z()}}};
   }
+  if (motion.floor) {
+    const FloorEstimate& f = *motion.floor;
+    const auto round = [](double v, double per_unit) {
+      return std::round(v * per_unit) / per_unit;
+    };
+    j["floor"] = {{"pitch_deg", round(f.pitch_deg, 100)},
+                  {"roll_deg", round(f.roll_deg, 100)},
+                  {"pitch_sd_deg", round(f.pitch_sd_deg, 100)},
+                  {"roll_sd_deg", round(f.roll_sd_deg, 100)},
+                  {"camera_height_m", round(f.camera_height_m, 1000)},
+                  {"from", f.from_keys ? "keys.json" : "feet"}};
+  }
   // The frames are written one at a time into the text (the same bytes as dumping one tree): a
   // whole clip's tree takes several times the text's memory (docs/experiments/speed.md#S14).
   j["frames"] = json::array();

@@ -114,6 +114,17 @@ struct CameraFromWorld {
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
 };
 
+// [vmocap] result.json's "floor": the camera's tilt over the floor the world frame stands on
+// (degrees; pitch positive looking down, roll positive clockwise as seen from behind the camera),
+// how sure the resting feet make it (standard deviations, degrees; 0 when keys.json gave it) and
+// the camera's height above the floor (metres).
+struct FloorEstimate {
+  double pitch_deg = 0, roll_deg = 0;
+  double pitch_sd_deg = 0, roll_sd_deg = 0;
+  double camera_height_m = 0;
+  bool from_keys = false;  // keys.json's camera_tilt, not the feet
+};
+
 // One frame of measured (or true) motion.
 struct MotionFrame {
   int frame = 0;
@@ -183,6 +194,7 @@ struct MotionFile {
   std::vector<std::pair<std::string, double>> dimensions;
   std::optional<std::string> world_up;  // [vmocap] "z" or "y": joints3d_world's up axis
   std::optional<CameraFromWorld> camera_from_world;  // [vmocap] the camera in the world frame
+  std::optional<FloorEstimate> floor;  // [vmocap] the floor's tilt; written when set, not read
   // [vmocap] --mode 3d: the fit's depth sides per keyframe, in frame order; written when not empty,
   // not read.
   std::vector<KeyframeDepth> keyframe_depth;

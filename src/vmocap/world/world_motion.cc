@@ -85,6 +85,14 @@ CameraFromWorld CameraFromWorldOf(const WorldMotion& motion) {
 void AddWorldFields(const BodyModel& model, const WorldMotion& motion, MotionFile* file) {
   file->world_up.emplace(1, 'z');  // (not = "z": GCC 12 warns -Wrestrict on that)
   file->camera_from_world = CameraFromWorldOf(motion);
+  constexpr double kDeg = 180 / std::numbers::pi;
+  const Ground& g = motion.ground;
+  file->floor = FloorEstimate{g.tilt.pitch_rad * kDeg,
+                              g.tilt.roll_rad * kDeg,
+                              g.pitch_sd_rad * kDeg,
+                              g.roll_sd_rad * kDeg,
+                              g.camera_height_m,
+                              g.tilt_given};
   BodyKinematics k;
   for (MotionFrame& frame : file->frames) {
     const int i = frame.frame - motion.first_frame;

@@ -67,9 +67,10 @@ WorldMotion TrimWorldMotion(const WorldMotion& motion, int first, int last);
 CameraFromWorld CameraFromWorldOf(const WorldMotion& motion);
 
 // Sets result.json's world fields of `file` from `motion` of `model`: "world_up" "z",
-// "camera_from_world", and per frame (matched by video frame; every frame of `file` must be in
-// `motion`, VMOCAP_CHECK) "joints3d_world" (WorldFromScene of the scene poses' landmarks),
-// "contacts" and "feet_world" (their FootPoints).
+// "camera_from_world", "floor" (motion.ground's tilt, its uncertainty and height), and per frame
+// (matched by video frame; every frame of `file` must be in `motion`, VMOCAP_CHECK)
+// "joints3d_world" (WorldFromScene of the scene poses' landmarks), "contacts" and "feet_world"
+// (their FootPoints).
 void AddWorldFields(const BodyModel& model, const WorldMotion& motion, MotionFile* file);
 
 }  // namespace vmocap

@@ -54,6 +54,12 @@ TEST(WorldMotionTest, PutsTheFeetOnALevelFloor) {
   MotionFile file = FramesOf(t.trajectory);
   AddWorldFields(t.model, world, &file);
   ASSERT_EQ(file.world_up, "z");
+  ASSERT_TRUE(file.floor);
+  EXPECT_NEAR(file.floor->pitch_deg, 10, 0.3);
+  EXPECT_NEAR(file.floor->camera_height_m, 1.25, 0.01);
+  EXPECT_GT(file.floor->pitch_sd_deg, 0);
+  EXPECT_LT(file.floor->pitch_sd_deg, 1);  // the walk changes depth: the pitch is sure
+  EXPECT_FALSE(file.floor->from_keys);
   int contact_frames = 0;
   for (size_t i = 0; i < file.frames.size(); ++i) {
     const MotionFrame& f = file.frames[i];
