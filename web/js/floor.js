@@ -5,25 +5,14 @@
 import {$} from './dom.js';
 import {Topic} from './state.js';
 
-const DEG = 180 / Math.PI;
-
-// The camera's tilt in result.json's world frame ({pitch_deg, roll_deg}: pitch positive looking down,
-// roll positive clockwise as seen from behind the camera; with pitch_sd_deg and roll_sd_deg where
-// result.json's "floor" gives them), or null without camera_from_world. The world's up (z) in the
-// camera frame is camera_from_world's third column.
+// The camera's tilt in result.json's "floor" ({pitch_deg, roll_deg, pitch_sd_deg, roll_sd_deg}: pitch
+// positive looking down, roll positive clockwise as seen from behind the camera; docs/FORMATS.md), or
+// null without one.
 export function tiltOfResult(result) {
   const floor = result && result.floor;
-  if (floor && Number.isFinite(floor.pitch_deg) && Number.isFinite(floor.roll_deg)) {
-    return {pitch_deg: floor.pitch_deg, roll_deg: floor.roll_deg,
-            pitch_sd_deg: floor.pitch_sd_deg, roll_sd_deg: floor.roll_sd_deg};
-  }
-  const R = result && result.camera_from_world && result.camera_from_world.R;
-  if (!R) return null;
-  const up = [R[0][2], R[1][2], R[2][2]];
-  const norm = Math.hypot(...up);
-  if (!(norm > 0)) return null;
-  return {pitch_deg: Math.asin(Math.max(-1, Math.min(1, -up[2] / norm))) * DEG,
-          roll_deg: Math.atan2(-up[0], -up[1]) * DEG};
+  if (!floor || !Number.isFinite(floor.pitch_deg) || !Number.isFinite(floor.roll_deg)) return null;
+  return {pitch_deg: floor.pitch_deg, roll_deg: floor.roll_deg,
+          pitch_sd_deg: floor.pitch_sd_deg, roll_sd_deg: floor.roll_sd_deg};
 }
 
 // The tilt typed into the panel, within keys.json's ranges (-90 < pitch < 90, -180 <= roll <= 180).

@@ -135,10 +135,9 @@ FloorFit FitAtTilt(const Resting& resting, const CameraTilt& tilt, const GroundO
   return fit;
 }
 
-// The tilt of least FitAtTilt cost, searched on grids of pitch and roll around `start`, each finer
-// than the last; `coarse`: from the widest grid (60 degrees of pitch and 16 of roll either way in
-// 2-degree steps: no minimum wider than that is missed), else from the second (2 degrees either
-// way in 0.2-degree steps, then 0.2 in 0.02).
+// The tilt of least FitAtTilt cost, searched on kGrids' grids of pitch and roll around `start`,
+// coarse to fine (deterministic, and the wide first grid finds the basin); `coarse`: from the
+// first grid, else from the second (a later round only refines).
 CameraTilt BestTilt(const Resting& resting,
                     const CameraTilt& start,
                     bool coarse,
@@ -269,7 +268,7 @@ Ground EstimateGround(const BodyModel& model,
   }
 
   // The resting points of a level camera (or the given tilt), then of each tilt found, until they
-  // and the tilt settle (a later round searches within 2 degrees of the last).
+  // and the tilt settle (a later round searches near the last tilt only).
   CameraTilt tilt = given ? *given : CameraTilt{0, 0};
   Resting resting =
       RestingPoints(feet, UpFromTilt(tilt), fps, options.rest_speed_mps, options.scatter_m);
@@ -296,7 +295,7 @@ Ground EstimateGround(const BodyModel& model,
   Ground ground;
   ground.up_camera = up;
   ground.camera_height_m = camera_height;
-  ground.tilt = given ? *given : TiltFromUp(ground.up_camera);
+  ground.tilt = tilt;
   ground.tilt_given = given.has_value();
   ground.supports = static_cast<int>(resting.points.size());
   ground.pitch_sd_rad = sd.first;

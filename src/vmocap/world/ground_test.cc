@@ -46,8 +46,7 @@ TEST(GroundTest, RecoversTheTiltAndHeightOfACameraWatchingAWalk) {
   EXPECT_NEAR(ground.camera_height_m, 1.4, 0.025);
   EXPECT_FALSE(ground.tilt_given);
   EXPECT_GT(ground.supports, 100);
-  // Sure of it, far surer than the priors (5.7 and 2 degrees): 0.4 and 0.5 degrees here, a sample
-  // per quarter second of resting feet.
+  // Sure of it: far surer than the priors (docs/experiments/world.md#W6).
   EXPECT_LT(ground.pitch_sd_rad, 1 * kDeg);
   EXPECT_LT(ground.roll_sd_rad, 1 * kDeg);
 }
@@ -67,7 +66,7 @@ TEST(GroundTest, NoisyFeetStillGiveTheTiltWithinADegree) {
       EstimateGround(model, seen.camera_poses, seen.clip.fps, std::nullopt, options);
   EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 1 * kDeg);
   EXPECT_NEAR(ground.tilt.roll_rad, truth.roll_rad, 1 * kDeg);
-  EXPECT_NEAR(ground.camera_height_m, 1.6, 0.05);  // 6 m away a third of a degree moves it 3.5 cm
+  EXPECT_NEAR(ground.camera_height_m, 1.6, 0.05);  // 6 m away, the height follows the pitch's error
 }
 
 TEST(GroundTest, FeetWhoseDepthErrsAlongTheRaysStillGiveThePitch) {
@@ -82,9 +81,9 @@ TEST(GroundTest, FeetWhoseDepthErrsAlongTheRaysStillGiveThePitch) {
     pose.root_position += noise(rng) * pose.root_position.normalized();
   const BodyModel model(seen.clip.dimensions);
   const Ground ground = EstimateGround(model, seen.camera_poses, seen.clip.fps, std::nullopt);
-  EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 1.5 * kDeg);  // 7.1 degrees
-  EXPECT_NEAR(ground.tilt.roll_rad, truth.roll_rad, 1.5 * kDeg);    // 1.1 (a plane fit: 1.6)
-  EXPECT_NEAR(ground.camera_height_m, 1.3, 0.12);                   // 1.19 (a plane fit: 1.15)
+  EXPECT_NEAR(ground.tilt.pitch_rad, truth.pitch_rad, 1.5 * kDeg);
+  EXPECT_NEAR(ground.tilt.roll_rad, truth.roll_rad, 1.5 * kDeg);
+  EXPECT_NEAR(ground.camera_height_m, 1.3, 0.12);  // the figures: docs/experiments/world.md#W6
 }
 
 TEST(GroundTest, ALongClipSearchedOnSomeOfItsFramesKeepsBothFeet) {
